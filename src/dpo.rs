@@ -1,0 +1,279 @@
+//! The DPO family on policy and reference log-probabilities (Section 3.5).
+//!
+//! With the log-ratio margin `h = [log π(y_w) - log πref(y_w)] - [log π(y_l) - log πref(y_l)]`:
+//!
+//! | method | per-pair loss |
+//! |---|---|
+//! | DPO (cDPO with ε > 0) | `-(1-ε) log σ(βh) - ε log σ(-βh)` |
+//! | robust DPO | `[-(1-ε) log σ(βh) + ε log σ(-βh)] / (1 - 2ε)` |
+//! | IPO | `(h - 1/(2β))²` |
+//! | SLiC-HF | `max(0, 1 - βh)` |
+//! | Ada-DPO / Ada-DPO-Quad | the adaptive loss of [`crate::loss`] at `d = βh`, τ per pair |
+//!
+//! The paper merges β into τ and ρ (`d = h`); the authors' trainer keeps β = 0.1 and applies
+//! the adaptive loss to `d = βh`, which is what `beta` does here (set `beta = 1` for `d = h`).
+
+use burn::tensor::Tensor;
+use burn::tensor::activation::{log_sigmoid, relu};
+use serde::{Deserialize, Serialize};
+
+use crate::loss::{AdaptiveConfig, AdaptiveLoss, ConfigError, Regularizer, TauSolver, to_host};
+
+/// Which member of the DPO family.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DpoMethod {
+    /// DPO (Rafailov et al., 2023); conservative cDPO when `label_smoothing > 0`.
+    Dpo,
+    /// Robust DPO (Chowdhury et al., 2024): unbiased under label flips of rate `label_smoothing`.
+    Robust,
+    /// IPO (Azar et al., 2023).
+    Ipo,
+    /// SLiC-HF hinge (Zhao et al., 2023).
+    Slic,
+    /// Ada-DPO: the linear adaptive loss on `βh`.
+    AdaDpo,
+    /// Ada-DPO-Quad: the quadratic adaptive loss on `βh`.
+    AdaDpoQuad,
+}
+
+/// Hyperparameters of a DPO-family loss.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DpoConfig {
+    /// The loss. Default Ada-DPO.
+    pub method: DpoMethod,
+    /// β, the KL strength of eq. 11. Default 0.1 (the authors' trainer).
+    pub beta: f64,
+    /// ε, the assumed label-flip rate of cDPO and robust DPO, in [0, 0.5). Default 0.
+    pub label_smoothing: f64,
+    /// τ0, τmax, ρ0 and the solver of Ada-DPO (regulariser set by `method`). Default τ0 = 0.1,
+    /// τmax = 5, ρ0 = 0.1, Newton K = 5 from τ = 1 (the paper's DPO runs).
+    pub adaptive: AdaptiveConfig,
+}
+
+impl Default for DpoConfig {
+    fn default() -> Self {
+        DpoConfig {
+            method: DpoMethod::AdaDpo,
+            beta: 0.1,
+            label_smoothing: 0.0,
+            adaptive: AdaptiveConfig::default().with_solver(TauSolver::Newton { iters: 5, tau_init: 1.0 }),
+        }
+    }
+}
+
+/// A DPO-family hyperparameter outside its range.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum DpoConfigError {
+    /// β must be finite and positive.
+    #[error("beta = {value} must be a finite number > 0")]
+    Beta { value: f64 },
+    /// ε must be in [0, 0.5).
+    #[error("label_smoothing = {value} must be in [0, 0.5)")]
+    LabelSmoothing { value: f64 },
+    /// The adaptive part is invalid.
+    #[error(transparent)]
+    Adaptive(#[from] ConfigError),
+}
+
+/// A validated DPO-family loss.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DpoLoss {
+    config: DpoConfig,
+    adaptive: Option<AdaptiveLoss>,
+}
+
+/// The metrics the reference trainer logs, as batch means (τ per pair).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DpoMetrics {
+    /// `rewards/chosen`: mean `β [log π(y_w) - log πref(y_w)]`.
+    pub rewards_chosen: f64,
+    /// `rewards/rejected`: mean `β [log π(y_l) - log πref(y_l)]`.
+    pub rewards_rejected: f64,
+    /// `rewards/margins`: mean `βh`.
+    pub rewards_margins: f64,
+    /// `rewards/accuracies`: share of pairs with chosen reward > rejected reward.
+    pub rewards_accuracies: f64,
+    /// Per-pair τ (1 for the non-adaptive methods).
+    pub tau: Vec<f64>,
+}
+
+impl DpoConfig {
+    /// Validates into a [`DpoLoss`].
+    ///
+    /// # Errors
+    /// A [`DpoConfigError`] naming the offending value.
+    pub fn build(self) -> Result<DpoLoss, DpoConfigError> {
+        if !(self.beta.is_finite() && self.beta > 0.0) {
+            return Err(DpoConfigError::Beta { value: self.beta });
+        }
+        if !(self.label_smoothing >= 0.0 && self.label_smoothing < 0.5) {
+            return Err(DpoConfigError::LabelSmoothing { value: self.label_smoothing });
+        }
+        let adaptive = match self.method {
+            DpoMethod::AdaDpo => Some(self.adaptive.with_regularizer(Regularizer::Linear).build()?),
+            DpoMethod::AdaDpoQuad => Some(self.adaptive.with_regularizer(Regularizer::Quadratic).build()?),
+            _ => None,
+        };
+        Ok(DpoLoss { config: self, adaptive })
+    }
+}
+
+impl DpoLoss {
+    /// The validated configuration.
+    pub fn config(&self) -> &DpoConfig {
+        &self.config
+    }
+
+    /// The mean loss over a batch and its metrics.
+    ///
+    /// # Shapes
+    /// - each input: `[N]` summed log-probabilities of the whole response; returns a `[1]` loss.
+    pub fn forward(
+        &self,
+        policy_chosen: Tensor<1>,
+        policy_rejected: Tensor<1>,
+        reference_chosen: Tensor<1>,
+        reference_rejected: Tensor<1>,
+    ) -> (Tensor<1>, DpoMetrics) {
+        let beta = self.config.beta;
+        let eps = self.config.label_smoothing;
+        let chosen = policy_chosen.sub(reference_chosen);
+        let rejected = policy_rejected.sub(reference_rejected);
+        let h = chosen.clone().sub(rejected.clone());
+        let n = h.dims()[0];
+        let mut tau = vec![1.0; n];
+        let loss = match self.config.method {
+            DpoMethod::Dpo => {
+                let z = h.mul_scalar(beta);
+                log_sigmoid(z.clone())
+                    .mul_scalar(-(1.0 - eps))
+                    .sub(log_sigmoid(z.neg()).mul_scalar(eps))
+                    .mean()
+            }
+            DpoMethod::Robust => {
+                let z = h.mul_scalar(beta);
+                log_sigmoid(z.clone())
+                    .mul_scalar(-(1.0 - eps))
+                    .add(log_sigmoid(z.neg()).mul_scalar(eps))
+                    .div_scalar(1.0 - 2.0 * eps)
+                    .mean()
+            }
+            DpoMethod::Ipo => h.sub_scalar(1.0 / (2.0 * beta)).powi_scalar(2).mean(),
+            DpoMethod::Slic => relu(h.mul_scalar(-beta).add_scalar(1.0)).mean(),
+            DpoMethod::AdaDpo | DpoMethod::AdaDpoQuad => {
+                let adaptive = self.adaptive.expect("adaptive methods carry an AdaptiveLoss");
+                let (loss, t) = adaptive.tensor_loss(h.mul_scalar(beta));
+                tau = t;
+                loss
+            }
+        };
+        let chosen = to_host(&chosen);
+        let rejected = to_host(&rejected);
+        let nf = n.max(1) as f64;
+        let mean = |v: &[f64]| beta * v.iter().sum::<f64>() / nf;
+        let metrics = DpoMetrics {
+            rewards_chosen: mean(&chosen),
+            rewards_rejected: mean(&rejected),
+            rewards_margins: mean(&chosen) - mean(&rejected),
+            rewards_accuracies: chosen.iter().zip(&rejected).filter(|(c, r)| c > r).count() as f64 / nf,
+            tau,
+        };
+        (loss, metrics)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use burn::tensor::Device;
+
+    use super::*;
+    use crate::loss::{constant_like, math};
+
+    fn t(values: &[f64], device: &Device) -> Tensor<1> {
+        constant_like(values.to_vec(), &Tensor::<1>::zeros([1], device))
+    }
+
+    /// Each method's loss equals its scalar formula at `h = (πc - rc) - (πr - rr)`.
+    #[test]
+    fn each_method_matches_its_formula() {
+        let device = Device::flex();
+        let (pc, pr, rc, rr) =
+            ([-4.0, -9.0, -2.0], [-6.0, -3.0, -2.5], [-5.0, -8.0, -2.2], [-5.5, -4.0, -2.4]);
+        let h: Vec<f64> = (0..3).map(|i| (pc[i] - rc[i]) - (pr[i] - rr[i])).collect();
+        let (beta, eps) = (0.5, 0.1);
+        let adaptive = AdaptiveConfig::default().with_solver(TauSolver::Exact);
+        type Formula = Box<dyn Fn(f64) -> f64>;
+        let cases: [(DpoMethod, Formula); 6] = [
+            (
+                DpoMethod::Dpo,
+                Box::new(|x| -(1.0 - eps) * math::log_sigmoid(beta * x) - eps * math::log_sigmoid(-beta * x)),
+            ),
+            (
+                DpoMethod::Robust,
+                Box::new(|x| {
+                    (-(1.0 - eps) * math::log_sigmoid(beta * x) + eps * math::log_sigmoid(-beta * x))
+                        / (1.0 - 2.0 * eps)
+                }),
+            ),
+            (DpoMethod::Ipo, Box::new(|x| (x - 1.0 / (2.0 * beta)).powi(2))),
+            (DpoMethod::Slic, Box::new(|x| (1.0 - beta * x).max(0.0))),
+            (
+                DpoMethod::AdaDpo,
+                Box::new(|x| {
+                    let l = adaptive.build().unwrap();
+                    l.value(beta * x, l.solve(beta * x).tau)
+                }),
+            ),
+            (
+                DpoMethod::AdaDpoQuad,
+                Box::new(|x| {
+                    let l = adaptive.with_regularizer(Regularizer::Quadratic).build().unwrap();
+                    l.value(beta * x, l.solve(beta * x).tau)
+                }),
+            ),
+        ];
+        for (method, formula) in cases {
+            let loss = DpoConfig { method, beta, label_smoothing: eps, adaptive }.build().unwrap();
+            let (l, m) = loss.forward(t(&pc, &device), t(&pr, &device), t(&rc, &device), t(&rr, &device));
+            let want = h.iter().map(|&x| formula(x)).sum::<f64>() / 3.0;
+            let got = to_host(&l)[0];
+            assert!((got - want).abs() < 1e-5 * want.abs().max(1.0), "{method:?}: {got} vs {want}");
+            assert_eq!(m.tau.len(), 3);
+        }
+    }
+
+    #[test]
+    fn metrics_are_the_reference_trainers() {
+        let device = Device::flex();
+        let loss = DpoConfig { method: DpoMethod::Dpo, ..DpoConfig::default() }.build().unwrap();
+        let (_, m) = loss.forward(
+            t(&[-1.0, -2.0], &device),
+            t(&[-3.0, -1.0], &device),
+            t(&[-2.0, -2.0], &device),
+            t(&[-2.0, -2.0], &device),
+        );
+        // chosen log-ratios (1, 0), rejected (-1, 1), β = 0.1.
+        assert!((m.rewards_chosen - 0.05).abs() < 1e-7);
+        assert!((m.rewards_rejected - 0.0).abs() < 1e-7);
+        assert!((m.rewards_margins - 0.05).abs() < 1e-7);
+        assert_eq!(m.rewards_accuracies, 0.5);
+        assert_eq!(m.tau, vec![1.0, 1.0]);
+    }
+
+    #[test]
+    fn invalid_beta_and_smoothing_are_named() {
+        let e = DpoConfig { beta: 0.0, ..DpoConfig::default() }.build().unwrap_err();
+        assert_eq!(e.to_string(), "beta = 0 must be a finite number > 0");
+        let e = DpoConfig { label_smoothing: 0.5, ..DpoConfig::default() }.build().unwrap_err();
+        assert!(e.to_string().contains("label_smoothing = 0.5"));
+        let e = DpoConfig {
+            adaptive: AdaptiveConfig { tau0: -1.0, ..AdaptiveConfig::default() },
+            ..DpoConfig::default()
+        }
+        .build()
+        .unwrap_err();
+        assert!(e.to_string().contains("tau0 = -1"));
+    }
+}

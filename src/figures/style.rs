@@ -1,0 +1,58 @@
+//! Shared look of every figure: the embedded font, sizes, colours, and PNG+SVG output.
+
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::results::{ResultsError, with_atomic_path, write_atomic};
+
+/// DejaVu Sans, shipped in the crate so text renders with no system font libraries.
+static FONT: &[u8] = include_bytes!("DejaVuSans.ttf");
+
+/// The family name every figure uses.
+pub const FAMILY: &str = "sans-serif";
+
+/// Registers the embedded font with plotters (idempotent).
+pub fn register_fonts() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        for style in [FontStyle::Normal, FontStyle::Bold, FontStyle::Italic, FontStyle::Oblique] {
+            plotters::style::register_font(FAMILY, style, FONT)
+                .unwrap_or_else(|_| panic!("the embedded DejaVu Sans is a valid font"));
+        }
+    });
+}
+
+/// Colour of the baseline (Pref, DPO, cross-entropy) in every figure.
+pub const BASELINE: RGBColor = RGBColor(0x1f, 0x77, 0xb4);
+/// Colour of the adaptive method (Ada-Pref, Ada-DPO) in every figure.
+pub const ADAPTIVE: RGBColor = RGBColor(0xd6, 0x27, 0x28);
+
+/// A figure that can draw itself on any plotters backend.
+pub trait Plot {
+    /// Draws the whole figure on `root`.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
+}
+
+/// Renders `plot` to `<stem>.png` and `<stem>.svg`, atomically, and returns both paths.
+pub fn render_png_svg(stem: &Path, size: (u32, u32), plot: &impl Plot) -> Result<Vec<PathBuf>, ResultsError> {
+    register_fonts();
+    let png = stem.with_extension("png");
+    let svg = stem.with_extension("svg");
+    let plot_err = |path: &Path, message: String| ResultsError::Plot { path: path.to_path_buf(), message };
+    with_atomic_path(&png, |tmp| {
+        let root = BitMapBackend::new(tmp, size).into_drawing_area();
+        plot.draw(&root).map_err(|m| plot_err(&png, m))?;
+        root.present().map_err(|e| plot_err(&png, e.to_string()))
+    })?;
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
+        plot.draw(&root).map_err(|m| plot_err(&svg, m))?;
+        root.present().map_err(|e| plot_err(&svg, e.to_string()))?;
+    }
+    write_atomic(&svg, text.as_bytes())?;
+    Ok(vec![png, svg])
+}

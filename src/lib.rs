@@ -1,0 +1,29 @@
+//! # adapref
+//!
+//! Reference implementation of *Adaptive Preference Scaling for Reinforcement Learning with
+//! Human Feedback* (Hong, Li, Bukharin, Li, Jiang, Yang, Zhao, 2024): Ada-Pref and Ada-DPO.
+//!
+//! Each pair of a preference data set gets its own scaling factor τ, the Lagrange multiplier
+//! of a KL-constrained DRO problem (eq. 3–4). For a learned reward difference
+//! `d = r(z_w) - r(z_l)` the per-pair loss is `-τ log σ(d/τ) + (ρ0 - ln 2) τ`, minimised over
+//! `τ ∈ [τ0, τmax]` before every model update; τ is then held fixed, so the model sees the
+//! gradient `-σ(-d/τ) ∇d`.
+//!
+//! ## Architecture (see `ARCHITECTURE.md`)
+//!
+//! | module | what | paper |
+//! |---|---|---|
+//! | [`loss`] | Bradley–Terry, the adaptive loss (linear, quadratic), τ solvers, batch and tensor forms | §3.2–3.4, §3.6, App. A |
+//! | [`dpo`] | DPO, cDPO, robust DPO, IPO, SLiC-HF, Ada-DPO, Ada-DPO-Quad on log-probabilities | §3.5 |
+//! | [`figures`] | one function per paper figure (plotters), frames in parquet | Figures 1–8 |
+//! | [`results`] | polars frames written atomically with their provenance | — |
+//! | [`cli`] | the `adapref` command (`figures`, `tau`) | — |
+//!
+//! Later modules (preference teachers, reward model, environments, PPO, the RLHF loop, the
+//! language experiments) are added by the issues that give them content.
+
+pub mod cli;
+pub mod dpo;
+pub mod figures;
+pub mod loss;
+pub mod results;

@@ -1,0 +1,131 @@
+//! Results as polars frames in parquet, written atomically, each carrying the config that made it.
+//!
+//! The provenance (a JSON document: the config, the crate version) is stored in the parquet
+//! file's key-value metadata under the key [`PROVENANCE_KEY`].
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use polars::prelude::*;
+
+/// Parquet key-value metadata key holding a result's provenance JSON.
+pub const PROVENANCE_KEY: &str = "adapref";
+
+/// A failure to write or read a result file.
+#[derive(Debug, thiserror::Error)]
+pub enum ResultsError {
+    /// Filesystem error on a named path.
+    #[error("{path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    /// Polars failed to encode or decode a frame.
+    #[error("{path}: {source}")]
+    Polars { path: PathBuf, source: PolarsError },
+    /// A plot backend failed.
+    #[error("{path}: plotting failed: {message}")]
+    Plot { path: PathBuf, message: String },
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> ResultsError + '_ {
+    move |source| ResultsError::Io { path: path.to_path_buf(), source }
+}
+
+/// Writes `bytes` to `path` atomically: a sibling temporary file, fsync, then rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ResultsError> {
+    with_atomic_path(path, |tmp| {
+        let mut f = fs::File::create(tmp).map_err(io_err(tmp))?;
+        f.write_all(bytes).map_err(io_err(tmp))?;
+        f.sync_all().map_err(io_err(tmp))
+    })
+}
+
+/// Runs `write` on a temporary sibling of `path` (same extension), then renames it over `path`.
+/// On error the temporary file is removed and `path` is left as it was.
+pub fn with_atomic_path(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), ResultsError>,
+) -> Result<(), ResultsError> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        fs::create_dir_all(dir).map_err(io_err(dir))?;
+    }
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{}.partial.{name}", std::process::id()));
+    let result = write(&tmp).and_then(|()| fs::rename(&tmp, path).map_err(io_err(path)));
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Writes `df` to `path` as parquet, atomically, with `provenance` (JSON) in its metadata.
+pub fn write_parquet(
+    df: &mut DataFrame,
+    path: &Path,
+    provenance: &serde_json::Value,
+) -> Result<(), ResultsError> {
+    with_atomic_path(path, |tmp| {
+        let file = fs::File::create(tmp).map_err(io_err(tmp))?;
+        let meta = KeyValueMetadata::from_static(vec![(PROVENANCE_KEY.to_string(), provenance.to_string())]);
+        ParquetWriter::new(file)
+            .with_key_value_metadata(Some(meta))
+            .finish(df)
+            .map_err(|source| ResultsError::Polars { path: tmp.to_path_buf(), source })?;
+        Ok(())
+    })
+}
+
+/// Reads a parquet result and its provenance (`Null` if it has none).
+pub fn read_parquet(path: &Path) -> Result<(DataFrame, serde_json::Value), ResultsError> {
+    let pol = |source| ResultsError::Polars { path: path.to_path_buf(), source };
+    let file = fs::File::open(path).map_err(io_err(path))?;
+    let mut reader = ParquetReader::new(file);
+    let provenance = reader
+        .get_metadata()
+        .map_err(pol)?
+        .key_value_metadata()
+        .iter()
+        .flatten()
+        .find(|kv| kv.key == PROVENANCE_KEY)
+        .and_then(|kv| kv.value.as_deref())
+        .and_then(|v| serde_json::from_str(v).ok())
+        .unwrap_or(serde_json::Value::Null);
+    let df = reader.finish().map_err(pol)?;
+    Ok((df, provenance))
+}
+
+/// The values of a float column, for plotting.
+pub fn f64_column(df: &DataFrame, name: &str) -> PolarsResult<Vec<f64>> {
+    Ok(df.column(name)?.f64()?.into_no_null_iter().collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parquet_round_trips_frame_and_provenance() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("sub/x.parquet");
+        let mut df = df!("a" => [1.0, 2.5], "b" => ["p", "q"]).unwrap();
+        let prov = serde_json::json!({"config": {"rho0": 0.1}});
+        write_parquet(&mut df, &path, &prov).unwrap();
+        let (back, p) = read_parquet(&path).unwrap();
+        assert!(back.equals(&df));
+        assert_eq!(p, prov);
+        assert_eq!(fs::read_dir(path.parent().unwrap()).unwrap().count(), 1, "no temporary left behind");
+    }
+
+    #[test]
+    fn failed_write_leaves_previous_file_intact() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("y.txt");
+        write_atomic(&path, b"old").unwrap();
+        let err = with_atomic_path(&path, |tmp| {
+            fs::write(tmp, b"half").unwrap();
+            Err(ResultsError::Plot { path: tmp.to_path_buf(), message: "boom".into() })
+        });
+        assert!(err.is_err());
+        assert_eq!(fs::read(&path).unwrap(), b"old");
+        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+}
