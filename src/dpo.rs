@@ -204,7 +204,7 @@ mod tests {
         let h: Vec<f64> = (0..3).map(|i| (pc[i] - rc[i]) - (pr[i] - rr[i])).collect();
         let (beta, eps) = (0.5, 0.1);
         let adaptive = AdaptiveConfig::default().with_solver(TauSolver::Exact);
-        type Formula = Box<dyn Fn(f64) -> f64>;
+        type Formula<'a> = Box<dyn Fn(f64) -> f64 + 'a>;
         let cases: [(DpoMethod, Formula); 6] = [
             (
                 DpoMethod::Dpo,

@@ -100,3 +100,51 @@ proptest! {
         }
     }
 }
+
+/// The paper's projected Newton written with libm's `exp` and `ln_1p`: the reference the
+/// vectorised kernels must match.
+fn libm_newton(d: f64, tau0: f64, hi: f64, rho0: f64, quad: bool, iters: u32) -> f64 {
+    let ln2 = std::f64::consts::LN_2;
+    let mut tau = 1.0f64.max(tau0).min(hi);
+    for _ in 0..iters {
+        let u = d / tau;
+        let a = u.abs();
+        let e = (-a).exp();
+        let q = 1.0 / (1.0 + e);
+        let entropy = e.ln_1p() + a * e * q;
+        let curv = e * q * q * u * u / tau;
+        let (g, h) = if quad {
+            (entropy - ln2 + 2.0 * rho0 * tau, curv + 2.0 * rho0)
+        } else {
+            (entropy - ln2 + rho0, curv)
+        };
+        tau = (tau - g / h).max(tau0).min(hi);
+    }
+    tau
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+    /// Speed never costs accuracy: the batched, vectorised τ, and the loss and gradient at it,
+    /// stay within 1e-12 relative of the same math done with libm (the issue asks for 1e-9).
+    #[test]
+    fn vectorised_newton_matches_libm_reference(
+        ds in proptest::collection::vec(prop_oneof![-30.0f64..30.0, -1e3f64..1e3], 1..600),
+        rho0 in 0.01f64..0.12, iters in 1u32..6, quad in any::<bool>(),
+    ) {
+        let loss = if quad { quadratic(0.1, rho0) } else { linear(0.1, 5.0, rho0) };
+        let loss = loss.config().with_solver(TauSolver::Newton { iters, tau_init: 1.0 }).build().unwrap();
+        let (_, hi) = loss.domain();
+        let batch = loss.batch_loss(&ds);
+        for (i, &d) in ds.iter().enumerate() {
+            let want = libm_newton(d, 0.1, hi, rho0, quad, iters);
+            let got = batch.tau[i];
+            prop_assert!((got - want).abs() <= 1e-12 * want, "d = {d}: τ {got} vs libm {want}");
+            let (l_got, l_want) = (loss.value(d, got), loss.value(d, want));
+            prop_assert!((l_got - l_want).abs() <= 1e-12 * l_want.abs().max(1e-300));
+            let (g_got, g_want) = (loss.grad_d(d, got), loss.grad_d(d, want));
+            prop_assert!((g_got - g_want).abs() <= 1e-12 * g_want.abs());
+        }
+    }
+}

@@ -5,6 +5,7 @@ use std::f64::consts::LN_2;
 use serde::{Deserialize, Serialize};
 
 use super::config::{AdaptiveConfig, ConfigError, Regularizer, TauSolver};
+use super::kernels::{self, StepParams};
 use super::math::{logit_terms, sigmoid, softplus};
 use super::root::{Root, safeguarded_root};
 
@@ -163,14 +164,14 @@ impl AdaptiveLoss {
     /// `(∂ℓ/∂τ, ∂²ℓ/∂τ²)` from one `exp` and one `log1p`.
     #[inline]
     pub fn grad_hess_tau(&self, d: f64, tau: f64) -> (f64, f64) {
-        let u = d / tau;
-        let t = logit_terms(u);
-        let rho0 = self.config.rho0;
-        let curv = t.variance * u * u / tau;
         match self.config.regularizer {
-            Regularizer::Linear => (t.entropy - LN_2 + rho0, curv),
-            Regularizer::Quadratic => (t.entropy - LN_2 + 2.0 * rho0 * tau, curv + 2.0 * rho0),
+            Regularizer::Linear => kernels::grad_hess::<false>(self.config.rho0, d, tau),
+            Regularizer::Quadratic => kernels::grad_hess::<true>(self.config.rho0, d, tau),
         }
+    }
+
+    pub(super) fn step_params(&self) -> StepParams {
+        StepParams { tau0: self.config.tau0, hi: self.hi, rho0: self.config.rho0 }
     }
 
     /// One projected Newton step (eq. 8–9): `Π_Ω[τ - ℓ'(τ)/ℓ''(τ)]`.
@@ -181,8 +182,10 @@ impl AdaptiveLoss {
     /// gradient is never 0 where the Hessian underflows to 0, so the step is never NaN.
     #[inline]
     pub fn newton_step(&self, d: f64, tau: f64) -> f64 {
-        let (g, h) = self.grad_hess_tau(d, tau);
-        (tau - g / h).max(self.config.tau0).min(self.hi)
+        match self.config.regularizer {
+            Regularizer::Linear => kernels::newton_step::<false>(self.step_params(), d, tau),
+            Regularizer::Quadratic => kernels::newton_step::<true>(self.step_params(), d, tau),
+        }
     }
 
     /// Solves τ for one pair with the configured solver, reporting what it did.

@@ -2,6 +2,7 @@
 
 use super::AdaptiveLoss;
 use super::config::{Regularizer, TauSolver};
+use super::kernels;
 
 /// Mean loss over a batch and what a training loop needs from it.
 #[derive(Clone, Debug, PartialEq)]
@@ -17,8 +18,8 @@ pub struct BatchLoss {
 impl AdaptiveLoss {
     /// Writes the configured solver's τ for every `d[i]` into `tau[i]`.
     ///
-    /// The hot path: branch-free loops with no per-pair reports (use [`AdaptiveLoss::solve`]
-    /// for those). Results are bit-identical to [`AdaptiveLoss::solve`].
+    /// The hot path: branch-free, vectorised loops with no per-pair reports (use
+    /// [`AdaptiveLoss::solve`] for those). Results are bit-identical to [`AdaptiveLoss::solve`].
     ///
     /// # Panics
     /// If the slices differ in length.
@@ -43,14 +44,12 @@ impl AdaptiveLoss {
                     *t = self.solve_exact(x).tau;
                 }
             }
-            (TauSolver::Newton { iters, tau_init }, _) => {
+            (TauSolver::Newton { iters, tau_init }, regularizer) => {
                 let start = tau_init.max(lo).min(hi);
-                for (t, &x) in tau.iter_mut().zip(d) {
-                    let mut s = start;
-                    for _ in 0..iters {
-                        s = self.newton_step(x, s);
-                    }
-                    *t = s;
+                let p = self.step_params();
+                match regularizer {
+                    Regularizer::Linear => kernels::newton_batch::<false>(p, iters, start, d, tau),
+                    Regularizer::Quadratic => kernels::newton_batch::<true>(p, iters, start, d, tau),
                 }
             }
         }

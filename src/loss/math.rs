@@ -52,11 +52,8 @@ pub(crate) struct LogitTerms {
 
 #[inline]
 pub(crate) fn logit_terms(u: f64) -> LogitTerms {
-    let a = u.abs();
-    let e = (-a).exp();
-    let q = 1.0 / (1.0 + e);
-    let small = e * q; // σ(-a)
-    LogitTerms { entropy: e.ln_1p() + a * small, variance: small * q }
+    let (entropy, variance) = super::kernels::entropy_variance(u);
+    LogitTerms { entropy, variance }
 }
 
 /// `ln 2 - H(σ(u))`, the KL divergence `KL(σ(u) ‖ 1/2)` in nats.

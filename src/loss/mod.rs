@@ -18,6 +18,7 @@
 mod adaptive;
 mod batch;
 mod config;
+mod kernels;
 pub mod math;
 mod root;
 mod tensor;
