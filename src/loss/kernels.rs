@@ -130,13 +130,20 @@ fn newton_batch_body<const QUAD: bool>(p: StepParams, iters: u32, start: f64, d:
 }
 
 #[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn newton_batch_avx512<const QUAD: bool>(p: StepParams, iters: u32, start: f64, d: &[f64], tau: &mut [f64]) {
+    newton_batch_body::<QUAD>(p, iters, start, d, tau)
+}
+
+#[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn newton_batch_avx2<const QUAD: bool>(p: StepParams, iters: u32, start: f64, d: &[f64], tau: &mut [f64]) {
     newton_batch_body::<QUAD>(p, iters, start, d, tau)
 }
 
-/// K projected Newton steps from `start` for every pair. Uses AVX2 (4 lanes) when the CPU has
-/// it, SSE2 (2 lanes) otherwise; no FMA contraction, so both give the same bits.
+/// K projected Newton steps from `start` for every pair. Uses AVX-512 (8 lanes) or AVX2
+/// (4 lanes) when the CPU has them, SSE2 (2 lanes) otherwise. The kernels contain no fused
+/// multiply-add, so every path performs the same IEEE operations and gives the same bits.
 pub(crate) fn newton_batch<const QUAD: bool>(
     p: StepParams,
     iters: u32,
@@ -144,6 +151,11 @@ pub(crate) fn newton_batch<const QUAD: bool>(
     d: &[f64],
     tau: &mut [f64],
 ) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx512f") {
+        // SAFETY: the CPU supports AVX-512F, checked just above.
+        return unsafe { newton_batch_avx512::<QUAD>(p, iters, start, d, tau) };
+    }
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2, checked just above.
@@ -188,17 +200,81 @@ mod tests {
     }
 
     #[test]
-    fn batched_newton_equals_stepping_each_pair() {
-        let p = StepParams { tau0: 0.1, hi: 5.0, rho0: 0.1 };
-        let d: Vec<f64> = (0..1500).map(|i| (i as f64 - 700.0) * 0.013).collect();
-        let mut tau = vec![0.0; d.len()];
-        newton_batch::<false>(p, 3, 1.0, &d, &mut tau);
-        for (&x, &t) in d.iter().zip(&tau) {
-            let mut s = 1.0;
-            for _ in 0..3 {
-                s = newton_step::<false>(p, x, s);
+    fn every_simd_path_equals_stepping_each_pair() {
+        let d: Vec<f64> = (0..1500).map(|i| (i as f64 - 700.0) * 0.013).chain([0.0, 1e6, -1e6]).collect();
+        for (quad, p) in [
+            (false, StepParams { tau0: 0.1, hi: 5.0, rho0: 0.1 }),
+            (true, StepParams { tau0: 0.1, hi: f64::INFINITY, rho0: 0.3 }),
+        ] {
+            let scalar: Vec<f64> = d
+                .iter()
+                .map(|&x| {
+                    let mut s = 1.0;
+                    for _ in 0..3 {
+                        s = if quad { newton_step::<true>(p, x, s) } else { newton_step::<false>(p, x, s) };
+                    }
+                    s
+                })
+                .collect();
+            let run = |f: &dyn Fn(&mut [f64])| {
+                let mut tau = vec![0.0; d.len()];
+                f(&mut tau);
+                tau
+            };
+            let mut paths: Vec<(&str, Vec<f64>)> = vec![(
+                "dispatch",
+                run(&|t| {
+                    if quad {
+                        newton_batch::<true>(p, 3, 1.0, &d, t)
+                    } else {
+                        newton_batch::<false>(p, 3, 1.0, &d, t)
+                    }
+                }),
+            )];
+            paths.push((
+                "baseline",
+                run(&|t| {
+                    if quad {
+                        newton_batch_body::<true>(p, 3, 1.0, &d, t)
+                    } else {
+                        newton_batch_body::<false>(p, 3, 1.0, &d, t)
+                    }
+                }),
+            ));
+            #[cfg(target_arch = "x86_64")]
+            {
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: AVX2 is available.
+                    paths.push((
+                        "avx2",
+                        run(&|t| unsafe {
+                            if quad {
+                                newton_batch_avx2::<true>(p, 3, 1.0, &d, t)
+                            } else {
+                                newton_batch_avx2::<false>(p, 3, 1.0, &d, t)
+                            }
+                        }),
+                    ));
+                }
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    // SAFETY: AVX-512F is available.
+                    paths.push((
+                        "avx512",
+                        run(&|t| unsafe {
+                            if quad {
+                                newton_batch_avx512::<true>(p, 3, 1.0, &d, t)
+                            } else {
+                                newton_batch_avx512::<false>(p, 3, 1.0, &d, t)
+                            }
+                        }),
+                    ));
+                }
             }
-            assert_eq!(s.to_bits(), t.to_bits(), "d = {x}");
+            for (name, tau) in paths {
+                for i in 0..d.len() {
+                    assert_eq!(tau[i].to_bits(), scalar[i].to_bits(), "{name}, quad {quad}, d = {}", d[i]);
+                }
+            }
         }
     }
 }
