@@ -32,6 +32,72 @@ pub enum Command {
     /// Reads reward differences from the arguments, or one per line from standard input when
     /// none are given. Put negative values after `--` or directly (`adapref tau -- -2 0.5`).
     Tau(TauArgs),
+    /// Run a locomotion environment under a fixed policy and report returns, reward terms and speed.
+    Env(EnvArgs),
+}
+
+/// Options of `adapref env`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct EnvArgs {
+    /// Task.
+    #[arg(long, value_enum)]
+    pub name: crate::envs::EnvName,
+    /// Environment steps to run (episodes reset automatically).
+    #[arg(long, default_value_t = 10_000)]
+    pub steps: usize,
+    /// Seed of the reset noise and of the random policy.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Policy: uniform random actions or zero torque.
+    #[arg(long, value_enum, default_value = "random")]
+    pub policy: crate::envs::CheckPolicy,
+    /// Output: a readable summary or one JSON object.
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: EnvFormat,
+}
+
+/// Output format of `adapref env`.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum EnvFormat {
+    /// Readable summary.
+    Table,
+    /// One JSON object (`obs_dim`, `act_dim`, `steps`, `episodes`, `episode_returns`, …).
+    Json,
+}
+
+/// Runs `adapref env`, writing to `out`.
+pub fn run_env(args: &EnvArgs, out: &mut impl Write) -> Result<(), String> {
+    let r = crate::envs::run_policy(args.name, args.steps, args.seed, args.policy);
+    let text = match args.format {
+        EnvFormat::Json => serde_json::to_string(&r).expect("report serialises") + "\n",
+        EnvFormat::Table => {
+            let mean =
+                |v: &[f64]| if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 };
+            let lens: Vec<f64> = r.episode_lengths.iter().map(|&l| l as f64).collect();
+            let t = &r.reward_terms;
+            format!(
+                "{} (obs {}, act {}): {} steps, {} episodes ({} terminated, {} truncated)\n\
+                 mean episode return {:.2}, mean length {:.1}\n\
+                 mean reward terms per step: alive {:.4}, progress {:.4}, electricity {:.4}, joints_at_limit {:.4}\n\
+                 {:.0} steps/s\n",
+                r.env.as_str(),
+                r.obs_dim,
+                r.act_dim,
+                r.steps,
+                r.episodes,
+                r.terminated,
+                r.truncated,
+                mean(&r.episode_returns),
+                mean(&lens),
+                t.alive,
+                t.progress,
+                t.electricity,
+                t.joints_at_limit,
+                r.steps_per_sec
+            )
+        }
+    };
+    out.write_all(text.as_bytes()).map_err(|e| format!("writing output: {e}"))
 }
 
 /// Options of `adapref figures`.
@@ -224,6 +290,7 @@ pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
     let result = match cli.command.unwrap_or(Command::Figures(FiguresArgs::default())) {
         Command::Figures(a) => run_figures(&a),
         Command::Tau(a) => run_tau(&a, std::io::stdin().lock(), &mut std::io::stdout().lock()),
+        Command::Env(a) => run_env(&a, &mut std::io::stdout().lock()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -24,6 +24,8 @@
 
 pub mod cli;
 pub mod dpo;
+pub mod envs;
 pub mod figures;
 pub mod loss;
 pub mod results;
+pub mod rng;

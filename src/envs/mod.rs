@@ -1,0 +1,152 @@
+//! Locomotion environments on rapier3d to PyBullet's definitions (Section 5.1; SPEC §2):
+//! HalfCheetah, Ant and Hopper, with the PyBullet observation, reward terms, alive and
+//! termination rules, a 1000-step time limit kept apart from termination, and a vector of
+//! environments with auto-reset.
+//!
+//! ```
+//! use adapref::envs::{Env, EnvName, make};
+//! let mut env = make(EnvName::Hopper);
+//! let obs = env.reset(Some(0));
+//! assert_eq!(obs.len(), 15);
+//! let step = env.step(&[0.0; 3]).unwrap();
+//! assert!(step.reward.is_finite());
+//! ```
+
+mod locomotion;
+pub mod robots;
+mod runner;
+mod vec_env;
+
+use serde::{Deserialize, Serialize};
+
+pub use locomotion::{Locomotion, Physics, Snapshot};
+pub use runner::{CheckPolicy, RunReport, run_policy};
+pub use vec_env::{VecEnv, VecStep};
+
+/// Environment step length, s: 4 PyBullet substeps of 0.0165/4.
+pub const DT: f64 = 0.0165;
+/// Time limit, steps per episode.
+pub const MAX_EPISODE_STEPS: usize = 1000;
+/// Bound of every observation entry (PyBullet clips to ±5).
+pub const OBS_CLIP: f64 = 5.0;
+
+/// The three tasks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum EnvName {
+    /// PyBullet HalfCheetahBulletEnv: obs 26, act 6, never terminates.
+    HalfCheetah,
+    /// PyBullet AntBulletEnv: obs 28, act 8.
+    Ant,
+    /// PyBullet HopperBulletEnv: obs 15, act 3.
+    Hopper,
+}
+
+impl EnvName {
+    /// All tasks, in the paper's order.
+    pub const ALL: [EnvName; 3] = [EnvName::HalfCheetah, EnvName::Ant, EnvName::Hopper];
+
+    /// The robot definition.
+    pub fn robot(self) -> robots::Robot {
+        match self {
+            EnvName::HalfCheetah => robots::half_cheetah(),
+            EnvName::Ant => robots::ant(),
+            EnvName::Hopper => robots::hopper(),
+        }
+    }
+
+    /// The kebab-case name used on the command line and in results.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            EnvName::HalfCheetah => "half-cheetah",
+            EnvName::Ant => "ant",
+            EnvName::Hopper => "hopper",
+        }
+    }
+}
+
+/// A new environment of the named task.
+pub fn make(name: EnvName) -> Locomotion {
+    Locomotion::new(name.robot())
+}
+
+/// Observation and action spaces.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EnvSpec {
+    /// Task name.
+    pub name: String,
+    /// Observation length.
+    pub obs_dim: usize,
+    /// Action length.
+    pub act_dim: usize,
+    /// Every action entry is meant to lie in `[act_low, act_high]` (torque = max · clip(a, -1, 1)).
+    pub act_low: f64,
+    /// Upper action bound.
+    pub act_high: f64,
+    /// Observations lie in `[-obs_clip, obs_clip]`.
+    pub obs_clip: f64,
+    /// Steps before truncation.
+    pub max_episode_steps: usize,
+}
+
+/// PyBullet's per-step reward terms; the reward is their sum.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RewardTerms {
+    /// +1 while the alive condition holds, -1 otherwise.
+    pub alive: f64,
+    /// Decrease of the distance to the target (x = 1000) divided by the step length.
+    pub progress: f64,
+    /// `-2.0 · mean|a · 0.1 q̇| - 0.1 · mean(a²)`.
+    pub electricity: f64,
+    /// `-0.1 · #(|q_scaled| > 0.99)`.
+    pub joints_at_limit: f64,
+}
+
+impl RewardTerms {
+    /// The reward: the sum of the terms.
+    pub fn total(&self) -> f64 {
+        self.alive + self.progress + self.electricity + self.joints_at_limit
+    }
+}
+
+/// What one step returns.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Step {
+    /// The next observation.
+    pub obs: Vec<f64>,
+    /// The true reward (sum of `terms`).
+    pub reward: f64,
+    /// Its terms, for logging.
+    pub terms: RewardTerms,
+    /// The episode ended in a terminal state (no bootstrapping).
+    pub terminated: bool,
+    /// The episode hit the time limit (bootstrap from `obs`).
+    pub truncated: bool,
+}
+
+/// A bad call to an environment.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum EnvError {
+    /// The action has the wrong length.
+    #[error("action has {got} entries; {env} expects {expected}")]
+    ActionLength { env: String, expected: usize, got: usize },
+    /// An action entry is NaN or infinite.
+    #[error("action[{index}] = {value} is not finite")]
+    ActionNotFinite { index: usize, value: f64 },
+    /// `step` after the episode ended, without `reset`.
+    #[error("the episode has ended (terminated or truncated); call reset before step")]
+    EpisodeOver,
+}
+
+/// A reinforcement-learning environment, gymnasium style.
+pub trait Env {
+    /// Spaces and limits.
+    fn spec(&self) -> &EnvSpec;
+    /// Starts an episode; `Some(seed)` reseeds the reset noise, `None` continues the stream.
+    fn reset(&mut self, seed: Option<u64>) -> Vec<f64>;
+    /// Applies an action for one step.
+    ///
+    /// # Errors
+    /// [`EnvError`] for a wrong-length or non-finite action, or a step after the episode ended.
+    fn step(&mut self, action: &[f64]) -> Result<Step, EnvError>;
+}

@@ -1,0 +1,244 @@
+//! The rapier3d locomotion environments keep PyBullet's contract: spaces, determinism,
+//! physical sanity, the reward terms, time-limit truncation, and loud errors on bad actions.
+
+use adapref::envs::{
+    CheckPolicy, Env, EnvError, EnvName, Locomotion, MAX_EPISODE_STEPS, Physics, VecEnv, make, run_policy,
+};
+use adapref::rng::Rng;
+
+#[test]
+fn observation_and_action_dimensions_are_pybullets() {
+    for (name, obs, act) in [(EnvName::HalfCheetah, 26, 6), (EnvName::Ant, 28, 8), (EnvName::Hopper, 15, 3)] {
+        let mut env = make(name);
+        assert_eq!((env.spec().obs_dim, env.spec().act_dim), (obs, act), "{name:?}");
+        assert_eq!((env.spec().act_low, env.spec().act_high, env.spec().obs_clip), (-1.0, 1.0, 5.0));
+        let o = env.reset(Some(1));
+        assert_eq!(o.len(), obs);
+        assert_eq!(env.step(&vec![0.0; act]).unwrap().obs.len(), obs);
+    }
+}
+
+#[test]
+fn same_seed_and_actions_give_bit_identical_trajectories() {
+    for name in EnvName::ALL {
+        let run = || {
+            let mut env = make(name);
+            let mut rng = Rng::new(9);
+            let mut trace = env.reset(Some(42));
+            for _ in 0..300 {
+                let a: Vec<f64> = (0..env.spec().act_dim).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
+                let s = env.step(&a).unwrap();
+                trace.extend(&s.obs);
+                trace.push(s.reward);
+                if s.terminated || s.truncated {
+                    trace.extend(env.reset(None));
+                }
+            }
+            trace.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+        };
+        assert_eq!(run(), run(), "{name:?}");
+    }
+    // A different seed gives a different start.
+    let (mut a, mut b) = (make(EnvName::Hopper), make(EnvName::Hopper));
+    assert_ne!(a.reset(Some(1)), b.reset(Some(2)));
+}
+
+#[test]
+fn zero_torque_hopper_falls_and_terminates_in_its_first_episode() {
+    let mut env = make(EnvName::Hopper);
+    env.reset(Some(0));
+    let steps = (1..=MAX_EPISODE_STEPS).find(|_| env.step(&[0.0; 3]).unwrap().terminated);
+    let steps = steps.expect("the hopper falls");
+    assert!(steps < 200, "terminated after {steps} steps");
+}
+
+/// Reported in the closing note: the Ant's resting torso height with zero torque.
+#[test]
+fn zero_torque_ant_settles_on_its_legs() {
+    let mut env = make(EnvName::Ant);
+    let z0 = 0.75;
+    env.reset(Some(0));
+    let mut heights = vec![];
+    for _ in 0..MAX_EPISODE_STEPS {
+        let s = env.step(&[0.0; 8]).unwrap();
+        assert!(!s.terminated, "the ant must not collapse");
+        heights.push(s.obs[0] + z0);
+    }
+    let last = &heights[900..];
+    let (lo, hi) = last.iter().fold((f64::MAX, f64::MIN), |(a, b), &z| (a.min(z), b.max(z)));
+    println!("ant resting torso height {lo:.4}..{hi:.4} m");
+    assert!(lo > 0.35 && hi < 0.75 && hi - lo < 1e-3, "settled between {lo} and {hi}");
+}
+
+#[test]
+fn half_cheetah_never_terminates() {
+    let r = run_policy(EnvName::HalfCheetah, 3000, 0, CheckPolicy::Random);
+    assert_eq!((r.terminated, r.truncated, r.episodes), (0, 3, 3));
+    assert!(r.episode_lengths.iter().all(|&l| l == MAX_EPISODE_STEPS));
+}
+
+/// 100k random-action steps per task: every value finite, and every joint within its range
+/// up to the overshoot of a joint driven into its stop: beyond the range by less than 0.5 rad
+/// ever and by more than 0.05 rad in less than `share` of joint-steps. Counted after the
+/// first 30 steps of an episode (PyBullet's reset puts some Ant and cheetah joints outside
+/// their ranges, and the limits pull them in). Measured at the default physics: HalfCheetah
+/// 2.4% of joint-steps beyond 0.05 rad (max 0.46 rad), Ant 0.39% (max 0.26), Hopper 0%
+/// (max 0.035); with 8 substeps: 0.46%, 0.006%, 0%.
+fn check_limits(physics: Physics, share_max: [f64; 3]) {
+    for (name, share_max) in EnvName::ALL.into_iter().zip(share_max) {
+        let mut env = Locomotion::with_physics(name.robot(), physics);
+        let limits: Vec<[f64; 2]> = env.robot().hinges().map(|(_, h)| h.range).collect();
+        let mut rng = Rng::new(3);
+        env.reset(Some(3));
+        let mut worst = vec![0.0f64; limits.len()];
+        let (mut counted, mut beyond) = (0usize, 0usize);
+        for _ in 0..100_000 {
+            let a: Vec<f64> = (0..env.spec().act_dim).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
+            let s = env.step(&a).unwrap();
+            assert!(s.obs.iter().all(|x| x.is_finite()) && s.reward.is_finite(), "{name:?}: {s:?}");
+            if env.elapsed() > 30 {
+                for (((q, qd), r), w) in env.joint_state().into_iter().zip(&limits).zip(&mut worst) {
+                    assert!(q.is_finite() && qd.is_finite());
+                    let v = (r[0] - q).max(q - r[1]);
+                    *w = w.max(v);
+                    counted += 1;
+                    beyond += usize::from(v > 0.05);
+                }
+            }
+            if s.terminated || s.truncated {
+                env.reset(None);
+            }
+        }
+        let share = beyond as f64 / counted as f64;
+        println!(
+            "{name:?}: worst joint-limit violation per joint {worst:.3?} rad; {:.3}% of joint-steps beyond 0.05 rad",
+            100.0 * share
+        );
+        let max = worst.iter().cloned().fold(0.0, f64::max);
+        assert!(max < 0.5, "{name:?}: a joint left its range by {max} rad");
+        assert!(share < share_max, "{name:?}: {share} of joint-steps beyond 0.05 rad");
+    }
+}
+
+#[test]
+fn random_actions_keep_values_finite_and_joints_within_limits() {
+    check_limits(Physics::default(), [0.03, 0.006, 0.001]);
+}
+
+#[test]
+fn finer_substeps_hold_the_cheetahs_limits_tighter() {
+    check_limits(Physics { substeps: 8, solver_iterations: 4 }, [0.006, 0.0005, 0.001]);
+}
+
+/// From a state where every joint is inside its range (reached with zero torque), one step of
+/// +1 on joint j moves that joint further in the positive direction than a zero-torque step.
+#[test]
+fn positive_torque_accelerates_its_joint_positively() {
+    for name in EnvName::ALL {
+        let n = make(name).spec().act_dim;
+        let limits: Vec<[f64; 2]> = make(name).robot().hinges().map(|(_, h)| h.range).collect();
+        let inside = |env: &adapref::envs::Locomotion| {
+            env.joint_state().iter().zip(&limits).all(|((q, _), r)| *q > r[0] + 0.05 && *q < r[1] - 0.05)
+        };
+        let mut probe = make(name);
+        probe.reset(Some(5));
+        let settle = (0..300).find(|_| inside(&probe) || probe.step(&vec![0.0; n]).is_err());
+        let settle = settle.unwrap_or_else(|| panic!("{name:?}: joints never all inside their ranges"));
+        let speed_after = |j: Option<usize>| {
+            let mut env = make(name);
+            env.reset(Some(5));
+            for _ in 0..settle {
+                env.step(&vec![0.0; n]).unwrap();
+            }
+            let mut a = vec![0.0; n];
+            if let Some(j) = j {
+                a[j] = 1.0;
+            }
+            env.step(&a).unwrap();
+            env.joint_state()
+        };
+        let base = speed_after(None);
+        for j in 0..n {
+            let pushed = speed_after(Some(j));
+            assert!(
+                pushed[j].0 > base[j].0 + 1e-3,
+                "{name:?} joint {j}: angle {} vs {}",
+                pushed[j].0,
+                base[j].0
+            );
+        }
+    }
+}
+
+#[test]
+fn progress_equals_forward_velocity_when_dragged() {
+    for name in EnvName::ALL {
+        let mut env = make(name);
+        env.reset(Some(0));
+        env.set_root_velocity_x(2.0);
+        let s = env.step(&vec![0.0; env.spec().act_dim]).unwrap();
+        assert!((s.terms.progress - 2.0).abs() < 0.15, "{name:?}: progress {}", s.terms.progress);
+    }
+}
+
+#[test]
+fn electricity_cost_is_zero_at_zero_action() {
+    for name in EnvName::ALL {
+        let r = run_policy(name, 500, 1, CheckPolicy::Zero);
+        assert_eq!(r.reward_terms.electricity, 0.0, "{name:?}");
+        let r = run_policy(name, 500, 1, CheckPolicy::Random);
+        assert!(r.reward_terms.electricity < 0.0, "{name:?}");
+    }
+}
+
+#[test]
+fn time_limit_truncates_and_does_not_terminate() {
+    let mut env = make(EnvName::HalfCheetah);
+    env.reset(Some(0));
+    for t in 1..=MAX_EPISODE_STEPS {
+        let s = env.step(&[0.0; 6]).unwrap();
+        assert!(!s.terminated);
+        assert_eq!(s.truncated, t == MAX_EPISODE_STEPS, "step {t}");
+    }
+    assert_eq!(env.step(&[0.0; 6]), Err(EnvError::EpisodeOver));
+}
+
+#[test]
+fn wrong_length_or_nan_action_is_an_error_not_a_clamp() {
+    let mut env = make(EnvName::Ant);
+    env.reset(Some(0));
+    let e = env.step(&[0.0; 7]).unwrap_err();
+    assert_eq!(e, EnvError::ActionLength { env: "ant".into(), expected: 8, got: 7 });
+    assert!(e.to_string().contains("7 entries") && e.to_string().contains("expects 8"));
+    let mut a = vec![0.0; 8];
+    a[3] = f64::NAN;
+    assert!(matches!(env.step(&a), Err(EnvError::ActionNotFinite { index: 3, .. })));
+    a[3] = f64::INFINITY;
+    assert!(env.step(&a).is_err());
+    // Large finite actions are PyBullet's: clipped for the torque.
+    a[3] = 7.0;
+    assert!(env.step(&a).is_ok());
+}
+
+#[test]
+fn vec_env_auto_resets_and_keeps_the_terminal_observation() {
+    let mut venv = VecEnv::new(EnvName::Hopper, 3);
+    let first = venv.reset(11);
+    assert_eq!(first.len(), 3);
+    assert_ne!(first[0], first[1], "envs get distinct seeds");
+    let mut ended = 0;
+    for _ in 0..200 {
+        let s = venv.step(&vec![vec![0.0; 3]; 3]).unwrap();
+        for i in 0..3 {
+            let done = s.terminated[i] || s.truncated[i];
+            assert_eq!(done, s.terminal_obs[i].is_some());
+            if done {
+                ended += 1;
+                assert_ne!(s.terminal_obs[i].as_ref().unwrap(), &s.obs[i], "new episode's obs is returned");
+                assert_eq!(s.obs[i][0], 0.0, "z - z0 is 0 at a reset");
+            }
+        }
+    }
+    assert!(ended >= 3);
+    assert!(venv.step(&vec![vec![0.0; 3]; 2]).is_err());
+}
