@@ -34,6 +34,75 @@ pub enum Command {
     Tau(TauArgs),
     /// Run a locomotion environment under a fixed policy and report returns, reward terms and speed.
     Env(EnvArgs),
+    /// Learnability check: random search over linear policies on the true reward, against the
+    /// zero-torque and random-action baselines.
+    Learnability(LearnabilityArgs),
+}
+
+/// Options of `adapref learnability`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct LearnabilityArgs {
+    /// Task.
+    #[arg(long, value_enum)]
+    pub name: crate::envs::EnvName,
+    /// ARS iterations.
+    #[arg(long, default_value_t = 40)]
+    pub iterations: usize,
+    /// Seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// N, perturbation directions per iteration.
+    #[arg(long, default_value_t = 8)]
+    pub directions: usize,
+    /// b, best directions kept per update.
+    #[arg(long, default_value_t = 4)]
+    pub top: usize,
+    /// α, step size.
+    #[arg(long, default_value_t = 0.02)]
+    pub step_size: f64,
+    /// ν, exploration noise.
+    #[arg(long, default_value_t = 0.03)]
+    pub noise: f64,
+    /// Write the report as JSON to this file (atomically).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Runs `adapref learnability`.
+pub fn run_learnability(args: &LearnabilityArgs) -> Result<(), String> {
+    if args.iterations == 0 || args.directions == 0 || args.top == 0 || args.top > args.directions {
+        return Err(format!(
+            "need iterations > 0 and 0 < top <= directions; got iterations {}, directions {}, top {}",
+            args.iterations, args.directions, args.top
+        ));
+    }
+    let config = crate::envs::ArsConfig {
+        iterations: args.iterations,
+        directions: args.directions,
+        top: args.top,
+        step_size: args.step_size,
+        noise: args.noise,
+        seed: args.seed,
+        ..Default::default()
+    };
+    let start = std::time::Instant::now();
+    let r = crate::envs::learnability(args.name, config, |it, ret| {
+        eprintln!("[{}] iteration {}/{}: return {ret:.1}", args.name.as_str(), it + 1, args.iterations)
+    });
+    println!(
+        "{}: learned {:.1}, zero torque {:.1}, random {:.1} ({} env steps, {:.0} s)",
+        args.name.as_str(),
+        r.learned_return,
+        r.zero_return,
+        r.random_return,
+        r.env_steps,
+        start.elapsed().as_secs_f64()
+    );
+    if let Some(path) = &args.out {
+        let text = serde_json::to_string_pretty(&r).expect("report serialises");
+        crate::results::write_atomic(path, text.as_bytes()).map_err(|e| e.to_string())?;
+    }
+    Ok(())
 }
 
 /// Options of `adapref env`.
@@ -54,6 +123,9 @@ pub struct EnvArgs {
     /// Output: a readable summary or one JSON object.
     #[arg(long, value_enum, default_value = "table")]
     pub format: EnvFormat,
+    /// Also write the first episode (at most 400 steps, every 4th frame) as an animated GIF.
+    #[arg(long)]
+    pub gif: Option<PathBuf>,
 }
 
 /// Output format of `adapref env`.
@@ -67,6 +139,17 @@ pub enum EnvFormat {
 
 /// Runs `adapref env`, writing to `out`.
 pub fn run_env(args: &EnvArgs, out: &mut impl Write) -> Result<(), String> {
+    if let Some(path) = &args.gif {
+        let mut env = crate::envs::make(args.name);
+        let mut rng = crate::rng::Rng::new(args.seed ^ 0xA5A5);
+        let random = args.policy == crate::envs::CheckPolicy::Random;
+        let n = crate::envs::Env::spec(&env).act_dim;
+        let policy =
+            |_: &[f64]| (0..n).map(|_| if random { rng.uniform_in(-1.0, 1.0) } else { 0.0 }).collect();
+        let frames =
+            crate::envs::render_gif(&mut env, args.seed, 400, 4, policy, path).map_err(|e| e.to_string())?;
+        eprintln!("wrote {} frames to {}", frames, path.display());
+    }
     let r = crate::envs::run_policy(args.name, args.steps, args.seed, args.policy);
     let text = match args.format {
         EnvFormat::Json => serde_json::to_string(&r).expect("report serialises") + "\n",
@@ -291,6 +374,7 @@ pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         Command::Figures(a) => run_figures(&a),
         Command::Tau(a) => run_tau(&a, std::io::stdin().lock(), &mut std::io::stdout().lock()),
         Command::Env(a) => run_env(&a, &mut std::io::stdout().lock()),
+        Command::Learnability(a) => run_learnability(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

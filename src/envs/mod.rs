@@ -13,6 +13,8 @@
 //! ```
 
 mod locomotion;
+mod random_search;
+mod render;
 pub mod robots;
 mod runner;
 mod vec_env;
@@ -20,6 +22,8 @@ mod vec_env;
 use serde::{Deserialize, Serialize};
 
 pub use locomotion::{Locomotion, Physics, Snapshot};
+pub use random_search::{ArsConfig, LearnabilityReport, learnability};
+pub use render::{render_gif, render_png};
 pub use runner::{CheckPolicy, RunReport, run_policy};
 pub use vec_env::{VecEnv, VecStep};
 

@@ -16,8 +16,8 @@ use std::f64::consts::{LN_2, LOG2_E};
 #[inline(always)]
 pub(crate) fn exp_nonpos(x: f64) -> f64 {
     const SHIFT: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52: adding it rounds to an integer.
-    const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
-    const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+    const LN2_HI: f64 = 0.693_147_180_369_123_8; // fdlibm: 0x3fe62e42fee00000
+    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10; // fdlibm: 0x3dea39ef35793c76
     let xc = x.max(-708.0);
     let t = xc * LOG2_E + SHIFT;
     let n = t - SHIFT;

@@ -1,0 +1,41 @@
+//! Environment steps per second, random actions, one core, auto-reset included (as a
+//! gymnasium loop does). Run: `cargo bench --bench env_step`.
+
+use std::hint::black_box;
+
+use adapref::envs::{Env, EnvName, make};
+use adapref::rng::Rng;
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+
+const STEPS: usize = 2000;
+
+fn bench(c: &mut Criterion) {
+    let mut group = c.benchmark_group("env_steps");
+    group.throughput(Throughput::Elements(STEPS as u64));
+    for name in EnvName::ALL {
+        let mut env = make(name);
+        let mut rng = Rng::new(0);
+        let n = env.spec().act_dim;
+        env.reset(Some(0));
+        let mut a = vec![0.0; n];
+        group.bench_function(name.as_str(), |b| {
+            b.iter(|| {
+                for _ in 0..STEPS {
+                    a.iter_mut().for_each(|x| *x = rng.uniform_in(-1.0, 1.0));
+                    let s = env.step(black_box(&a)).unwrap();
+                    if s.terminated || s.truncated {
+                        env.reset(None);
+                    }
+                }
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(10).warm_up_time(std::time::Duration::from_secs(1)).measurement_time(std::time::Duration::from_secs(4));
+    targets = bench
+}
+criterion_main!(benches);
