@@ -19,10 +19,10 @@
 //! | [`rng`] | a reproducible random stream per seed | — |
 //! | [`figures`] | one function per paper figure (plotters), frames in parquet | Figures 1–8 |
 //! | [`results`] | polars frames written atomically with their provenance | — |
-//! | [`cli`] | the `adapref` command (`figures`, `tau`) | — |
+//! | [`cli`] | the `adapref` command (`figures`, `tau`, `env`, `learnability`) | — |
 //!
-//! Later modules (preference teachers, reward model, environments, PPO, the RLHF loop, the
-//! language experiments) are added by the issues that give them content.
+//! Later modules (preference teachers, reward model, PPO, the RLHF loop, the language
+//! experiments) are added by the issues that give them content.
 
 pub mod cli;
 pub mod dpo;
