@@ -37,6 +37,66 @@ pub enum Command {
     /// Learnability check: random search over linear policies on the true reward, against the
     /// zero-torque and random-action baselines.
     Learnability(LearnabilityArgs),
+    /// Train PPO (Stable-Baselines3 defaults) on the true reward; writes a run directory.
+    Ppo(PpoArgs),
+}
+
+/// Options of `adapref ppo`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct PpoArgs {
+    /// Task.
+    #[arg(long, value_enum, default_value = "hopper")]
+    pub env: crate::envs::EnvName,
+    /// Training timesteps.
+    #[arg(long, default_value_t = 1_000_000)]
+    pub steps: usize,
+    /// Seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Evaluate every this many timesteps (0: never).
+    #[arg(long, default_value_t = 10_000)]
+    pub eval_every: usize,
+    /// Deterministic evaluation episodes.
+    #[arg(long, default_value_t = 20)]
+    pub eval_episodes: usize,
+    /// Run directory (config.toml, updates.parquet, evals.parquet, policy.json).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Runs `adapref ppo`.
+pub fn run_ppo(args: &PpoArgs) -> Result<(), String> {
+    if args.steps == 0 {
+        return Err("--steps must be > 0".into());
+    }
+    let config = crate::ppo::PpoConfig {
+        env: args.env,
+        total_timesteps: args.steps,
+        seed: args.seed,
+        eval_every: args.eval_every,
+        eval_episodes: args.eval_episodes,
+        ..Default::default()
+    };
+    let total = args.steps;
+    let result = crate::ppo::train(&config, &mut crate::ppo::TrueReward, |m, e| {
+        let eval = e.map_or("-".to_string(), |e| format!("{:.1}", e.mean_return));
+        let done = (40 * m.timesteps.min(total) / total).min(40);
+        eprint!(
+            "\r[{}{}] {}/{} timesteps  {:.0} SPS  train return {:.1}  eval {}   ",
+            "#".repeat(done),
+            " ".repeat(40 - done),
+            m.timesteps,
+            total,
+            m.sps,
+            m.episodic_return,
+            eval
+        );
+    });
+    eprintln!();
+    for f in crate::ppo::write_run(&args.out, &config, &result).map_err(|e| e.to_string())? {
+        eprintln!("wrote {}", f.display());
+    }
+    Ok(())
 }
 
 /// Options of `adapref learnability`.
@@ -375,6 +435,7 @@ pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         Command::Tau(a) => run_tau(&a, std::io::stdin().lock(), &mut std::io::stdout().lock()),
         Command::Env(a) => run_env(&a, &mut std::io::stdout().lock()),
         Command::Learnability(a) => run_learnability(&a),
+        Command::Ppo(a) => run_ppo(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -16,6 +16,8 @@
 //! | [`loss`] | Bradley–Terry, the adaptive loss (linear, quadratic), τ solvers, batch and tensor forms | §3.2–3.4, §3.6, App. A |
 //! | [`dpo`] | DPO, cDPO, robust DPO, IPO, SLiC-HF, Ada-DPO, Ada-DPO-Quad on log-probabilities | §3.5 |
 //! | [`envs`] | HalfCheetah, Ant, Hopper on rapier3d to PyBullet's definitions; vector env; ARS check | §5.1, App. C.1 |
+//! | [`nn`] | hand-written MLP (forward, backward, orthogonal init), Adam, grad clipping | — |
+//! | [`ppo`] | PPO with SB3 defaults (so far: GAE and truncation bootstrapping) | §5.1, Table 7 |
 //! | [`rng`] | a reproducible random stream per seed | — |
 //! | [`figures`] | one function per paper figure (plotters), frames in parquet | Figures 1–8 |
 //! | [`results`] | polars frames written atomically with their provenance | — |
@@ -29,5 +31,7 @@ pub mod dpo;
 pub mod envs;
 pub mod figures;
 pub mod loss;
+pub mod nn;
+pub mod ppo;
 pub mod results;
 pub mod rng;

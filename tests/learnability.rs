@@ -7,14 +7,21 @@ use adapref::envs::{ArsConfig, EnvName, learnability};
 #[test]
 fn random_search_learns_the_hopper_beyond_both_baselines() {
     let r = learnability(EnvName::Hopper, ArsConfig { iterations: 40, ..ArsConfig::default() }, |_, _| {});
-    println!("hopper: learned {:.1}, zero {:.1}, random {:.1}", r.learned_return, r.zero_return, r.random_return);
+    println!(
+        "hopper: learned {:.1}, zero {:.1}, random {:.1}",
+        r.learned_return, r.zero_return, r.random_return
+    );
     assert!(r.learned_return > r.zero_return.max(r.random_return) + 100.0, "{r:?}");
 }
 
 #[test]
 fn random_search_learns_the_cheetah_beyond_both_baselines() {
-    let r = learnability(EnvName::HalfCheetah, ArsConfig { iterations: 25, ..ArsConfig::default() }, |_, _| {});
-    println!("half-cheetah: learned {:.1}, zero {:.1}, random {:.1}", r.learned_return, r.zero_return, r.random_return);
+    let r =
+        learnability(EnvName::HalfCheetah, ArsConfig { iterations: 25, ..ArsConfig::default() }, |_, _| {});
+    println!(
+        "half-cheetah: learned {:.1}, zero {:.1}, random {:.1}",
+        r.learned_return, r.zero_return, r.random_return
+    );
     assert!(r.learned_return > r.zero_return.max(r.random_return) + 500.0, "{r:?}");
 }
 

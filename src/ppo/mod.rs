@@ -1,0 +1,20 @@
+//! PPO with Stable-Baselines3's defaults (paper Table 7; SPEC §2 "PPO"), on the hand-written
+//! networks of [`crate::nn`].
+//!
+//! - [`gae`]: the rollout buffer's advantages and returns; [`bootstrap_truncation`].
+//! - [`ActorCritic`]: separate 64-64 tanh actor and critic, orthogonal init, state-independent
+//!   log-std, diagonal Gaussian.
+//! - [`train`]: rollout → [`RewardSource::relabel`] → truncation bootstrap → GAE → clipped
+//!   surrogate updates; deterministic evaluation every `eval_every` timesteps.
+
+mod buffer;
+mod policy;
+mod run;
+mod train;
+
+pub use buffer::{bootstrap_truncation, gae};
+pub use policy::{ActorCritic, gaussian_entropy, gaussian_log_prob};
+pub use run::{evals_frame, updates_frame, write_run};
+pub use train::{
+    EvalMetrics, PpoConfig, RewardSource, Rollout, TrainResult, TrueReward, UpdateMetrics, evaluate, train,
+};

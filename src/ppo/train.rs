@@ -1,0 +1,423 @@
+//! The PPO training loop (CleanRL's structure, Stable-Baselines3's semantics): collect
+//! `n_steps` transitions, relabel their rewards through a [`RewardSource`], bootstrap
+//! time-limit truncations, compute GAE, then `n_epochs` passes of clipped-surrogate updates
+//! over shuffled minibatches; evaluate deterministically every `eval_every` timesteps.
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use super::buffer::{bootstrap_truncation, gae};
+use super::policy::{ActorCritic, gaussian_entropy, gaussian_log_prob};
+use crate::envs::{Env, EnvName, Locomotion, make};
+use crate::nn::{Adam, Cache, clip_grad_norm};
+use crate::rng::Rng;
+
+/// PPO hyperparameters; defaults are Stable-Baselines3's (paper Table 7).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PpoConfig {
+    /// Task. Default Hopper.
+    pub env: EnvName,
+    /// Training timesteps. Default 1,000,000.
+    pub total_timesteps: usize,
+    /// Seed of the policy's initialisation, actions, minibatches and env resets. Default 0.
+    pub seed: u64,
+    /// Steps per rollout (`n_steps`, one env). Default 2048.
+    pub n_steps: usize,
+    /// Minibatch size. Default 64.
+    pub batch_size: usize,
+    /// Passes over each rollout. Default 10.
+    pub n_epochs: usize,
+    /// Adam learning rate (constant). Default 3e-4.
+    pub learning_rate: f32,
+    /// Adam ε. Default 1e-5.
+    pub adam_eps: f32,
+    /// Discount γ. Default 0.99.
+    pub gamma: f64,
+    /// GAE λ. Default 0.95.
+    pub gae_lambda: f64,
+    /// Clip range ε of the surrogate. Default 0.2.
+    pub clip_range: f32,
+    /// Entropy coefficient. Default 0.
+    pub ent_coef: f32,
+    /// Value-loss coefficient. Default 0.5.
+    pub vf_coef: f32,
+    /// Global gradient-norm clip. Default 0.5.
+    pub max_grad_norm: f32,
+    /// Hidden width of actor and critic. Default 64.
+    pub hidden: usize,
+    /// Evaluate every this many timesteps (0: never). Default 10,000.
+    pub eval_every: usize,
+    /// Deterministic evaluation episodes, run side by side. Default 20.
+    pub eval_episodes: usize,
+}
+
+impl Default for PpoConfig {
+    fn default() -> Self {
+        PpoConfig {
+            env: EnvName::Hopper,
+            total_timesteps: 1_000_000,
+            seed: 0,
+            n_steps: 2048,
+            batch_size: 64,
+            n_epochs: 10,
+            learning_rate: 3e-4,
+            adam_eps: 1e-5,
+            gamma: 0.99,
+            gae_lambda: 0.95,
+            clip_range: 0.2,
+            ent_coef: 0.0,
+            vf_coef: 0.5,
+            max_grad_norm: 0.5,
+            hidden: 64,
+            eval_every: 10_000,
+            eval_episodes: 20,
+        }
+    }
+}
+
+/// One rollout, as collected (rewards are the env's true ones until relabelled).
+#[derive(Clone, Debug, Default)]
+pub struct Rollout {
+    /// Observations, `n × obs_dim`, f32.
+    pub obs: Vec<f32>,
+    /// Unclipped sampled actions, `n × act_dim`.
+    pub actions: Vec<f32>,
+    /// The environment's true reward of each step.
+    pub true_rewards: Vec<f64>,
+    /// The reward PPO learns from (a [`RewardSource`] writes it).
+    pub rewards: Vec<f64>,
+    /// The episode ended after this step (terminated or truncated).
+    pub dones: Vec<bool>,
+    /// `V(s_terminal)` for steps that hit the time limit (else `None`).
+    pub truncation_values: Vec<Option<f64>>,
+    /// Observation dimension.
+    pub obs_dim: usize,
+    /// Action dimension.
+    pub act_dim: usize,
+}
+
+/// Where PPO's learning reward comes from: the env's true reward, or (RLHF) a learned model.
+pub trait RewardSource {
+    /// A short name for logs.
+    fn name(&self) -> &str;
+    /// Writes `rollout.rewards` (it may first learn from the rollout).
+    fn relabel(&mut self, rollout: &mut Rollout);
+}
+
+/// The environment's true reward.
+pub struct TrueReward;
+
+impl RewardSource for TrueReward {
+    fn name(&self) -> &str {
+        "true"
+    }
+    fn relabel(&mut self, rollout: &mut Rollout) {
+        rollout.rewards.clone_from(&rollout.true_rewards);
+    }
+}
+
+/// Logged after every update (CleanRL / SB3 names in the docs).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct UpdateMetrics {
+    /// Timesteps so far.
+    pub timesteps: usize,
+    /// `charts/episodic_return`: mean true return of episodes finished in this rollout (NaN if none).
+    pub episodic_return: f64,
+    /// `charts/episodic_length`.
+    pub episodic_length: f64,
+    /// `losses/policy_loss` (mean over minibatches).
+    pub policy_loss: f64,
+    /// `losses/value_loss`.
+    pub value_loss: f64,
+    /// `losses/entropy`.
+    pub entropy: f64,
+    /// `losses/approx_kl`: mean `(r - 1) - log r` over every minibatch of the update (SB3).
+    pub approx_kl: f64,
+    /// `losses/clipfrac`: share of samples with `|r - 1| > ε` (all epochs).
+    pub clip_fraction: f64,
+    /// `losses/explained_variance` of the rollout's values.
+    pub explained_variance: f64,
+    /// `charts/learning_rate`.
+    pub learning_rate: f64,
+    /// `charts/SPS`: training timesteps per second (evaluation excluded).
+    pub sps: f64,
+    /// `losses/approx_kl` of the first minibatch of the first epoch (0: ratio exactly 1).
+    pub first_minibatch_kl: f64,
+}
+
+/// One deterministic evaluation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EvalMetrics {
+    /// Timesteps at evaluation.
+    pub timesteps: usize,
+    /// Mean true return over the episodes.
+    pub mean_return: f64,
+    /// Its standard deviation.
+    pub std_return: f64,
+    /// Mean episode length.
+    pub mean_length: f64,
+    /// Wall-clock seconds the evaluation took.
+    pub seconds: f64,
+}
+
+/// A finished (or partial) training run.
+#[derive(Clone, Debug)]
+pub struct TrainResult {
+    /// The final policy.
+    pub policy: ActorCritic,
+    /// One entry per update.
+    pub updates: Vec<UpdateMetrics>,
+    /// One entry per evaluation.
+    pub evals: Vec<EvalMetrics>,
+}
+
+fn to_f32(x: &[f64]) -> Vec<f32> {
+    x.iter().map(|&v| v as f32).collect()
+}
+
+/// Deterministic evaluation: `episodes` envs side by side, mean actions clipped to [-1, 1].
+pub fn evaluate(policy: &ActorCritic, name: EnvName, episodes: usize, seed: u64) -> (Vec<f64>, Vec<usize>) {
+    let mut envs: Vec<Locomotion> = (0..episodes).map(|_| make(name)).collect();
+    let mut obs: Vec<Vec<f64>> =
+        envs.iter_mut().enumerate().map(|(i, e)| e.reset(Some(seed.wrapping_add(i as u64)))).collect();
+    let mut live: Vec<bool> = vec![true; episodes];
+    let (mut returns, mut lengths) = (vec![0.0; episodes], vec![0usize; episodes]);
+    let act_dim = policy.log_std.len();
+    let mut cache = Cache::default();
+    while live.iter().any(|&l| l) {
+        let idx: Vec<usize> = (0..episodes).filter(|&i| live[i]).collect();
+        let batch: Vec<f32> = idx.iter().flat_map(|&i| to_f32(&obs[i])).collect();
+        policy.actor.forward(&batch, idx.len(), &mut cache);
+        for (row, &i) in idx.iter().enumerate() {
+            let a: Vec<f64> = cache.output()[row * act_dim..(row + 1) * act_dim]
+                .iter()
+                .map(|&m| (m as f64).clamp(-1.0, 1.0))
+                .collect();
+            let s = envs[i].step(&a).expect("clipped mean action is valid");
+            returns[i] += s.reward;
+            lengths[i] += 1;
+            obs[i] = s.obs;
+            if s.terminated || s.truncated {
+                live[i] = false;
+            }
+        }
+    }
+    (returns, lengths)
+}
+
+fn mean_std(v: &[f64]) -> (f64, f64) {
+    let n = v.len().max(1) as f64;
+    let m = v.iter().sum::<f64>() / n;
+    (m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n).sqrt())
+}
+
+/// Trains PPO on `config.env` with rewards from `reward`; `on_update` sees every update's
+/// metrics and the latest evaluation (for a progress display).
+pub fn train(
+    config: &PpoConfig,
+    reward: &mut dyn RewardSource,
+    mut on_update: impl FnMut(&UpdateMetrics, Option<&EvalMetrics>),
+) -> TrainResult {
+    let mut rng = Rng::new(config.seed);
+    let mut env = make(config.env);
+    let (obs_dim, act_dim) = (env.spec().obs_dim, env.spec().act_dim);
+    let mut policy = ActorCritic::new(obs_dim, act_dim, config.hidden, &mut rng);
+    let mut params = policy.flat();
+    let mut adam = Adam::new(params.len(), config.learning_rate, config.adam_eps);
+    let mut grad = vec![0.0f32; params.len()];
+    let (na, nl) = (policy.actor.params.len(), policy.log_std.len());
+    let mut obs = env.reset(Some(rng.next_u64()));
+    let (mut ep_ret, mut ep_len) = (0.0, 0usize);
+    let (mut updates, mut evals) = (vec![], vec![]);
+    let (mut ac, mut cc) = (Cache::default(), Cache::default());
+    let mut timesteps = 0;
+    let mut next_eval = if config.eval_every > 0 { config.eval_every } else { usize::MAX };
+    let eval_seed = config.seed.wrapping_mul(0x9E37_79B9).wrapping_add(1_000_003);
+    let mut train_seconds = 0.0;
+    while timesteps < config.total_timesteps {
+        let started = Instant::now();
+        // 1. Collect a rollout.
+        let n = config.n_steps;
+        let mut ro = Rollout { obs_dim, act_dim, ..Rollout::default() };
+        let mut values = Vec::with_capacity(n);
+        let mut old_logp = Vec::with_capacity(n);
+        let (mut finished_returns, mut finished_lengths) = (vec![], vec![]);
+        for _ in 0..n {
+            let o = to_f32(&obs);
+            policy.forward(&o, 1, &mut ac, &mut cc);
+            let mean = ac.output();
+            let a: Vec<f32> =
+                (0..act_dim).map(|j| mean[j] + policy.log_std[j].exp() * rng.normal() as f32).collect();
+            old_logp.push(gaussian_log_prob(&a, mean, &policy.log_std));
+            values.push(cc.output()[0] as f64);
+            let env_a: Vec<f64> = a.iter().map(|&x| (x as f64).clamp(-1.0, 1.0)).collect();
+            let s = env.step(&env_a).expect("clipped action is valid");
+            ro.obs.extend(o);
+            ro.actions.extend(&a);
+            ro.true_rewards.push(s.reward);
+            ro.dones.push(s.terminated || s.truncated);
+            ep_ret += s.reward;
+            ep_len += 1;
+            if s.truncated {
+                policy.critic.forward(&to_f32(&s.obs), 1, &mut cc);
+                ro.truncation_values.push(Some(cc.output()[0] as f64));
+            } else {
+                ro.truncation_values.push(None);
+            }
+            if s.terminated || s.truncated {
+                finished_returns.push(ep_ret);
+                finished_lengths.push(ep_len as f64);
+                (ep_ret, ep_len) = (0.0, 0);
+                obs = env.reset(None);
+            } else {
+                obs = s.obs;
+            }
+        }
+        timesteps += n;
+        // 2. Rewards, truncation bootstrap, GAE.
+        reward.relabel(&mut ro);
+        let rewards: Vec<f64> = ro
+            .rewards
+            .iter()
+            .zip(&ro.truncation_values)
+            .map(|(&r, tv)| tv.map_or(r, |v| bootstrap_truncation(r, config.gamma, v)))
+            .collect();
+        policy.critic.forward(&to_f32(&obs), 1, &mut cc);
+        let last_value = cc.output()[0] as f64;
+        let (adv, ret) = gae(&rewards, &values, &ro.dones, last_value, config.gamma, config.gae_lambda);
+        // 3. Update.
+        let mut order: Vec<usize> = (0..n).collect();
+        let (mut pl_sum, mut vl_sum, mut batches, mut clipped, mut seen) = (0.0, 0.0, 0usize, 0usize, 0usize);
+        let (mut kl_total, mut first_kl) = (0.0, f64::NAN);
+        let bs = config.batch_size.min(n);
+        let eps = config.clip_range;
+        let mut mb_obs = vec![0.0f32; bs * obs_dim];
+        for _ in 0..config.n_epochs {
+            for i in (1..n).rev() {
+                order.swap(i, rng.below(i + 1));
+            }
+            for chunk in order.chunks(bs) {
+                let b = chunk.len();
+                mb_obs.resize(b * obs_dim, 0.0);
+                for (r, &i) in chunk.iter().enumerate() {
+                    mb_obs[r * obs_dim..(r + 1) * obs_dim]
+                        .copy_from_slice(&ro.obs[i * obs_dim..(i + 1) * obs_dim]);
+                }
+                policy.forward(&mb_obs, b, &mut ac, &mut cc);
+                let a_adv: Vec<f64> = chunk.iter().map(|&i| adv[i]).collect();
+                let am = a_adv.iter().sum::<f64>() / b as f64;
+                let asd = if b > 1 {
+                    (a_adv.iter().map(|x| (x - am).powi(2)).sum::<f64>() / (b - 1) as f64).sqrt()
+                } else {
+                    0.0
+                };
+                let mut dmean = vec![0.0f32; b * act_dim];
+                let mut dlog_std = vec![0.0f32; act_dim];
+                let mut dv = vec![0.0f32; b];
+                let inv_var: Vec<f32> = policy.log_std.iter().map(|&l| (-2.0 * l).exp()).collect();
+                let (mut pl, mut vl, mut kl) = (0.0f64, 0.0f64, 0.0f64);
+                for (r, &i) in chunk.iter().enumerate() {
+                    let a = &ro.actions[i * act_dim..(i + 1) * act_dim];
+                    let mean = &ac.output()[r * act_dim..(r + 1) * act_dim];
+                    let logp = gaussian_log_prob(a, mean, &policy.log_std);
+                    let log_ratio = logp - old_logp[i];
+                    let ratio = log_ratio.exp();
+                    let an = ((a_adv[r] - am) / (asd + 1e-8)) as f32;
+                    let unclipped = ratio * an;
+                    let cr = ratio.clamp(1.0 - eps, 1.0 + eps);
+                    let clipped_term = cr * an;
+                    pl -= unclipped.min(clipped_term) as f64;
+                    kl += ((ratio - 1.0) - log_ratio) as f64;
+                    clipped += usize::from((ratio - 1.0).abs() > eps);
+                    seen += 1;
+                    let inside = ratio > 1.0 - eps && ratio < 1.0 + eps;
+                    // ∂min(u, c)/∂r (PyTorch splits ties evenly), times ∂r/∂logp = r.
+                    let dr = if unclipped < clipped_term {
+                        an
+                    } else if unclipped == clipped_term {
+                        an * if inside { 1.0 } else { 0.5 }
+                    } else {
+                        0.0
+                    };
+                    let dlogp = -dr * ratio / b as f32;
+                    for j in 0..act_dim {
+                        let diff = a[j] - mean[j];
+                        dmean[r * act_dim + j] = dlogp * diff * inv_var[j];
+                        dlog_std[j] += dlogp * (diff * diff * inv_var[j] - 1.0);
+                    }
+                    let v = cc.output()[r];
+                    let target = ret[i] as f32;
+                    vl += ((target - v) as f64).powi(2);
+                    dv[r] = config.vf_coef * 2.0 * (v - target) / b as f32;
+                }
+                for d in &mut dlog_std {
+                    *d -= config.ent_coef; // ∂(-c · entropy)/∂log σ_j
+                }
+                grad.iter_mut().for_each(|g| *g = 0.0);
+                {
+                    let (ga, rest) = grad.split_at_mut(na);
+                    let (gl, gc) = rest.split_at_mut(nl);
+                    policy.actor.backward(&ac, &dmean, ga);
+                    gl.copy_from_slice(&dlog_std);
+                    policy.critic.backward(&cc, &dv, gc);
+                    clip_grad_norm(&mut [ga, gl, gc], config.max_grad_norm);
+                }
+                adam.step(&mut params, &grad);
+                policy.set_flat(&params);
+                if first_kl.is_nan() {
+                    first_kl = kl / b as f64;
+                }
+                pl_sum += pl / b as f64;
+                vl_sum += vl / b as f64;
+                kl_total += kl / b as f64;
+                batches += 1;
+            }
+        }
+        let var = |x: &[f64]| mean_std(x).1.powi(2);
+        let resid: Vec<f64> = ret.iter().zip(&values).map(|(r, v)| r - v).collect();
+        let var_ret = var(&ret);
+        train_seconds += started.elapsed().as_secs_f64();
+        let m = UpdateMetrics {
+            timesteps,
+            episodic_return: if finished_returns.is_empty() {
+                f64::NAN
+            } else {
+                mean_std(&finished_returns).0
+            },
+            episodic_length: if finished_lengths.is_empty() {
+                f64::NAN
+            } else {
+                mean_std(&finished_lengths).0
+            },
+            policy_loss: pl_sum / batches as f64,
+            value_loss: vl_sum / batches as f64,
+            entropy: gaussian_entropy(&policy.log_std) as f64,
+            approx_kl: kl_total / batches.max(1) as f64,
+            clip_fraction: clipped as f64 / seen.max(1) as f64,
+            explained_variance: if var_ret == 0.0 { f64::NAN } else { 1.0 - var(&resid) / var_ret },
+            learning_rate: config.learning_rate as f64,
+            sps: timesteps as f64 / train_seconds,
+            first_minibatch_kl: first_kl,
+        };
+        // 4. Evaluate.
+        while timesteps >= next_eval {
+            let t0 = Instant::now();
+            let (r, l) = evaluate(&policy, config.env, config.eval_episodes, eval_seed);
+            let (mr, sr) = mean_std(&r);
+            let ml = l.iter().sum::<usize>() as f64 / l.len().max(1) as f64;
+            evals.push(EvalMetrics {
+                timesteps,
+                mean_return: mr,
+                std_return: sr,
+                mean_length: ml,
+                seconds: t0.elapsed().as_secs_f64(),
+            });
+            next_eval += config.eval_every;
+        }
+        on_update(&m, evals.last());
+        updates.push(m);
+    }
+    TrainResult { policy, updates, evals }
+}

@@ -1,0 +1,107 @@
+//! PPO's invariants: the Gaussian log-probability, SB3's initialisation, an exact ratio of 1 at
+//! the start of every update, determinism, and an end-to-end smoke run writing a run directory.
+
+use adapref::envs::EnvName;
+use adapref::ppo::{
+    ActorCritic, PpoConfig, TrueReward, gaussian_entropy, gaussian_log_prob, train, write_run,
+};
+use adapref::results::read_parquet;
+use adapref::rng::Rng;
+
+fn tiny(seed: u64) -> PpoConfig {
+    PpoConfig {
+        env: EnvName::Hopper,
+        total_timesteps: 1024,
+        seed,
+        n_steps: 256,
+        n_epochs: 3,
+        eval_every: 512,
+        eval_episodes: 2,
+        ..PpoConfig::default()
+    }
+}
+
+#[test]
+fn gaussian_log_prob_matches_the_density_formula() {
+    let (a, m, ls) = ([0.3f32, -1.2, 2.0], [0.1f32, -1.0, 0.5], [0.0f32, -0.5, 0.7]);
+    let direct: f64 = (0..3)
+        .map(|j| {
+            let s = (ls[j] as f64).exp();
+            let z = (a[j] - m[j]) as f64 / s;
+            ((-0.5 * z * z).exp() / (s * (2.0 * std::f64::consts::PI).sqrt())).ln()
+        })
+        .sum();
+    assert!((gaussian_log_prob(&a, &m, &ls) as f64 - direct).abs() < 1e-5);
+    let h: f64 =
+        ls.iter().map(|&l| l as f64 + 0.5 * (2.0 * std::f64::consts::PI * std::f64::consts::E).ln()).sum();
+    assert!((gaussian_entropy(&ls) as f64 - h).abs() < 1e-5);
+}
+
+#[test]
+fn policy_starts_as_sb3_initialises_it() {
+    let p = ActorCritic::new(15, 3, 64, &mut Rng::new(0));
+    assert_eq!(p.log_std, vec![0.0; 3]);
+    // Action head gain 0.01: each of its rows has norm 0.01.
+    let head = p.actor.layers.len() - 1;
+    for o in 0..3 {
+        let n: f32 = (0..64).map(|k| p.actor.weight(head, k, o).powi(2)).sum::<f32>().sqrt();
+        assert!((n - 0.01).abs() < 1e-5, "row {o}: {n}");
+    }
+    let vhead = p.critic.layers.len() - 1;
+    let n: f32 = (0..64).map(|k| p.critic.weight(vhead, k, 0).powi(2)).sum::<f32>().sqrt();
+    assert!((n - 1.0).abs() < 1e-5);
+}
+
+#[test]
+fn importance_ratio_is_exactly_one_at_the_first_minibatch() {
+    let r = train(&tiny(1), &mut TrueReward, |_, _| {});
+    for u in &r.updates {
+        assert_eq!(u.first_minibatch_kl, 0.0, "update at {}", u.timesteps);
+        assert!(u.approx_kl >= 0.0 && u.approx_kl.is_finite());
+    }
+}
+
+#[test]
+fn same_seed_gives_identical_metrics_and_weights() {
+    let (a, b) = (train(&tiny(3), &mut TrueReward, |_, _| {}), train(&tiny(3), &mut TrueReward, |_, _| {}));
+    let bits = |r: &adapref::ppo::TrainResult| {
+        serde_json::to_string(&(
+            &r.updates
+                .iter()
+                .map(|u| {
+                    (
+                        u.timesteps,
+                        u.policy_loss.to_bits(),
+                        u.value_loss.to_bits(),
+                        u.episodic_return.to_bits(),
+                    )
+                })
+                .collect::<Vec<_>>(),
+            &r.evals.iter().map(|e| e.mean_return.to_bits()).collect::<Vec<_>>(),
+        ))
+        .unwrap()
+    };
+    assert_eq!(bits(&a), bits(&b));
+    assert_eq!(a.policy, b.policy);
+    let c = train(&tiny(4), &mut TrueReward, |_, _| {});
+    assert_ne!(a.policy, c.policy);
+}
+
+#[test]
+fn smoke_run_writes_a_run_directory_with_config_and_frames() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = tiny(5);
+    let r = train(&config, &mut TrueReward, |_, _| {});
+    assert_eq!(r.updates.len(), 4);
+    assert_eq!(r.evals.len(), 2);
+    let files = write_run(dir.path(), &config, &r).unwrap();
+    let toml_text = std::fs::read_to_string(&files[0]).unwrap();
+    let back: PpoConfig = toml::from_str(&toml_text).unwrap();
+    assert_eq!(back, config);
+    let (updates, prov) = read_parquet(&files[1]).unwrap();
+    assert_eq!(updates.height(), 4);
+    assert!(updates.column("losses/approx_kl").is_ok() && updates.column("charts/SPS").is_ok());
+    assert_eq!(prov["config"]["n_steps"], 256);
+    let (evals, _) = read_parquet(&files[2]).unwrap();
+    assert_eq!(evals.height(), 2);
+}
