@@ -39,6 +39,22 @@ pub enum Command {
     Learnability(LearnabilityArgs),
     /// Train PPO (Stable-Baselines3 defaults) on the true reward; writes a run directory.
     Ppo(PpoArgs),
+    /// Draw PPO learning curves from run directories named <env>-s<seed> under --runs.
+    PpoCurves(PpoCurvesArgs),
+}
+
+/// Options of `adapref ppo-curves`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct PpoCurvesArgs {
+    /// Folder of run directories (`<env>-s<seed>/evals.parquet`).
+    #[arg(long)]
+    pub runs: PathBuf,
+    /// Folder for the parquet frame.
+    #[arg(long, default_value = "data")]
+    pub data_dir: PathBuf,
+    /// Folder for the figure.
+    #[arg(long, default_value = "figures")]
+    pub figure_dir: PathBuf,
 }
 
 /// Options of `adapref ppo`.
@@ -59,9 +75,15 @@ pub struct PpoArgs {
     /// Deterministic evaluation episodes.
     #[arg(long, default_value_t = 20)]
     pub eval_episodes: usize,
-    /// Run directory (config.toml, updates.parquet, evals.parquet, policy.json).
+    /// Run directory (config.toml, updates.parquet, evals.parquet, policy.json, checkpoint.json).
     #[arg(long)]
     pub out: PathBuf,
+    /// Write `checkpoint.json` every this many updates (0: never).
+    #[arg(long, default_value_t = 10)]
+    pub checkpoint_every: usize,
+    /// Continue from `<out>/checkpoint.json` (same settings; `--steps` may grow).
+    #[arg(long)]
+    pub resume: bool,
 }
 
 /// Runs `adapref ppo`.
@@ -78,7 +100,38 @@ pub fn run_ppo(args: &PpoArgs) -> Result<(), String> {
         ..Default::default()
     };
     let total = args.steps;
-    let result = crate::ppo::train(&config, &mut crate::ppo::TrueReward, |m, e| {
+    let ckpt_path = args.out.join("checkpoint.json");
+    let resume = if args.resume {
+        let text =
+            std::fs::read_to_string(&ckpt_path).map_err(|e| format!("{}: {e}", ckpt_path.display()))?;
+        let c: crate::ppo::Checkpoint = serde_json::from_str(&text)
+            .map_err(|e| format!("{}: not a checkpoint: {e}", ckpt_path.display()))?;
+        let same = crate::ppo::PpoConfig { total_timesteps: config.total_timesteps, ..c.config.clone() };
+        if same != config {
+            return Err(format!(
+                "{}: the checkpoint was made with other settings: {:?}",
+                ckpt_path.display(),
+                c.config
+            ));
+        }
+        eprintln!("resuming at {} timesteps", c.timesteps);
+        Some(c)
+    } else {
+        None
+    };
+    let mut n_updates = 0usize;
+    let mut ckpt_error = None;
+    let every = args.checkpoint_every;
+    let save = |c: &crate::ppo::Checkpoint| {
+        n_updates += 1;
+        if every > 0 && n_updates.is_multiple_of(every) && ckpt_error.is_none() {
+            let text = serde_json::to_string(c).expect("checkpoint serialises");
+            if let Err(e) = crate::results::write_atomic(&ckpt_path, text.as_bytes()) {
+                ckpt_error = Some(e.to_string());
+            }
+        }
+    };
+    let result = crate::ppo::train_resumable(&config, &mut crate::ppo::TrueReward, resume, save, |m, e| {
         let eval = e.map_or("-".to_string(), |e| format!("{:.1}", e.mean_return));
         let done = (40 * m.timesteps.min(total) / total).min(40);
         eprint!(
@@ -93,6 +146,9 @@ pub fn run_ppo(args: &PpoArgs) -> Result<(), String> {
         );
     });
     eprintln!();
+    if let Some(e) = ckpt_error {
+        return Err(format!("checkpoint failed: {e}"));
+    }
     for f in crate::ppo::write_run(&args.out, &config, &result).map_err(|e| e.to_string())? {
         eprintln!("wrote {}", f.display());
     }
@@ -436,6 +492,14 @@ pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         Command::Env(a) => run_env(&a, &mut std::io::stdout().lock()),
         Command::Learnability(a) => run_learnability(&a),
         Command::Ppo(a) => run_ppo(&a),
+        Command::PpoCurves(a) => {
+            let out = Outputs { data_dir: a.data_dir.clone(), figure_dir: a.figure_dir.clone() };
+            crate::figures::ppo_curves(&out, Some(&a.runs)).map_err(|e| e.to_string()).map(|r| {
+                for f in r.into_iter().flat_map(|r| r.files) {
+                    eprintln!("wrote {}", f.display());
+                }
+            })
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

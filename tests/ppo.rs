@@ -105,3 +105,28 @@ fn smoke_run_writes_a_run_directory_with_config_and_frames() {
     let (evals, _) = read_parquet(&files[2]).unwrap();
     assert_eq!(evals.height(), 2);
 }
+
+/// Stopping after two updates and resuming from the checkpoint gives the same run, bit for bit
+/// (but for wall-clock fields), as training straight through.
+#[test]
+fn resuming_from_a_checkpoint_equals_training_straight_through() {
+    use adapref::ppo::{Checkpoint, train_resumable};
+    let full = tiny(8);
+    let straight = train(&full, &mut TrueReward, |_, _| {});
+    let half = PpoConfig { total_timesteps: 512, ..full.clone() };
+    let mut last: Option<Checkpoint> = None;
+    train_resumable(&half, &mut TrueReward, None, |c| last = Some(c.clone()), |_, _| {});
+    let ckpt: Checkpoint = serde_json::from_str(&serde_json::to_string(&last.unwrap()).unwrap()).unwrap();
+    let resumed = train_resumable(&full, &mut TrueReward, Some(ckpt), |_| {}, |_, _| {});
+    assert_eq!(resumed.policy, straight.policy);
+    let key = |r: &adapref::ppo::TrainResult| {
+        r.updates
+            .iter()
+            .map(|u| (u.timesteps, u.policy_loss.to_bits(), u.value_loss.to_bits(), u.approx_kl.to_bits()))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(key(&resumed), key(&straight));
+    let evals =
+        |r: &adapref::ppo::TrainResult| r.evals.iter().map(|e| e.mean_return.to_bits()).collect::<Vec<_>>();
+    assert_eq!(evals(&resumed), evals(&straight));
+}

@@ -4,11 +4,13 @@
 //! [`regenerate`] rebuilds every figure that exists so far; `cargo run --release` calls it.
 
 mod fig1_loss_shape;
+mod ppo_curves;
 mod style;
 
 use std::path::PathBuf;
 
 pub use fig1_loss_shape::{LossShapeConfig, LossShapePlot, loss_shape_frame};
+pub use ppo_curves::{PpoCurvesPlot, ppo_curves_frame};
 pub use style::{ADAPTIVE, BASELINE, FAMILY, Plot, register_fonts, render_png_svg};
 
 use crate::results::{ResultsError, write_parquet};
@@ -59,9 +61,37 @@ pub fn figure1(out: &Outputs, config: &LossShapeConfig) -> Result<FigureReport, 
     Ok(FigureReport { name: "Figure 1: loss and gradient vs reward difference", files })
 }
 
-/// Regenerates every figure implemented so far, in paper order.
+/// PPO learning curves: from run directories under `runs` (when given, the frame is rebuilt
+/// and saved to `data/ppo_learning_curves.parquet`), else from that saved frame.
+pub fn ppo_curves(
+    out: &Outputs,
+    runs: Option<&std::path::Path>,
+) -> Result<Option<FigureReport>, FigureError> {
+    let parquet = out.data_dir.join("ppo_learning_curves.parquet");
+    let df = match runs {
+        Some(dir) => {
+            let mut df = ppo_curves_frame(dir)?;
+            write_parquet(&mut df, &parquet, &provenance("ppo_learning_curves", &dir.display().to_string()))?;
+            df
+        }
+        None if parquet.exists() => crate::results::read_parquet(&parquet)?.0,
+        None => return Ok(None),
+    };
+    let mut files = vec![parquet];
+    files.extend(render_png_svg(
+        &out.figure_dir.join("ppo_learning_curves"),
+        (1100, 420),
+        &PpoCurvesPlot(&df),
+    )?);
+    Ok(Some(FigureReport { name: "PPO learning curves on the true reward (issue 4)", files }))
+}
+
+/// Regenerates every figure implemented so far, in paper order, then the validation figures
+/// whose data frames exist under `data/`.
 pub fn regenerate(out: &Outputs) -> Result<Vec<FigureReport>, FigureError> {
-    Ok(vec![figure1(out, &LossShapeConfig::default())?])
+    let mut reports = vec![figure1(out, &LossShapeConfig::default())?];
+    reports.extend(ppo_curves(out, None)?);
+    Ok(reports)
 }
 
 /// The provenance stored with a result: what made it, with which config, by which version.

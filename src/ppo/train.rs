@@ -162,6 +162,40 @@ pub struct EvalMetrics {
     pub seconds: f64,
 }
 
+/// Everything needed to continue a run exactly where it stopped, taken after an update.
+///
+/// The environment is restored by replaying: its episode's reset seed and the actions taken
+/// since, which reproduce its state bit for bit (the simulation is deterministic).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// The run's configuration.
+    pub config: PpoConfig,
+    /// Timesteps done.
+    pub timesteps: usize,
+    /// Next evaluation's timestep.
+    pub next_eval: usize,
+    /// Training wall-clock seconds so far (for SPS).
+    pub train_seconds: f64,
+    /// Policy weights.
+    pub policy: ActorCritic,
+    /// Optimiser state.
+    pub adam: Adam,
+    /// The trainer's random stream.
+    pub rng: Rng,
+    /// Reset seed of the current episode.
+    pub episode_seed: u64,
+    /// Actions (clipped, as given to the env) since that reset.
+    pub episode_actions: Vec<Vec<f64>>,
+    /// Return and length of the current episode so far.
+    pub episode_return: f64,
+    /// Length of the current episode so far.
+    pub episode_length: usize,
+    /// Metrics so far.
+    pub updates: Vec<UpdateMetrics>,
+    /// Evaluations so far.
+    pub evals: Vec<EvalMetrics>,
+}
+
 /// A finished (or partial) training run.
 #[derive(Clone, Debug)]
 pub struct TrainResult {
@@ -218,24 +252,57 @@ fn mean_std(v: &[f64]) -> (f64, f64) {
 pub fn train(
     config: &PpoConfig,
     reward: &mut dyn RewardSource,
+    on_update: impl FnMut(&UpdateMetrics, Option<&EvalMetrics>),
+) -> TrainResult {
+    train_resumable(config, reward, None, |_| {}, on_update)
+}
+
+/// [`train`], starting from `resume` when given (its config must equal `config` but for
+/// `total_timesteps`), and handing a [`Checkpoint`] to `checkpoint` after every update.
+pub fn train_resumable(
+    config: &PpoConfig,
+    reward: &mut dyn RewardSource,
+    resume: Option<Checkpoint>,
+    mut checkpoint: impl FnMut(&Checkpoint),
     mut on_update: impl FnMut(&UpdateMetrics, Option<&EvalMetrics>),
 ) -> TrainResult {
-    let mut rng = Rng::new(config.seed);
     let mut env = make(config.env);
     let (obs_dim, act_dim) = (env.spec().obs_dim, env.spec().act_dim);
-    let mut policy = ActorCritic::new(obs_dim, act_dim, config.hidden, &mut rng);
+    let eval_seed = config.seed.wrapping_mul(0x9E37_79B9).wrapping_add(1_000_003);
+    let (mut rng, mut policy, mut adam, mut timesteps, mut next_eval, mut train_seconds);
+    let (mut episode_seed, mut episode_actions, mut ep_ret, mut ep_len, mut updates, mut evals);
+    let mut obs;
+    match resume {
+        Some(c) => {
+            rng = c.rng;
+            policy = c.policy;
+            adam = c.adam;
+            timesteps = c.timesteps;
+            next_eval = c.next_eval;
+            train_seconds = c.train_seconds;
+            episode_seed = c.episode_seed;
+            (ep_ret, ep_len, updates, evals) = (c.episode_return, c.episode_length, c.updates, c.evals);
+            obs = env.reset(Some(episode_seed));
+            for a in &c.episode_actions {
+                obs = env.step(a).expect("replayed actions are valid").obs;
+            }
+            episode_actions = c.episode_actions;
+        }
+        None => {
+            rng = Rng::new(config.seed);
+            policy = ActorCritic::new(obs_dim, act_dim, config.hidden, &mut rng);
+            adam = Adam::new(policy.num_params(), config.learning_rate, config.adam_eps);
+            (timesteps, train_seconds) = (0, 0.0);
+            next_eval = if config.eval_every > 0 { config.eval_every } else { usize::MAX };
+            episode_seed = rng.next_u64();
+            obs = env.reset(Some(episode_seed));
+            (episode_actions, ep_ret, ep_len, updates, evals) = (vec![], 0.0, 0, vec![], vec![]);
+        }
+    }
     let mut params = policy.flat();
-    let mut adam = Adam::new(params.len(), config.learning_rate, config.adam_eps);
     let mut grad = vec![0.0f32; params.len()];
     let (na, nl) = (policy.actor.params.len(), policy.log_std.len());
-    let mut obs = env.reset(Some(rng.next_u64()));
-    let (mut ep_ret, mut ep_len) = (0.0, 0usize);
-    let (mut updates, mut evals) = (vec![], vec![]);
     let (mut ac, mut cc) = (Cache::default(), Cache::default());
-    let mut timesteps = 0;
-    let mut next_eval = if config.eval_every > 0 { config.eval_every } else { usize::MAX };
-    let eval_seed = config.seed.wrapping_mul(0x9E37_79B9).wrapping_add(1_000_003);
-    let mut train_seconds = 0.0;
     while timesteps < config.total_timesteps {
         let started = Instant::now();
         // 1. Collect a rollout.
@@ -254,6 +321,7 @@ pub fn train(
             values.push(cc.output()[0] as f64);
             let env_a: Vec<f64> = a.iter().map(|&x| (x as f64).clamp(-1.0, 1.0)).collect();
             let s = env.step(&env_a).expect("clipped action is valid");
+            episode_actions.push(env_a);
             ro.obs.extend(o);
             ro.actions.extend(&a);
             ro.true_rewards.push(s.reward);
@@ -270,7 +338,9 @@ pub fn train(
                 finished_returns.push(ep_ret);
                 finished_lengths.push(ep_len as f64);
                 (ep_ret, ep_len) = (0.0, 0);
-                obs = env.reset(None);
+                episode_seed = rng.next_u64();
+                episode_actions.clear();
+                obs = env.reset(Some(episode_seed));
             } else {
                 obs = s.obs;
             }
@@ -418,6 +488,21 @@ pub fn train(
         }
         on_update(&m, evals.last());
         updates.push(m);
+        checkpoint(&Checkpoint {
+            config: config.clone(),
+            timesteps,
+            next_eval,
+            train_seconds,
+            policy: policy.clone(),
+            adam: adam.clone(),
+            rng: rng.clone(),
+            episode_seed,
+            episode_actions: episode_actions.clone(),
+            episode_return: ep_ret,
+            episode_length: ep_len,
+            updates: updates.clone(),
+            evals: evals.clone(),
+        });
     }
     TrainResult { policy, updates, evals }
 }

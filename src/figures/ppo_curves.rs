@@ -1,0 +1,139 @@
+//! PPO learning curves on the true reward (issue 4's validation, not a paper figure): mean
+//! deterministic evaluation return against timesteps, one panel per task, one thin line per
+//! seed and their mean in bold.
+
+use std::path::Path;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use polars::prelude::*;
+
+use super::style::{BASELINE, FAMILY, Plot};
+use crate::results::{ResultsError, f64_column, read_parquet};
+
+/// Builds the long frame `env, seed, timesteps, mean_return` from run directories named
+/// `<env>-s<seed>` under `runs`, each holding an `evals.parquet`.
+pub fn ppo_curves_frame(runs: &Path) -> Result<DataFrame, ResultsError> {
+    let io = |source| ResultsError::Io { path: runs.to_path_buf(), source };
+    let mut dirs: Vec<_> =
+        std::fs::read_dir(runs).map_err(io)?.filter_map(|e| e.ok()).map(|e| e.path()).collect();
+    dirs.sort();
+    let (mut env, mut seed, mut t, mut r) = (vec![], vec![], vec![], vec![]);
+    for dir in dirs {
+        let Some(name) = dir.file_name().and_then(|n| n.to_str()).map(str::to_string) else { continue };
+        let Some((e, s)) = name.rsplit_once("-s") else { continue };
+        let (Ok(s), true) = (s.parse::<u64>(), dir.join("evals.parquet").exists()) else { continue };
+        let (df, _) = read_parquet(&dir.join("evals.parquet"))?;
+        let pol = |source| ResultsError::Polars { path: dir.join("evals.parquet"), source };
+        let ts: Vec<f64> = df
+            .column("timesteps")
+            .and_then(|c| c.cast(&DataType::Float64))
+            .map_err(pol)?
+            .f64()
+            .map_err(pol)?
+            .into_no_null_iter()
+            .collect();
+        let rs = f64_column(&df, "eval/mean_return").map_err(pol)?;
+        for (a, b) in ts.into_iter().zip(rs) {
+            env.push(e.to_string());
+            seed.push(s);
+            t.push(a);
+            r.push(b);
+        }
+    }
+    Ok(df!("env" => env, "seed" => seed, "timesteps" => t, "mean_return" => r).expect("equal lengths"))
+}
+
+/// The plot of a [`ppo_curves_frame`].
+pub struct PpoCurvesPlot<'a>(pub &'a DataFrame);
+
+impl PpoCurvesPlot<'_> {
+    fn envs(&self) -> Vec<String> {
+        let mut v: Vec<String> = self
+            .0
+            .column("env")
+            .ok()
+            .and_then(|c| c.str().ok().map(|s| s.iter().flatten().map(str::to_string).collect()))
+            .unwrap_or_default();
+        v.sort();
+        v.dedup();
+        v
+    }
+
+    fn panel<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, env: &str) -> Result<(), String> {
+        let e = |x: &dyn std::fmt::Display| x.to_string();
+        let df = self
+            .0
+            .filter(&self.0.column("env").map_err(|x| e(&x))?.str().map_err(|x| e(&x))?.equal(env))
+            .map_err(|x| e(&x))?;
+        let seeds: Vec<u64> =
+            df.column("seed").map_err(|x| e(&x))?.u64().map_err(|x| e(&x))?.into_no_null_iter().collect();
+        let ts = f64_column(&df, "timesteps").map_err(|x| e(&x))?;
+        let rs = f64_column(&df, "mean_return").map_err(|x| e(&x))?;
+        let mut uniq = seeds.clone();
+        uniq.sort();
+        uniq.dedup();
+        let (x1, y0, y1) = ts
+            .iter()
+            .zip(&rs)
+            .fold((1.0f64, f64::MAX, f64::MIN), |(a, b, c), (&t, &r)| (a.max(t), b.min(r), c.max(r)));
+        let pad = 0.05 * (y1 - y0).max(1.0);
+        let mut chart = ChartBuilder::on(area)
+            .caption(format!("{env}: PPO on the true reward"), (FAMILY, 20))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..x1, (y0 - pad)..(y1 + pad))
+            .map_err(|x| e(&x))?;
+        chart
+            .configure_mesh()
+            .x_desc("timesteps")
+            .y_desc("evaluation return")
+            .x_label_formatter(&|x| format!("{:.1}M", x / 1e6))
+            .label_style((FAMILY, 14))
+            .axis_desc_style((FAMILY, 15))
+            .draw()
+            .map_err(|x| e(&x))?;
+        let mut by_t: std::collections::BTreeMap<u64, Vec<f64>> = Default::default();
+        for &s in &uniq {
+            let pts: Vec<(f64, f64)> = ts
+                .iter()
+                .zip(&rs)
+                .zip(&seeds)
+                .filter(|(_, q)| **q == s)
+                .map(|((&t, &r), _)| (t, r))
+                .collect();
+            for &(t, r) in &pts {
+                by_t.entry(t as u64).or_default().push(r);
+            }
+            chart.draw_series(LineSeries::new(pts, BASELINE.mix(0.3).stroke_width(1))).map_err(|x| e(&x))?;
+        }
+        let mean: Vec<(f64, f64)> =
+            by_t.into_iter().map(|(t, v)| (t as f64, v.iter().sum::<f64>() / v.len() as f64)).collect();
+        chart
+            .draw_series(LineSeries::new(mean, BASELINE.stroke_width(3)))
+            .map_err(|x| e(&x))?
+            .label(format!("mean of {} seeds", uniq.len()))
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 24, y)], BASELINE.stroke_width(3)));
+        chart
+            .configure_series_labels()
+            .label_font((FAMILY, 14))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.3))
+            .position(SeriesLabelPosition::LowerRight)
+            .draw()
+            .map_err(|x| e(&x))
+    }
+}
+
+impl Plot for PpoCurvesPlot<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let envs = self.envs();
+        let areas = root.split_evenly((1, envs.len().max(1)));
+        for (area, env) in areas.iter().zip(&envs) {
+            self.panel(area, env)?;
+        }
+        Ok(())
+    }
+}
