@@ -17,14 +17,14 @@
 //! | [`dpo`] | DPO, cDPO, robust DPO, IPO, SLiC-HF, Ada-DPO, Ada-DPO-Quad on log-probabilities | §3.5 |
 //! | [`envs`] | HalfCheetah, Ant, Hopper on rapier3d to PyBullet's definitions; vector env; ARS check | §5.1, App. C.1 |
 //! | [`nn`] | hand-written MLP (forward, backward, orthogonal init), Adam, grad clipping | — |
-//! | [`ppo`] | PPO with SB3 defaults (so far: GAE and truncation bootstrapping) | §5.1, Table 7 |
+//! | [`ppo`] | PPO with SB3 defaults: GAE, actor-critic, training loop, run directory, resume | §5.1, Table 7 |
 //! | [`rng`] | a reproducible random stream per seed | — |
 //! | [`figures`] | one function per paper figure (plotters), frames in parquet | Figures 1–8 |
 //! | [`results`] | polars frames written atomically with their provenance | — |
-//! | [`cli`] | the `adapref` command (`figures`, `tau`, `env`, `learnability`) | — |
+//! | [`cli`] | the `adapref` command (`figures`, `tau`, `env`, `learnability`, `ppo`, `ppo-curves`) | — |
 //!
-//! Later modules (preference teachers, reward model, PPO, the RLHF loop, the language
-//! experiments) are added by the issues that give them content.
+//! Later modules (preference teachers, reward model, the RLHF loop, the language experiments)
+//! are added by the issues that give them content.
 
 pub mod cli;
 pub mod dpo;

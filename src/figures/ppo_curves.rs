@@ -55,7 +55,8 @@ impl PpoCurvesPlot<'_> {
             .ok()
             .and_then(|c| c.str().ok().map(|s| s.iter().flatten().map(str::to_string).collect()))
             .unwrap_or_default();
-        v.sort();
+        let rank = |e: &String| ["half-cheetah", "ant", "hopper"].iter().position(|n| n == e).unwrap_or(usize::MAX);
+        v.sort_by_key(|e| (rank(e), e.clone()));
         v.dedup();
         v
     }
@@ -89,7 +90,10 @@ impl PpoCurvesPlot<'_> {
             .configure_mesh()
             .x_desc("timesteps")
             .y_desc("evaluation return")
+            .x_labels(6)
             .x_label_formatter(&|x| format!("{:.1}M", x / 1e6))
+            .y_label_formatter(&|y| format!("{y:.0}"))
+            .light_line_style(WHITE.mix(0.0))
             .label_style((FAMILY, 14))
             .axis_desc_style((FAMILY, 15))
             .draw()
