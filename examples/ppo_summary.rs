@@ -4,7 +4,12 @@
 use adapref::results::{f64_column, read_parquet};
 fn main() {
     let runs = std::path::PathBuf::from(std::env::args().nth(1).expect("RUNS_DIR"));
-    let mut dirs: Vec<_> = std::fs::read_dir(&runs).unwrap().filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.join("evals.parquet").exists()).collect();
+    let mut dirs: Vec<_> = std::fs::read_dir(&runs)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| p.join("evals.parquet").exists())
+        .collect();
     dirs.sort();
     println!("run,final_eval,mean_last5_eval,train_seconds,eval_seconds,final_sps");
     for d in dirs {
@@ -13,9 +18,25 @@ fn main() {
         let r = f64_column(&ev, "eval/mean_return").unwrap();
         let es: f64 = f64_column(&ev, "eval/seconds").unwrap().iter().sum();
         let sps = f64_column(&up, "charts/SPS").unwrap();
-        let ts: Vec<f64> = up.column("timesteps").unwrap().cast(&polars::prelude::DataType::Float64).unwrap().f64().unwrap().into_no_null_iter().collect();
+        let ts: Vec<f64> = up
+            .column("timesteps")
+            .unwrap()
+            .cast(&polars::prelude::DataType::Float64)
+            .unwrap()
+            .f64()
+            .unwrap()
+            .into_no_null_iter()
+            .collect();
         let last5 = &r[r.len().saturating_sub(5)..];
         let train_s = ts.last().unwrap() / sps.last().unwrap();
-        println!("{},{:.1},{:.1},{:.0},{:.0},{:.0}", d.file_name().unwrap().to_string_lossy(), r.last().unwrap(), last5.iter().sum::<f64>() / last5.len() as f64, train_s, es, sps.last().unwrap());
+        println!(
+            "{},{:.1},{:.1},{:.0},{:.0},{:.0}",
+            d.file_name().unwrap().to_string_lossy(),
+            r.last().unwrap(),
+            last5.iter().sum::<f64>() / last5.len() as f64,
+            train_s,
+            es,
+            sps.last().unwrap()
+        );
     }
 }

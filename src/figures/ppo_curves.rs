@@ -55,7 +55,8 @@ impl PpoCurvesPlot<'_> {
             .ok()
             .and_then(|c| c.str().ok().map(|s| s.iter().flatten().map(str::to_string).collect()))
             .unwrap_or_default();
-        let rank = |e: &String| ["half-cheetah", "ant", "hopper"].iter().position(|n| n == e).unwrap_or(usize::MAX);
+        let rank =
+            |e: &String| ["half-cheetah", "ant", "hopper"].iter().position(|n| n == e).unwrap_or(usize::MAX);
         v.sort_by_key(|e| (rank(e), e.clone()));
         v.dedup();
         v
