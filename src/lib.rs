@@ -18,6 +18,7 @@
 //! | [`envs`] | HalfCheetah, Ant, Hopper on rapier3d to PyBullet's definitions; vector env; ARS check | §5.1, App. C.1 |
 //! | [`nn`] | hand-written MLP (forward, backward, orthogonal init), Adam, grad clipping | — |
 //! | [`ppo`] | PPO with SB3 defaults: GAE, actor-critic, training loop, run directory, resume | §5.1, Table 7 |
+//! | [`rlhf`] | teacher, reward model, learned reward for PPO (in progress) | §5.1, App. C.1 |
 //! | [`rng`] | a reproducible random stream per seed | — |
 //! | [`figures`] | one function per paper figure (plotters), frames in parquet | Figures 1–8 |
 //! | [`results`] | polars frames written atomically with their provenance | — |
@@ -34,4 +35,5 @@ pub mod loss;
 pub mod nn;
 pub mod ppo;
 pub mod results;
+pub mod rlhf;
 pub mod rng;

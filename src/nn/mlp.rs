@@ -23,7 +23,18 @@ pub struct LayerShape {
     pub b: usize,
 }
 
-/// An MLP `sizes[0] → sizes[1] → … → sizes[L]`, tanh hidden layers, linear output.
+/// The hidden layers' nonlinearity.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Activation {
+    /// `tanh` (PPO's actor and critic).
+    #[default]
+    Tanh,
+    /// `max(0, x)` (the reward model).
+    Relu,
+}
+
+/// An MLP `sizes[0] → sizes[1] → … → sizes[L]`, tanh (or ReLU) hidden layers, linear output.
 /// Parameters live in one flat vector (what Adam and gradient clipping see).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Mlp {
@@ -31,6 +42,9 @@ pub struct Mlp {
     pub layers: Vec<LayerShape>,
     /// All weights and biases.
     pub params: Vec<f32>,
+    /// Hidden nonlinearity.
+    #[serde(default)]
+    pub activation: Activation,
 }
 
 /// Activations kept by [`Mlp::forward`] for [`Mlp::backward`].
@@ -97,7 +111,12 @@ impl Mlp {
                 }
             }
         }
-        Mlp { layers, params }
+        Mlp { layers, params, activation: Activation::Tanh }
+    }
+
+    /// The same network with ReLU hidden layers.
+    pub fn with_activation(self, activation: Activation) -> Self {
+        Mlp { activation, ..self }
     }
 
     /// Input size.
@@ -138,7 +157,10 @@ impl Mlp {
                     axpy(yi, xk, &w[k * s.fan_out..(k + 1) * s.fan_out]);
                 }
                 if l != last {
-                    yi.iter_mut().for_each(|v| *v = v.tanh());
+                    match self.activation {
+                        Activation::Tanh => yi.iter_mut().for_each(|v| *v = v.tanh()),
+                        Activation::Relu => yi.iter_mut().for_each(|v| *v = v.max(0.0)),
+                    }
                 }
             }
         }
@@ -154,9 +176,14 @@ impl Mlp {
         for l in (0..self.layers.len()).rev() {
             let s = self.layers[l];
             if l != last {
-                // Through tanh: δ ← δ ⊙ (1 - y²).
-                for (d, &y) in delta.iter_mut().zip(&cache.acts[l + 1]) {
-                    *d *= 1.0 - y * y;
+                let y = &cache.acts[l + 1];
+                match self.activation {
+                    // Through tanh: δ ← δ ⊙ (1 - y²).
+                    Activation::Tanh => delta.iter_mut().zip(y).for_each(|(d, &y)| *d *= 1.0 - y * y),
+                    // Through ReLU: δ ← δ ⊙ [y > 0].
+                    Activation::Relu => {
+                        delta.iter_mut().zip(y).for_each(|(d, &y)| *d = if y > 0.0 { *d } else { 0.0 })
+                    }
                 }
             }
             let x = &cache.acts[l];
@@ -223,8 +250,14 @@ mod tests {
 
     #[test]
     fn backward_matches_finite_differences() {
+        for act in [Activation::Tanh, Activation::Relu] {
+            check_gradient(act);
+        }
+    }
+
+    fn check_gradient(act: Activation) {
         let mut rng = Rng::new(1);
-        let mut net = Mlp::orthogonal(&[5, 7, 6, 3], 2f32.sqrt(), 1.0, &mut rng);
+        let mut net = Mlp::orthogonal(&[5, 7, 6, 3], 2f32.sqrt(), 1.0, &mut rng).with_activation(act);
         net.params.iter_mut().for_each(|p| *p += 0.05 * rng.normal() as f32);
         let rows = 4;
         let x: Vec<f32> = (0..rows * 5).map(|_| rng.normal() as f32).collect();
@@ -235,14 +268,18 @@ mod tests {
         let mut g = vec![0.0; net.params.len()];
         net.backward(&c, &dout, &mut g);
         for i in (0..net.params.len()).step_by(3) {
-            let h = 1e-2f32;
+            let h = if act == Activation::Relu { 1e-3f32 } else { 1e-2 };
             let mut p = net.clone();
             p.params[i] += h;
             let up = loss(&p, &x, rows, &t);
             p.params[i] -= 2.0 * h;
             let down = loss(&p, &x, rows, &t);
             let num = (up - down) / (2.0 * h as f64);
-            assert!((g[i] as f64 - num).abs() < 2e-3 * (1.0 + num.abs()), "param {i}: {} vs {num}", g[i]);
+            assert!(
+                (g[i] as f64 - num).abs() < 2e-3 * (1.0 + num.abs()),
+                "{act:?} param {i}: {} vs {num}",
+                g[i]
+            );
         }
     }
 

@@ -6,4 +6,4 @@ mod adam;
 mod mlp;
 
 pub use adam::{Adam, clip_grad_norm};
-pub use mlp::{Cache, LayerShape, Mlp, orthogonal_matrix};
+pub use mlp::{Activation, Cache, LayerShape, Mlp, orthogonal_matrix};

@@ -1,0 +1,338 @@
+//! The reward model of the online RLHF loop (Section 5.1): an MLP on `concat(obs, action)`,
+//! two hidden layers of 64 with ReLU, Adam, trained once per PPO rollout on preferences over
+//! segments with the Bradley–Terry or the adaptive loss (τ detached, solved per pair).
+
+use serde::{Deserialize, Serialize};
+
+use super::teacher::{Segment, label_pairs, segments, split_half};
+use crate::loss::math::sigmoid;
+use crate::loss::{
+    AdaptiveConfig, AdaptiveLoss, ConfigError, Regularizer, TauSolver, bradley_terry, bradley_terry_grad,
+};
+use crate::nn::{Activation, Adam, Cache, Mlp};
+use crate::ppo::{RewardSource, Rollout};
+use crate::rng::Rng;
+
+/// The reward-learning loss.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Bradley–Terry cross-entropy (eq. 2).
+    Pref,
+    /// The adaptive loss, linear regulariser (eq. 6).
+    AdaPref,
+    /// The adaptive loss, quadratic regulariser (eq. 12).
+    AdaPrefQuad,
+}
+
+/// Reward-model hyperparameters (Tables 5–6 tune `epochs`, `lr`, `tau_max`, `rho0`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RewardModelConfig {
+    /// Loss. Default Ada-Pref.
+    pub method: Method,
+    /// τ0, τmax, ρ0 and the τ solver (regulariser set by `method`). Default τ0 0.1, τmax 1,
+    /// ρ0 0.1, Newton K = 3 from τ = 1 (the paper's robotic-control setting).
+    pub adaptive: AdaptiveConfig,
+    /// Passes over the rollout's train half per stage. Default 5.
+    pub epochs: usize,
+    /// Adam learning rate. Default 1e-3.
+    pub lr: f32,
+    /// Segments per minibatch (all C(n, 2) pairs are labelled). Default 64 (Hopper: 4).
+    pub batch_size: usize,
+    /// Steps per segment. Default 1.
+    pub segment_len: usize,
+    /// Hidden width. Default 64.
+    pub hidden: usize,
+}
+
+impl Default for RewardModelConfig {
+    fn default() -> Self {
+        RewardModelConfig {
+            method: Method::AdaPref,
+            adaptive: AdaptiveConfig { tau_max: 1.0, ..AdaptiveConfig::default() }
+                .with_solver(TauSolver::Newton { iters: 3, tau_init: 1.0 }),
+            epochs: 5,
+            lr: 1e-3,
+            batch_size: 64,
+            segment_len: 1,
+            hidden: 64,
+        }
+    }
+}
+
+/// What one reward-learning stage measured.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StageMetrics {
+    /// Mean training loss over the last epoch's pairs.
+    pub train_loss: f64,
+    /// Share of test pairs whose learned difference (winner - loser) is ≥ 0.
+    pub test_accuracy: f64,
+    /// Expected calibration error (15 bins) of `σ(d/τ)` on the test pairs.
+    pub test_ece: f64,
+    /// Mean τ over the last epoch's training pairs (1 for Pref).
+    pub tau_mean: f64,
+    /// Share of those τ at τ0 (0 for Pref).
+    pub tau_at_min: f64,
+    /// Share at τmax.
+    pub tau_at_max: f64,
+    /// Test pairs evaluated.
+    pub test_pairs: usize,
+}
+
+/// The learned reward model and its optimiser.
+pub struct RewardModel {
+    config: RewardModelConfig,
+    net: Mlp,
+    adam: Adam,
+    adaptive: Option<AdaptiveLoss>,
+    obs_dim: usize,
+    act_dim: usize,
+}
+
+/// Expected calibration error with `bins` equal-width bins of the predicted probability.
+pub fn ece(probs: &[f64], labels: &[bool], bins: usize) -> f64 {
+    let mut count = vec![0usize; bins];
+    let (mut conf, mut acc) = (vec![0.0; bins], vec![0.0; bins]);
+    for (&p, &y) in probs.iter().zip(labels) {
+        let b = ((p * bins as f64) as usize).min(bins - 1);
+        count[b] += 1;
+        conf[b] += p;
+        acc[b] += if y { 1.0 } else { 0.0 };
+    }
+    let n = probs.len().max(1) as f64;
+    (0..bins).filter(|&b| count[b] > 0).map(|b| (acc[b] - conf[b]).abs() / n).sum()
+}
+
+impl RewardModel {
+    /// A fresh model for `obs_dim + act_dim` inputs, PyTorch's default `Linear` init.
+    ///
+    /// # Errors
+    /// An invalid adaptive configuration.
+    pub fn new(
+        config: RewardModelConfig,
+        obs_dim: usize,
+        act_dim: usize,
+        rng: &mut Rng,
+    ) -> Result<Self, ConfigError> {
+        let adaptive = match config.method {
+            Method::Pref => None,
+            Method::AdaPref => Some(config.adaptive.with_regularizer(Regularizer::Linear).build()?),
+            Method::AdaPrefQuad => Some(config.adaptive.with_regularizer(Regularizer::Quadratic).build()?),
+        };
+        let sizes = [obs_dim + act_dim, config.hidden, config.hidden, 1];
+        let mut net = Mlp::orthogonal(&sizes, 1.0, 1.0, rng).with_activation(Activation::Relu);
+        for s in net.layers.clone() {
+            let bound = 1.0 / (s.fan_in as f64).sqrt();
+            for p in &mut net.params[s.w..s.b + s.fan_out] {
+                *p = rng.uniform_in(-bound, bound) as f32;
+            }
+        }
+        let adam = Adam::new(net.params.len(), config.lr, 1e-8);
+        Ok(RewardModel { config, net, adam, adaptive, obs_dim, act_dim })
+    }
+
+    /// Model inputs `concat(obs, clip(action))` of every step of a rollout.
+    fn inputs(&self, ro: &Rollout) -> Vec<f32> {
+        let (od, ad) = (self.obs_dim, self.act_dim);
+        let mut x = Vec::with_capacity(ro.dones.len() * (od + ad));
+        for t in 0..ro.dones.len() {
+            x.extend_from_slice(&ro.obs[t * od..(t + 1) * od]);
+            x.extend(ro.actions[t * ad..(t + 1) * ad].iter().map(|a| a.clamp(-1.0, 1.0)));
+        }
+        x
+    }
+
+    /// Predicted per-step rewards of a rollout.
+    pub fn predict(&self, ro: &Rollout) -> Vec<f64> {
+        let x = self.inputs(ro);
+        let mut c = Cache::default();
+        self.net.forward(&x, ro.dones.len(), &mut c);
+        c.output().iter().map(|&r| r as f64).collect()
+    }
+
+    /// τ of each pair's learned difference (1 for Pref).
+    fn taus(&self, d: &[f64]) -> Vec<f64> {
+        match &self.adaptive {
+            None => vec![1.0; d.len()],
+            Some(l) => {
+                let mut t = vec![0.0; d.len()];
+                l.solve_batch(d, &mut t);
+                t
+            }
+        }
+    }
+
+    /// The mean loss over every labelled pair of a minibatch with learned segment returns
+    /// `sums` and true returns `truth`, its gradient in each `sums[k]` with τ held fixed
+    /// (`Σ ± (-σ(-d/τ)) / N`), and the pairs' τ.
+    pub fn pair_loss(&self, sums: &[f64], truth: &[f64]) -> (f64, Vec<f64>, Vec<f64>) {
+        let pairs = label_pairs(truth);
+        let d: Vec<f64> = pairs.iter().map(|&(w, l)| sums[w] - sums[l]).collect();
+        let tau = self.taus(&d);
+        let n = pairs.len().max(1) as f64;
+        let (mut loss, mut dseg) = (0.0, vec![0.0; sums.len()]);
+        for (&(w, l), (&dp, &t)) in pairs.iter().zip(d.iter().zip(&tau)) {
+            let (value, g) = match &self.adaptive {
+                None => (bradley_terry(dp), bradley_terry_grad(dp)),
+                Some(a) => (a.value(dp, t), a.grad_d(dp, t)),
+            };
+            loss += value / n;
+            dseg[w] += g / n;
+            dseg[l] -= g / n;
+        }
+        (loss, dseg, tau)
+    }
+
+    /// The loss of [`RewardModel::pair_loss`] with every τ fixed to `tau` (for gradient checks).
+    pub fn pair_loss_at(&self, sums: &[f64], truth: &[f64], tau: &[f64]) -> f64 {
+        let pairs = label_pairs(truth);
+        let n = pairs.len().max(1) as f64;
+        pairs
+            .iter()
+            .zip(tau)
+            .map(|(&(w, l), &t)| {
+                let dp = sums[w] - sums[l];
+                match &self.adaptive {
+                    None => bradley_terry(dp),
+                    Some(a) => a.value(dp, t),
+                }
+            })
+            .sum::<f64>()
+            / n
+    }
+
+    /// One stage: split the rollout's segments 50/50, train `epochs` passes on the train half,
+    /// measure the test half.
+    pub fn train_stage(&mut self, ro: &Rollout, rng: &mut Rng) -> StageMetrics {
+        let segs = segments(&ro.dones, self.config.segment_len);
+        let (train, test) = split_half(&segs, rng);
+        let x = self.inputs(ro);
+        let width = self.obs_dim + self.act_dim;
+        let seg_true = |s: &Segment| ro.true_rewards[s.start..s.start + s.len].iter().sum::<f64>();
+        let bs = self.config.batch_size.max(2);
+        let (mut loss_sum, mut pairs_n, mut taus_last) = (0.0, 0usize, vec![]);
+        let mut order = train.clone();
+        let mut cache = Cache::default();
+        let mut grad = vec![0.0f32; self.net.params.len()];
+        for epoch in 0..self.config.epochs {
+            for i in (1..order.len()).rev() {
+                order.swap(i, rng.below(i + 1));
+            }
+            let last = epoch + 1 == self.config.epochs;
+            if last {
+                (loss_sum, pairs_n) = (0.0, 0);
+            }
+            for mb in order.chunks(bs).filter(|c| c.len() >= 2) {
+                let rows: Vec<f32> = mb
+                    .iter()
+                    .flat_map(|s| x[s.start * width..(s.start + s.len) * width].iter().copied())
+                    .collect();
+                let steps = mb.iter().map(|s| s.len).sum::<usize>();
+                self.net.forward(&rows, steps, &mut cache);
+                let out = cache.output();
+                let mut sums = Vec::with_capacity(mb.len());
+                let mut k = 0;
+                for s in mb {
+                    sums.push(out[k..k + s.len].iter().map(|&r| r as f64).sum::<f64>());
+                    k += s.len;
+                }
+                let truth: Vec<f64> = mb.iter().map(seg_true).collect();
+                let pairs = label_pairs(&truth);
+                let (value, dseg, tau) = self.pair_loss(&sums, &truth);
+                loss_sum += value * pairs.len() as f64;
+                pairs_n += pairs.len();
+                if last {
+                    taus_last.extend(&tau);
+                }
+                let mut dout = Vec::with_capacity(steps);
+                for (s, &g) in mb.iter().zip(&dseg) {
+                    dout.extend(std::iter::repeat_n(g as f32, s.len));
+                }
+                grad.iter_mut().for_each(|g| *g = 0.0);
+                self.net.backward(&cache, &dout, &mut grad);
+                self.adam.step(&mut self.net.params, &grad);
+            }
+        }
+        // Test half.
+        let (mut correct, mut total) = (0usize, 0usize);
+        let (mut probs, mut labels) = (vec![], vec![]);
+        for mb in test.chunks(bs).filter(|c| c.len() >= 2) {
+            let rows: Vec<f32> = mb
+                .iter()
+                .flat_map(|s| x[s.start * width..(s.start + s.len) * width].iter().copied())
+                .collect();
+            let steps = mb.iter().map(|s| s.len).sum::<usize>();
+            self.net.forward(&rows, steps, &mut cache);
+            let out = cache.output();
+            let mut sums = Vec::with_capacity(mb.len());
+            let mut k = 0;
+            for s in mb {
+                sums.push(out[k..k + s.len].iter().map(|&r| r as f64).sum::<f64>());
+                k += s.len;
+            }
+            let truth: Vec<f64> = mb.iter().map(seg_true).collect();
+            let pairs = label_pairs(&truth);
+            let d: Vec<f64> = pairs.iter().map(|&(w, l)| sums[w] - sums[l]).collect();
+            let tau = self.taus(&d);
+            for (&(w, l), (&dp, &t)) in pairs.iter().zip(d.iter().zip(&tau)) {
+                correct += usize::from(dp >= 0.0);
+                total += 1;
+                // Index order (i < j): p = σ((r̂_i - r̂_j)/τ), label "i wins".
+                let (i, j, i_wins) = if w < l { (w, l, true) } else { (l, w, false) };
+                probs.push(sigmoid((sums[i] - sums[j]) / t));
+                labels.push(i_wins);
+            }
+        }
+        // Pref has no τ domain: its shares at the bounds are 0.
+        let (lo, hi) = self.adaptive.as_ref().map_or((f64::NEG_INFINITY, f64::INFINITY), |a| a.domain());
+        let nt = taus_last.len().max(1) as f64;
+        StageMetrics {
+            train_loss: loss_sum / pairs_n.max(1) as f64,
+            test_accuracy: correct as f64 / total.max(1) as f64,
+            test_ece: ece(&probs, &labels, 15),
+            tau_mean: taus_last.iter().sum::<f64>() / nt,
+            tau_at_min: taus_last.iter().filter(|&&t| t <= lo).count() as f64 / nt,
+            tau_at_max: taus_last.iter().filter(|&&t| t >= hi).count() as f64 / nt,
+            test_pairs: total,
+        }
+    }
+}
+
+/// PPO's reward source in RLHF: trains the model on each rollout, then predicts its rewards.
+/// The true reward is used only for the teacher's labels.
+pub struct LearnedReward {
+    /// The model.
+    pub model: RewardModel,
+    /// The teacher's and the split's random stream.
+    pub rng: Rng,
+    /// Metrics of every stage so far.
+    pub stages: Vec<StageMetrics>,
+}
+
+impl RewardSource for LearnedReward {
+    fn name(&self) -> &str {
+        "learned"
+    }
+
+    fn relabel(&mut self, rollout: &mut Rollout) {
+        let m = self.model.train_stage(rollout, &mut self.rng);
+        self.stages.push(m);
+        rollout.rewards = self.model.predict(rollout);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ece_of_hand_made_cases() {
+        // Perfectly calibrated: all p = 0.75 with 3 of 4 labels true.
+        assert!(ece(&[0.75; 4], &[true, true, true, false], 15) < 1e-12);
+        // Confident and wrong: p = 0.95, all false → ECE = 0.95.
+        assert!((ece(&[0.95; 3], &[false; 3], 15) - 0.95).abs() < 1e-12);
+        // Two bins: |1 - 0.9|/2 + |0 - 0.1|/2 = 0.1.
+        assert!((ece(&[0.9, 0.1], &[true, false], 15) - 0.1).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,122 @@
+//! The RLHF reward model: its gradient through the adaptive loss is `-σ(-d/τ)·∇d` (τ held
+//! fixed), it learns the teacher's preferences, and it plugs into PPO end to end.
+
+use adapref::envs::EnvName;
+use adapref::loss::math::sigmoid;
+use adapref::ppo::{PpoConfig, RewardSource, Rollout, TrueReward, train};
+use adapref::rlhf::teacher::label_pairs;
+use adapref::rlhf::{LearnedReward, Method, RewardModel, RewardModelConfig};
+use adapref::rng::Rng;
+
+fn model(method: Method, obs: usize, act: usize) -> RewardModel {
+    RewardModel::new(RewardModelConfig { method, ..RewardModelConfig::default() }, obs, act, &mut Rng::new(1))
+        .unwrap()
+}
+
+#[test]
+fn segment_gradient_is_minus_sigmoid_of_minus_d_over_tau_with_tau_fixed() {
+    let mut rng = Rng::new(2);
+    let sums: Vec<f64> = (0..8).map(|_| 3.0 * rng.normal()).collect();
+    let truth: Vec<f64> = (0..8).map(|_| rng.normal()).collect();
+    for method in [Method::Pref, Method::AdaPref, Method::AdaPrefQuad] {
+        let m = model(method, 3, 1);
+        let (_, dseg, tau) = m.pair_loss(&sums, &truth);
+        // The formula, pair by pair.
+        let pairs = label_pairs(&truth);
+        let mut want = vec![0.0; 8];
+        for (&(w, l), &t) in pairs.iter().zip(&tau) {
+            let g = -sigmoid(-(sums[w] - sums[l]) / t) / pairs.len() as f64;
+            want[w] += g;
+            want[l] -= g;
+        }
+        for k in 0..8 {
+            assert!((dseg[k] - want[k]).abs() < 1e-15, "{method:?} {k}");
+            let h = 1e-6;
+            let (mut up, mut down) = (sums.clone(), sums.clone());
+            up[k] += h;
+            down[k] -= h;
+            let fd = (m.pair_loss_at(&up, &truth, &tau) - m.pair_loss_at(&down, &truth, &tau)) / (2.0 * h);
+            assert!((fd - dseg[k]).abs() < 1e-8, "{method:?} {k}: fd {fd} vs {}", dseg[k]);
+        }
+        if method == Method::Pref {
+            assert!(tau.iter().all(|&t| t == 1.0));
+        }
+    }
+}
+
+/// A rollout of a random policy, collected through PPO's own loop (one update, no learning).
+fn random_rollout() -> Rollout {
+    struct Capture(Option<Rollout>);
+    impl RewardSource for Capture {
+        fn name(&self) -> &str {
+            "capture"
+        }
+        fn relabel(&mut self, r: &mut Rollout) {
+            TrueReward.relabel(r);
+            self.0 = Some(r.clone());
+        }
+    }
+    let mut cap = Capture(None);
+    let config = PpoConfig {
+        env: EnvName::HalfCheetah,
+        total_timesteps: 2048,
+        eval_every: 0,
+        n_epochs: 1,
+        ..PpoConfig::default()
+    };
+    train(&config, &mut cap, |_, _| {});
+    cap.0.unwrap()
+}
+
+#[test]
+fn reward_model_learns_the_teachers_preferences() {
+    let ro = random_rollout();
+    for method in [Method::Pref, Method::AdaPref] {
+        let mut m = model(method, ro.obs_dim, ro.act_dim);
+        let mut rng = Rng::new(5);
+        let first = m.train_stage(&ro, &mut rng);
+        let mut last = first.clone();
+        for _ in 0..4 {
+            last = m.train_stage(&ro, &mut rng);
+        }
+        println!(
+            "{method:?}: accuracy {:.3} → {:.3}, ece {:.3}, τ mean {:.3}",
+            first.test_accuracy, last.test_accuracy, last.test_ece, last.tau_mean
+        );
+        assert!(
+            last.test_accuracy > 0.7 && last.test_accuracy > first.test_accuracy + 0.03,
+            "{method:?}: {first:?} → {last:?}"
+        );
+        assert!(last.test_pairs > 10_000);
+        assert!((0.0..=1.0).contains(&last.test_ece));
+        if method == Method::AdaPref {
+            assert!(last.tau_mean >= 0.1 && last.tau_mean <= 1.0);
+            assert!(last.tau_at_min + last.tau_at_max <= 1.0);
+        }
+    }
+}
+
+#[test]
+fn learned_reward_drives_ppo_end_to_end_for_each_method() {
+    for method in [Method::Pref, Method::AdaPref, Method::AdaPrefQuad] {
+        let config = PpoConfig {
+            env: EnvName::Hopper,
+            total_timesteps: 1024,
+            n_steps: 512,
+            n_epochs: 2,
+            eval_every: 1024,
+            eval_episodes: 2,
+            ..PpoConfig::default()
+        };
+        let rm = RewardModelConfig { method, batch_size: 4, epochs: 1, ..RewardModelConfig::default() };
+        let mut source = LearnedReward {
+            model: RewardModel::new(rm, 15, 3, &mut Rng::new(0)).unwrap(),
+            rng: Rng::new(1),
+            stages: vec![],
+        };
+        let r = train(&config, &mut source, |_, _| {});
+        assert_eq!(source.stages.len(), 2, "{method:?}: one reward-learning stage per rollout");
+        assert_eq!(r.evals.len(), 1);
+        assert!(r.evals[0].mean_return.is_finite());
+    }
+}
