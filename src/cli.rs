@@ -41,6 +41,65 @@ pub enum Command {
     Ppo(PpoArgs),
     /// Draw PPO learning curves from run directories named <env>-s<seed> under --runs.
     PpoCurves(PpoCurvesArgs),
+    /// Online RLHF: PPO on a reward model learned from synthetic preferences (in progress).
+    Rlhf(RlhfArgs),
+}
+
+/// Options of `adapref rlhf`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct RlhfArgs {
+    /// A TOML config (`[ppo]`, `[reward_model]` tables); flags below override it.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Task.
+    #[arg(long, value_enum)]
+    pub env: Option<crate::envs::EnvName>,
+    /// Reward-learning loss.
+    #[arg(long, value_enum)]
+    pub method: Option<crate::rlhf::Method>,
+    /// Training timesteps.
+    #[arg(long)]
+    pub steps: Option<usize>,
+    /// Seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Run directory.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Runs `adapref rlhf`.
+pub fn run_rlhf(args: &RlhfArgs) -> Result<(), String> {
+    let mut config = match &args.config {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+            toml::from_str::<crate::rlhf::RlhfConfig>(&text).map_err(|e| format!("{}: {e}", p.display()))?
+        }
+        None => crate::rlhf::RlhfConfig::default(),
+    };
+    if let Some(e) = args.env {
+        config.ppo.env = e;
+    }
+    if let Some(m) = args.method {
+        config.reward_model.method = m;
+    }
+    if let Some(s) = args.steps {
+        config.ppo.total_timesteps = s;
+    }
+    if let Some(s) = args.seed {
+        config.ppo.seed = s;
+    }
+    let total = config.ppo.total_timesteps;
+    let result = crate::rlhf::run(&config, |m, e| {
+        let eval = e.map_or("-".to_string(), |e| format!("{:.1}", e.mean_return));
+        eprint!("\r{}/{} timesteps  {:.0} SPS  eval {}   ", m.timesteps, total, m.sps, eval);
+    })
+    .map_err(|e| format!("invalid reward-model configuration: {e}"))?;
+    eprintln!();
+    for f in crate::rlhf::write_run(&args.out, &config, &result).map_err(|e| e.to_string())? {
+        eprintln!("wrote {}", f.display());
+    }
+    Ok(())
 }
 
 /// Options of `adapref ppo-curves`.
@@ -492,6 +551,7 @@ pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         Command::Env(a) => run_env(&a, &mut std::io::stdout().lock()),
         Command::Learnability(a) => run_learnability(&a),
         Command::Ppo(a) => run_ppo(&a),
+        Command::Rlhf(a) => run_rlhf(&a),
         Command::PpoCurves(a) => {
             let out = Outputs { data_dir: a.data_dir.clone(), figure_dir: a.figure_dir.clone() };
             crate::figures::ppo_curves(&out, Some(&a.runs)).map_err(|e| e.to_string()).map(|r| {

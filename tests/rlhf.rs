@@ -120,3 +120,44 @@ fn learned_reward_drives_ppo_end_to_end_for_each_method() {
         assert!(r.evals[0].mean_return.is_finite());
     }
 }
+
+#[test]
+fn malformed_rlhf_config_names_the_offending_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "[reward_model]\nmethod = \"ada-pref\"\nepoch = 3\n").unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_adapref"))
+        .args(["rlhf", "--config", bad.to_str().unwrap(), "--out", dir.path().join("run").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("epoch") && err.contains("bad.toml"), "{err}");
+    let config = adapref::rlhf::RlhfConfig::default();
+    let text = toml::to_string(&config).unwrap();
+    assert_eq!(toml::from_str::<adapref::rlhf::RlhfConfig>(&text).unwrap(), config);
+}
+
+#[test]
+fn rlhf_run_writes_stage_metrics_beside_ppos_frames() {
+    use adapref::rlhf::{RlhfConfig, run, write_run};
+    let config = RlhfConfig {
+        ppo: PpoConfig {
+            env: EnvName::Hopper,
+            total_timesteps: 512,
+            n_steps: 256,
+            n_epochs: 1,
+            eval_every: 512,
+            eval_episodes: 1,
+            ..PpoConfig::default()
+        },
+        reward_model: RewardModelConfig { batch_size: 4, epochs: 1, ..RewardModelConfig::default() },
+    };
+    let r = run(&config, |_, _| {}).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let files = write_run(dir.path(), &config, &r).unwrap();
+    let (stages, prov) = adapref::results::read_parquet(&files[3]).unwrap();
+    assert_eq!(stages.height(), 2);
+    assert!(stages.column("rm/test_accuracy").is_ok() && stages.column("rm/tau_at_max").is_ok());
+    assert_eq!(prov["config"]["reward_model"]["method"], "ada-pref");
+}

@@ -1,10 +1,94 @@
 //! Online RLHF for robotic control (Section 5.1, Appendix C.1): a synthetic teacher labels
 //! pairs of rollout segments by the true reward, a reward model learns from them with the
 //! Bradley–Terry or adaptive loss, and PPO learns from the model's predicted rewards.
-//! In progress (issue 5): the teacher, the reward model and its stage metrics, and the
-//! [`LearnedReward`] source that plugs into [`crate::ppo::train`].
+//! In progress (issue 5): the teacher, the reward model and its stage metrics, the
+//! [`LearnedReward`] source that plugs into [`crate::ppo::train`], and [`run`] with its run
+//! directory. Not yet: sweeps, tables, presets, noisy teachers, per-pair frames, resume.
 
 mod reward_model;
 pub mod teacher;
 
+use std::path::{Path, PathBuf};
+
+use polars::prelude::*;
+use serde::{Deserialize, Serialize};
+
 pub use reward_model::{LearnedReward, Method, RewardModel, RewardModelConfig, StageMetrics, ece};
+
+use crate::ppo::{PpoConfig, TrainResult};
+use crate::results::{ResultsError, write_atomic, write_parquet};
+use crate::rng::Rng;
+
+/// One RLHF run: PPO's settings and the reward model's.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RlhfConfig {
+    /// PPO (SB3 defaults); `ppo.env`, `ppo.seed`, `ppo.total_timesteps` pick the run.
+    pub ppo: PpoConfig,
+    /// Reward model and its loss.
+    pub reward_model: RewardModelConfig,
+}
+
+impl Default for RlhfConfig {
+    fn default() -> Self {
+        RlhfConfig { ppo: PpoConfig::default(), reward_model: RewardModelConfig::default() }
+    }
+}
+
+/// A finished RLHF run: PPO's result and the reward model's stage metrics.
+pub struct RlhfResult {
+    /// PPO's metrics and policy (its evaluation uses the true reward).
+    pub ppo: TrainResult,
+    /// One entry per rollout.
+    pub stages: Vec<StageMetrics>,
+}
+
+/// Runs the online loop: rollout → reward-model stage → PPO update on predicted rewards.
+///
+/// # Errors
+/// An invalid reward-model configuration.
+pub fn run(
+    config: &RlhfConfig,
+    progress: impl FnMut(&crate::ppo::UpdateMetrics, Option<&crate::ppo::EvalMetrics>),
+) -> Result<RlhfResult, crate::loss::ConfigError> {
+    let spec = crate::envs::make(config.ppo.env);
+    let (obs, act) = (crate::envs::Env::spec(&spec).obs_dim, crate::envs::Env::spec(&spec).act_dim);
+    let mut rng = Rng::new(config.ppo.seed ^ 0x5EED_0F_4E3A);
+    let model = RewardModel::new(config.reward_model.clone(), obs, act, &mut rng)?;
+    let mut source = LearnedReward { model, rng: rng.fork(), stages: vec![] };
+    let ppo = crate::ppo::train(&config.ppo, &mut source, progress);
+    Ok(RlhfResult { ppo, stages: source.stages })
+}
+
+/// Stage metrics as a frame.
+pub fn stages_frame(result: &RlhfResult) -> DataFrame {
+    let s = &result.stages;
+    let t: Vec<u64> = result.ppo.updates.iter().map(|u| u.timesteps as u64).collect();
+    let col = |f: fn(&StageMetrics) -> f64| s.iter().map(f).collect::<Vec<f64>>();
+    df!(
+        "timesteps" => t,
+        "rm/train_loss" => col(|m| m.train_loss),
+        "rm/test_accuracy" => col(|m| m.test_accuracy),
+        "rm/test_ece" => col(|m| m.test_ece),
+        "rm/tau_mean" => col(|m| m.tau_mean),
+        "rm/tau_at_min" => col(|m| m.tau_at_min),
+        "rm/tau_at_max" => col(|m| m.tau_at_max),
+    )
+    .expect("one stage per update")
+}
+
+/// Writes `config.toml`, `updates.parquet`, `evals.parquet`, `stages.parquet` to `dir`.
+pub fn write_run(dir: &Path, config: &RlhfConfig, result: &RlhfResult) -> Result<Vec<PathBuf>, ResultsError> {
+    let prov = crate::figures::provenance("rlhf", config);
+    let files = vec![
+        dir.join("config.toml"),
+        dir.join("updates.parquet"),
+        dir.join("evals.parquet"),
+        dir.join("stages.parquet"),
+    ];
+    write_atomic(&files[0], toml::to_string(config).expect("config serialises to TOML").as_bytes())?;
+    write_parquet(&mut crate::ppo::updates_frame(&result.ppo), &files[1], &prov)?;
+    write_parquet(&mut crate::ppo::evals_frame(&result.ppo), &files[2], &prov)?;
+    write_parquet(&mut stages_frame(result), &files[3], &prov)?;
+    Ok(files)
+}
