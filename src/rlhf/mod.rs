@@ -20,19 +20,13 @@ use crate::results::{ResultsError, write_atomic, write_parquet};
 use crate::rng::Rng;
 
 /// One RLHF run: PPO's settings and the reward model's.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RlhfConfig {
     /// PPO (SB3 defaults); `ppo.env`, `ppo.seed`, `ppo.total_timesteps` pick the run.
     pub ppo: PpoConfig,
     /// Reward model and its loss.
     pub reward_model: RewardModelConfig,
-}
-
-impl Default for RlhfConfig {
-    fn default() -> Self {
-        RlhfConfig { ppo: PpoConfig::default(), reward_model: RewardModelConfig::default() }
-    }
 }
 
 /// A finished RLHF run: PPO's result and the reward model's stage metrics.
@@ -53,7 +47,7 @@ pub fn run(
 ) -> Result<RlhfResult, crate::loss::ConfigError> {
     let spec = crate::envs::make(config.ppo.env);
     let (obs, act) = (crate::envs::Env::spec(&spec).obs_dim, crate::envs::Env::spec(&spec).act_dim);
-    let mut rng = Rng::new(config.ppo.seed ^ 0x5EED_0F_4E3A);
+    let mut rng = Rng::new(config.ppo.seed ^ 0x005E_ED0F_4E3A);
     let model = RewardModel::new(config.reward_model.clone(), obs, act, &mut rng)?;
     let mut source = LearnedReward { model, rng: rng.fork(), stages: vec![] };
     let ppo = crate::ppo::train(&config.ppo, &mut source, progress);

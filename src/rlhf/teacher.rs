@@ -19,12 +19,12 @@ pub fn segments(dones: &[bool], len: usize) -> Vec<Segment> {
     assert!(len > 0, "segment length must be positive");
     let mut out = vec![];
     let mut start = 0;
-    for t in 0..dones.len() {
+    for (t, &done) in dones.iter().enumerate() {
         if t + 1 - start == len {
             out.push(Segment { start, len });
             start = t + 1;
         }
-        if dones[t] {
+        if done {
             start = t + 1;
         }
     }
