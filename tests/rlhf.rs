@@ -23,7 +23,7 @@ fn segment_gradient_is_minus_sigmoid_of_minus_d_over_tau_with_tau_fixed() {
         let (_, dseg, tau) = m.pair_loss(&sums, &truth);
         // The formula, pair by pair.
         let pairs = label_pairs(&truth);
-        let mut want = vec![0.0; 8];
+        let mut want = [0.0; 8];
         for (&(w, l), &t) in pairs.iter().zip(&tau) {
             let g = -sigmoid(-(sums[w] - sums[l]) / t) / pairs.len() as f64;
             want[w] += g;
