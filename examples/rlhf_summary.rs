@@ -4,9 +4,16 @@
 use adapref::results::{f64_column, read_parquet};
 fn main() {
     let runs = std::path::PathBuf::from(std::env::args().nth(1).expect("RUNS_DIR"));
-    let mut dirs: Vec<_> = std::fs::read_dir(&runs).unwrap().filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.join("stages.parquet").exists()).collect();
+    let mut dirs: Vec<_> = std::fs::read_dir(&runs)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| p.join("stages.parquet").exists())
+        .collect();
     dirs.sort();
-    println!("run,final_eval,best_eval,mean_accuracy,mean_ece,last_tau_mean,last_at_tau0,last_at_taumax,final_sps");
+    println!(
+        "run,final_eval,best_eval,mean_accuracy,mean_ece,last_tau_mean,last_at_tau0,last_at_taumax,final_sps"
+    );
     for d in dirs {
         let (ev, _) = read_parquet(&d.join("evals.parquet")).unwrap();
         let (st, _) = read_parquet(&d.join("stages.parquet")).unwrap();

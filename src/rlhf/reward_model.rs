@@ -202,13 +202,33 @@ impl RewardModel {
             / n
     }
 
+    /// Forward pass over the steps of `segments` (rows of `x`, the rollout's inputs): each
+    /// segment's learned return (sum over its steps) and the number of rows; the activations
+    /// stay in `cache` for the backward pass.
+    fn segment_sums(&self, x: &[f32], segments: &[Segment], cache: &mut Cache) -> (Vec<f64>, usize) {
+        let width = self.obs_dim + self.act_dim;
+        let rows: Vec<f32> = segments
+            .iter()
+            .flat_map(|s| x[s.start * width..(s.start + s.len) * width].iter().copied())
+            .collect();
+        let steps = segments.iter().map(|s| s.len).sum::<usize>();
+        self.net.forward(&rows, steps, cache);
+        let out = cache.output();
+        let mut sums = Vec::with_capacity(segments.len());
+        let mut k = 0;
+        for s in segments {
+            sums.push(out[k..k + s.len].iter().map(|&r| r as f64).sum::<f64>());
+            k += s.len;
+        }
+        (sums, steps)
+    }
+
     /// One stage: split the rollout's segments 50/50, train `epochs` passes on the train half,
     /// measure the test half.
     pub fn train_stage(&mut self, ro: &Rollout, rng: &mut Rng) -> StageMetrics {
         let segs = segments(&ro.dones, self.config.segment_len);
         let (train, test) = split_half(&segs, rng);
         let x = self.inputs(ro);
-        let width = self.obs_dim + self.act_dim;
         let seg_true = |s: &Segment| ro.true_rewards[s.start..s.start + s.len].iter().sum::<f64>();
         let bs = self.config.batch_size.max(2);
         let (mut loss_sum, mut pairs_n, mut taus_last) = (0.0, 0usize, vec![]);
@@ -224,19 +244,7 @@ impl RewardModel {
                 (loss_sum, pairs_n) = (0.0, 0);
             }
             for mb in order.chunks(bs).filter(|c| c.len() >= 2) {
-                let rows: Vec<f32> = mb
-                    .iter()
-                    .flat_map(|s| x[s.start * width..(s.start + s.len) * width].iter().copied())
-                    .collect();
-                let steps = mb.iter().map(|s| s.len).sum::<usize>();
-                self.net.forward(&rows, steps, &mut cache);
-                let out = cache.output();
-                let mut sums = Vec::with_capacity(mb.len());
-                let mut k = 0;
-                for s in mb {
-                    sums.push(out[k..k + s.len].iter().map(|&r| r as f64).sum::<f64>());
-                    k += s.len;
-                }
+                let (sums, steps) = self.segment_sums(&x, mb, &mut cache);
                 let truth: Vec<f64> = mb.iter().map(seg_true).collect();
                 let pairs = label_pairs(&truth);
                 let (value, dseg, tau) = self.pair_loss(&sums, &truth);
@@ -258,19 +266,7 @@ impl RewardModel {
         let (mut correct, mut total) = (0usize, 0usize);
         let (mut probs, mut labels) = (vec![], vec![]);
         for mb in test.chunks(bs).filter(|c| c.len() >= 2) {
-            let rows: Vec<f32> = mb
-                .iter()
-                .flat_map(|s| x[s.start * width..(s.start + s.len) * width].iter().copied())
-                .collect();
-            let steps = mb.iter().map(|s| s.len).sum::<usize>();
-            self.net.forward(&rows, steps, &mut cache);
-            let out = cache.output();
-            let mut sums = Vec::with_capacity(mb.len());
-            let mut k = 0;
-            for s in mb {
-                sums.push(out[k..k + s.len].iter().map(|&r| r as f64).sum::<f64>());
-                k += s.len;
-            }
+            let (sums, _) = self.segment_sums(&x, mb, &mut cache);
             let truth: Vec<f64> = mb.iter().map(seg_true).collect();
             let pairs = label_pairs(&truth);
             let d: Vec<f64> = pairs.iter().map(|&(w, l)| sums[w] - sums[l]).collect();
