@@ -109,13 +109,17 @@ fn learned_reward_drives_ppo_end_to_end_for_each_method() {
             ..PpoConfig::default()
         };
         let rm = RewardModelConfig { method, batch_size: 4, epochs: 1, ..RewardModelConfig::default() };
-        let mut source = LearnedReward {
-            model: RewardModel::new(rm, 15, 3, &mut Rng::new(0)).unwrap(),
-            rng: Rng::new(1),
-            stages: vec![],
-        };
+        let mut source =
+            LearnedReward::new(RewardModel::new(rm, 15, 3, &mut Rng::new(0)).unwrap(), Rng::new(1));
+        source.record_stages = vec![1];
         let r = train(&config, &mut source, |_, _| {});
         assert_eq!(source.stages.len(), 2, "{method:?}: one reward-learning stage per rollout");
+        assert_eq!(
+            source.pairs.len(),
+            source.stages[1].test_pairs,
+            "the recorded stage keeps every test pair"
+        );
+        assert!(source.pairs.iter().all(|(s, p)| *s == 1 && p.true_diff >= 0.0));
         assert_eq!(r.evals.len(), 1);
         assert!(r.evals[0].mean_return.is_finite());
     }
@@ -160,4 +164,18 @@ fn rlhf_run_writes_stage_metrics_beside_ppos_frames() {
     assert_eq!(stages.height(), 2);
     assert!(stages.column("rm/test_accuracy").is_ok() && stages.column("rm/tau_at_max").is_ok());
     assert_eq!(prov["config"]["reward_model"]["method"], "ada-pref");
+    let (pairs, _) = adapref::results::read_parquet(&files[4]).unwrap();
+    assert!(pairs.height() > 0, "the last stage's test pairs are stored");
+}
+
+#[test]
+fn strength_bins_are_equal_count_and_ordered() {
+    use adapref::rlhf::{PairRecord, strength_bins};
+    let pairs: Vec<PairRecord> = (0..10)
+        .map(|i| PairRecord { true_diff: i as f32, learned_diff: 2.0 * i as f32, tau: 0.1 * i as f32 })
+        .collect();
+    let b = strength_bins(&pairs, 5);
+    assert_eq!(b.len(), 5);
+    assert!((b[0].0 - 0.5).abs() < 1e-9 && (b[4].0 - 8.5).abs() < 1e-9);
+    assert!((b[2].1 - 0.45).abs() < 1e-6 && (b[2].2 - 9.0).abs() < 1e-9);
 }

@@ -13,7 +13,9 @@ use std::path::{Path, PathBuf};
 use polars::prelude::*;
 use serde::{Deserialize, Serialize};
 
-pub use reward_model::{LearnedReward, Method, RewardModel, RewardModelConfig, StageMetrics, ece};
+pub use reward_model::{
+    LearnedReward, Method, PairRecord, RewardModel, RewardModelConfig, StageMetrics, ece,
+};
 
 use crate::ppo::{PpoConfig, TrainResult};
 use crate::results::{ResultsError, write_atomic, write_parquet};
@@ -35,6 +37,8 @@ pub struct RlhfResult {
     pub ppo: TrainResult,
     /// One entry per rollout.
     pub stages: Vec<StageMetrics>,
+    /// Test pairs of the last stage: `(stage, pair)`.
+    pub pairs: Vec<(usize, PairRecord)>,
 }
 
 /// Runs the online loop: rollout → reward-model stage → PPO update on predicted rewards.
@@ -49,9 +53,11 @@ pub fn run(
     let (obs, act) = (crate::envs::Env::spec(&spec).obs_dim, crate::envs::Env::spec(&spec).act_dim);
     let mut rng = Rng::new(config.ppo.seed ^ 0x005E_ED0F_4E3A);
     let model = RewardModel::new(config.reward_model.clone(), obs, act, &mut rng)?;
-    let mut source = LearnedReward { model, rng: rng.fork(), stages: vec![] };
+    let mut source = LearnedReward::new(model, rng.fork());
+    let n = config.ppo.n_steps.max(1);
+    source.record_stages = vec![config.ppo.total_timesteps.div_ceil(n).saturating_sub(1)];
     let ppo = crate::ppo::train(&config.ppo, &mut source, progress);
-    Ok(RlhfResult { ppo, stages: source.stages })
+    Ok(RlhfResult { ppo, stages: source.stages, pairs: source.pairs })
 }
 
 /// Stage metrics as a frame.
@@ -71,7 +77,38 @@ pub fn stages_frame(result: &RlhfResult) -> DataFrame {
     .expect("one stage per update")
 }
 
-/// Writes `config.toml`, `updates.parquet`, `evals.parquet`, `stages.parquet` to `dir`.
+/// Test pairs as a frame: `stage, true_diff, learned_diff, tau`.
+pub fn pairs_frame(result: &RlhfResult) -> DataFrame {
+    let p = &result.pairs;
+    df!(
+        "stage" => p.iter().map(|(s, _)| *s as u32).collect::<Vec<_>>(),
+        "true_diff" => p.iter().map(|(_, r)| r.true_diff).collect::<Vec<_>>(),
+        "learned_diff" => p.iter().map(|(_, r)| r.learned_diff).collect::<Vec<_>>(),
+        "tau" => p.iter().map(|(_, r)| r.tau).collect::<Vec<_>>(),
+    )
+    .expect("equal lengths")
+}
+
+/// Mean τ and mean learned difference in `bins` equal-count bins of the preference strength
+/// (true difference), weakest first: the data of Figure 4's middle and right panels.
+/// Returns `(mean strength, mean τ, mean learned difference)` per bin.
+pub fn strength_bins(pairs: &[PairRecord], bins: usize) -> Vec<(f64, f64, f64)> {
+    let mut v: Vec<&PairRecord> = pairs.iter().collect();
+    v.sort_by(|a, b| a.true_diff.total_cmp(&b.true_diff));
+    let n = v.len();
+    (0..bins)
+        .filter_map(|b| {
+            let chunk = &v[b * n / bins..(b + 1) * n / bins];
+            (!chunk.is_empty()).then(|| {
+                let m = chunk.len() as f64;
+                let mean = |f: fn(&PairRecord) -> f32| chunk.iter().map(|p| f(p) as f64).sum::<f64>() / m;
+                (mean(|p| p.true_diff), mean(|p| p.tau), mean(|p| p.learned_diff))
+            })
+        })
+        .collect()
+}
+
+/// Writes `config.toml`, `updates.parquet`, `evals.parquet`, `stages.parquet`, `pairs.parquet`.
 pub fn write_run(dir: &Path, config: &RlhfConfig, result: &RlhfResult) -> Result<Vec<PathBuf>, ResultsError> {
     let prov = crate::figures::provenance("rlhf", config);
     let files = vec![
@@ -79,10 +116,12 @@ pub fn write_run(dir: &Path, config: &RlhfConfig, result: &RlhfResult) -> Result
         dir.join("updates.parquet"),
         dir.join("evals.parquet"),
         dir.join("stages.parquet"),
+        dir.join("pairs.parquet"),
     ];
     write_atomic(&files[0], toml::to_string(config).expect("config serialises to TOML").as_bytes())?;
     write_parquet(&mut crate::ppo::updates_frame(&result.ppo), &files[1], &prov)?;
     write_parquet(&mut crate::ppo::evals_frame(&result.ppo), &files[2], &prov)?;
     write_parquet(&mut stages_frame(result), &files[3], &prov)?;
+    write_parquet(&mut pairs_frame(result), &files[4], &prov)?;
     Ok(files)
 }

@@ -80,6 +80,17 @@ pub struct StageMetrics {
     pub test_pairs: usize,
 }
 
+/// One test pair of a recorded stage, for the τ analysis of Figure 4.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PairRecord {
+    /// True return difference, winner minus loser (≥ 0): the preference strength.
+    pub true_diff: f32,
+    /// Learned difference, winner minus loser.
+    pub learned_diff: f32,
+    /// The pair's τ (1 for Pref).
+    pub tau: f32,
+}
+
 /// The learned reward model and its optimiser.
 pub struct RewardModel {
     config: RewardModelConfig,
@@ -226,6 +237,17 @@ impl RewardModel {
     /// One stage: split the rollout's segments 50/50, train `epochs` passes on the train half,
     /// measure the test half.
     pub fn train_stage(&mut self, ro: &Rollout, rng: &mut Rng) -> StageMetrics {
+        self.train_stage_recording(ro, rng, false).0
+    }
+
+    /// [`RewardModel::train_stage`], also returning every test pair when `record` is set.
+    pub fn train_stage_recording(
+        &mut self,
+        ro: &Rollout,
+        rng: &mut Rng,
+        record: bool,
+    ) -> (StageMetrics, Vec<PairRecord>) {
+        let mut records = vec![];
         let segs = segments(&ro.dones, self.config.segment_len);
         let (train, test) = split_half(&segs, rng);
         let x = self.inputs(ro);
@@ -278,12 +300,19 @@ impl RewardModel {
                 let (i, j, i_wins) = if w < l { (w, l, true) } else { (l, w, false) };
                 probs.push(sigmoid((sums[i] - sums[j]) / t));
                 labels.push(i_wins);
+                if record {
+                    records.push(PairRecord {
+                        true_diff: (truth[w] - truth[l]) as f32,
+                        learned_diff: dp as f32,
+                        tau: t as f32,
+                    });
+                }
             }
         }
         // Pref has no τ domain: its shares at the bounds are 0.
         let (lo, hi) = self.adaptive.as_ref().map_or((f64::NEG_INFINITY, f64::INFINITY), |a| a.domain());
         let nt = taus_last.len().max(1) as f64;
-        StageMetrics {
+        let metrics = StageMetrics {
             train_loss: loss_sum / pairs_n.max(1) as f64,
             test_accuracy: correct as f64 / total.max(1) as f64,
             test_ece: ece(&probs, &labels, 15),
@@ -291,7 +320,8 @@ impl RewardModel {
             tau_at_min: taus_last.iter().filter(|&&t| t <= lo).count() as f64 / nt,
             tau_at_max: taus_last.iter().filter(|&&t| t >= hi).count() as f64 / nt,
             test_pairs: total,
-        }
+        };
+        (metrics, records)
     }
 }
 
@@ -304,6 +334,17 @@ pub struct LearnedReward {
     pub rng: Rng,
     /// Metrics of every stage so far.
     pub stages: Vec<StageMetrics>,
+    /// Stage indices (0-based) whose test pairs are kept in `pairs`.
+    pub record_stages: Vec<usize>,
+    /// `(stage, pair)` of the recorded stages.
+    pub pairs: Vec<(usize, PairRecord)>,
+}
+
+impl LearnedReward {
+    /// A source that records no pairs.
+    pub fn new(model: RewardModel, rng: Rng) -> Self {
+        LearnedReward { model, rng, stages: vec![], record_stages: vec![], pairs: vec![] }
+    }
 }
 
 impl RewardSource for LearnedReward {
@@ -312,7 +353,10 @@ impl RewardSource for LearnedReward {
     }
 
     fn relabel(&mut self, rollout: &mut Rollout) {
-        let m = self.model.train_stage(rollout, &mut self.rng);
+        let stage = self.stages.len();
+        let record = self.record_stages.contains(&stage);
+        let (m, pairs) = self.model.train_stage_recording(rollout, &mut self.rng, record);
+        self.pairs.extend(pairs.into_iter().map(|p| (stage, p)));
         self.stages.push(m);
         rollout.rewards = self.model.predict(rollout);
     }
