@@ -66,6 +66,12 @@ pub struct RlhfArgs {
     /// Run directory.
     #[arg(long)]
     pub out: PathBuf,
+    /// Write `checkpoint.json` every this many updates (0: never).
+    #[arg(long, default_value_t = 10)]
+    pub checkpoint_every: usize,
+    /// Continue from `<out>/checkpoint.json` (same settings; `--steps` may grow).
+    #[arg(long)]
+    pub resume: bool,
 }
 
 /// Runs `adapref rlhf`.
@@ -90,12 +96,16 @@ pub fn run_rlhf(args: &RlhfArgs) -> Result<(), String> {
         config.ppo.seed = s;
     }
     let total = config.ppo.total_timesteps;
-    let result = crate::rlhf::run(&config, |m, e| {
+    let resume = if args.resume { Some(load_checkpoint(&args.out, &config.ppo)?) } else { None };
+    let mut writer = CheckpointWriter::new(&args.out, args.checkpoint_every);
+    let save = |c: &crate::ppo::Checkpoint| writer.save(c);
+    let result = crate::rlhf::run_resumable(&config, resume, save, |m, e| {
         let eval = e.map_or("-".to_string(), |e| format!("{:.1}", e.mean_return));
         eprint!("\r{}/{} timesteps  {:.0} SPS  eval {}   ", m.timesteps, total, m.sps, eval);
     })
     .map_err(|e| format!("invalid reward-model configuration: {e}"))?;
     eprintln!();
+    writer.finish()?;
     for f in crate::rlhf::write_run(&args.out, &config, &result).map_err(|e| e.to_string())? {
         eprintln!("wrote {}", f.display());
     }
@@ -145,6 +155,55 @@ pub struct PpoArgs {
     pub resume: bool,
 }
 
+/// Reads `<dir>/checkpoint.json` and checks it was made with `config` (but for the budget).
+fn load_checkpoint(
+    dir: &std::path::Path,
+    config: &crate::ppo::PpoConfig,
+) -> Result<crate::ppo::Checkpoint, String> {
+    let path = dir.join("checkpoint.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let c: crate::ppo::Checkpoint =
+        serde_json::from_str(&text).map_err(|e| format!("{}: not a checkpoint: {e}", path.display()))?;
+    let same = crate::ppo::PpoConfig { total_timesteps: config.total_timesteps, ..c.config.clone() };
+    if &same != config {
+        return Err(format!(
+            "{}: the checkpoint was made with other settings: {:?}",
+            path.display(),
+            c.config
+        ));
+    }
+    eprintln!("resuming at {} timesteps", c.timesteps);
+    Ok(c)
+}
+
+/// Writes `<dir>/checkpoint.json` atomically every `every` updates; the first error is kept.
+struct CheckpointWriter {
+    path: PathBuf,
+    every: usize,
+    updates: usize,
+    error: Option<String>,
+}
+
+impl CheckpointWriter {
+    fn new(dir: &std::path::Path, every: usize) -> Self {
+        CheckpointWriter { path: dir.join("checkpoint.json"), every, updates: 0, error: None }
+    }
+
+    fn save(&mut self, c: &crate::ppo::Checkpoint) {
+        self.updates += 1;
+        if self.every > 0 && self.updates.is_multiple_of(self.every) && self.error.is_none() {
+            let text = serde_json::to_string(c).expect("checkpoint serialises");
+            if let Err(e) = crate::results::write_atomic(&self.path, text.as_bytes()) {
+                self.error = Some(e.to_string());
+            }
+        }
+    }
+
+    fn finish(self) -> Result<(), String> {
+        self.error.map_or(Ok(()), |e| Err(format!("checkpoint failed: {e}")))
+    }
+}
+
 /// Runs `adapref ppo`.
 pub fn run_ppo(args: &PpoArgs) -> Result<(), String> {
     if args.steps == 0 {
@@ -159,37 +218,9 @@ pub fn run_ppo(args: &PpoArgs) -> Result<(), String> {
         ..Default::default()
     };
     let total = args.steps;
-    let ckpt_path = args.out.join("checkpoint.json");
-    let resume = if args.resume {
-        let text =
-            std::fs::read_to_string(&ckpt_path).map_err(|e| format!("{}: {e}", ckpt_path.display()))?;
-        let c: crate::ppo::Checkpoint = serde_json::from_str(&text)
-            .map_err(|e| format!("{}: not a checkpoint: {e}", ckpt_path.display()))?;
-        let same = crate::ppo::PpoConfig { total_timesteps: config.total_timesteps, ..c.config.clone() };
-        if same != config {
-            return Err(format!(
-                "{}: the checkpoint was made with other settings: {:?}",
-                ckpt_path.display(),
-                c.config
-            ));
-        }
-        eprintln!("resuming at {} timesteps", c.timesteps);
-        Some(c)
-    } else {
-        None
-    };
-    let mut n_updates = 0usize;
-    let mut ckpt_error = None;
-    let every = args.checkpoint_every;
-    let save = |c: &crate::ppo::Checkpoint| {
-        n_updates += 1;
-        if every > 0 && n_updates.is_multiple_of(every) && ckpt_error.is_none() {
-            let text = serde_json::to_string(c).expect("checkpoint serialises");
-            if let Err(e) = crate::results::write_atomic(&ckpt_path, text.as_bytes()) {
-                ckpt_error = Some(e.to_string());
-            }
-        }
-    };
+    let resume = if args.resume { Some(load_checkpoint(&args.out, &config)?) } else { None };
+    let mut writer = CheckpointWriter::new(&args.out, args.checkpoint_every);
+    let save = |c: &crate::ppo::Checkpoint| writer.save(c);
     let result = crate::ppo::train_resumable(&config, &mut crate::ppo::TrueReward, resume, save, |m, e| {
         let eval = e.map_or("-".to_string(), |e| format!("{:.1}", e.mean_return));
         let done = (40 * m.timesteps.min(total) / total).min(40);
@@ -205,9 +236,7 @@ pub fn run_ppo(args: &PpoArgs) -> Result<(), String> {
         );
     });
     eprintln!();
-    if let Some(e) = ckpt_error {
-        return Err(format!("checkpoint failed: {e}"));
-    }
+    writer.finish()?;
     for f in crate::ppo::write_run(&args.out, &config, &result).map_err(|e| e.to_string())? {
         eprintln!("wrote {}", f.display());
     }

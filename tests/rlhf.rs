@@ -179,3 +179,37 @@ fn strength_bins_are_equal_count_and_ordered() {
     assert!((b[0].0 - 0.5).abs() < 1e-9 && (b[4].0 - 8.5).abs() < 1e-9);
     assert!((b[2].1 - 0.45).abs() < 1e-6 && (b[2].2 - 9.0).abs() < 1e-9);
 }
+
+/// Killing an RLHF run after an update and resuming from its checkpoint gives the same run as
+/// going straight through: PPO's state, the reward model, its optimiser and the teacher's RNG
+/// all travel in the checkpoint.
+#[test]
+fn rlhf_resume_equals_an_uninterrupted_run() {
+    use adapref::ppo::Checkpoint;
+    use adapref::rlhf::{RlhfConfig, run, run_resumable};
+    let config = RlhfConfig {
+        ppo: PpoConfig {
+            env: EnvName::HalfCheetah,
+            total_timesteps: 1024,
+            n_steps: 256,
+            n_epochs: 2,
+            eval_every: 512,
+            eval_episodes: 2,
+            ..PpoConfig::default()
+        },
+        reward_model: RewardModelConfig { epochs: 2, batch_size: 16, ..RewardModelConfig::default() },
+    };
+    let straight = run(&config, |_, _| {}).unwrap();
+    let half = RlhfConfig { ppo: PpoConfig { total_timesteps: 512, ..config.ppo.clone() }, ..config.clone() };
+    let mut last: Option<Checkpoint> = None;
+    run_resumable(&half, None, |c| last = Some(c.clone()), |_, _| {}).unwrap();
+    let ckpt: Checkpoint = serde_json::from_str(&serde_json::to_string(&last.unwrap()).unwrap()).unwrap();
+    let resumed = run_resumable(&config, Some(ckpt), |_| {}, |_, _| {}).unwrap();
+    assert_eq!(resumed.ppo.policy, straight.ppo.policy);
+    assert_eq!(resumed.stages, straight.stages);
+    assert_eq!(resumed.pairs, straight.pairs, "the last stage's pairs follow the resumed budget");
+    let evals = |r: &adapref::rlhf::RlhfResult| {
+        r.ppo.evals.iter().map(|e| e.mean_return.to_bits()).collect::<Vec<_>>()
+    };
+    assert_eq!(evals(&resumed), evals(&straight));
+}

@@ -104,6 +104,17 @@ pub trait RewardSource {
     fn name(&self) -> &str;
     /// Writes `rollout.rewards` (it may first learn from the rollout).
     fn relabel(&mut self, rollout: &mut Rollout);
+    /// The source's state for a [`Checkpoint`] (a stateless source returns `Null`).
+    fn save_state(&self) -> serde_json::Value {
+        serde_json::Value::Null
+    }
+    /// Restores what [`RewardSource::save_state`] returned.
+    ///
+    /// # Errors
+    /// A description of why the state does not fit this source.
+    fn load_state(&mut self, _state: &serde_json::Value) -> Result<(), String> {
+        Ok(())
+    }
 }
 
 /// The environment's true reward.
@@ -124,26 +135,37 @@ pub struct UpdateMetrics {
     /// Timesteps so far.
     pub timesteps: usize,
     /// `charts/episodic_return`: mean true return of episodes finished in this rollout (NaN if none).
+    #[serde(with = "crate::results::nan_as_null")]
     pub episodic_return: f64,
     /// `charts/episodic_length`.
+    #[serde(with = "crate::results::nan_as_null")]
     pub episodic_length: f64,
     /// `losses/policy_loss` (mean over minibatches).
+    #[serde(with = "crate::results::nan_as_null")]
     pub policy_loss: f64,
     /// `losses/value_loss`.
+    #[serde(with = "crate::results::nan_as_null")]
     pub value_loss: f64,
     /// `losses/entropy`.
+    #[serde(with = "crate::results::nan_as_null")]
     pub entropy: f64,
     /// `losses/approx_kl`: mean `(r - 1) - log r` over every minibatch of the update (SB3).
+    #[serde(with = "crate::results::nan_as_null")]
     pub approx_kl: f64,
     /// `losses/clipfrac`: share of samples with `|r - 1| > ε` (all epochs).
+    #[serde(with = "crate::results::nan_as_null")]
     pub clip_fraction: f64,
     /// `losses/explained_variance` of the rollout's values.
+    #[serde(with = "crate::results::nan_as_null")]
     pub explained_variance: f64,
     /// `charts/learning_rate`.
+    #[serde(with = "crate::results::nan_as_null")]
     pub learning_rate: f64,
     /// `charts/SPS`: training timesteps per second (evaluation excluded).
+    #[serde(with = "crate::results::nan_as_null")]
     pub sps: f64,
     /// `losses/approx_kl` of the first minibatch of the first epoch (0: ratio exactly 1).
+    #[serde(with = "crate::results::nan_as_null")]
     pub first_minibatch_kl: f64,
 }
 
@@ -153,12 +175,16 @@ pub struct EvalMetrics {
     /// Timesteps at evaluation.
     pub timesteps: usize,
     /// Mean true return over the episodes.
+    #[serde(with = "crate::results::nan_as_null")]
     pub mean_return: f64,
     /// Its standard deviation.
+    #[serde(with = "crate::results::nan_as_null")]
     pub std_return: f64,
     /// Mean episode length.
+    #[serde(with = "crate::results::nan_as_null")]
     pub mean_length: f64,
     /// Wall-clock seconds the evaluation took.
+    #[serde(with = "crate::results::nan_as_null")]
     pub seconds: f64,
 }
 
@@ -194,6 +220,9 @@ pub struct Checkpoint {
     pub updates: Vec<UpdateMetrics>,
     /// Evaluations so far.
     pub evals: Vec<EvalMetrics>,
+    /// The reward source's state ([`RewardSource::save_state`]).
+    #[serde(default)]
+    pub reward_source: serde_json::Value,
 }
 
 /// A finished (or partial) training run.
@@ -274,6 +303,9 @@ pub fn train_resumable(
     let mut obs;
     match resume {
         Some(c) => {
+            reward
+                .load_state(&c.reward_source)
+                .unwrap_or_else(|e| panic!("checkpoint does not fit the reward source: {e}"));
             rng = c.rng;
             policy = c.policy;
             adam = c.adam;
@@ -502,6 +534,7 @@ pub fn train_resumable(
             episode_length: ep_len,
             updates: updates.clone(),
             evals: evals.clone(),
+            reward_source: reward.save_state(),
         });
     }
     TrainResult { policy, updates, evals }

@@ -49,6 +49,21 @@ pub fn run(
     config: &RlhfConfig,
     progress: impl FnMut(&crate::ppo::UpdateMetrics, Option<&crate::ppo::EvalMetrics>),
 ) -> Result<RlhfResult, crate::loss::ConfigError> {
+    run_resumable(config, None, |_| {}, progress)
+}
+
+/// [`run`], continuing from `resume` when given and handing a checkpoint (PPO's, with the
+/// reward model, its optimiser, the teacher's RNG and the stage metrics inside) to
+/// `checkpoint` after every update.
+///
+/// # Errors
+/// An invalid reward-model configuration.
+pub fn run_resumable(
+    config: &RlhfConfig,
+    resume: Option<crate::ppo::Checkpoint>,
+    checkpoint: impl FnMut(&crate::ppo::Checkpoint),
+    progress: impl FnMut(&crate::ppo::UpdateMetrics, Option<&crate::ppo::EvalMetrics>),
+) -> Result<RlhfResult, crate::loss::ConfigError> {
     let spec = crate::envs::make(config.ppo.env);
     let (obs, act) = (crate::envs::Env::spec(&spec).obs_dim, crate::envs::Env::spec(&spec).act_dim);
     let mut rng = Rng::new(config.ppo.seed ^ 0x005E_ED0F_4E3A);
@@ -56,7 +71,7 @@ pub fn run(
     let mut source = LearnedReward::new(model, rng.fork());
     let n = config.ppo.n_steps.max(1);
     source.record_stages = vec![config.ppo.total_timesteps.div_ceil(n).saturating_sub(1)];
-    let ppo = crate::ppo::train(&config.ppo, &mut source, progress);
+    let ppo = crate::ppo::train_resumable(&config.ppo, &mut source, resume, checkpoint, progress);
     Ok(RlhfResult { ppo, stages: source.stages, pairs: source.pairs })
 }
 

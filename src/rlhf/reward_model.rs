@@ -65,16 +65,22 @@ impl Default for RewardModelConfig {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StageMetrics {
     /// Mean training loss over the last epoch's pairs.
+    #[serde(with = "crate::results::nan_as_null")]
     pub train_loss: f64,
     /// Share of test pairs whose learned difference (winner - loser) is ≥ 0.
+    #[serde(with = "crate::results::nan_as_null")]
     pub test_accuracy: f64,
     /// Expected calibration error (15 bins) of `σ(d/τ)` on the test pairs.
+    #[serde(with = "crate::results::nan_as_null")]
     pub test_ece: f64,
     /// Mean τ over the last epoch's training pairs (1 for Pref).
+    #[serde(with = "crate::results::nan_as_null")]
     pub tau_mean: f64,
     /// Share of those τ at τ0 (0 for Pref).
+    #[serde(with = "crate::results::nan_as_null")]
     pub tau_at_min: f64,
     /// Share at τmax.
+    #[serde(with = "crate::results::nan_as_null")]
     pub tau_at_max: f64,
     /// Test pairs evaluated.
     pub test_pairs: usize,
@@ -92,6 +98,7 @@ pub struct PairRecord {
 }
 
 /// The learned reward model and its optimiser.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RewardModel {
     config: RewardModelConfig,
     net: Mlp,
@@ -327,6 +334,7 @@ impl RewardModel {
 
 /// PPO's reward source in RLHF: trains the model on each rollout, then predicts its rewards.
 /// The true reward is used only for the teacher's labels.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LearnedReward {
     /// The model.
     pub model: RewardModel,
@@ -350,6 +358,20 @@ impl LearnedReward {
 impl RewardSource for LearnedReward {
     fn name(&self) -> &str {
         "learned"
+    }
+
+    fn save_state(&self) -> serde_json::Value {
+        serde_json::to_value(self).expect("the learned reward serialises")
+    }
+
+    fn load_state(&mut self, state: &serde_json::Value) -> Result<(), String> {
+        let record_stages = std::mem::take(&mut self.record_stages);
+        *self =
+            serde_json::from_value(state.clone()).map_err(|e| format!("not a learned-reward state: {e}"))?;
+        // Which stages to record follows the current run's budget, not the checkpoint's.
+        self.pairs.retain(|(stage, _)| record_stages.contains(stage));
+        self.record_stages = record_stages;
+        Ok(())
     }
 
     fn relabel(&mut self, rollout: &mut Rollout) {
