@@ -39,7 +39,7 @@ pub enum Command {
     Learnability(LearnabilityArgs),
     /// Train PPO (Stable-Baselines3 defaults) on the true reward; writes a run directory.
     Ppo(PpoArgs),
-    /// Draw PPO learning curves from run directories named <env>-s<seed> under --runs.
+    /// Draw PPO learning curves from run directories named `<env>-s<seed>` under `--runs`.
     PpoCurves(PpoCurvesArgs),
     /// Online RLHF: PPO on a reward model learned from synthetic preferences (in progress).
     Rlhf(RlhfArgs),
