@@ -49,8 +49,12 @@ pub enum Command {
 #[derive(Debug, Clone, clap::Args)]
 pub struct RlhfArgs {
     /// A TOML config (`[ppo]`, `[reward_model]` tables); flags below override it.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "preset")]
     pub config: Option<PathBuf>,
+    /// Start from a preset: `paper` (Table 5 hyperparameters for --env and --method, 3M
+    /// timesteps) or `quick` (the same on 20,480 timesteps).
+    #[arg(long, value_enum)]
+    pub preset: Option<Preset>,
     /// Task.
     #[arg(long, value_enum)]
     pub env: Option<crate::envs::EnvName>,
@@ -74,6 +78,15 @@ pub struct RlhfArgs {
     pub resume: bool,
 }
 
+/// Presets of `adapref rlhf`.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum Preset {
+    /// The paper's chosen hyperparameters (Table 5), 3M timesteps.
+    Paper,
+    /// The same hyperparameters on 20,480 timesteps.
+    Quick,
+}
+
 /// Runs `adapref rlhf`.
 pub fn run_rlhf(args: &RlhfArgs) -> Result<(), String> {
     let mut config = match &args.config {
@@ -81,7 +94,21 @@ pub fn run_rlhf(args: &RlhfArgs) -> Result<(), String> {
             let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
             toml::from_str::<crate::rlhf::RlhfConfig>(&text).map_err(|e| format!("{}: {e}", p.display()))?
         }
-        None => crate::rlhf::RlhfConfig::default(),
+        None => {
+            let env = args.env.unwrap_or(crate::envs::EnvName::Hopper);
+            let method = args.method.unwrap_or(crate::rlhf::Method::AdaPref);
+            let seed = args.seed.unwrap_or(0);
+            match args.preset {
+                Some(Preset::Paper) => crate::rlhf::presets::paper(
+                    env,
+                    method,
+                    crate::rlhf::presets::Criterion::BestReturn,
+                    seed,
+                ),
+                Some(Preset::Quick) => crate::rlhf::presets::quick(env, method, seed),
+                None => crate::rlhf::RlhfConfig::default(),
+            }
+        }
     };
     if let Some(e) = args.env {
         config.ppo.env = e;

@@ -5,6 +5,7 @@
 //! [`LearnedReward`] source that plugs into [`crate::ppo::train`], and [`run`] with its run
 //! directory. Not yet: sweeps, tables, presets, noisy teachers, per-pair frames, resume.
 
+pub mod presets;
 mod reward_model;
 pub mod teacher;
 
