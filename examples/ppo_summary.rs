@@ -4,13 +4,7 @@
 use adapref::results::{f64_column, read_parquet};
 fn main() {
     let runs = std::path::PathBuf::from(std::env::args().nth(1).expect("RUNS_DIR"));
-    let mut dirs: Vec<_> = std::fs::read_dir(&runs)
-        .unwrap()
-        .filter_map(|e| e.ok())
-        .map(|e| e.path())
-        .filter(|p| p.join("evals.parquet").exists())
-        .collect();
-    dirs.sort();
+    let dirs = adapref::results::run_dirs(&runs, "evals.parquet").unwrap();
     println!("run,final_eval,mean_last5_eval,train_seconds,eval_seconds,final_sps");
     for d in dirs {
         let (ev, _) = read_parquet(&d.join("evals.parquet")).unwrap();

@@ -5,13 +5,7 @@ use adapref::results::read_parquet;
 use adapref::rlhf::{PairRecord, strength_bins};
 fn main() {
     let runs = std::path::PathBuf::from(std::env::args().nth(1).expect("RUNS_DIR"));
-    let mut dirs: Vec<_> = std::fs::read_dir(&runs)
-        .unwrap()
-        .filter_map(|e| e.ok())
-        .map(|e| e.path())
-        .filter(|p| p.join("pairs.parquet").exists())
-        .collect();
-    dirs.sort();
+    let dirs = adapref::results::run_dirs(&runs, "pairs.parquet").unwrap();
     for d in dirs {
         let (df, _) = read_parquet(&d.join("pairs.parquet")).unwrap();
         let col = |n: &str| -> Vec<f64> {

@@ -4,13 +4,7 @@
 use adapref::results::{f64_column, read_parquet};
 fn main() {
     let runs = std::path::PathBuf::from(std::env::args().nth(1).expect("RUNS_DIR"));
-    let mut dirs: Vec<_> = std::fs::read_dir(&runs)
-        .unwrap()
-        .filter_map(|e| e.ok())
-        .map(|e| e.path())
-        .filter(|p| p.join("stages.parquet").exists())
-        .collect();
-    dirs.sort();
+    let dirs = adapref::results::run_dirs(&runs, "stages.parquet").unwrap();
     println!(
         "run,final_eval,best_eval,mean_accuracy,mean_ece,last_tau_mean,last_at_tau0,last_at_taumax,final_sps"
     );

@@ -126,16 +126,11 @@ pub fn run_rlhf(args: &RlhfArgs) -> Result<(), String> {
     let resume = if args.resume { Some(load_checkpoint(&args.out, &config.ppo)?) } else { None };
     let mut writer = CheckpointWriter::new(&args.out, args.checkpoint_every);
     let save = |c: &crate::ppo::Checkpoint| writer.save(c);
-    let result = crate::rlhf::run_resumable(&config, resume, save, |m, e| {
-        let eval = e.map_or("-".to_string(), |e| format!("{:.1}", e.mean_return));
-        eprint!("\r{}/{} timesteps  {:.0} SPS  eval {}   ", m.timesteps, total, m.sps, eval);
-    })
-    .map_err(|e| format!("invalid reward-model configuration: {e}"))?;
+    let result = crate::rlhf::run_resumable(&config, resume, save, |m, e| progress_line(m, e, total))
+        .map_err(|e| format!("invalid reward-model configuration: {e}"))?;
     eprintln!();
     writer.finish()?;
-    for f in crate::rlhf::write_run(&args.out, &config, &result).map_err(|e| e.to_string())? {
-        eprintln!("wrote {}", f.display());
-    }
+    report_written(crate::rlhf::write_run(&args.out, &config, &result).map_err(|e| e.to_string())?);
     Ok(())
 }
 
@@ -249,25 +244,35 @@ pub fn run_ppo(args: &PpoArgs) -> Result<(), String> {
     let mut writer = CheckpointWriter::new(&args.out, args.checkpoint_every);
     let save = |c: &crate::ppo::Checkpoint| writer.save(c);
     let result = crate::ppo::train_resumable(&config, &mut crate::ppo::TrueReward, resume, save, |m, e| {
-        let eval = e.map_or("-".to_string(), |e| format!("{:.1}", e.mean_return));
-        let done = (40 * m.timesteps.min(total) / total).min(40);
-        eprint!(
-            "\r[{}{}] {}/{} timesteps  {:.0} SPS  train return {:.1}  eval {}   ",
-            "#".repeat(done),
-            " ".repeat(40 - done),
-            m.timesteps,
-            total,
-            m.sps,
-            m.episodic_return,
-            eval
-        );
+        progress_line(m, e, total)
     });
     eprintln!();
     writer.finish()?;
-    for f in crate::ppo::write_run(&args.out, &config, &result).map_err(|e| e.to_string())? {
+    report_written(crate::ppo::write_run(&args.out, &config, &result).map_err(|e| e.to_string())?);
+    Ok(())
+}
+
+/// The progress display of a training run: a bar, timesteps, SPS, the rollout's true return
+/// and the latest evaluation.
+fn progress_line(m: &crate::ppo::UpdateMetrics, e: Option<&crate::ppo::EvalMetrics>, total: usize) {
+    let eval = e.map_or("-".to_string(), |e| format!("{:.1}", e.mean_return));
+    let done = (40 * m.timesteps.min(total) / total.max(1)).min(40);
+    eprint!(
+        "\r[{}{}] {}/{} timesteps  {:.0} SPS  train return {:.1}  eval {}   ",
+        "#".repeat(done),
+        " ".repeat(40 - done),
+        m.timesteps,
+        total,
+        m.sps,
+        m.episodic_return,
+        eval
+    );
+}
+
+fn report_written(files: Vec<PathBuf>) {
+    for f in files {
         eprintln!("wrote {}", f.display());
     }
-    Ok(())
 }
 
 /// Options of `adapref learnability`.

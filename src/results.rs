@@ -93,6 +93,15 @@ pub fn read_parquet(path: &Path) -> Result<(DataFrame, serde_json::Value), Resul
     Ok((df, provenance))
 }
 
+/// The subfolders of `root` that contain `file`, sorted by name (run directories).
+pub fn run_dirs(root: &Path, file: &str) -> Result<Vec<PathBuf>, ResultsError> {
+    let entries = fs::read_dir(root).map_err(io_err(root))?;
+    let mut dirs: Vec<PathBuf> =
+        entries.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.join(file).exists()).collect();
+    dirs.sort();
+    Ok(dirs)
+}
+
 /// The values of a float column, for plotting.
 pub fn f64_column(df: &DataFrame, name: &str) -> PolarsResult<Vec<f64>> {
     Ok(df.column(name)?.f64()?.into_no_null_iter().collect())

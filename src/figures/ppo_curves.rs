@@ -9,20 +9,17 @@ use plotters::prelude::*;
 use polars::prelude::*;
 
 use super::style::{BASELINE, FAMILY, Plot};
-use crate::results::{ResultsError, f64_column, read_parquet};
+use crate::results::{ResultsError, f64_column, read_parquet, run_dirs};
 
 /// Builds the long frame `env, seed, timesteps, mean_return` from run directories named
 /// `<env>-s<seed>` under `runs`, each holding an `evals.parquet`.
 pub fn ppo_curves_frame(runs: &Path) -> Result<DataFrame, ResultsError> {
-    let io = |source| ResultsError::Io { path: runs.to_path_buf(), source };
-    let mut dirs: Vec<_> =
-        std::fs::read_dir(runs).map_err(io)?.filter_map(|e| e.ok()).map(|e| e.path()).collect();
-    dirs.sort();
+    let dirs = run_dirs(runs, "evals.parquet")?;
     let (mut env, mut seed, mut t, mut r) = (vec![], vec![], vec![], vec![]);
     for dir in dirs {
         let Some(name) = dir.file_name().and_then(|n| n.to_str()).map(str::to_string) else { continue };
         let Some((e, s)) = name.rsplit_once("-s") else { continue };
-        let (Ok(s), true) = (s.parse::<u64>(), dir.join("evals.parquet").exists()) else { continue };
+        let Ok(s) = s.parse::<u64>() else { continue };
         let (df, _) = read_parquet(&dir.join("evals.parquet"))?;
         let pol = |source| ResultsError::Polars { path: dir.join("evals.parquet"), source };
         let ts: Vec<f64> = df
