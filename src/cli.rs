@@ -43,6 +43,158 @@ pub enum Command {
     PpoCurves(PpoCurvesArgs),
     /// Online RLHF: PPO on a reward model learned from synthetic preferences (in progress).
     Rlhf(RlhfArgs),
+    /// A grid of reward-model hyperparameters × seeds as idempotent RLHF jobs: run them on a
+    /// local pool, or print them one command per line (`--plan`).
+    Sweep(SweepArgs),
+    /// The paper's two criteria over a sweep: `table.md` and `table.parquet`.
+    Table(TableArgs),
+}
+
+fn parse_list<T: std::str::FromStr>(s: &str, what: &str) -> Result<Vec<T>, String> {
+    s.split(',')
+        .map(|t| t.trim().parse::<T>().map_err(|_| format!("--{what}: '{t}' is not a valid value")))
+        .collect()
+}
+
+/// Options of `adapref sweep`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SweepArgs {
+    /// Task.
+    #[arg(long, value_enum)]
+    pub env: crate::envs::EnvName,
+    /// Timesteps per run.
+    #[arg(long, default_value_t = 3_000_000)]
+    pub steps: usize,
+    /// Losses, comma-separated (pref, ada-pref, ada-pref-quad).
+    #[arg(long, default_value = "pref,ada-pref")]
+    pub methods: String,
+    /// Reward-model epochs, comma-separated (the paper: 1,3,5).
+    #[arg(long, default_value = "1,3,5")]
+    pub epochs: String,
+    /// Learning rates, comma-separated (the paper: 5e-3,1e-3,5e-4,1e-4; Hopper 1e-2).
+    #[arg(long, default_value = "5e-3,1e-3,5e-4,1e-4")]
+    pub lrs: String,
+    /// τmax values, comma-separated (the paper: 1,3).
+    #[arg(long, default_value = "1,3")]
+    pub tau_max: String,
+    /// ρ0 values, comma-separated (the paper: 0.1,0.3,0.5).
+    #[arg(long, default_value = "0.1,0.3,0.5")]
+    pub rho0: String,
+    /// Seeds, comma-separated.
+    #[arg(long, default_value = "0,1,2,3,4,5,6,7,8,9")]
+    pub seeds: String,
+    /// Sweep directory.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Print the pending jobs, one `adapref rlhf` command per line, instead of running them.
+    #[arg(long)]
+    pub plan: bool,
+    /// Jobs run at once on this machine.
+    #[arg(long, default_value_t = 2)]
+    pub jobs: usize,
+}
+
+/// Runs `adapref sweep`.
+pub fn run_sweep(args: &SweepArgs) -> Result<(), String> {
+    let methods: Vec<crate::rlhf::Method> = args
+        .methods
+        .split(',')
+        .map(|m| {
+            <crate::rlhf::Method as ValueEnum>::from_str(m.trim(), true)
+                .map_err(|_| format!("--methods: '{m}' is not pref, ada-pref or ada-pref-quad"))
+        })
+        .collect::<Result<_, _>>()?;
+    let mut base = crate::rlhf::presets::paper(
+        args.env,
+        crate::rlhf::Method::Pref,
+        crate::rlhf::presets::Criterion::BestReturn,
+        0,
+    );
+    base.ppo.total_timesteps = args.steps;
+    let grid = crate::rlhf::sweep::SweepGrid {
+        base,
+        methods,
+        epochs: parse_list(&args.epochs, "epochs")?,
+        lrs: parse_list(&args.lrs, "lrs")?,
+        tau_maxes: parse_list(&args.tau_max, "tau-max")?,
+        rho0s: parse_list(&args.rho0, "rho0")?,
+        seeds: parse_list(&args.seeds, "seeds")?,
+    };
+    let jobs = crate::rlhf::sweep::prepare(&args.out, &grid).map_err(|e| e.to_string())?;
+    let pending: Vec<_> = jobs.iter().filter(|j| !j.2).collect();
+    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    if args.plan {
+        for (_, run, _) in &pending {
+            println!(
+                "{} rlhf --config {} --out {}",
+                exe.display(),
+                run.join("config.toml").display(),
+                run.display()
+            );
+        }
+        return Ok(());
+    }
+    eprintln!(
+        "{} jobs, {} done, {} to run, {} at a time",
+        jobs.len(),
+        jobs.len() - pending.len(),
+        pending.len(),
+        args.jobs.max(1)
+    );
+    let mut queue = pending.into_iter();
+    let mut running: Vec<(std::process::Child, String)> = vec![];
+    let (mut finished, mut failed) = (0usize, vec![]);
+    loop {
+        while running.len() < args.jobs.max(1) {
+            let Some((job, run, _)) = queue.next() else { break };
+            let log = std::fs::File::create(run.join("log.txt")).map_err(|e| e.to_string())?;
+            let child = std::process::Command::new(&exe)
+                .args(["rlhf", "--config"])
+                .arg(run.join("config.toml"))
+                .arg("--out")
+                .arg(run)
+                .stdout(std::process::Stdio::null())
+                .stderr(log)
+                .spawn()
+                .map_err(|e| e.to_string())?;
+            running.push((child, job.id.clone()));
+        }
+        if running.is_empty() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(200));
+        let mut i = 0;
+        while i < running.len() {
+            if let Some(status) = running[i].0.try_wait().map_err(|e| e.to_string())? {
+                let (_, id) = running.remove(i);
+                finished += 1;
+                if !status.success() {
+                    failed.push(id.clone());
+                }
+                eprintln!(
+                    "[{finished}] {id}: {}",
+                    if status.success() { "done" } else { "FAILED (see its log.txt)" }
+                );
+            } else {
+                i += 1;
+            }
+        }
+    }
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(format!("{} jobs failed: {}", failed.len(), failed.join(", ")))
+    }
+}
+
+/// Options of `adapref table`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct TableArgs {
+    /// Sweep directory.
+    pub sweep: PathBuf,
+    /// Share of the budget over which accuracy is averaged (the paper: 1M of 3M).
+    #[arg(long, default_value_t = 1.0 / 3.0)]
+    pub accuracy_fraction: f64,
 }
 
 /// Options of `adapref rlhf`.
@@ -613,6 +765,10 @@ pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         Command::Learnability(a) => run_learnability(&a),
         Command::Ppo(a) => run_ppo(&a),
         Command::Rlhf(a) => run_rlhf(&a),
+        Command::Sweep(a) => run_sweep(&a),
+        Command::Table(a) => crate::rlhf::sweep::write_table(&a.sweep, a.accuracy_fraction)
+            .map_err(|e| e.to_string())
+            .map(|md| print!("{md}")),
         Command::PpoCurves(a) => {
             let out = Outputs { data_dir: a.data_dir.clone(), figure_dir: a.figure_dir.clone() };
             crate::figures::ppo_curves(&out, Some(&a.runs)).map_err(|e| e.to_string()).map(|r| {

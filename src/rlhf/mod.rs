@@ -7,6 +7,7 @@
 
 pub mod presets;
 mod reward_model;
+pub mod sweep;
 pub mod teacher;
 
 use std::path::{Path, PathBuf};

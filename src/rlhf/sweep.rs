@@ -1,0 +1,263 @@
+//! Sweeps: a grid of reward-model hyperparameters × seeds as independent, idempotent jobs, and
+//! the paper's two tuning criteria over their results (Section 5.1, Tables 1–2).
+//!
+//! A sweep directory holds `jobs/<id>/config.toml` for every job; a job is done when its run
+//! directory has `evals.parquet` and `stages.parquet`, and a rerun skips it. Jobs are plain
+//! `adapref rlhf --config … --out …` commands, so they can run on a local pool or anywhere.
+
+use std::path::{Path, PathBuf};
+
+use polars::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::{Method, RlhfConfig};
+use crate::results::{ResultsError, f64_column, read_parquet, write_atomic, write_parquet};
+
+/// The grid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SweepGrid {
+    /// The base run (task, budget, PPO settings); the grid overrides the reward model.
+    pub base: RlhfConfig,
+    /// Losses.
+    pub methods: Vec<Method>,
+    /// Reward-model epochs per stage.
+    pub epochs: Vec<usize>,
+    /// Learning rates.
+    pub lrs: Vec<f32>,
+    /// τmax values (Ada methods only).
+    pub tau_maxes: Vec<f64>,
+    /// ρ0 values (Ada methods only).
+    pub rho0s: Vec<f64>,
+    /// Seeds.
+    pub seeds: Vec<u64>,
+}
+
+/// One job: its id (the run directory's name), hyperparameter label and config.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Job {
+    /// `<method>-e<epochs>-lr<lr>[-tm<τmax>-r<ρ0>]-s<seed>`.
+    pub id: String,
+    /// The same without the seed: the group whose seeds are averaged.
+    pub setting: String,
+    /// The run's configuration.
+    pub config: RlhfConfig,
+}
+
+impl SweepGrid {
+    /// Every job of the grid (Pref ignores τmax and ρ0, so it is not repeated over them).
+    pub fn jobs(&self) -> Vec<Job> {
+        let mut out = vec![];
+        for &method in &self.methods {
+            let ada = method != Method::Pref;
+            let tms: Vec<Option<f64>> =
+                if ada { self.tau_maxes.iter().map(|&t| Some(t)).collect() } else { vec![None] };
+            let rs: Vec<Option<f64>> =
+                if ada { self.rho0s.iter().map(|&r| Some(r)).collect() } else { vec![None] };
+            for &epochs in &self.epochs {
+                for &lr in &self.lrs {
+                    for &tm in &tms {
+                        for &r in &rs {
+                            let mut setting = format!(
+                                "{}-e{epochs}-lr{lr}",
+                                serde_json::to_value(method).unwrap().as_str().unwrap()
+                            );
+                            if let (Some(tm), Some(r)) = (tm, r) {
+                                setting.push_str(&format!("-tm{tm}-r{r}"));
+                            }
+                            for &seed in &self.seeds {
+                                let mut config = self.base.clone();
+                                config.ppo.seed = seed;
+                                let rm = &mut config.reward_model;
+                                rm.method = method;
+                                rm.epochs = epochs;
+                                rm.lr = lr;
+                                if let (Some(tm), Some(r)) = (tm, r) {
+                                    rm.adaptive.tau_max = tm;
+                                    rm.adaptive.rho0 = r;
+                                }
+                                out.push(Job {
+                                    id: format!("{setting}-s{seed}"),
+                                    setting: setting.clone(),
+                                    config,
+                                });
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Whether a job's run directory holds its results.
+pub fn is_done(run_dir: &Path) -> bool {
+    run_dir.join("evals.parquet").exists() && run_dir.join("stages.parquet").exists()
+}
+
+/// Writes every job's `config.toml` under `<dir>/jobs/<id>/` (existing ones are kept) and
+/// returns `(job, run dir, done)`.
+pub fn prepare(dir: &Path, grid: &SweepGrid) -> Result<Vec<(Job, PathBuf, bool)>, ResultsError> {
+    write_atomic(
+        &dir.join("grid.json"),
+        serde_json::to_string_pretty(grid).expect("grid serialises").as_bytes(),
+    )?;
+    let mut out = vec![];
+    for job in grid.jobs() {
+        let run = dir.join("jobs").join(&job.id);
+        let cfg = run.join("config.toml");
+        if !cfg.exists() {
+            write_atomic(&cfg, toml::to_string(&job.config).expect("config serialises").as_bytes())?;
+        }
+        let done = is_done(&run);
+        out.push((job, run, done));
+    }
+    Ok(out)
+}
+
+/// Per setting (averaged over its seeds): the mean final evaluation return and the mean
+/// reward-model test accuracy over the first `accuracy_fraction` of the budget (the paper
+/// averages over the first 1M of 3M steps).
+pub fn summarise(dir: &Path, accuracy_fraction: f64) -> Result<DataFrame, ResultsError> {
+    let grid: SweepGrid = {
+        let p = dir.join("grid.json");
+        let text =
+            std::fs::read_to_string(&p).map_err(|source| ResultsError::Io { path: p.clone(), source })?;
+        serde_json::from_str(&text)
+            .map_err(|e| ResultsError::Plot { path: p, message: format!("not a sweep grid: {e}") })?
+    };
+    let mut rows: std::collections::BTreeMap<String, (String, Vec<f64>, Vec<f64>)> = Default::default();
+    for job in grid.jobs() {
+        let run = dir.join("jobs").join(&job.id);
+        if !is_done(&run) {
+            continue;
+        }
+        let pol = |path: PathBuf| move |source| ResultsError::Polars { path: path.clone(), source };
+        let (ev, _) = read_parquet(&run.join("evals.parquet"))?;
+        let (st, _) = read_parquet(&run.join("stages.parquet"))?;
+        let ret = f64_column(&ev, "eval/mean_return").map_err(pol(run.clone()))?;
+        let acc = f64_column(&st, "rm/test_accuracy").map_err(pol(run.clone()))?;
+        let ts: Vec<f64> = st
+            .column("timesteps")
+            .and_then(|c| c.cast(&DataType::Float64))
+            .map_err(pol(run.clone()))?
+            .f64()
+            .map_err(pol(run.clone()))?
+            .into_no_null_iter()
+            .collect();
+        let limit = accuracy_fraction * job.config.ppo.total_timesteps as f64;
+        let early: Vec<f64> = acc.iter().zip(&ts).filter(|(_, t)| **t <= limit).map(|(a, _)| *a).collect();
+        let entry = rows.entry(job.setting.clone()).or_insert_with(|| {
+            (
+                serde_json::to_value(job.config.reward_model.method).unwrap().as_str().unwrap().to_string(),
+                vec![],
+                vec![],
+            )
+        });
+        entry.1.push(*ret.last().unwrap_or(&f64::NAN));
+        entry.2.push(if early.is_empty() {
+            f64::NAN
+        } else {
+            early.iter().sum::<f64>() / early.len() as f64
+        });
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let (mut setting, mut method, mut seeds, mut ret, mut acc) = (vec![], vec![], vec![], vec![], vec![]);
+    for (s, (m, r, a)) in rows {
+        setting.push(s);
+        method.push(m);
+        seeds.push(r.len() as u32);
+        ret.push(mean(&r));
+        acc.push(mean(&a));
+    }
+    Ok(df!("setting" => setting, "method" => method, "seeds" => seeds, "return" => ret, "accuracy" => acc)
+        .expect("equal lengths"))
+}
+
+/// One row of a sweep's table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CriterionRow {
+    /// Loss.
+    pub method: String,
+    /// 1: best return (its accuracy reported); 2: best accuracy (its return reported).
+    pub criterion: u8,
+    /// The chosen setting.
+    pub setting: String,
+    /// Its mean final evaluation return.
+    pub ret: f64,
+    /// Its mean early reward-model accuracy.
+    pub accuracy: f64,
+    /// Seeds averaged.
+    pub seeds: u32,
+}
+
+/// The paper's criteria per method: (1) the setting with the best return and its accuracy,
+/// (2) the setting with the best accuracy and its return.
+pub fn criteria(summary: &DataFrame) -> Result<Vec<CriterionRow>, PolarsError> {
+    let setting: Vec<String> =
+        summary.column("setting")?.str()?.iter().flatten().map(str::to_string).collect();
+    let method: Vec<String> = summary.column("method")?.str()?.iter().flatten().map(str::to_string).collect();
+    let seeds: Vec<u32> = summary.column("seeds")?.u32()?.into_no_null_iter().collect();
+    let ret = f64_column(summary, "return")?;
+    let acc = f64_column(summary, "accuracy")?;
+    let mut methods = method.clone();
+    methods.sort();
+    methods.dedup();
+    let mut out = vec![];
+    for m in methods {
+        let idx: Vec<usize> = (0..setting.len()).filter(|&i| method[i] == m).collect();
+        let best = |key: &[f64]| *idx.iter().max_by(|&&a, &&b| key[a].total_cmp(&key[b])).expect("non-empty");
+        for (c, i) in [(1u8, best(&ret)), (2u8, best(&acc))] {
+            out.push(CriterionRow {
+                method: m.clone(),
+                criterion: c,
+                setting: setting[i].clone(),
+                ret: ret[i],
+                accuracy: acc[i],
+                seeds: seeds[i],
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// Writes `table.md` and `table.parquet` for a sweep; returns the markdown.
+pub fn write_table(dir: &Path, accuracy_fraction: f64) -> Result<String, ResultsError> {
+    let summary = summarise(dir, accuracy_fraction)?;
+    let pol = |source| ResultsError::Polars { path: dir.to_path_buf(), source };
+    let rows = criteria(&summary).map_err(pol)?;
+    let grid: SweepGrid = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("grid.json"))
+            .map_err(|source| ResultsError::Io { path: dir.join("grid.json"), source })?,
+    )
+    .map_err(|e| ResultsError::Plot { path: dir.join("grid.json"), message: e.to_string() })?;
+    let mut md = format!(
+        "{} — {} timesteps per run; return: final evaluation (mean over seeds); accuracy: reward-model test accuracy over the first {:.0}% of the budget.\n\n| method | criterion | setting | seeds | return | accuracy |\n|---|---|---|---:|---:|---:|\n",
+        grid.base.ppo.env.as_str(),
+        grid.base.ppo.total_timesteps,
+        100.0 * accuracy_fraction
+    );
+    for r in &rows {
+        let crit = if r.criterion == 1 { "1: best return" } else { "2: best accuracy" };
+        md.push_str(&format!(
+            "| {} | {crit} | {} | {} | {:.1} | {:.2}% |\n",
+            r.method,
+            r.setting,
+            r.seeds,
+            r.ret,
+            100.0 * r.accuracy
+        ));
+    }
+    write_atomic(&dir.join("table.md"), md.as_bytes())?;
+    let mut df = df!(
+        "method" => rows.iter().map(|r| r.method.clone()).collect::<Vec<_>>(),
+        "criterion" => rows.iter().map(|r| r.criterion as u32).collect::<Vec<_>>(),
+        "setting" => rows.iter().map(|r| r.setting.clone()).collect::<Vec<_>>(),
+        "return" => rows.iter().map(|r| r.ret).collect::<Vec<_>>(),
+        "accuracy" => rows.iter().map(|r| r.accuracy).collect::<Vec<_>>(),
+        "seeds" => rows.iter().map(|r| r.seeds).collect::<Vec<_>>(),
+    )
+    .expect("equal lengths");
+    write_parquet(&mut df, &dir.join("table.parquet"), &crate::figures::provenance("sweep table", &grid))?;
+    Ok(md)
+}
