@@ -222,12 +222,9 @@ pub struct RlhfArgs {
     /// Run directory.
     #[arg(long)]
     pub out: PathBuf,
-    /// Write `checkpoint.json` every this many updates (0: never).
-    #[arg(long, default_value_t = 10)]
-    pub checkpoint_every: usize,
-    /// Continue from `<out>/checkpoint.json` (same settings; `--steps` may grow).
-    #[arg(long)]
-    pub resume: bool,
+    /// Checkpointing.
+    #[command(flatten)]
+    pub checkpoint: CheckpointArgs,
 }
 
 /// Presets of `adapref rlhf`.
@@ -275,8 +272,8 @@ pub fn run_rlhf(args: &RlhfArgs) -> Result<(), String> {
         config.ppo.seed = s;
     }
     let total = config.ppo.total_timesteps;
-    let resume = if args.resume { Some(load_checkpoint(&args.out, &config.ppo)?) } else { None };
-    let mut writer = CheckpointWriter::new(&args.out, args.checkpoint_every);
+    let resume = if args.checkpoint.resume { Some(load_checkpoint(&args.out, &config.ppo)?) } else { None };
+    let mut writer = CheckpointWriter::new(&args.out, args.checkpoint.checkpoint_every);
     let save = |c: &crate::ppo::Checkpoint| writer.save(c);
     let result = crate::rlhf::run_resumable(&config, resume, save, |m, e| progress_line(m, e, total))
         .map_err(|e| format!("invalid reward-model configuration: {e}"))?;
@@ -321,6 +318,14 @@ pub struct PpoArgs {
     /// Run directory (config.toml, updates.parquet, evals.parquet, policy.json, checkpoint.json).
     #[arg(long)]
     pub out: PathBuf,
+    /// Checkpointing.
+    #[command(flatten)]
+    pub checkpoint: CheckpointArgs,
+}
+
+/// Checkpoint options shared by `adapref ppo` and `adapref rlhf`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct CheckpointArgs {
     /// Write `checkpoint.json` every this many updates (0: never).
     #[arg(long, default_value_t = 10)]
     pub checkpoint_every: usize,
@@ -392,8 +397,8 @@ pub fn run_ppo(args: &PpoArgs) -> Result<(), String> {
         ..Default::default()
     };
     let total = args.steps;
-    let resume = if args.resume { Some(load_checkpoint(&args.out, &config)?) } else { None };
-    let mut writer = CheckpointWriter::new(&args.out, args.checkpoint_every);
+    let resume = if args.checkpoint.resume { Some(load_checkpoint(&args.out, &config)?) } else { None };
+    let mut writer = CheckpointWriter::new(&args.out, args.checkpoint.checkpoint_every);
     let save = |c: &crate::ppo::Checkpoint| writer.save(c);
     let result = crate::ppo::train_resumable(&config, &mut crate::ppo::TrueReward, resume, save, |m, e| {
         progress_line(m, e, total)

@@ -41,19 +41,26 @@ pub fn evals_frame(result: &TrainResult) -> DataFrame {
     .expect("columns of equal length")
 }
 
-/// Writes a finished run to `dir`; returns the files written.
+/// Writes the part every run directory shares: `config.toml` (any serialisable config) and
+/// PPO's `updates.parquet` and `evals.parquet`, each frame carrying `provenance`.
+pub fn write_common(
+    dir: &Path,
+    config: &impl serde::Serialize,
+    provenance: &serde_json::Value,
+    result: &TrainResult,
+) -> Result<Vec<PathBuf>, ResultsError> {
+    let files = vec![dir.join("config.toml"), dir.join("updates.parquet"), dir.join("evals.parquet")];
+    write_atomic(&files[0], toml::to_string(config).expect("the config serialises to TOML").as_bytes())?;
+    write_parquet(&mut updates_frame(result), &files[1], provenance)?;
+    write_parquet(&mut evals_frame(result), &files[2], provenance)?;
+    Ok(files)
+}
+
+/// Writes a finished run to `dir` (the common files and `policy.json`); returns the files.
 pub fn write_run(dir: &Path, config: &PpoConfig, result: &TrainResult) -> Result<Vec<PathBuf>, ResultsError> {
-    let toml = toml::to_string(config).expect("the PPO config serialises to TOML");
-    let prov = crate::figures::provenance("ppo", config);
-    let files = vec![
-        dir.join("config.toml"),
-        dir.join("updates.parquet"),
-        dir.join("evals.parquet"),
-        dir.join("policy.json"),
-    ];
-    write_atomic(&files[0], toml.as_bytes())?;
-    write_parquet(&mut updates_frame(result), &files[1], &prov)?;
-    write_parquet(&mut evals_frame(result), &files[2], &prov)?;
-    write_atomic(&files[3], serde_json::to_string(&result.policy).expect("policy serialises").as_bytes())?;
+    let mut files = write_common(dir, config, &crate::figures::provenance("ppo", config), result)?;
+    let policy = dir.join("policy.json");
+    write_atomic(&policy, serde_json::to_string(&result.policy).expect("policy serialises").as_bytes())?;
+    files.push(policy);
     Ok(files)
 }

@@ -20,7 +20,7 @@ pub use reward_model::{
 };
 
 use crate::ppo::{PpoConfig, TrainResult};
-use crate::results::{ResultsError, write_atomic, write_parquet};
+use crate::results::{ResultsError, write_parquet};
 use crate::rng::Rng;
 
 /// One RLHF run: PPO's settings and the reward model's.
@@ -128,16 +128,8 @@ pub fn strength_bins(pairs: &[PairRecord], bins: usize) -> Vec<(f64, f64, f64)> 
 /// Writes `config.toml`, `updates.parquet`, `evals.parquet`, `stages.parquet`, `pairs.parquet`.
 pub fn write_run(dir: &Path, config: &RlhfConfig, result: &RlhfResult) -> Result<Vec<PathBuf>, ResultsError> {
     let prov = crate::figures::provenance("rlhf", config);
-    let files = vec![
-        dir.join("config.toml"),
-        dir.join("updates.parquet"),
-        dir.join("evals.parquet"),
-        dir.join("stages.parquet"),
-        dir.join("pairs.parquet"),
-    ];
-    write_atomic(&files[0], toml::to_string(config).expect("config serialises to TOML").as_bytes())?;
-    write_parquet(&mut crate::ppo::updates_frame(&result.ppo), &files[1], &prov)?;
-    write_parquet(&mut crate::ppo::evals_frame(&result.ppo), &files[2], &prov)?;
+    let mut files = crate::ppo::write_common(dir, config, &prov, &result.ppo)?;
+    files.extend([dir.join("stages.parquet"), dir.join("pairs.parquet")]);
     write_parquet(&mut stages_frame(result), &files[3], &prov)?;
     write_parquet(&mut pairs_frame(result), &files[4], &prov)?;
     Ok(files)
