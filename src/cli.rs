@@ -222,9 +222,81 @@ pub struct RlhfArgs {
     /// Run directory.
     #[arg(long)]
     pub out: PathBuf,
+    /// Reward-model and teacher overrides.
+    #[command(flatten)]
+    pub overrides: RmOverrides,
     /// Checkpointing.
     #[command(flatten)]
     pub checkpoint: CheckpointArgs,
+}
+
+/// Reward-model, τ and teacher settings of `adapref rlhf` that override the config or preset.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct RmOverrides {
+    /// Reward-model epochs per stage (the paper: 1, 3, 5).
+    #[arg(long)]
+    pub epochs: Option<usize>,
+    /// Reward-model Adam learning rate.
+    #[arg(long)]
+    pub lr: Option<f32>,
+    /// τmax of the adaptive loss (the paper: 1, 3).
+    #[arg(long)]
+    pub tau_max: Option<f64>,
+    /// ρ0 of the adaptive loss (the paper: 0.1, 0.3, 0.5).
+    #[arg(long)]
+    pub rho0: Option<f64>,
+    /// Segments per reward-model minibatch (all pairs are labelled).
+    #[arg(long)]
+    pub batch_size: Option<usize>,
+    /// Steps per segment (1 as in the main tables, 25 as in Appendix D).
+    #[arg(long)]
+    pub segment_len: Option<usize>,
+    /// Noisy teacher: rationality β of Bradley–Terry label sampling (absent: deterministic).
+    #[arg(long)]
+    pub teacher_beta: Option<f64>,
+    /// Noisy teacher: probability of flipping a label.
+    #[arg(long)]
+    pub teacher_mistake: Option<f64>,
+    /// Noisy teacher: skip queries whose two returns are both below this.
+    #[arg(long, allow_hyphen_values = true)]
+    pub teacher_skip: Option<f64>,
+    /// Noisy teacher: label queries with |return difference| below this as equal.
+    #[arg(long)]
+    pub teacher_equal: Option<f64>,
+    /// Noisy teacher: myopic discount γ of segment returns.
+    #[arg(long)]
+    pub teacher_gamma: Option<f64>,
+    /// Keep the test pairs of every this-many-th stage (and the last) in pairs.parquet.
+    #[arg(long)]
+    pub record_pairs_every: Option<usize>,
+}
+
+impl RmOverrides {
+    /// Writes the given values into `config`.
+    pub fn apply(&self, config: &mut crate::rlhf::RlhfConfig) {
+        let rm = &mut config.reward_model;
+        fn set<T>(dst: &mut T, v: Option<T>) {
+            if let Some(v) = v {
+                *dst = v;
+            }
+        }
+        set(&mut rm.epochs, self.epochs);
+        set(&mut rm.lr, self.lr);
+        set(&mut rm.adaptive.tau_max, self.tau_max);
+        set(&mut rm.adaptive.rho0, self.rho0);
+        set(&mut rm.batch_size, self.batch_size);
+        set(&mut rm.segment_len, self.segment_len);
+        if self.teacher_beta.is_some() {
+            rm.teacher.beta = self.teacher_beta;
+        }
+        set(&mut rm.teacher.mistake, self.teacher_mistake);
+        if self.teacher_skip.is_some() {
+            rm.teacher.skip_threshold = self.teacher_skip;
+        }
+        set(&mut rm.teacher.equal_threshold, self.teacher_equal);
+        set(&mut rm.teacher.gamma, self.teacher_gamma);
+        set(&mut config.record_pairs_every, self.record_pairs_every);
+    }
 }
 
 /// Presets of `adapref rlhf`.
@@ -271,8 +343,20 @@ pub fn run_rlhf(args: &RlhfArgs) -> Result<(), String> {
     if let Some(s) = args.seed {
         config.ppo.seed = s;
     }
+    args.overrides.apply(&mut config);
     let total = config.ppo.total_timesteps;
     let resume = if args.checkpoint.resume { Some(load_checkpoint(&args.out, &config.ppo)?) } else { None };
+    if let Some(c) = &resume {
+        let saved = c.reward_source.get("model").and_then(|m| m.get("config"));
+        let current = serde_json::to_value(&config.reward_model).expect("config serialises");
+        if saved != Some(&current) {
+            return Err(format!(
+                "{}: the checkpoint's reward model was made with other settings: {}",
+                args.out.join("checkpoint.json").display(),
+                saved.map_or("none".into(), |v| v.to_string())
+            ));
+        }
+    }
     let mut writer = CheckpointWriter::new(&args.out, args.checkpoint.checkpoint_every);
     let save = |c: &crate::ppo::Checkpoint| writer.save(c);
     let result = crate::rlhf::run_resumable(&config, resume, save, |m, e| progress_line(m, e, total))

@@ -4,7 +4,7 @@
 use adapref::envs::EnvName;
 use adapref::loss::math::sigmoid;
 use adapref::ppo::{PpoConfig, RewardSource, Rollout, TrueReward, train};
-use adapref::rlhf::teacher::label_pairs;
+use adapref::rlhf::teacher::{TeacherConfig, label_pairs};
 use adapref::rlhf::{LearnedReward, Method, RewardModel, RewardModelConfig};
 use adapref::rng::Rng;
 
@@ -156,6 +156,7 @@ fn rlhf_run_writes_stage_metrics_beside_ppos_frames() {
             ..PpoConfig::default()
         },
         reward_model: RewardModelConfig { batch_size: 4, epochs: 1, ..RewardModelConfig::default() },
+        ..RlhfConfig::default()
     };
     let r = run(&config, |_, _| {}).unwrap();
     let dir = tempfile::tempdir().unwrap();
@@ -197,7 +198,14 @@ fn rlhf_resume_equals_an_uninterrupted_run() {
             eval_episodes: 2,
             ..PpoConfig::default()
         },
-        reward_model: RewardModelConfig { epochs: 2, batch_size: 16, ..RewardModelConfig::default() },
+        reward_model: RewardModelConfig {
+            epochs: 2,
+            batch_size: 16,
+            // A noisy teacher draws from the RNG that travels in the checkpoint.
+            teacher: TeacherConfig { beta: Some(1.0), mistake: 0.1, ..TeacherConfig::default() },
+            ..RewardModelConfig::default()
+        },
+        record_pairs_every: 2,
     };
     let straight = run(&config, |_, _| {}).unwrap();
     let half = RlhfConfig { ppo: PpoConfig { total_timesteps: 512, ..config.ppo.clone() }, ..config.clone() };
@@ -207,9 +215,50 @@ fn rlhf_resume_equals_an_uninterrupted_run() {
     let resumed = run_resumable(&config, Some(ckpt), |_| {}, |_, _| {}).unwrap();
     assert_eq!(resumed.ppo.policy, straight.ppo.policy);
     assert_eq!(resumed.stages, straight.stages);
-    assert_eq!(resumed.pairs, straight.pairs, "the last stage's pairs follow the resumed budget");
+    assert_eq!(resumed.pairs, straight.pairs, "the recorded stages' pairs follow the resumed budget");
+    let stages: std::collections::BTreeSet<usize> = straight.pairs.iter().map(|(s, _)| *s).collect();
+    assert_eq!(stages.into_iter().collect::<Vec<_>>(), vec![0, 2, 3], "every 2nd stage and the last");
     let evals = |r: &adapref::rlhf::RlhfResult| {
         r.ppo.evals.iter().map(|e| e.mean_return.to_bits()).collect::<Vec<_>>()
     };
     assert_eq!(evals(&resumed), evals(&straight));
+}
+
+#[test]
+fn recorded_stages_are_every_kth_and_always_the_last() {
+    use adapref::rlhf::RlhfConfig;
+    let mut c = RlhfConfig::default();
+    c.ppo.total_timesteps = 10 * c.ppo.n_steps - 1;
+    assert_eq!(c.recorded_stages(), vec![9]);
+    c.record_pairs_every = 4;
+    assert_eq!(c.recorded_stages(), vec![0, 4, 8, 9]);
+    c.record_pairs_every = 3;
+    assert_eq!(c.recorded_stages(), vec![0, 3, 6, 9]);
+}
+
+/// A noisy teacher's labels differ from the truth at the configured rates, while test
+/// accuracy is still measured against the true order.
+#[test]
+fn noisy_teacher_trains_on_noisy_labels_but_tests_on_the_truth() {
+    let returns: Vec<f64> = (0..64).map(|i| (i as f64 * 0.37).sin()).collect();
+    let truth = label_pairs(&returns);
+    let noisy = TeacherConfig { mistake: 0.2, ..TeacherConfig::default() };
+    let (labels, queries) = noisy.label(&returns, &mut Rng::new(4));
+    assert_eq!(queries, truth.len());
+    let flipped = labels.iter().zip(&truth).filter(|(l, t)| (l.winner, l.loser) != **t).count();
+    let rate = flipped as f64 / queries as f64;
+    assert!((rate - 0.2).abs() < 0.03, "mistake rate {rate}");
+}
+
+#[test]
+fn malformed_teacher_setting_is_an_error_naming_the_key() {
+    let rm = RewardModelConfig {
+        teacher: TeacherConfig { gamma: 1.5, ..TeacherConfig::default() },
+        ..RewardModelConfig::default()
+    };
+    let e = RewardModel::new(rm, 3, 1, &mut Rng::new(0)).unwrap_err().to_string();
+    assert!(e.contains("teacher.gamma") && e.contains("1.5"), "{e}");
+    let text = "[reward_model.teacher]\nbeta = 1.0\nmistakes = 0.1\n";
+    let e = toml::from_str::<adapref::rlhf::RlhfConfig>(text).unwrap_err().to_string();
+    assert!(e.contains("mistakes"), "{e}");
 }

@@ -95,6 +95,9 @@ pub enum ConfigError {
     /// The Newton start must be a positive number.
     #[error("tau_init = {value} must be > 0")]
     TauInitNotPositive { value: f64 },
+    /// Any other setting outside its range (for example the teacher's).
+    #[error("{name} = {value} is outside its range; expected {expected}")]
+    OutOfRange { name: &'static str, value: f64, expected: &'static str },
 }
 
 impl AdaptiveConfig {

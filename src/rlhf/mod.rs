@@ -1,9 +1,11 @@
 //! Online RLHF for robotic control (Section 5.1, Appendix C.1): a synthetic teacher labels
 //! pairs of rollout segments by the true reward, a reward model learns from them with the
 //! Bradley–Terry or adaptive loss, and PPO learns from the model's predicted rewards.
-//! In progress (issue 5): the teacher, the reward model and its stage metrics, the
-//! [`LearnedReward`] source that plugs into [`crate::ppo::train`], and [`run`] with its run
-//! directory. Not yet: sweeps, tables, presets, noisy teachers, per-pair frames, resume.
+//!
+//! [`teacher`] labels pairs (perfect, or noisy as in B-Pref); [`RewardModel`] learns from them
+//! and reports [`StageMetrics`]; [`LearnedReward`] plugs it into [`crate::ppo::train`]; [`run`]
+//! and [`write_run`] make a run directory; [`presets`], [`sweep`] and its tables reproduce the
+//! paper's protocol.
 
 pub mod presets;
 mod reward_model;
@@ -31,6 +33,25 @@ pub struct RlhfConfig {
     pub ppo: PpoConfig,
     /// Reward model and its loss.
     pub reward_model: RewardModelConfig,
+    /// Keep the test pairs (`pairs.parquet`) of every this-many-th stage, counting from the
+    /// first; the last stage's are always kept. Default 0: the last stage only.
+    pub record_pairs_every: usize,
+}
+
+impl RlhfConfig {
+    /// The 0-based stages whose test pairs are kept (see `record_pairs_every`).
+    pub fn recorded_stages(&self) -> Vec<usize> {
+        let stages = self.ppo.total_timesteps.div_ceil(self.ppo.n_steps.max(1));
+        let last = stages.saturating_sub(1);
+        let mut v: Vec<usize> = match self.record_pairs_every {
+            0 => vec![],
+            k => (0..stages).step_by(k).collect(),
+        };
+        if v.last() != Some(&last) {
+            v.push(last);
+        }
+        v
+    }
 }
 
 /// A finished RLHF run: PPO's result and the reward model's stage metrics.
@@ -39,7 +60,7 @@ pub struct RlhfResult {
     pub ppo: TrainResult,
     /// One entry per rollout.
     pub stages: Vec<StageMetrics>,
-    /// Test pairs of the last stage: `(stage, pair)`.
+    /// Test pairs of the recorded stages: `(stage, pair)`.
     pub pairs: Vec<(usize, PairRecord)>,
 }
 
@@ -71,8 +92,7 @@ pub fn run_resumable(
     let mut rng = Rng::new(config.ppo.seed ^ 0x005E_ED0F_4E3A);
     let model = RewardModel::new(config.reward_model.clone(), obs, act, &mut rng)?;
     let mut source = LearnedReward::new(model, rng.fork());
-    let n = config.ppo.n_steps.max(1);
-    source.record_stages = vec![config.ppo.total_timesteps.div_ceil(n).saturating_sub(1)];
+    source.record_stages = config.recorded_stages();
     let ppo = crate::ppo::train_resumable(&config.ppo, &mut source, resume, checkpoint, progress);
     Ok(RlhfResult { ppo, stages: source.stages, pairs: source.pairs })
 }

@@ -55,7 +55,9 @@ pub fn paper(env: EnvName, method: Method, criterion: Criterion, seed: u64) -> R
             batch_size: if env == EnvName::Hopper { 4 } else { 64 },
             segment_len: 1,
             hidden: 64,
+            teacher: super::teacher::TeacherConfig::default(),
         },
+        record_pairs_every: 0,
     }
 }
 

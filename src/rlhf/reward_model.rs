@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::teacher::{Segment, label_pairs, segments, split_half};
+use super::teacher::{Label, Segment, TeacherConfig, label_pairs, segments, split_half};
 use crate::loss::math::sigmoid;
 use crate::loss::{
     AdaptiveConfig, AdaptiveLoss, ConfigError, Regularizer, TauSolver, bradley_terry, bradley_terry_grad,
@@ -44,6 +44,9 @@ pub struct RewardModelConfig {
     pub segment_len: usize,
     /// Hidden width. Default 64.
     pub hidden: usize,
+    /// The synthetic teacher of the training labels. Default: the paper's perfect teacher.
+    /// (Test accuracy and ECE are always measured against the true preference order.)
+    pub teacher: TeacherConfig,
 }
 
 impl Default for RewardModelConfig {
@@ -57,6 +60,7 @@ impl Default for RewardModelConfig {
             batch_size: 64,
             segment_len: 1,
             hidden: 64,
+            teacher: TeacherConfig::default(),
         }
     }
 }
@@ -133,6 +137,30 @@ impl RewardModel {
         act_dim: usize,
         rng: &mut Rng,
     ) -> Result<Self, ConfigError> {
+        config.teacher.validate()?;
+        let positive = |name, v: usize| {
+            if v == 0 {
+                Err(ConfigError::OutOfRange { name, value: 0.0, expected: "an integer >= 1" })
+            } else {
+                Ok(())
+            }
+        };
+        positive("reward_model.segment_len", config.segment_len)?;
+        positive("reward_model.hidden", config.hidden)?;
+        if config.batch_size < 2 {
+            return Err(ConfigError::OutOfRange {
+                name: "reward_model.batch_size",
+                value: config.batch_size as f64,
+                expected: "an integer >= 2 (a minibatch needs a pair)",
+            });
+        }
+        if !(config.lr > 0.0 && config.lr.is_finite()) {
+            return Err(ConfigError::OutOfRange {
+                name: "reward_model.lr",
+                value: config.lr as f64,
+                expected: "a finite number > 0",
+            });
+        }
         let adaptive = match config.method {
             Method::Pref => None,
             Method::AdaPref => Some(config.adaptive.with_regularizer(Regularizer::Linear).build()?),
@@ -182,22 +210,32 @@ impl RewardModel {
     }
 
     /// The mean loss over every labelled pair of a minibatch with learned segment returns
-    /// `sums` and true returns `truth`, its gradient in each `sums[k]` with τ held fixed
-    /// (`Σ ± (-σ(-d/τ)) / N`), and the pairs' τ.
+    /// `sums` and true returns `truth` (the perfect teacher), its gradient in each `sums[k]`
+    /// with τ held fixed (`Σ ± (-σ(-d/τ)) / N`), and the pairs' τ.
     pub fn pair_loss(&self, sums: &[f64], truth: &[f64]) -> (f64, Vec<f64>, Vec<f64>) {
-        let pairs = label_pairs(truth);
-        let d: Vec<f64> = pairs.iter().map(|&(w, l)| sums[w] - sums[l]).collect();
+        let labels: Vec<Label> = label_pairs(truth)
+            .into_iter()
+            .map(|(winner, loser)| Label { winner, loser, weight: 1.0 })
+            .collect();
+        let n = labels.len();
+        self.labelled_loss(sums, &labels, n)
+    }
+
+    /// [`RewardModel::pair_loss`] for any teacher's `labels`, normalised by `queries`:
+    /// `Σ_k w_k ℓ(d_k, τ_k) / queries` with `d_k = sums[winner] − sums[loser]`.
+    pub fn labelled_loss(&self, sums: &[f64], labels: &[Label], queries: usize) -> (f64, Vec<f64>, Vec<f64>) {
+        let d: Vec<f64> = labels.iter().map(|l| sums[l.winner] - sums[l.loser]).collect();
         let tau = self.taus(&d);
-        let n = pairs.len().max(1) as f64;
+        let n = queries.max(1) as f64;
         let (mut loss, mut dseg) = (0.0, vec![0.0; sums.len()]);
-        for (&(w, l), (&dp, &t)) in pairs.iter().zip(d.iter().zip(&tau)) {
+        for (l, (&dp, &t)) in labels.iter().zip(d.iter().zip(&tau)) {
             let (value, g) = match &self.adaptive {
                 None => (bradley_terry(dp), bradley_terry_grad(dp)),
                 Some(a) => (a.value(dp, t), a.grad_d(dp, t)),
             };
-            loss += value / n;
-            dseg[w] += g / n;
-            dseg[l] -= g / n;
+            loss += l.weight * value / n;
+            dseg[l.winner] += l.weight * g / n;
+            dseg[l.loser] -= l.weight * g / n;
         }
         (loss, dseg, tau)
     }
@@ -259,6 +297,8 @@ impl RewardModel {
         let (train, test) = split_half(&segs, rng);
         let x = self.inputs(ro);
         let seg_true = |s: &Segment| ro.true_rewards[s.start..s.start + s.len].iter().sum::<f64>();
+        let teacher = self.config.teacher.clone();
+        let seg_teacher = |s: &Segment| teacher.segment_return(&ro.true_rewards[s.start..s.start + s.len]);
         let bs = self.config.batch_size.max(2);
         let (mut loss_sum, mut pairs_n, mut taus_last) = (0.0, 0usize, vec![]);
         let mut order = train.clone();
@@ -274,11 +314,14 @@ impl RewardModel {
             }
             for mb in order.chunks(bs).filter(|c| c.len() >= 2) {
                 let (sums, steps) = self.segment_sums(&x, mb, &mut cache);
-                let truth: Vec<f64> = mb.iter().map(seg_true).collect();
-                let pairs = label_pairs(&truth);
-                let (value, dseg, tau) = self.pair_loss(&sums, &truth);
-                loss_sum += value * pairs.len() as f64;
-                pairs_n += pairs.len();
+                let returns: Vec<f64> = mb.iter().map(seg_teacher).collect();
+                let (labels, queries) = teacher.label(&returns, rng);
+                if labels.is_empty() {
+                    continue;
+                }
+                let (value, dseg, tau) = self.labelled_loss(&sums, &labels, queries);
+                loss_sum += value * queries as f64;
+                pairs_n += queries;
                 if last {
                     taus_last.extend(&tau);
                 }

@@ -1,8 +1,129 @@
 //! The synthetic preference teacher of the robotic-control study (Section 5.1, App. C.1):
 //! segments of a rollout, a shuffled 50/50 train/test split, and every pair of a minibatch
 //! labelled by the true reward (the larger sum wins; a tie goes to the first index).
+//!
+//! Beyond the paper, [`TeacherConfig`] makes the teacher noisy as in B-Pref (Lee et al., 2021):
+//! Bradley–Terry sampling with rationality β, mistakes, skipped and "equal" queries, and a
+//! myopic discount. The default is the paper's perfect teacher, which draws no random numbers.
 
+use serde::{Deserialize, Serialize};
+
+use crate::loss::ConfigError;
+use crate::loss::math::sigmoid;
 use crate::rng::Rng;
+
+/// How the teacher labels a query `(i, j)` with segment returns `R_i`, `R_j` (B-Pref's order):
+/// skip it if `max(R_i, R_j) < skip_threshold`; label it equal (½ each way) if
+/// `|R_i − R_j| < equal_threshold`; otherwise `i` wins with probability `σ(β (R_i − R_j))`
+/// (β = ∞: the larger wins, a tie to `i`), and the label is flipped with probability `mistake`.
+/// Returns are myopic, `R = Σ_t γ^(H−1−t) r_t` over a segment of `H` steps.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TeacherConfig {
+    /// Rationality β > 0; absent (default): deterministic, the paper's teacher.
+    pub beta: Option<f64>,
+    /// Probability in [0, 1] that a label is flipped. Default 0.
+    pub mistake: f64,
+    /// Queries whose two returns are both below this are skipped; absent (default): none.
+    pub skip_threshold: Option<f64>,
+    /// Queries with `|R_i − R_j|` below this (≥ 0) are labelled equal. Default 0: none.
+    pub equal_threshold: f64,
+    /// Myopic discount γ ∈ (0, 1]. Default 1 (plain sums).
+    pub gamma: f64,
+}
+
+impl Default for TeacherConfig {
+    fn default() -> Self {
+        TeacherConfig { beta: None, mistake: 0.0, skip_threshold: None, equal_threshold: 0.0, gamma: 1.0 }
+    }
+}
+
+/// One training label: `winner` preferred to `loser` with `weight` (1, or ½ for each
+/// direction of an "equal" query).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Label {
+    /// Index of the preferred item.
+    pub winner: usize,
+    /// Index of the other.
+    pub loser: usize,
+    /// Weight of this direction.
+    pub weight: f64,
+}
+
+impl TeacherConfig {
+    /// Whether this is the paper's perfect teacher.
+    pub fn is_perfect(&self) -> bool {
+        *self == TeacherConfig::default()
+    }
+
+    /// Checks every value.
+    ///
+    /// # Errors
+    /// [`ConfigError::OutOfRange`] naming the first offending key.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let bad = |name, value, expected| Err(ConfigError::OutOfRange { name, value, expected });
+        if let Some(b) = self.beta
+            && !(b > 0.0 && b.is_finite())
+        {
+            return bad("teacher.beta", b, "a finite number > 0 (omit it for a deterministic teacher)");
+        }
+        if !(0.0..=1.0).contains(&self.mistake) {
+            return bad("teacher.mistake", self.mistake, "a probability in [0, 1]");
+        }
+        if let Some(t) = self.skip_threshold
+            && !t.is_finite()
+        {
+            return bad("teacher.skip_threshold", t, "a finite number (omit it to skip nothing)");
+        }
+        if !(self.equal_threshold >= 0.0 && self.equal_threshold.is_finite()) {
+            return bad("teacher.equal_threshold", self.equal_threshold, "a finite number >= 0");
+        }
+        if !(self.gamma > 0.0 && self.gamma <= 1.0) {
+            return bad("teacher.gamma", self.gamma, "a discount in (0, 1]");
+        }
+        Ok(())
+    }
+
+    /// The teacher's return of a segment with per-step rewards `r`: `Σ_t γ^(H−1−t) r_t`.
+    pub fn segment_return(&self, r: &[f64]) -> f64 {
+        if self.gamma == 1.0 {
+            return r.iter().sum();
+        }
+        r.iter().rev().fold((0.0, 1.0), |(acc, w), &x| (acc + w * x, w * self.gamma)).0
+    }
+
+    /// Labels every pair `(i, j)`, `i < j`, of a minibatch with teacher returns `returns`.
+    /// Returns the labels and the number of queries kept (the loss's normaliser). The perfect
+    /// teacher gives [`label_pairs`] with weight 1 and draws nothing from `rng`.
+    pub fn label(&self, returns: &[f64], rng: &mut Rng) -> (Vec<Label>, usize) {
+        let mut out = Vec::with_capacity(returns.len() * returns.len().saturating_sub(1) / 2);
+        let mut queries = 0;
+        for i in 0..returns.len() {
+            for j in i + 1..returns.len() {
+                let (ri, rj) = (returns[i], returns[j]);
+                if self.skip_threshold.is_some_and(|t| ri.max(rj) < t) {
+                    continue;
+                }
+                queries += 1;
+                if (ri - rj).abs() < self.equal_threshold {
+                    out.push(Label { winner: i, loser: j, weight: 0.5 });
+                    out.push(Label { winner: j, loser: i, weight: 0.5 });
+                    continue;
+                }
+                let mut i_wins = match self.beta {
+                    None => ri >= rj,
+                    Some(b) => rng.uniform() < sigmoid(b * (ri - rj)),
+                };
+                if self.mistake > 0.0 && rng.uniform() < self.mistake {
+                    i_wins = !i_wins;
+                }
+                let (winner, loser) = if i_wins { (i, j) } else { (j, i) };
+                out.push(Label { winner, loser, weight: 1.0 });
+            }
+        }
+        (out, queries)
+    }
+}
 
 /// A segment: `len` consecutive steps of one episode, starting at `start`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -64,6 +185,62 @@ mod tests {
         assert_eq!(pairs.len(), 6);
         assert_eq!(pairs, vec![(1, 0), (2, 0), (0, 3), (1, 2), (1, 3), (2, 3)]);
         assert_eq!(label_pairs(&[0.5; 64]).len(), 2016);
+    }
+
+    #[test]
+    fn the_default_teacher_is_the_papers_and_draws_nothing() {
+        let returns = [1.0, 3.0, 3.0, -2.0];
+        let mut rng = Rng::new(9);
+        let before = rng.clone();
+        let (labels, queries) = TeacherConfig::default().label(&returns, &mut rng);
+        assert_eq!(rng, before);
+        assert_eq!(queries, 6);
+        let pairs: Vec<(usize, usize)> = labels.iter().map(|l| (l.winner, l.loser)).collect();
+        assert_eq!(pairs, label_pairs(&returns));
+        assert!(labels.iter().all(|l| l.weight == 1.0));
+    }
+
+    #[test]
+    fn noisy_teacher_skips_equalises_and_flips_as_configured() {
+        let t = TeacherConfig { skip_threshold: Some(0.0), equal_threshold: 0.5, ..TeacherConfig::default() };
+        // Pairs of [-1, -2, 1, 1.2]: (0,1) skipped (both < 0); (2,3) equal; the rest strict.
+        let (labels, queries) = t.label(&[-1.0, -2.0, 1.0, 1.2], &mut Rng::new(0));
+        assert_eq!(queries, 5);
+        assert_eq!(labels.len(), 6);
+        assert!(labels.contains(&Label { winner: 2, loser: 3, weight: 0.5 }));
+        assert!(labels.contains(&Label { winner: 3, loser: 2, weight: 0.5 }));
+        // Mistake 1 flips every label.
+        let flip = TeacherConfig { mistake: 1.0, ..TeacherConfig::default() };
+        let (labels, _) = flip.label(&[0.0, 1.0], &mut Rng::new(0));
+        assert_eq!((labels[0].winner, labels[0].loser), (0, 1));
+        // β sampling: the empirical rate of i ≻ j matches σ(β Δ).
+        let bt = TeacherConfig { beta: Some(2.0), ..TeacherConfig::default() };
+        let mut rng = Rng::new(1);
+        let n = 20_000;
+        let wins = (0..n).filter(|_| bt.label(&[0.5, 0.0], &mut rng).0[0].winner == 0).count();
+        let p = wins as f64 / n as f64;
+        assert!((p - sigmoid(1.0)).abs() < 0.015, "{p} vs {}", sigmoid(1.0));
+    }
+
+    #[test]
+    fn myopic_returns_weight_the_last_step_most() {
+        let t = TeacherConfig { gamma: 0.5, ..TeacherConfig::default() };
+        assert_eq!(t.segment_return(&[1.0, 1.0, 1.0]), 0.25 + 0.5 + 1.0);
+        assert_eq!(TeacherConfig::default().segment_return(&[1.0, 2.0]), 3.0);
+    }
+
+    #[test]
+    fn bad_teacher_settings_name_the_key() {
+        for (t, key) in [
+            (TeacherConfig { beta: Some(0.0), ..TeacherConfig::default() }, "teacher.beta"),
+            (TeacherConfig { mistake: 1.5, ..TeacherConfig::default() }, "teacher.mistake"),
+            (TeacherConfig { equal_threshold: -1.0, ..TeacherConfig::default() }, "teacher.equal_threshold"),
+            (TeacherConfig { gamma: 0.0, ..TeacherConfig::default() }, "teacher.gamma"),
+        ] {
+            let e = t.validate().unwrap_err().to_string();
+            assert!(e.contains(key), "{e}");
+        }
+        assert!(TeacherConfig::default().validate().is_ok());
     }
 
     #[test]
