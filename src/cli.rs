@@ -141,23 +141,29 @@ pub fn run_sweep(args: &SweepArgs) -> Result<(), String> {
         pending.len(),
         args.jobs.max(1)
     );
+    let pending: Vec<(String, PathBuf)> =
+        pending.into_iter().map(|(j, r, _)| (j.id.clone(), r.clone())).collect();
+    run_pool(&exe, pending, args.jobs)
+}
+
+/// Runs `adapref rlhf --config <run>/config.toml --out <run>` for every `(id, run)` with
+/// `jobs` at a time, each logging to `<run>/log.txt`; a run with a `checkpoint.json` resumes.
+fn run_pool(exe: &std::path::Path, pending: Vec<(String, PathBuf)>, jobs: usize) -> Result<(), String> {
     let mut queue = pending.into_iter();
     let mut running: Vec<(std::process::Child, String)> = vec![];
     let (mut finished, mut failed) = (0usize, vec![]);
     loop {
-        while running.len() < args.jobs.max(1) {
-            let Some((job, run, _)) = queue.next() else { break };
+        while running.len() < jobs.max(1) {
+            let Some((id, run)) = queue.next() else { break };
             let log = std::fs::File::create(run.join("log.txt")).map_err(|e| e.to_string())?;
-            let child = std::process::Command::new(&exe)
-                .args(["rlhf", "--config"])
-                .arg(run.join("config.toml"))
-                .arg("--out")
-                .arg(run)
-                .stdout(std::process::Stdio::null())
-                .stderr(log)
-                .spawn()
-                .map_err(|e| e.to_string())?;
-            running.push((child, job.id.clone()));
+            let mut cmd = std::process::Command::new(exe);
+            cmd.args(["rlhf", "--config"]).arg(run.join("config.toml")).arg("--out").arg(&run);
+            if run.join("checkpoint.json").exists() {
+                cmd.arg("--resume");
+            }
+            let child =
+                cmd.stdout(std::process::Stdio::null()).stderr(log).spawn().map_err(|e| e.to_string())?;
+            running.push((child, id));
         }
         if running.is_empty() {
             break;
@@ -663,17 +669,29 @@ pub fn run_env(args: &EnvArgs, out: &mut impl Write) -> Result<(), String> {
 /// Options of `adapref figures`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct FiguresArgs {
-    /// Folder for the parquet frames.
-    #[arg(long, default_value = "data")]
-    pub data_dir: PathBuf,
-    /// Folder for the PNG and SVG figures.
-    #[arg(long, default_value = "figures")]
-    pub figure_dir: PathBuf,
+    /// Folder of the frames and runs (default `data`, or `data/quick` with `--rerun quick`).
+    #[arg(long)]
+    pub data_dir: Option<PathBuf>,
+    /// Folder for the figures and tables (default `figures`, or `figures/quick` with
+    /// `--rerun quick`).
+    #[arg(long)]
+    pub figure_dir: Option<PathBuf>,
+    /// First (re)compute the RLHF runs behind the figures: `quick` (2 seeds × 20k steps,
+    /// minutes), `reduced` (the committed runs: 1M steps, 3 seeds; hours) or `paper` (3M steps,
+    /// 10 seeds; days). Finished runs are skipped and interrupted ones resume.
+    #[arg(long, value_enum)]
+    pub rerun: Option<crate::rlhf::plan::Scale>,
+    /// Runs at once for `--rerun`.
+    #[arg(long, default_value_t = 2)]
+    pub jobs: usize,
+    /// Exit non-zero when a figure could not be drawn for want of data.
+    #[arg(long)]
+    pub strict: bool,
 }
 
 impl Default for FiguresArgs {
     fn default() -> Self {
-        FiguresArgs { data_dir: "data".into(), figure_dir: "figures".into() }
+        FiguresArgs { data_dir: None, figure_dir: None, rerun: None, jobs: 2, strict: false }
     }
 }
 
@@ -834,11 +852,57 @@ pub fn run_tau(args: &TauArgs, stdin: impl BufRead, out: &mut impl Write) -> Res
 
 /// Runs `adapref figures`.
 pub fn run_figures(args: &FiguresArgs) -> Result<(), String> {
-    let out = Outputs { data_dir: args.data_dir.clone(), figure_dir: args.figure_dir.clone() };
-    for report in regenerate(&out).map_err(|e| e.to_string())? {
-        eprintln!("{}", report.name);
-        for f in report.files {
-            eprintln!("  wrote {}", f.display());
+    use crate::rlhf::plan::{Scale, figure_runs};
+    let quick = args.rerun == Some(Scale::Quick);
+    let out = Outputs {
+        data_dir: args.data_dir.clone().unwrap_or_else(|| if quick { "data/quick" } else { "data" }.into()),
+        figure_dir: args
+            .figure_dir
+            .clone()
+            .unwrap_or_else(|| if quick { "figures/quick" } else { "figures" }.into()),
+    };
+    if let Some(scale) = args.rerun {
+        let mut pending = vec![];
+        let planned = figure_runs(scale);
+        for r in &planned {
+            let dir = out.data_dir.join("rlhf").join(r.set).join(&r.name);
+            if crate::rlhf::sweep::is_done(&dir) {
+                continue;
+            }
+            let text = toml::to_string(&r.config).expect("config serialises");
+            crate::results::write_atomic(&dir.join("config.toml"), text.as_bytes())
+                .map_err(|e| e.to_string())?;
+            pending.push((format!("{}/{}", r.set, r.name), dir));
+        }
+        eprintln!(
+            "--rerun {scale:?}: {} runs, {} done, {} to run, {} at a time (logs in each run's log.txt)",
+            planned.len(),
+            planned.len() - pending.len(),
+            pending.len(),
+            args.jobs.max(1)
+        );
+        let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+        run_pool(&exe, pending, args.jobs)?;
+    }
+    let mut missing = 0;
+    for outcome in regenerate(&out).map_err(|e| e.to_string())? {
+        match outcome {
+            crate::figures::Outcome::Wrote(report) => {
+                eprintln!("{}", report.name);
+                for f in report.files {
+                    eprintln!("  wrote {}", f.display());
+                }
+            }
+            crate::figures::Outcome::Missing { name, needs } => {
+                missing += 1;
+                eprintln!("{name}\n  missing: needs {needs}");
+            }
+        }
+    }
+    if missing > 0 {
+        eprintln!("{missing} figure(s) not drawn for want of data");
+        if args.strict {
+            return Err(format!("--strict: {missing} figure(s) missing"));
         }
     }
     Ok(())

@@ -24,6 +24,9 @@ pub enum ResultsError {
     /// A plot backend failed.
     #[error("{path}: plotting failed: {message}")]
     Plot { path: PathBuf, message: String },
+    /// A file's content is not what was expected.
+    #[error("{path}: {message}")]
+    Invalid { path: PathBuf, message: String },
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> ResultsError + '_ {
@@ -100,6 +103,16 @@ pub fn run_dirs(root: &Path, file: &str) -> Result<Vec<PathBuf>, ResultsError> {
         entries.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.join(file).exists()).collect();
     dirs.sort();
     Ok(dirs)
+}
+
+/// The values of a string column.
+pub fn str_column(df: &DataFrame, name: &str) -> PolarsResult<Vec<String>> {
+    Ok(df.column(name)?.str()?.iter().map(|s| s.unwrap_or_default().to_string()).collect())
+}
+
+/// The values of any numeric column as `f64` (cast), for plotting.
+pub fn num_column(df: &DataFrame, name: &str) -> PolarsResult<Vec<f64>> {
+    Ok(df.column(name)?.cast(&DataType::Float64)?.f64()?.into_no_null_iter().collect())
 }
 
 /// The values of a float column, for plotting.

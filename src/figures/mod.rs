@@ -1,17 +1,26 @@
 //! One function per paper figure, each from a polars frame saved under `data/`, drawn with
 //! plotters to `figures/` as PNG and SVG (Section 3 of the SPEC's figure list).
 //!
-//! [`regenerate`] rebuilds every figure that exists so far; `cargo run --release` calls it.
+//! [`regenerate`] rebuilds every figure whose data exists and reports the others as missing;
+//! `cargo run --release` calls it.
 
 mod fig1_loss_shape;
 mod ppo_curves;
+pub mod rlhf;
 mod style;
+mod trajectory;
 
 use std::path::PathBuf;
 
+use polars::prelude::DataFrame;
+
 pub use fig1_loss_shape::{LossShapeConfig, LossShapePlot, loss_shape_frame};
 pub use ppo_curves::{PpoCurvesPlot, ppo_curves_frame};
-pub use style::{ADAPTIVE, BASELINE, FAMILY, Plot, register_fonts, render_png_svg};
+pub use rlhf::{LearningCurvesPlot, SensitivityPlot, TauAnalysisPlot};
+pub use style::{
+    ADAPTIVE, BASELINE, FAMILY, Plot, QUADRATIC, method_colour, method_label, register_fonts, render_png_svg,
+};
+pub use trajectory::{Inline, inline_svg, trajectory_gif};
 
 use crate::results::{ResultsError, write_parquet};
 
@@ -48,6 +57,23 @@ pub enum FigureError {
     /// Writing a result or image failed.
     #[error(transparent)]
     Results(#[from] ResultsError),
+    /// A frame lacks a column or has the wrong type.
+    #[error(transparent)]
+    Polars(#[from] polars::prelude::PolarsError),
+}
+
+/// What regenerating one figure gave.
+#[derive(Clone, Debug)]
+pub enum Outcome {
+    /// Drawn.
+    Wrote(FigureReport),
+    /// Not drawn: its data is not under `data/` yet.
+    Missing {
+        /// The paper's figure name.
+        name: &'static str,
+        /// What is needed and how to make it.
+        needs: String,
+    },
 }
 
 /// Figure 1: computes the loss-shape frame, saves it and draws it.
@@ -86,12 +112,276 @@ pub fn ppo_curves(
     Ok(Some(FigureReport { name: "PPO learning curves on the true reward (issue 4)", files }))
 }
 
-/// Regenerates every figure implemented so far, in paper order, then the validation figures
-/// whose data frames exist under `data/`.
-pub fn regenerate(out: &Outputs) -> Result<Vec<FigureReport>, FigureError> {
-    let mut reports = vec![figure1(out, &LossShapeConfig::default())?];
-    reports.extend(ppo_curves(out, None)?);
-    Ok(reports)
+/// The RLHF frames of every run under `<data>/rlhf/<set>/<run>/`, rebuilt from the runs and
+/// saved as `<data>/rlhf_{curves,stages,pairs}.parquet` (read back from those files when the
+/// run directories are absent).
+pub struct RlhfFrames {
+    /// [`rlhf::rlhf_curves_frame`].
+    pub curves: DataFrame,
+    /// [`rlhf::rlhf_stages_frame`].
+    pub stages: DataFrame,
+    /// [`rlhf::rlhf_pairs_frame`].
+    pub pairs: DataFrame,
+}
+
+impl RlhfFrames {
+    /// Builds (and saves) or loads the frames; `files` gets what was written.
+    pub fn load(out: &Outputs, files: &mut Vec<PathBuf>) -> Result<Self, FigureError> {
+        let runs = rlhf::rlhf_runs(&out.data_dir.join("rlhf"))?;
+        let names = ["rlhf_curves", "rlhf_stages", "rlhf_pairs"];
+        let paths: Vec<PathBuf> = names.iter().map(|n| out.data_dir.join(format!("{n}.parquet"))).collect();
+        if runs.is_empty() {
+            let read = |p: &PathBuf| -> Result<DataFrame, FigureError> {
+                Ok(if p.exists() { crate::results::read_parquet(p)?.0 } else { DataFrame::empty() })
+            };
+            return Ok(RlhfFrames {
+                curves: read(&paths[0])?,
+                stages: read(&paths[1])?,
+                pairs: read(&paths[2])?,
+            });
+        }
+        let mut frames = RlhfFrames {
+            curves: rlhf::rlhf_curves_frame(&runs)?,
+            stages: rlhf::rlhf_stages_frame(&runs)?,
+            pairs: rlhf::rlhf_pairs_frame(&runs)?,
+        };
+        let dirs: Vec<String> = runs.iter().map(|r| format!("{}/{}", r.set, r.dir.display())).collect();
+        let prov = provenance("rlhf frames", &dirs);
+        for (df, p) in [&mut frames.curves, &mut frames.stages, &mut frames.pairs].into_iter().zip(&paths) {
+            if df.height() > 0 {
+                write_parquet(df, p, &prov)?;
+                files.push(p.clone());
+            }
+        }
+        Ok(frames)
+    }
+
+    /// Whether `set` has runs of every one of `methods` on `env` (empty `env`: any task).
+    pub fn has(&self, frame: &DataFrame, set: &str, env: &str, methods: &[&str]) -> bool {
+        methods.iter().all(|m| rlhf::has_rows(frame, set, env, m).unwrap_or(false))
+    }
+}
+
+fn missing_runs(set: &str, what: &str) -> String {
+    format!(
+        "RLHF runs under data/rlhf/{set}/ ({what}); make them with `adapref figures --rerun quick|reduced|paper`"
+    )
+}
+
+/// Figure 2 for one set (`seg1`: the main tables' segment length 1; `seg25`: Appendix D).
+pub fn figure2(out: &Outputs, f: &RlhfFrames, set: &str) -> Result<Outcome, FigureError> {
+    let name = if set == "seg25" {
+        "Figure 2 (segment length 25): learning curves and percentile plots"
+    } else {
+        "Figure 2: learning curves and percentile plots, Pref vs Ada-Pref"
+    };
+    if !f.has(&f.curves, set, "", &["pref", "ada-pref"]) {
+        return Ok(Outcome::Missing { name, needs: missing_runs(set, "pref and ada-pref") });
+    }
+    let title = format!("Pref vs Ada-Pref, online RLHF ({set})");
+    let plot = LearningCurvesPlot {
+        curves: &f.curves,
+        set,
+        methods: &["pref", "ada-pref"],
+        envs: &[],
+        title: &title,
+    };
+    let cols = plot.envs().len().max(1) as u32;
+    let files = render_png_svg(
+        &out.figure_dir.join(format!("fig2_learning_curves_{set}")),
+        (420 * cols, 700),
+        &plot,
+    )?;
+    Ok(Outcome::Wrote(FigureReport { name, files }))
+}
+
+/// Figure 4: Ant's τ histogram and preference strength against τ and the learned gap.
+pub fn figure4(out: &Outputs, f: &RlhfFrames, env: &str) -> Result<Outcome, FigureError> {
+    tau_figure(
+        out,
+        f,
+        env,
+        "ada-pref",
+        "Figure 4: τ analysis (histogram, strength vs τ, strength vs gap)",
+        "fig4_tau_analysis",
+    )
+}
+
+fn tau_figure(
+    out: &Outputs,
+    f: &RlhfFrames,
+    env: &str,
+    adaptive: &str,
+    name: &'static str,
+    stem: &str,
+) -> Result<Outcome, FigureError> {
+    if !f.has(&f.pairs, "seg1", env, &["pref", adaptive]) {
+        return Ok(Outcome::Missing {
+            name,
+            needs: missing_runs("seg1", &format!("pref and {adaptive} on {env}, with pairs.parquet")),
+        });
+    }
+    let title = format!(
+        "{env}: learned τ and preference strength, {} vs {}",
+        method_label("pref"),
+        method_label(adaptive)
+    );
+    let plot =
+        TauAnalysisPlot { pairs: &f.pairs, set: "seg1", env, adaptive, baseline: "pref", title: &title };
+    let files = render_png_svg(&out.figure_dir.join(format!("{stem}_{env}")), (1260, 440), &plot)?;
+    Ok(Outcome::Wrote(FigureReport { name, files }))
+}
+
+/// Figure 7: the quadratic variant on Ant, learning curves and τ analysis.
+pub fn figure7(out: &Outputs, f: &RlhfFrames, env: &str) -> Result<Vec<Outcome>, FigureError> {
+    let name = "Figure 7 (left): Ada-Pref-Quad learning curve and percentile plot";
+    let curves = if f.has(&f.curves, "seg1", env, &["pref", "ada-pref-quad"]) {
+        let title = format!("{env}: Pref vs Ada-Pref-Quad");
+        let envs = [env];
+        let plot = LearningCurvesPlot {
+            curves: &f.curves,
+            set: "seg1",
+            methods: &["pref", "ada-pref-quad"],
+            envs: &envs,
+            title: &title,
+        };
+        let files =
+            render_png_svg(&out.figure_dir.join(format!("fig7_quadratic_curves_{env}")), (620, 700), &plot)?;
+        Outcome::Wrote(FigureReport { name, files })
+    } else {
+        Outcome::Missing { name, needs: missing_runs("seg1", &format!("pref and ada-pref-quad on {env}")) }
+    };
+    let tau = tau_figure(
+        out,
+        f,
+        env,
+        "ada-pref-quad",
+        "Figure 7 (right): Ada-Pref-Quad τ analysis",
+        "fig7_quadratic_tau",
+    )?;
+    Ok(vec![curves, tau])
+}
+
+/// Figure 8 (robotic half): Ant's final return against ρ0.
+pub fn figure8(out: &Outputs, f: &RlhfFrames, env: &str) -> Result<Outcome, FigureError> {
+    let name = "Figure 8 (left): sensitivity to ρ0";
+    let plot = SensitivityPlot {
+        curves: &f.curves,
+        sets: &["seg1", "rho0"],
+        env,
+        title: "Ada-Pref: sensitivity to ρ0",
+    };
+    let (ada, _) = if f.curves.height() > 0 { plot.points()? } else { (vec![], None) };
+    if ada.len() < 2 {
+        return Ok(Outcome::Missing {
+            name,
+            needs: missing_runs("rho0", &format!("ada-pref on {env} at two or more ρ0")),
+        });
+    }
+    let files =
+        render_png_svg(&out.figure_dir.join(format!("fig8_rho0_sensitivity_{env}")), (640, 460), &plot)?;
+    Ok(Outcome::Wrote(FigureReport { name, files }))
+}
+
+/// Per-set runs tables (final return, accuracy, τ per task and method) as markdown.
+pub fn runs_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, FigureError> {
+    let mut sets = if f.curves.height() > 0 { crate::results::str_column(&f.curves, "set")? } else { vec![] };
+    sets.sort();
+    sets.dedup();
+    let mut v = vec![];
+    for set in sets {
+        let md = format!(
+            "Online RLHF runs in `data/rlhf/{set}/` (paper hyperparameters, Table 5). Final return: mean of the last {} \
+             evaluations per seed, mean ± s.e. over seeds; best EMA return: the best point of the seed-mean \
+             EMA(α = {}) curve; test accuracy: mean over all stages.\n\n{}",
+            rlhf::FINAL_EVALS,
+            rlhf::EMA_ALPHA,
+            rlhf::runs_table(&f.curves, &f.stages, &set)?
+        );
+        let path = out.figure_dir.join(format!("table_runs_{set}.md"));
+        crate::results::write_atomic(&path, md.as_bytes())?;
+        v.push(Outcome::Wrote(FigureReport {
+            name: "Runs table: return, accuracy and τ per task and method",
+            files: vec![path],
+        }));
+    }
+    Ok(v)
+}
+
+/// Tables 1–2 (the two tuning criteria) of every sweep under `<data>/sweeps/`.
+pub fn sweep_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
+    let root = out.data_dir.join("sweeps");
+    let dirs = if root.is_dir() { crate::results::run_dirs(&root, "grid.json")? } else { vec![] };
+    if dirs.is_empty() {
+        return Ok(vec![Outcome::Missing {
+            name: "Tables 1–2: the two tuning criteria",
+            needs: "a sweep under data/sweeps/ (`adapref sweep --env … --out data/sweeps/NAME`)".into(),
+        }]);
+    }
+    let mut v = vec![];
+    for dir in dirs {
+        let md = crate::rlhf::sweep::write_table(&dir, 1.0 / 3.0)?;
+        let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let path = out.figure_dir.join(format!("table1_2_{name}.md"));
+        crate::results::write_atomic(&path, md.as_bytes())?;
+        v.push(Outcome::Wrote(FigureReport {
+            name: "Tables 1–2: the two tuning criteria (sweep)",
+            files: vec![path],
+        }));
+    }
+    Ok(v)
+}
+
+/// Trajectory GIFs of the policies saved under `<data>/policies/<env>.json`.
+pub fn trajectories(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
+    let mut v = vec![];
+    for env in crate::envs::EnvName::ALL {
+        let name = "Trajectory of a trained policy (GIF)";
+        let policy = out.data_dir.join("policies").join(format!("{}.json", env.as_str()));
+        if !policy.exists() {
+            v.push(Outcome::Missing {
+                name,
+                needs: format!("{} (a policy saved by an RLHF run)", policy.display()),
+            });
+            continue;
+        }
+        let gif = out.figure_dir.join(format!("trajectory_{}.gif", env.as_str()));
+        trajectory_gif(env, &policy, &gif)?;
+        v.push(Outcome::Wrote(FigureReport { name, files: vec![gif] }));
+    }
+    Ok(v)
+}
+
+/// Regenerates every figure and table in paper order from the frames and runs under `data/`;
+/// a figure whose data is missing is reported as [`Outcome::Missing`], never drawn.
+pub fn regenerate(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
+    let mut v = vec![Outcome::Wrote(figure1(out, &LossShapeConfig::default())?)];
+    let mut frame_files = vec![];
+    let f = RlhfFrames::load(out, &mut frame_files)?;
+    if !frame_files.is_empty() {
+        v.push(Outcome::Wrote(FigureReport {
+            name: "RLHF frames (curves, stages, pairs)",
+            files: frame_files,
+        }));
+    }
+    v.push(figure2(out, &f, "seg1")?);
+    v.push(figure2(out, &f, "seg25")?);
+    let language =
+        |name| Outcome::Missing { name, needs: "the language study (issue 7: Ada-DPO in burn)".into() };
+    v.push(language("Figure 3: DPO family, win rate and accuracy under both criteria"));
+    v.push(figure4(out, &f, "ant")?);
+    v.push(language("Figure 5: summarization τ histogram and confidence vs τ"));
+    v.push(language("Figure 6: case study of the largest and smallest τ"));
+    v.extend(figure7(out, &f, "ant")?);
+    v.push(figure8(out, &f, "ant")?);
+    v.push(language("Figure 8 (right): summarization win rate against ρ0"));
+    v.extend(sweep_tables(out)?);
+    v.extend(runs_tables(out, &f)?);
+    v.extend(trajectories(out)?);
+    if let Some(r) = ppo_curves(out, None)? {
+        v.push(Outcome::Wrote(r));
+    }
+    Ok(v)
 }
 
 /// The provenance stored with a result: what made it, with which config, by which version.

@@ -56,3 +56,32 @@ pub fn render_png_svg(stem: &Path, size: (u32, u32), plot: &impl Plot) -> Result
     write_atomic(&svg, text.as_bytes())?;
     Ok(vec![png, svg])
 }
+
+/// Colour of the quadratic variant (Ada-Pref-Quad, Ada-DPO-Quad) in every figure.
+pub const QUADRATIC: RGBColor = RGBColor(0x2c, 0xa0, 0x2c);
+
+/// The colour of a method by its kebab-case name: baselines blue, the adaptive loss red, its
+/// quadratic variant green, anything else grey.
+pub fn method_colour(method: &str) -> RGBColor {
+    match method {
+        "pref" | "dpo" | "cross-entropy" => BASELINE,
+        "ada-pref" | "ada-dpo" => ADAPTIVE,
+        "ada-pref-quad" | "ada-dpo-quad" => QUADRATIC,
+        _ => RGBColor(0x7f, 0x7f, 0x7f),
+    }
+}
+
+/// The paper's name of a method given by its kebab-case name.
+pub fn method_label(method: &str) -> &str {
+    match method {
+        "pref" => "Pref",
+        "ada-pref" => "Ada-Pref",
+        "ada-pref-quad" => "Ada-Pref-Quad",
+        "dpo" => "DPO",
+        "ada-dpo" => "Ada-DPO",
+        "ada-dpo-quad" => "Ada-DPO-Quad",
+        "ipo" => "IPO",
+        "slic" => "SLiC-HF",
+        other => other,
+    }
+}

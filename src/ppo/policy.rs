@@ -71,6 +71,15 @@ impl ActorCritic {
         self.critic.params.copy_from_slice(c);
     }
 
+    /// The deterministic action (the mean, clipped to [-1, 1]) for one observation, as in
+    /// evaluation.
+    pub fn act_deterministic(&self, obs: &[f64]) -> Vec<f64> {
+        let x: Vec<f32> = obs.iter().map(|&v| v as f32).collect();
+        let mut cache = Cache::default();
+        self.actor.forward(&x, 1, &mut cache);
+        cache.output().iter().map(|&m| (m as f64).clamp(-1.0, 1.0)).collect()
+    }
+
     /// Means and values of a batch of observations.
     pub fn forward(&self, obs: &[f32], rows: usize, actor: &mut Cache, critic: &mut Cache) {
         self.actor.forward(obs, rows, actor);

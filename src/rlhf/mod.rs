@@ -7,6 +7,7 @@
 //! and [`write_run`] make a run directory; [`presets`], [`sweep`] and its tables reproduce the
 //! paper's protocol.
 
+pub mod plan;
 pub mod presets;
 mod reward_model;
 pub mod sweep;
@@ -145,12 +146,19 @@ pub fn strength_bins(pairs: &[PairRecord], bins: usize) -> Vec<(f64, f64, f64)> 
         .collect()
 }
 
-/// Writes `config.toml`, `updates.parquet`, `evals.parquet`, `stages.parquet`, `pairs.parquet`.
+/// Writes `config.toml`, `updates.parquet`, `evals.parquet`, `stages.parquet`, `pairs.parquet`
+/// and `policy.json` (the final policy).
 pub fn write_run(dir: &Path, config: &RlhfConfig, result: &RlhfResult) -> Result<Vec<PathBuf>, ResultsError> {
     let prov = crate::figures::provenance("rlhf", config);
     let mut files = crate::ppo::write_common(dir, config, &prov, &result.ppo)?;
     files.extend([dir.join("stages.parquet"), dir.join("pairs.parquet")]);
     write_parquet(&mut stages_frame(result), &files[3], &prov)?;
     write_parquet(&mut pairs_frame(result), &files[4], &prov)?;
+    let policy = dir.join("policy.json");
+    crate::results::write_atomic(
+        &policy,
+        serde_json::to_string(&result.ppo.policy).expect("policy serialises").as_bytes(),
+    )?;
+    files.push(policy);
     Ok(files)
 }

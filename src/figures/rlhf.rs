@@ -1,0 +1,785 @@
+//! Figures 2, 4, 7 and 8 and the runs table of the robotic-control study, from RLHF run
+//! directories laid out as `<root>/<set>/<run>/` (each with `config.toml`, `evals.parquet`,
+//! `stages.parquet` and optionally `pairs.parquet`), where a set is one experiment (`seg1`,
+//! `seg25`, `rho0`, …).
+//!
+//! The frames ([`rlhf_curves_frame`], [`rlhf_stages_frame`], [`rlhf_pairs_frame`]) are long
+//! tables with one row per evaluation, stage or pair, each tagged with its run's set, task,
+//! method, seed and hyperparameters; the plots take those frames.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use polars::prelude::*;
+
+use super::style::{FAMILY, Plot, method_colour, method_label};
+use crate::results::{ResultsError, num_column, read_parquet, run_dirs, str_column};
+use crate::rlhf::RlhfConfig;
+
+/// EMA weight of the newest point in the paper's smoothed curves.
+pub const EMA_ALPHA: f64 = 0.1;
+/// Evaluations averaged into a run's final return.
+pub const FINAL_EVALS: usize = 5;
+
+/// One run directory and what made it.
+#[derive(Clone, Debug)]
+pub struct RunMeta {
+    /// The experiment (the subfolder of the root).
+    pub set: String,
+    /// The run's directory.
+    pub dir: PathBuf,
+    /// Its configuration.
+    pub config: RlhfConfig,
+}
+
+impl RunMeta {
+    fn env(&self) -> String {
+        self.config.ppo.env.as_str().to_string()
+    }
+    fn method(&self) -> String {
+        serde_json::to_value(self.config.reward_model.method)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_string))
+            .unwrap_or_default()
+    }
+}
+
+/// Every finished run under `root/<set>/<run>/` (one with `evals.parquet` and
+/// `stages.parquet`), sorted by set and name. A missing root is no runs.
+pub fn rlhf_runs(root: &Path) -> Result<Vec<RunMeta>, ResultsError> {
+    if !root.is_dir() {
+        return Ok(vec![]);
+    }
+    let mut sets: Vec<PathBuf> = std::fs::read_dir(root)
+        .map_err(|source| ResultsError::Io { path: root.into(), source })?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+        .collect();
+    sets.sort();
+    let mut out = vec![];
+    for set_dir in sets {
+        let set = set_dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        for dir in run_dirs(&set_dir, "stages.parquet")? {
+            if !crate::rlhf::sweep::is_done(&dir) {
+                continue;
+            }
+            let path = dir.join("config.toml");
+            let text = std::fs::read_to_string(&path)
+                .map_err(|source| ResultsError::Io { path: path.clone(), source })?;
+            let config = toml::from_str::<RlhfConfig>(&text)
+                .map_err(|e| ResultsError::Invalid { path: path.clone(), message: e.to_string() })?;
+            out.push(RunMeta { set: set.clone(), dir, config });
+        }
+    }
+    Ok(out)
+}
+
+/// The tag columns of `rows` rows of one run.
+fn tags(run: &RunMeta, rows: usize) -> Vec<Column> {
+    let rm = &run.config.reward_model;
+    vec![
+        Column::new("set".into(), vec![run.set.clone(); rows]),
+        Column::new("env".into(), vec![run.env(); rows]),
+        Column::new("method".into(), vec![run.method(); rows]),
+        Column::new("seed".into(), vec![run.config.ppo.seed; rows]),
+        Column::new("segment_len".into(), vec![rm.segment_len as u32; rows]),
+        Column::new("rho0".into(), vec![rm.adaptive.rho0; rows]),
+        Column::new("tau0".into(), vec![rm.adaptive.tau0; rows]),
+        Column::new("tau_max".into(), vec![rm.adaptive.tau_max; rows]),
+        Column::new("budget".into(), vec![run.config.ppo.total_timesteps as u64; rows]),
+    ]
+}
+
+/// Stacks one frame per run, each with its tag columns in front.
+fn stack(
+    runs: &[RunMeta],
+    file: &str,
+    mut pick: impl FnMut(&RunMeta, DataFrame) -> PolarsResult<DataFrame>,
+) -> Result<DataFrame, ResultsError> {
+    let mut frames = vec![];
+    for run in runs {
+        let path = run.dir.join(file);
+        if !path.exists() {
+            continue;
+        }
+        let pol = |source| ResultsError::Polars { path: path.clone(), source };
+        let (df, _) = read_parquet(&path)?;
+        let body = pick(run, df).map_err(pol)?;
+        let mut cols = tags(run, body.height());
+        cols.extend(body.columns().iter().cloned());
+        frames.push(DataFrame::new_infer_height(cols).map_err(pol)?);
+    }
+    let mut iter = frames.into_iter();
+    let Some(mut all) = iter.next() else {
+        return Ok(DataFrame::empty());
+    };
+    for f in iter {
+        all.vstack_mut_owned(f)
+            .map_err(|source| ResultsError::Polars { path: PathBuf::from(file), source })?;
+    }
+    Ok(all)
+}
+
+/// `set, env, method, seed, segment_len, rho0, tau0, tau_max, budget, timesteps, mean_return`:
+/// every evaluation (on the true reward) of every run.
+pub fn rlhf_curves_frame(runs: &[RunMeta]) -> Result<DataFrame, ResultsError> {
+    stack(runs, "evals.parquet", |_, df| {
+        let t = df.column("timesteps")?.cast(&DataType::Float64)?;
+        let r = df.column("eval/mean_return")?.clone();
+        DataFrame::new_infer_height(vec![t.with_name("timesteps".into()), r.with_name("mean_return".into())])
+    })
+}
+
+/// The tags and `timesteps, test_accuracy, test_ece, tau_mean, tau_at_min, tau_at_max` of
+/// every reward-model stage of every run.
+pub fn rlhf_stages_frame(runs: &[RunMeta]) -> Result<DataFrame, ResultsError> {
+    stack(runs, "stages.parquet", |_, df| {
+        let mut cols = vec![df.column("timesteps")?.cast(&DataType::Float64)?];
+        for name in ["test_accuracy", "test_ece", "tau_mean", "tau_at_min", "tau_at_max"] {
+            cols.push(df.column(&format!("rm/{name}"))?.clone().with_name(name.into()));
+        }
+        DataFrame::new_infer_height(cols)
+    })
+}
+
+/// The tags and `stage, true_diff, learned_diff, tau` of the last recorded stage of every run
+/// that stored pairs: the data of Figures 4 and 7.
+pub fn rlhf_pairs_frame(runs: &[RunMeta]) -> Result<DataFrame, ResultsError> {
+    stack(runs, "pairs.parquet", |_, df| {
+        let stage = df.column("stage")?.clone();
+        let last = stage.u32()?.max().unwrap_or(0);
+        let df = df.filter(&stage.u32()?.equal(last))?;
+        let mut cols = vec![];
+        for name in ["stage", "true_diff", "learned_diff", "tau"] {
+            cols.push(df.column(name)?.cast(&DataType::Float64)?);
+        }
+        DataFrame::new_infer_height(cols)
+    })
+}
+
+/// Exponential moving average: `s_0 = x_0`, `s_t = α x_t + (1 − α) s_{t−1}`.
+pub fn ema(x: &[f64], alpha: f64) -> Vec<f64> {
+    let mut out = Vec::with_capacity(x.len());
+    for &v in x {
+        let s = out.last().map_or(v, |&p: &f64| alpha * v + (1.0 - alpha) * p);
+        out.push(s);
+    }
+    out
+}
+
+/// Mean and standard error of the mean (0 for one value).
+pub fn mean_se(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    if v.len() < 2 {
+        return (m, 0.0);
+    }
+    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
+    (m, (var / n).sqrt())
+}
+
+/// Rows of a frame matching `set`, `env` (either may be empty: any) and `method`.
+fn select(df: &DataFrame, set: &str, env: &str, method: &str) -> PolarsResult<DataFrame> {
+    let mut mask = BooleanChunked::full("m".into(), true, df.height());
+    for (col, want) in [("set", set), ("env", env), ("method", method)] {
+        if !want.is_empty() {
+            mask = &mask & &df.column(col)?.str()?.equal(want);
+        }
+    }
+    df.filter(&mask)
+}
+
+/// Whether a frame has rows of `method` on `env` in `set` (empty `env`: any task).
+pub fn has_rows(df: &DataFrame, set: &str, env: &str, method: &str) -> PolarsResult<bool> {
+    if df.height() == 0 {
+        return Ok(false);
+    }
+    Ok(select(df, set, env, method)?.height() > 0)
+}
+
+/// One method's curves on one task, summarised over seeds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CurveSummary {
+    /// `pref`, `ada-pref`, `ada-pref-quad`.
+    pub method: String,
+    /// `(timesteps, mean, standard error)` over seeds of the EMA-smoothed returns, at the
+    /// evaluation times every seed reached.
+    pub points: Vec<(f64, f64, f64)>,
+    /// Each seed's final return (mean of its last [`FINAL_EVALS`] raw evaluations), sorted.
+    pub finals: Vec<f64>,
+}
+
+/// Summarises the evaluation curves of `method` on `env` in `set` of a [`rlhf_curves_frame`]
+/// (`None` when there is no run).
+pub fn summarise_curves(
+    df: &DataFrame,
+    set: &str,
+    env: &str,
+    method: &str,
+) -> PolarsResult<Option<CurveSummary>> {
+    if df.height() == 0 {
+        return Ok(None);
+    }
+    let d = select(df, set, env, method)?;
+    let (seeds, t, r) =
+        (num_column(&d, "seed")?, num_column(&d, "timesteps")?, num_column(&d, "mean_return")?);
+    let mut per_seed: BTreeMap<u64, Vec<(f64, f64)>> = BTreeMap::new();
+    for ((&s, &t), &r) in seeds.iter().zip(&t).zip(&r) {
+        per_seed.entry(s as u64).or_default().push((t, r));
+    }
+    if per_seed.is_empty() {
+        return Ok(None);
+    }
+    let mut by_t: BTreeMap<u64, Vec<f64>> = BTreeMap::new();
+    let mut finals = vec![];
+    for pts in per_seed.values_mut() {
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let raw: Vec<f64> = pts.iter().map(|p| p.1).collect();
+        let k = raw.len().min(FINAL_EVALS);
+        finals.push(raw[raw.len() - k..].iter().sum::<f64>() / k as f64);
+        for (p, s) in pts.iter().zip(ema(&raw, EMA_ALPHA)) {
+            by_t.entry(p.0 as u64).or_default().push(s);
+        }
+    }
+    finals.sort_by(f64::total_cmp);
+    let n = per_seed.len();
+    let points = by_t
+        .into_iter()
+        .filter(|(_, v)| v.len() == n)
+        .map(|(t, v)| {
+            let (m, se) = mean_se(&v);
+            (t as f64, m, se)
+        })
+        .collect();
+    Ok(Some(CurveSummary { method: method.to_string(), points, finals }))
+}
+
+fn e<T: std::fmt::Display>(x: T) -> String {
+    x.to_string()
+}
+
+fn distinct(df: &DataFrame, col: &str) -> Vec<String> {
+    let mut v = str_column(df, col).unwrap_or_default();
+    v.sort();
+    v.dedup();
+    v
+}
+
+/// Tasks in the paper's order.
+fn env_order(mut envs: Vec<String>) -> Vec<String> {
+    let rank = |e: &String| ["half-cheetah", "ant", "hopper"].iter().position(|n| n == e).unwrap_or(9);
+    envs.sort_by_key(|e| (rank(e), e.clone()));
+    envs
+}
+
+fn mesh<'a, DB: DrawingBackend, X, Y>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    x: &str,
+    y: &str,
+) -> Result<(), String>
+where
+    X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+{
+    chart
+        .configure_mesh()
+        .x_desc(x)
+        .y_desc(y)
+        .x_labels(6)
+        .y_labels(6)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .light_line_style(WHITE.mix(0.0))
+        .label_style((FAMILY, 13))
+        .axis_desc_style((FAMILY, 14))
+        .draw()
+        .map_err(e)
+}
+
+fn legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<
+        'a,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    pos: SeriesLabelPosition,
+) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .label_font((FAMILY, 13))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.3))
+        .position(pos)
+        .draw()
+        .map_err(e)
+}
+
+/// A tick label with as many decimals as its magnitude needs.
+fn tick(v: &f64) -> String {
+    let a = v.abs();
+    let s = if a >= 100.0 || a == 0.0 {
+        format!("{v:.0}")
+    } else if a >= 10.0 {
+        format!("{v:.1}")
+    } else {
+        format!("{v:.2}")
+    };
+    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
+}
+
+/// Splits `text` into lines of at most `width` characters at spaces.
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = vec![String::new()];
+    for word in text.split(' ') {
+        let last = lines.last_mut().expect("one line");
+        if !last.is_empty() && last.chars().count() + 1 + word.chars().count() > width {
+            lines.push(word.to_string());
+        } else {
+            if !last.is_empty() {
+                last.push(' ');
+            }
+            last.push_str(word);
+        }
+    }
+    lines
+}
+
+fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values.fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
+    if lo > hi {
+        return (0.0, 1.0);
+    }
+    let pad = 0.06 * (hi - lo).max(1e-9);
+    (lo - pad, hi + pad)
+}
+
+/// Draws a caption line at the bottom of `root` and returns the area above it.
+fn with_footer<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    footer: &str,
+) -> Result<DrawingArea<DB, Shift>, String> {
+    root.fill(&WHITE).map_err(e)?;
+    let (w, h) = root.dim_in_pixel();
+    let (top, rest) = root.split_vertically(34);
+    top.draw_text(title, &(FAMILY, 20).into_font().color(&BLACK), (12, 8)).map_err(e)?;
+    let lines = wrap(footer, (w as usize).saturating_sub(24) / 7);
+    let foot_h = 8 + 17 * lines.len() as u32;
+    let (body, foot) = rest.split_vertically(h.saturating_sub(34 + foot_h));
+    for (i, line) in lines.iter().enumerate() {
+        let y = 4 + 17 * i as i32;
+        foot.draw_text(line, &(FAMILY, 13).into_font().color(&BLACK.mix(0.75)), (12, y)).map_err(e)?;
+    }
+    Ok(body)
+}
+
+/// Figure 2 (and 7's left half): per task, learning curves (mean over seeds of EMA-smoothed
+/// evaluation returns, band ±1 standard error) over percentile plots (each seed's final
+/// return, sorted), one colour per method.
+pub struct LearningCurvesPlot<'a> {
+    /// A [`rlhf_curves_frame`].
+    pub curves: &'a DataFrame,
+    /// The set to draw.
+    pub set: &'a str,
+    /// Methods, baseline first.
+    pub methods: &'a [&'a str],
+    /// Tasks to draw (empty: every task of the set).
+    pub envs: &'a [&'a str],
+    /// Title.
+    pub title: &'a str,
+}
+
+impl LearningCurvesPlot<'_> {
+    /// The tasks drawn.
+    pub fn envs(&self) -> Vec<String> {
+        if !self.envs.is_empty() {
+            return self.envs.iter().map(|s| s.to_string()).collect();
+        }
+        let d = select(self.curves, self.set, "", "").unwrap_or_default();
+        env_order(distinct(&d, "env"))
+    }
+
+    fn footer(&self) -> String {
+        let d = select(self.curves, self.set, "", "").unwrap_or_default();
+        let budget = num_column(&d, "budget").unwrap_or_default().into_iter().fold(0.0, f64::max);
+        let seg = num_column(&d, "segment_len").unwrap_or_default().first().copied().unwrap_or(1.0);
+        let mut seeds = num_column(&d, "seed").unwrap_or_default();
+        seeds.sort_by(f64::total_cmp);
+        seeds.dedup();
+        format!(
+            "Top: mean over {} seeds of EMA(α = {EMA_ALPHA})-smoothed returns (20 deterministic episodes, true \
+             reward), band ±1 s.e.  Bottom: each seed's final return (mean of last {FINAL_EVALS} evaluations), \
+             sorted.  Budget {:.2}M timesteps, segment length {seg}.",
+            seeds.len(),
+            budget / 1e6
+        )
+    }
+}
+
+impl Plot for LearningCurvesPlot<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let body = with_footer(root, self.title, &self.footer())?;
+        let envs = self.envs();
+        let cols = envs.len().max(1);
+        let rows = body.split_evenly((2, cols));
+        for (k, env) in envs.iter().enumerate() {
+            let sums: Vec<CurveSummary> = self
+                .methods
+                .iter()
+                .filter_map(|m| summarise_curves(self.curves, self.set, env, m).ok().flatten())
+                .collect();
+            // Learning curves.
+            let x1 = sums.iter().flat_map(|s| s.points.iter().map(|p| p.0)).fold(1.0, f64::max);
+            let (y0, y1) =
+                range(sums.iter().flat_map(|s| s.points.iter().flat_map(|p| [p.1 - p.2, p.1 + p.2])));
+            let mut chart = ChartBuilder::on(&rows[k])
+                .caption(env.as_str(), (FAMILY, 17))
+                .margin(10)
+                .x_label_area_size(36)
+                .y_label_area_size(56)
+                .build_cartesian_2d(0.0..x1, y0..y1)
+                .map_err(e)?;
+            chart
+                .configure_mesh()
+                .x_desc("timesteps")
+                .y_desc("return")
+                .x_labels(5)
+                .x_label_formatter(&|x| format!("{:.1}M", x / 1e6))
+                .y_label_formatter(&|y| format!("{y:.0}"))
+                .light_line_style(WHITE.mix(0.0))
+                .label_style((FAMILY, 13))
+                .axis_desc_style((FAMILY, 14))
+                .draw()
+                .map_err(e)?;
+            for s in &sums {
+                let c = method_colour(&s.method);
+                let mut band: Vec<(f64, f64)> = s.points.iter().map(|p| (p.0, p.1 + p.2)).collect();
+                band.extend(s.points.iter().rev().map(|p| (p.0, p.1 - p.2)));
+                chart.draw_series(std::iter::once(Polygon::new(band, c.mix(0.18).filled()))).map_err(e)?;
+                chart
+                    .draw_series(LineSeries::new(s.points.iter().map(|p| (p.0, p.1)), c.stroke_width(2)))
+                    .map_err(e)?
+                    .label(format!("{} ({} seeds)", method_label(&s.method), s.finals.len()))
+                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 22, y)], c.stroke_width(2)));
+            }
+            if !sums.is_empty() {
+                legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+            }
+            // Percentile plots.
+            let (f0, f1) = range(sums.iter().flat_map(|s| s.finals.iter().copied()));
+            let mut chart = ChartBuilder::on(&rows[cols + k])
+                .margin(10)
+                .x_label_area_size(36)
+                .y_label_area_size(56)
+                .build_cartesian_2d(-5.0..105.0, f0..f1)
+                .map_err(e)?;
+            mesh(&mut chart, "percentile of seeds (%)", "final return")?;
+            for s in &sums {
+                let c = method_colour(&s.method);
+                let n = s.finals.len();
+                let pts: Vec<(f64, f64)> = s
+                    .finals
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &f)| (if n > 1 { 100.0 * i as f64 / (n - 1) as f64 } else { 50.0 }, f))
+                    .collect();
+                chart.draw_series(LineSeries::new(pts.clone(), c.stroke_width(2))).map_err(e)?;
+                chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 4, c.filled()))).map_err(e)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One strength bin: `(mean true difference, mean τ, mean learned difference)`.
+pub type StrengthBin = (f64, f64, f64);
+
+/// Figure 8's points: per ρ0 `(ρ0, mean final return, s.e., seeds)` of the adaptive method,
+/// and `(mean, s.e., seeds)` of the baseline.
+pub type SensitivityPoints = (Vec<(f64, f64, f64, usize)>, Option<(f64, f64, usize)>);
+
+/// Mean τ and mean learned difference per equal-count bin of the preference strength, from
+/// rows of a [`rlhf_pairs_frame`]: `(mean true diff, mean τ, mean learned diff)`, weakest first.
+pub fn pair_bins(
+    df: &DataFrame,
+    set: &str,
+    env: &str,
+    method: &str,
+    bins: usize,
+) -> PolarsResult<Vec<(f64, f64, f64)>> {
+    let d = select(df, set, env, method)?;
+    let (t, l, tau) = (num_column(&d, "true_diff")?, num_column(&d, "learned_diff")?, num_column(&d, "tau")?);
+    let pairs: Vec<crate::rlhf::PairRecord> = t
+        .iter()
+        .zip(&l)
+        .zip(&tau)
+        .map(|((&t, &l), &tau)| crate::rlhf::PairRecord {
+            true_diff: t as f32,
+            learned_diff: l as f32,
+            tau: tau as f32,
+        })
+        .collect();
+    Ok(crate::rlhf::strength_bins(&pairs, bins))
+}
+
+/// Figures 4 and 7 (right half): the adaptive method's τ histogram (τ0 and τmax marked),
+/// preference strength (5 equal-count bins of the true reward difference) against mean τ, and
+/// against the mean learned reward difference for the baseline and the adaptive method.
+pub struct TauAnalysisPlot<'a> {
+    /// A [`rlhf_pairs_frame`].
+    pub pairs: &'a DataFrame,
+    /// The set.
+    pub set: &'a str,
+    /// The task.
+    pub env: &'a str,
+    /// `ada-pref` or `ada-pref-quad`.
+    pub adaptive: &'a str,
+    /// `pref`.
+    pub baseline: &'a str,
+    /// Title.
+    pub title: &'a str,
+}
+
+/// Bins of the preference-strength panels.
+pub const STRENGTH_BINS: usize = 5;
+
+impl Plot for TauAnalysisPlot<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let ada = select(self.pairs, self.set, self.env, self.adaptive).map_err(e)?;
+        let taus = num_column(&ada, "tau").map_err(e)?;
+        let tau0 = num_column(&ada, "tau0").map_err(e)?.first().copied().unwrap_or(0.1);
+        let tau_max = num_column(&ada, "tau_max").map_err(e)?.first().copied().unwrap_or(1.0);
+        let seeds = {
+            let mut s = num_column(&ada, "seed").map_err(e)?;
+            s.sort_by(f64::total_cmp);
+            s.dedup();
+            s.len()
+        };
+        let footer = format!(
+            "{} test pairs of the last reward-model stage, pooled over {seeds} seeds; strength bins are \
+             quintiles of the true reward difference (winner − loser).",
+            taus.len()
+        );
+        let body = with_footer(root, self.title, &footer)?;
+        let panels = body.split_evenly((1, 3));
+        // Histogram.
+        let nb = 30;
+        let w = (tau_max - tau0) / nb as f64;
+        let mut counts = vec![0usize; nb];
+        for &t in &taus {
+            counts[(((t - tau0) / w) as usize).min(nb - 1)] += 1;
+        }
+        let share: Vec<f64> = counts.iter().map(|&c| c as f64 / taus.len().max(1) as f64).collect();
+        let ymax = share.iter().copied().fold(0.0, f64::max).max(1e-3) * 1.08;
+        let pad = 0.04 * (tau_max - tau0);
+        let mut chart = ChartBuilder::on(&panels[0])
+            .caption(format!("τ of {}", method_label(self.adaptive)), (FAMILY, 16))
+            .margin(10)
+            .x_label_area_size(36)
+            .y_label_area_size(56)
+            .build_cartesian_2d((tau0 - pad)..(tau_max + pad), 0.0..ymax)
+            .map_err(e)?;
+        mesh(&mut chart, "τ", "share of pairs")?;
+        let c = method_colour(self.adaptive);
+        chart
+            .draw_series(share.iter().enumerate().map(|(i, &s)| {
+                let x = tau0 + i as f64 * w;
+                Rectangle::new([(x, 0.0), (x + w, s)], c.mix(0.7).filled())
+            }))
+            .map_err(e)?;
+        for (x, name) in [(tau0, "τ0"), (tau_max, "τmax")] {
+            chart
+                .draw_series(LineSeries::new([(x, 0.0), (x, ymax)], BLACK.mix(0.6).stroke_width(1)))
+                .map_err(e)?
+                .label(format!("{name} = {x}"))
+                .legend(|(x, y)| PathElement::new([(x, y), (x + 22, y)], BLACK.mix(0.6)));
+        }
+        legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+        // Strength vs τ.
+        let bins = pair_bins(self.pairs, self.set, self.env, self.adaptive, STRENGTH_BINS).map_err(e)?;
+        let (t0, t1) = range(bins.iter().map(|b| b.1));
+        let mut chart = ChartBuilder::on(&panels[1])
+            .caption("preference strength vs τ", (FAMILY, 16))
+            .margin(10)
+            .x_label_area_size(36)
+            .y_label_area_size(56)
+            .build_cartesian_2d(0.5..(STRENGTH_BINS as f64 + 0.5), t0..t1)
+            .map_err(e)?;
+        mesh(&mut chart, "strength bin (weakest → strongest)", "mean τ")?;
+        let pts: Vec<(f64, f64)> = bins.iter().enumerate().map(|(i, b)| (i as f64 + 1.0, b.1)).collect();
+        chart.draw_series(LineSeries::new(pts.clone(), c.stroke_width(2))).map_err(e)?;
+        chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 4, c.filled()))).map_err(e)?;
+        // Strength vs learned difference.
+        let both: Vec<(&str, Vec<StrengthBin>)> = [self.baseline, self.adaptive]
+            .iter()
+            .map(|m| Ok((*m, pair_bins(self.pairs, self.set, self.env, m, STRENGTH_BINS)?)))
+            .collect::<PolarsResult<_>>()
+            .map_err(e)?;
+        let (d0, d1) = range(both.iter().flat_map(|(_, b)| b.iter().map(|x| x.2)));
+        let mut chart = ChartBuilder::on(&panels[2])
+            .caption("preference strength vs learned gap", (FAMILY, 16))
+            .margin(10)
+            .x_label_area_size(36)
+            .y_label_area_size(56)
+            .build_cartesian_2d(0.5..(STRENGTH_BINS as f64 + 0.5), d0.min(0.0)..d1)
+            .map_err(e)?;
+        mesh(&mut chart, "strength bin (weakest → strongest)", "mean learned reward difference")?;
+        for (m, b) in both {
+            let c = method_colour(m);
+            let pts: Vec<(f64, f64)> = b.iter().enumerate().map(|(i, x)| (i as f64 + 1.0, x.2)).collect();
+            chart
+                .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
+                .map_err(e)?
+                .label(method_label(m))
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 22, y)], c.stroke_width(2)));
+            chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 4, c.filled()))).map_err(e)?;
+        }
+        legend(&mut chart, SeriesLabelPosition::UpperLeft)
+    }
+}
+
+/// Figure 8 (robotic half): final return against ρ0 for the adaptive method on one task
+/// (mean ± 1 s.e. over seeds), with the baseline's mean as a horizontal line. Runs of every
+/// set in `sets` are pooled, so the ρ0 of the main set joins the sensitivity set's.
+pub struct SensitivityPlot<'a> {
+    /// A [`rlhf_curves_frame`].
+    pub curves: &'a DataFrame,
+    /// Sets pooled.
+    pub sets: &'a [&'a str],
+    /// The task.
+    pub env: &'a str,
+    /// Title.
+    pub title: &'a str,
+}
+
+impl SensitivityPlot<'_> {
+    /// `(ρ0, mean final return, s.e., seeds)` of Ada-Pref and `(mean, s.e., seeds)` of Pref,
+    /// from runs of equal budget (the largest present).
+    pub fn points(&self) -> PolarsResult<SensitivityPoints> {
+        let mut finals: BTreeMap<(String, u64), Vec<f64>> = BTreeMap::new();
+        let mut budget = 0.0f64;
+        for set in self.sets {
+            let d = select(self.curves, set, self.env, "")?;
+            budget = num_column(&d, "budget")?.into_iter().fold(budget, f64::max);
+        }
+        for set in self.sets {
+            for m in ["pref", "ada-pref"] {
+                let d = select(self.curves, set, self.env, m)?;
+                if d.height() == 0 {
+                    continue;
+                }
+                let rho: Vec<f64> = num_column(&d, "rho0")?;
+                let b = num_column(&d, "budget")?;
+                let mut rhos: Vec<f64> =
+                    rho.iter().zip(&b).filter(|(_, b)| **b == budget).map(|(r, _)| *r).collect();
+                rhos.sort_by(f64::total_cmp);
+                rhos.dedup();
+                for r in rhos {
+                    let mask = d.column("rho0")?.f64()?.equal(r);
+                    let dr = d.filter(&mask)?;
+                    if let Some(s) = summarise_curves(&dr, set, self.env, m)? {
+                        let key = (m.to_string(), if m == "pref" { 0 } else { (r * 1e6).round() as u64 });
+                        finals.entry(key).or_default().extend(s.finals);
+                    }
+                }
+            }
+        }
+        let mut ada = vec![];
+        let mut pref = None;
+        for ((m, r), v) in finals {
+            let (mean, se) = mean_se(&v);
+            if m == "pref" {
+                pref = Some((mean, se, v.len()));
+            } else {
+                ada.push((r as f64 / 1e6, mean, se, v.len()));
+            }
+        }
+        Ok((ada, pref))
+    }
+}
+
+impl Plot for SensitivityPlot<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let (ada, pref) = self.points().map_err(e)?;
+        let seeds: Vec<String> = ada.iter().map(|p| format!("ρ0 {}: {}", p.0, p.3)).collect();
+        let footer = format!(
+            "Final return (mean of last {FINAL_EVALS} evaluations) per seed, mean ± 1 s.e.; seeds {}{}.",
+            seeds.join(", "),
+            pref.map_or(String::new(), |p| format!(", Pref: {}", p.2))
+        );
+        let body = with_footer(root, self.title, &footer)?;
+        let (x0, x1) = range(ada.iter().map(|p| p.0).chain([0.0, 0.6]));
+        let (y0, y1) = range(
+            ada.iter()
+                .flat_map(|p| [p.1 - p.2, p.1 + p.2])
+                .chain(pref.iter().flat_map(|p| [p.0 - p.1, p.0 + p.1])),
+        );
+        let mut chart = ChartBuilder::on(&body)
+            .caption(self.env, (FAMILY, 16))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(e)?;
+        mesh(&mut chart, "ρ0", "final return")?;
+        let c = method_colour("ada-pref");
+        chart
+            .draw_series(
+                ada.iter().map(|p| PathElement::new([(p.0, p.1 - p.2), (p.0, p.1 + p.2)], c.stroke_width(2))),
+            )
+            .map_err(e)?;
+        chart.draw_series(ada.iter().map(|p| Circle::new((p.0, p.1), 5, c.filled()))).map_err(e)?;
+        chart
+            .draw_series(LineSeries::new(ada.iter().map(|p| (p.0, p.1)), c.stroke_width(2)))
+            .map_err(e)?
+            .label("Ada-Pref")
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 22, y)], c.stroke_width(2)));
+        if let Some((m, _, _)) = pref {
+            let b = method_colour("pref");
+            chart
+                .draw_series(LineSeries::new([(x0, m), (x1, m)], b.stroke_width(2)))
+                .map_err(e)?
+                .label("Pref (no ρ0)")
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 22, y)], b.stroke_width(2)));
+        }
+        legend(&mut chart, SeriesLabelPosition::LowerRight)
+    }
+}
+
+/// Per set, task and method: seeds, budget, final return (mean ± s.e.), best smoothed return,
+/// mean reward-model test accuracy, last-stage mean τ and share at τmax, as markdown.
+pub fn runs_table(curves: &DataFrame, stages: &DataFrame, set: &str) -> PolarsResult<String> {
+    let mut out = String::from(
+        "| task | method | seeds | final return | best EMA return | test accuracy | τ mean (last) | at τmax (last) |\n\
+         |---|---|---:|---:|---:|---:|---:|---:|\n",
+    );
+    let d = select(curves, set, "", "")?;
+    for env in env_order(distinct(&d, "env")) {
+        for m in ["pref", "ada-pref", "ada-pref-quad"] {
+            let Some(s) = summarise_curves(curves, set, &env, m)? else { continue };
+            let st = select(stages, set, &env, m)?;
+            let acc = num_column(&st, "test_accuracy")?;
+            let t = num_column(&st, "timesteps")?;
+            let last = t.iter().copied().fold(f64::MIN, f64::max);
+            let at_last = |col: &str| -> PolarsResult<f64> {
+                let v = num_column(&st, col)?;
+                let l: Vec<f64> = v.iter().zip(&t).filter(|(_, t)| **t == last).map(|(v, _)| *v).collect();
+                Ok(mean_se(&l).0)
+            };
+            let (fm, fse) = mean_se(&s.finals);
+            let best = s.points.iter().map(|p| p.1).fold(f64::MIN, f64::max);
+            let ada = m != "pref";
+            out.push_str(&format!(
+                "| {env} | {} | {} | {fm:.1} ± {fse:.1} | {best:.1} | {:.2}% | {} | {} |\n",
+                method_label(m),
+                s.finals.len(),
+                100.0 * mean_se(&acc).0,
+                if ada { format!("{:.3}", at_last("tau_mean")?) } else { "–".into() },
+                if ada { format!("{:.1}%", 100.0 * at_last("tau_at_max")?) } else { "–".into() },
+            ));
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,61 @@
+//! Pictures of trained policies (an animated side view per robot) and inline display of any
+//! figure in an evcxr notebook.
+
+use std::path::Path;
+
+use super::style::{Plot, register_fonts};
+use crate::envs::{EnvName, make};
+use crate::ppo::ActorCritic;
+use crate::results::ResultsError;
+
+/// Steps of a trajectory GIF (of the 1000-step episode) and the frame stride.
+pub const GIF_STEPS: usize = 300;
+/// Every how many steps a frame is drawn.
+pub const GIF_EVERY: usize = 3;
+
+/// Draws the first [`GIF_STEPS`] steps of the deterministic policy saved at `policy` (JSON of
+/// an [`ActorCritic`]) on `env` from reset seed 0 as an animated GIF at `gif`.
+pub fn trajectory_gif(env: EnvName, policy: &Path, gif: &Path) -> Result<usize, ResultsError> {
+    let text =
+        std::fs::read_to_string(policy).map_err(|source| ResultsError::Io { path: policy.into(), source })?;
+    let p: ActorCritic = serde_json::from_str(&text)
+        .map_err(|e| ResultsError::Invalid { path: policy.into(), message: format!("not a policy: {e}") })?;
+    let mut e = make(env);
+    let spec = crate::envs::Env::spec(&e);
+    if p.log_std.len() != spec.act_dim {
+        return Err(ResultsError::Invalid {
+            path: policy.into(),
+            message: format!(
+                "a policy for {} actions, but {} has {}",
+                p.log_std.len(),
+                env.as_str(),
+                spec.act_dim
+            ),
+        });
+    }
+    crate::envs::render_gif(&mut e, 0, GIF_STEPS, GIF_EVERY, |obs| p.act_deterministic(obs), gif)
+}
+
+/// A figure rendered for a notebook: evcxr shows it inline through [`Inline::evcxr_display`].
+#[derive(Clone, Debug)]
+pub struct Inline(pub String);
+
+impl Inline {
+    /// Prints the SVG in evcxr's display protocol.
+    pub fn evcxr_display(&self) {
+        println!("EVCXR_BEGIN_CONTENT image/svg+xml\n{}\nEVCXR_END_CONTENT", self.0);
+    }
+}
+
+/// Renders `plot` to an in-memory SVG of `size` pixels (the same drawing as the files).
+pub fn inline_svg(size: (u32, u32), plot: &impl Plot) -> Result<Inline, String> {
+    register_fonts();
+    let mut text = String::new();
+    {
+        use plotters::prelude::*;
+        let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
+        plot.draw(&root)?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(Inline(text))
+}

@@ -1,0 +1,208 @@
+//! The robotic-control figures: every plot renders a hand-made frame into a valid PNG and SVG,
+//! the curve statistics are the documented ones, and the main command reports missing data
+//! (failing only when asked to be strict).
+
+use adapref::figures::rlhf::{CurveSummary, ema, mean_se, pair_bins, runs_table, summarise_curves};
+use adapref::figures::{LearningCurvesPlot, Plot, SensitivityPlot, TauAnalysisPlot, render_png_svg};
+use polars::prelude::*;
+
+/// Tag columns as the frames carry them.
+fn tagged(set: &str, env: &str, method: &str, seed: u64, rho0: f64, rows: usize) -> Vec<Column> {
+    vec![
+        Column::new("set".into(), vec![set; rows]),
+        Column::new("env".into(), vec![env; rows]),
+        Column::new("method".into(), vec![method; rows]),
+        Column::new("seed".into(), vec![seed; rows]),
+        Column::new("segment_len".into(), vec![1u32; rows]),
+        Column::new("rho0".into(), vec![rho0; rows]),
+        Column::new("tau0".into(), vec![0.1; rows]),
+        Column::new("tau_max".into(), vec![1.0; rows]),
+        Column::new("budget".into(), vec![40_000u64; rows]),
+    ]
+}
+
+fn vstack(frames: Vec<DataFrame>) -> DataFrame {
+    let mut it = frames.into_iter();
+    let mut all = it.next().unwrap();
+    for f in it {
+        all.vstack_mut_owned(f).unwrap();
+    }
+    all
+}
+
+/// Curves: returns `base + seed + t/1000` at t = 10k … 40k.
+fn curves() -> DataFrame {
+    let mut frames = vec![];
+    for (method, base, rho0) in [("pref", 0.0, 0.1), ("ada-pref", 100.0, 0.1), ("ada-pref", 50.0, 0.5)] {
+        for seed in 0..3u64 {
+            let set = if rho0 == 0.5 { "rho0" } else { "seg1" };
+            let t: Vec<f64> = (1..=4).map(|k| 10_000.0 * k as f64).collect();
+            let r: Vec<f64> = t.iter().map(|t| base + seed as f64 + t / 1000.0).collect();
+            let mut cols = tagged(set, "ant", method, seed, rho0, 4);
+            cols.push(Column::new("timesteps".into(), t));
+            cols.push(Column::new("mean_return".into(), r));
+            frames.push(DataFrame::new_infer_height(cols).unwrap());
+        }
+    }
+    vstack(frames)
+}
+
+fn stages() -> DataFrame {
+    let mut frames = vec![];
+    for method in ["pref", "ada-pref"] {
+        let mut cols = tagged("seg1", "ant", method, 0, 0.1, 2);
+        cols.push(Column::new("timesteps".into(), vec![20_000.0, 40_000.0]));
+        cols.push(Column::new("test_accuracy".into(), vec![0.8, 0.9]));
+        cols.push(Column::new("test_ece".into(), vec![0.05, 0.04]));
+        cols.push(Column::new("tau_mean".into(), vec![0.5, 0.7]));
+        cols.push(Column::new("tau_at_min".into(), vec![0.1, 0.0]));
+        cols.push(Column::new("tau_at_max".into(), vec![0.2, 0.4]));
+        frames.push(DataFrame::new_infer_height(cols).unwrap());
+    }
+    vstack(frames)
+}
+
+/// Pairs whose τ grows with the true difference.
+fn pairs() -> DataFrame {
+    let mut frames = vec![];
+    for method in ["pref", "ada-pref"] {
+        let n = 50;
+        let d: Vec<f64> = (0..n).map(|i| i as f64 / 10.0).collect();
+        let mut cols = tagged("seg1", "ant", method, 0, 0.1, n);
+        cols.push(Column::new("stage".into(), vec![3.0; n]));
+        cols.push(Column::new("true_diff".into(), d.clone()));
+        cols.push(Column::new("learned_diff".into(), d.iter().map(|x| 2.0 * x).collect::<Vec<_>>()));
+        let tau: Vec<f64> =
+            d.iter().map(|x| if method == "pref" { 1.0 } else { 0.1 + 0.9 * x / 5.0 }).collect();
+        cols.push(Column::new("tau".into(), tau));
+        frames.push(DataFrame::new_infer_height(cols).unwrap());
+    }
+    vstack(frames)
+}
+
+fn renders(plot: &impl Plot, size: (u32, u32)) {
+    let dir = tempfile::tempdir().unwrap();
+    let files = render_png_svg(&dir.path().join("fig"), size, plot).unwrap();
+    let png = std::fs::read(&files[0]).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "a PNG");
+    assert!(png.len() > 5_000);
+    let svg = std::fs::read_to_string(&files[1]).unwrap();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>") && svg.len() > 5_000);
+}
+
+#[test]
+fn every_rlhf_plot_renders_a_hand_made_frame_to_png_and_svg() {
+    let (c, p) = (curves(), pairs());
+    let curves_plot =
+        LearningCurvesPlot { curves: &c, set: "seg1", methods: &["pref", "ada-pref"], envs: &[], title: "t" };
+    renders(&curves_plot, (500, 700));
+    renders(
+        &TauAnalysisPlot {
+            pairs: &p,
+            set: "seg1",
+            env: "ant",
+            adaptive: "ada-pref",
+            baseline: "pref",
+            title: "t",
+        },
+        (1200, 440),
+    );
+    renders(&SensitivityPlot { curves: &c, sets: &["seg1", "rho0"], env: "ant", title: "t" }, (640, 460));
+}
+
+#[test]
+fn ema_and_standard_error_are_the_documented_formulas() {
+    assert_eq!(ema(&[0.0, 10.0, 10.0], 0.1), vec![0.0, 1.0, 1.9]);
+    let (m, se) = mean_se(&[1.0, 2.0, 3.0]);
+    assert!((m - 2.0).abs() < 1e-12 && (se - (1.0f64 / 3.0).sqrt()).abs() < 1e-12);
+    assert_eq!(mean_se(&[5.0]), (5.0, 0.0));
+}
+
+#[test]
+fn curve_summary_averages_smoothed_seeds_and_sorts_final_returns() {
+    let s: CurveSummary = summarise_curves(&curves(), "seg1", "ant", "pref").unwrap().unwrap();
+    assert_eq!(s.points.len(), 4);
+    // Seeds differ by a constant 0, 1, 2, so the smoothed mean is seed 1's smoothed curve.
+    let seed1: Vec<f64> = ema(&[11.0, 21.0, 31.0, 41.0], 0.1);
+    for (p, want) in s.points.iter().zip(&seed1) {
+        assert!((p.1 - want).abs() < 1e-9 && (p.2 - (1.0f64 / 3.0).sqrt()).abs() < 1e-9, "{p:?}");
+    }
+    // Final return: mean of the last 5 (here all 4) evaluations: 25, 26, 27.
+    assert_eq!(s.finals, vec![25.0, 26.0, 27.0]);
+    assert!(summarise_curves(&curves(), "seg25", "ant", "pref").unwrap().is_none());
+}
+
+#[test]
+fn strength_bins_of_pairs_show_tau_rising_with_strength() {
+    let b = pair_bins(&pairs(), "seg1", "ant", "ada-pref", 5).unwrap();
+    assert_eq!(b.len(), 5);
+    assert!(b.windows(2).all(|w| w[1].0 > w[0].0 && w[1].1 > w[0].1), "{b:?}");
+}
+
+#[test]
+fn runs_table_reports_each_method_with_its_seeds_and_accuracy() {
+    let md = runs_table(&curves(), &stages(), "seg1").unwrap();
+    assert!(md.contains("| ant | Pref | 3 | 26.0 ± 0.6 |"), "{md}");
+    assert!(
+        md.contains("| ant | Ada-Pref | 3 | 126.0 ± 0.6 |") && md.contains("85.00%") && md.contains("40.0%"),
+        "{md}"
+    );
+}
+
+#[test]
+fn main_command_reports_missing_data_and_fails_only_when_strict() {
+    use adapref::cli::{FiguresArgs, run_figures};
+    let dir = tempfile::tempdir().unwrap();
+    let args = FiguresArgs {
+        data_dir: Some(dir.path().join("data")),
+        figure_dir: Some(dir.path().join("figures")),
+        ..FiguresArgs::default()
+    };
+    run_figures(&args).unwrap();
+    assert!(dir.path().join("figures/fig1_loss_shape.png").exists(), "what has data is drawn");
+    assert!(!dir.path().join("figures/fig2_learning_curves_seg1.png").exists(), "nothing drawn without data");
+    let e = run_figures(&FiguresArgs { strict: true, ..args }).unwrap_err();
+    assert!(e.contains("missing"), "{e}");
+}
+
+#[test]
+fn trajectory_gif_draws_a_saved_policy_and_rejects_a_mismatched_one() {
+    use adapref::envs::EnvName;
+    use adapref::ppo::ActorCritic;
+    let dir = tempfile::tempdir().unwrap();
+    let policy = dir.path().join("hopper.json");
+    let p = ActorCritic::new(15, 3, 64, &mut adapref::rng::Rng::new(0));
+    std::fs::write(&policy, serde_json::to_string(&p).unwrap()).unwrap();
+    let gif = dir.path().join("hopper.gif");
+    let frames = adapref::figures::trajectory_gif(EnvName::Hopper, &policy, &gif).unwrap();
+    assert!(frames >= 2);
+    assert_eq!(&std::fs::read(&gif).unwrap()[..6], b"GIF89a");
+    let e = adapref::figures::trajectory_gif(EnvName::Ant, &policy, &gif).unwrap_err().to_string();
+    assert!(e.contains("3 actions") && e.contains("ant"), "{e}");
+}
+
+#[test]
+fn figure_plans_name_each_run_once_with_valid_configs() {
+    use adapref::rlhf::plan::{Scale, figure_runs};
+    for scale in [Scale::Quick, Scale::Reduced, Scale::Paper] {
+        let runs = figure_runs(scale);
+        let mut names: Vec<String> = runs.iter().map(|r| format!("{}/{}", r.set, r.name)).collect();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), runs.len(), "{scale:?}: unique run directories");
+        for r in &runs {
+            let rm = r.config.reward_model.clone();
+            adapref::rlhf::RewardModel::new(rm, 3, 1, &mut adapref::rng::Rng::new(0)).unwrap();
+        }
+    }
+    let reduced = figure_runs(Scale::Reduced);
+    let cheetah = reduced.iter().find(|r| r.name == "half-cheetah-ada-pref-s0").unwrap();
+    let preset = adapref::rlhf::presets::paper(
+        adapref::envs::EnvName::HalfCheetah,
+        adapref::rlhf::Method::AdaPref,
+        adapref::rlhf::presets::Criterion::BestReturn,
+        0,
+    );
+    assert_eq!(cheetah.config.reward_model, preset.reward_model, "the paper's Table 5 settings");
+    assert_eq!(cheetah.config.ppo.total_timesteps, 1_000_000);
+}
