@@ -25,8 +25,12 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Regenerate every paper figure implemented so far: frames to data/, PNG+SVG to figures/.
+    /// Regenerate every paper figure and table from data/ into figures/ (the main job);
+    /// figures whose data is missing are listed, never drawn from placeholders.
     Figures(FiguresArgs),
+    /// Render the HTML report: the figures into <out>/figures and <out>/index.html linking them,
+    /// the tables and the executed notebooks (<out>/*.html, from `jupyter nbconvert --to html`).
+    Report(ReportArgs),
     /// Print τ, the loss and its gradient in d for each reward difference.
     ///
     /// Reads reward differences from the arguments, or one per line from standard input when
@@ -370,6 +374,46 @@ pub fn run_rlhf(args: &RlhfArgs) -> Result<(), String> {
     eprintln!();
     writer.finish()?;
     report_written(crate::rlhf::write_run(&args.out, &config, &result).map_err(|e| e.to_string())?);
+    Ok(())
+}
+
+/// Prints what [`regenerate`] did; returns the missing figures as `name: needs …` lines.
+fn print_outcomes(outcomes: Vec<crate::figures::Outcome>) -> Vec<String> {
+    let mut missing = vec![];
+    for outcome in outcomes {
+        match outcome {
+            crate::figures::Outcome::Wrote(report) => {
+                eprintln!("{}", report.name);
+                for f in report.files {
+                    eprintln!("  wrote {}", f.display());
+                }
+            }
+            crate::figures::Outcome::Missing { name, needs } => {
+                eprintln!("{name}\n  missing: needs {needs}");
+                missing.push(format!("{name}: needs {needs}"));
+            }
+        }
+    }
+    missing
+}
+
+/// Options of `adapref report`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ReportArgs {
+    /// Report folder (notebook HTML files are expected in it).
+    #[arg(long, default_value = "reports")]
+    pub out: PathBuf,
+    /// Folder of the frames and runs.
+    #[arg(long, default_value = "data")]
+    pub data_dir: PathBuf,
+}
+
+/// Runs `adapref report`.
+pub fn run_report(args: &ReportArgs) -> Result<(), String> {
+    let out = Outputs { data_dir: args.data_dir.clone(), figure_dir: args.out.join("figures") };
+    let missing = print_outcomes(regenerate(&out).map_err(|e| e.to_string())?);
+    let index = crate::report::write_index(&args.out, &missing).map_err(|e| e.to_string())?;
+    eprintln!("wrote {}", index.display());
     Ok(())
 }
 
@@ -884,21 +928,7 @@ pub fn run_figures(args: &FiguresArgs) -> Result<(), String> {
         let exe = std::env::current_exe().map_err(|e| e.to_string())?;
         run_pool(&exe, pending, args.jobs)?;
     }
-    let mut missing = 0;
-    for outcome in regenerate(&out).map_err(|e| e.to_string())? {
-        match outcome {
-            crate::figures::Outcome::Wrote(report) => {
-                eprintln!("{}", report.name);
-                for f in report.files {
-                    eprintln!("  wrote {}", f.display());
-                }
-            }
-            crate::figures::Outcome::Missing { name, needs } => {
-                missing += 1;
-                eprintln!("{name}\n  missing: needs {needs}");
-            }
-        }
-    }
+    let missing = print_outcomes(regenerate(&out).map_err(|e| e.to_string())?).len();
     if missing > 0 {
         eprintln!("{missing} figure(s) not drawn for want of data");
         if args.strict {
@@ -913,6 +943,7 @@ pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
     let cli = Cli::parse_from(args);
     let result = match cli.command.unwrap_or(Command::Figures(FiguresArgs::default())) {
         Command::Figures(a) => run_figures(&a),
+        Command::Report(a) => run_report(&a),
         Command::Tau(a) => run_tau(&a, std::io::stdin().lock(), &mut std::io::stdout().lock()),
         Command::Env(a) => run_env(&a, &mut std::io::stdout().lock()),
         Command::Learnability(a) => run_learnability(&a),

@@ -126,6 +126,38 @@ impl DpoLoss {
         &self.config
     }
 
+    /// [`DpoLoss::forward`] on plain slices of summed log-probabilities (f64 on the CPU
+    /// backend): the loss value and the metrics. For notebooks and checks, not training.
+    ///
+    /// # Panics
+    /// If the four slices differ in length.
+    pub fn forward_host(
+        &self,
+        policy_chosen: &[f64],
+        policy_rejected: &[f64],
+        reference_chosen: &[f64],
+        reference_rejected: &[f64],
+    ) -> (f64, DpoMetrics) {
+        let n = policy_chosen.len();
+        for (name, s) in [
+            ("policy_rejected", policy_rejected),
+            ("reference_chosen", reference_chosen),
+            ("reference_rejected", reference_rejected),
+        ] {
+            assert_eq!(s.len(), n, "{name} has {} entries, policy_chosen {n}", s.len());
+        }
+        let device = burn::tensor::Device::flex();
+        let t = |v: &[f64]| {
+            Tensor::<1>::from_data(
+                burn::tensor::TensorData::new(v.to_vec(), [n]),
+                (&device, burn::tensor::DType::F64),
+            )
+        };
+        let (loss, m) =
+            self.forward(t(policy_chosen), t(policy_rejected), t(reference_chosen), t(reference_rejected));
+        (to_host(&loss)[0], m)
+    }
+
     /// The mean loss over a batch and its metrics.
     ///
     /// # Shapes
@@ -193,6 +225,18 @@ mod tests {
 
     fn t(values: &[f64], device: &Device) -> Tensor<1> {
         constant_like(values.to_vec(), &Tensor::<1>::zeros([1], device))
+    }
+
+    #[test]
+    fn forward_host_at_the_reference_gives_ln2_and_tau0() {
+        let lp = [-3.0, -7.5, -1.25];
+        let dpo = DpoConfig { method: DpoMethod::Dpo, ..DpoConfig::default() }.build().unwrap();
+        let (loss, m) = dpo.forward_host(&lp, &lp, &lp, &lp);
+        assert!((loss - std::f64::consts::LN_2).abs() < 1e-12, "{loss}");
+        assert_eq!(m.rewards_margins, 0.0);
+        let ada = DpoConfig::default().build().unwrap();
+        let (_, m) = ada.forward_host(&lp, &lp, &lp, &lp);
+        assert!(m.tau.iter().all(|&t| (t - 0.1).abs() < 1e-12), "{:?}", m.tau);
     }
 
     /// Each method's loss equals its scalar formula at `h = (πc - rc) - (πr - rr)`.

@@ -18,14 +18,14 @@
 //! | [`envs`] | HalfCheetah, Ant, Hopper on rapier3d to PyBullet's definitions; vector env; ARS check | §5.1, App. C.1 |
 //! | [`nn`] | hand-written MLP (forward, backward, orthogonal init), Adam, grad clipping | — |
 //! | [`ppo`] | PPO with SB3 defaults: GAE, actor-critic, training loop, run directory, resume | §5.1, Table 7 |
-//! | [`rlhf`] | teacher, reward model, learned reward for PPO (in progress) | §5.1, App. C.1 |
+//! | [`rlhf`] | teachers (perfect, B-Pref noisy), reward model, the online loop, presets, sweeps, tables, figure runs | §5.1, App. C.1, D |
 //! | [`rng`] | a reproducible random stream per seed | — |
-//! | [`figures`] | one function per paper figure (plotters), frames in parquet | Figures 1–8 |
+//! | [`figures`] | one function per paper figure (plotters), frames in parquet, inline notebook display | Figures 1–8 |
+//! | [`report`] | the HTML report CI renders from the notebooks, figures and tables | — |
 //! | [`results`] | polars frames written atomically with their provenance | — |
-//! | [`cli`] | the `adapref` command (`figures`, `tau`, `env`, `learnability`, `ppo`, `ppo-curves`) | — |
+//! | [`cli`] | the `adapref` command (`figures`, `report`, `tau`, `env`, `learnability`, `ppo`, `rlhf`, `sweep`, `table`) | — |
 //!
-//! Later modules (preference teachers, reward model, the RLHF loop, the language experiments)
-//! are added by the issues that give them content.
+//! The language experiments (Ada-DPO on a small transformer) are added by issue 7.
 
 pub mod cli;
 pub mod dpo;
@@ -34,6 +34,11 @@ pub mod figures;
 pub mod loss;
 pub mod nn;
 pub mod ppo;
+pub mod report;
 pub mod results;
 pub mod rlhf;
 pub mod rng;
+
+/// The polars this crate's frames are made with, for notebooks and downstream code that name
+/// frame types (`adapref::polars::prelude::DataFrame`).
+pub use polars;

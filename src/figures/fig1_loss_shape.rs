@@ -57,6 +57,25 @@ pub fn loss_shape_frame(config: &LossShapeConfig) -> Result<DataFrame, ConfigErr
         .expect("columns of equal length"))
 }
 
+/// The τ explorer as a frame (what `adapref tau` prints): per reward difference `d`, the
+/// solved τ, the solver's iterations and stop reason, the adaptive loss and its gradient in
+/// `d`, and Bradley–Terry's `log(1 + e^{-d})` and `-σ(-d)` beside them.
+pub fn tau_frame(config: &AdaptiveConfig, ds: &[f64]) -> Result<DataFrame, ConfigError> {
+    let loss = config.build()?;
+    let sol: Vec<_> = ds.iter().map(|&d| loss.solve(d)).collect();
+    Ok(df!(
+        "reward_diff" => ds,
+        "tau" => sol.iter().map(|s| s.tau).collect::<Vec<_>>(),
+        "iterations" => sol.iter().map(|s| s.iterations).collect::<Vec<_>>(),
+        "termination" => sol.iter().map(|s| format!("{:?}", s.termination)).collect::<Vec<_>>(),
+        "loss" => ds.iter().zip(&sol).map(|(&d, s)| loss.value(d, s.tau)).collect::<Vec<_>>(),
+        "grad" => ds.iter().zip(&sol).map(|(&d, s)| loss.grad_d(d, s.tau)).collect::<Vec<_>>(),
+        "bt_loss" => ds.iter().map(|&d| crate::loss::bradley_terry(d)).collect::<Vec<_>>(),
+        "bt_grad" => ds.iter().map(|&d| crate::loss::bradley_terry_grad(d)).collect::<Vec<_>>(),
+    )
+    .expect("columns of equal length"))
+}
+
 /// The plot of a [`loss_shape_frame`].
 pub struct LossShapePlot<'a>(pub &'a DataFrame);
 
@@ -129,5 +148,21 @@ impl Plot for LossShapePlot<'_> {
         let (left, right) = root.split_horizontally(root.dim_in_pixel().0 / 2);
         self.panel(&left, "loss", "Loss", SeriesLabelPosition::UpperRight)?;
         self.panel(&right, "grad", "Gradient ∂ℓ/∂d", SeriesLabelPosition::LowerRight)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tau_frame_matches_the_solver_and_bradley_terry() {
+        let config = AdaptiveConfig::default();
+        let df = tau_frame(&config, &[0.0, 2.0]).unwrap();
+        let loss = config.build().unwrap();
+        let tau = f64_column(&df, "tau").unwrap();
+        assert_eq!(tau, vec![loss.solve(0.0).tau, loss.solve(2.0).tau]);
+        let bt = f64_column(&df, "bt_loss").unwrap();
+        assert!((bt[0] - std::f64::consts::LN_2).abs() < 1e-15);
     }
 }

@@ -14,7 +14,7 @@ use std::path::PathBuf;
 
 use polars::prelude::DataFrame;
 
-pub use fig1_loss_shape::{LossShapeConfig, LossShapePlot, loss_shape_frame};
+pub use fig1_loss_shape::{LossShapeConfig, LossShapePlot, loss_shape_frame, tau_frame};
 pub use ppo_curves::{PpoCurvesPlot, ppo_curves_frame};
 pub use rlhf::{LearningCurvesPlot, SensitivityPlot, TauAnalysisPlot};
 pub use style::{
@@ -154,6 +154,20 @@ impl RlhfFrames {
             }
         }
         Ok(frames)
+    }
+
+    /// Reads the frames saved under `data_dir` by the main command (for notebooks: nothing is
+    /// written); a frame that was never saved is empty.
+    pub fn read(data_dir: impl AsRef<std::path::Path>) -> Result<Self, FigureError> {
+        let read = |n: &str| -> Result<DataFrame, FigureError> {
+            let p = data_dir.as_ref().join(format!("{n}.parquet"));
+            Ok(if p.exists() { crate::results::read_parquet(&p)?.0 } else { DataFrame::empty() })
+        };
+        Ok(RlhfFrames {
+            curves: read("rlhf_curves")?,
+            stages: read("rlhf_stages")?,
+            pairs: read("rlhf_pairs")?,
+        })
     }
 
     /// Whether `set` has runs of every one of `methods` on `env` (empty `env`: any task).

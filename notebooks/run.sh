@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Executes every notebook headless with the evcxr Rust kernel, renders each to HTML under
+# reports/, then writes reports/index.html with every figure and table (`adapref report`).
+# A failing cell fails the script. Tools are installed once under ~/.cache/adapref/ and reused:
+#   evcxr_jupyter 0.22.0 (cargo install, ~7 min cold), a Python venv with nbconvert + ipykernel,
+#   and EVCXR_TMPDIR, where evcxr builds adapref's dependencies (~6 min cold, then cached).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+CACHE="${ADAPREF_CACHE:-$HOME/.cache/adapref}"
+export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$CACHE/target}"
+export EVCXR_TMPDIR="${EVCXR_TMPDIR:-$CACHE/evcxr-tmp}"
+mkdir -p "$EVCXR_TMPDIR"
+if [ ! -x "$CACHE/evcxr/bin/evcxr_jupyter" ]; then
+  echo "installing evcxr_jupyter 0.22.0 into $CACHE/evcxr"
+  CARGO_TARGET_DIR="$CACHE/evcxr-build" cargo install --locked evcxr_jupyter@0.22.0 --root "$CACHE/evcxr"
+fi
+if [ ! -x "$CACHE/nbvenv/bin/jupyter-nbconvert" ]; then
+  echo "creating the notebook venv in $CACHE/nbvenv"
+  python3 -m venv "$CACHE/nbvenv"
+  "$CACHE/nbvenv/bin/pip" install --quiet nbconvert nbclient ipykernel
+fi
+export PATH="$CACHE/evcxr/bin:$CACHE/nbvenv/bin:$PATH"
+evcxr_jupyter --install > /dev/null
+# evcxr's compiled cells link libstd dynamically through a relative rpath that misses the
+# toolchain when EVCXR_TMPDIR is under $HOME; point the loader at the toolchain directly.
+export LD_LIBRARY_PATH="$(rustc --print sysroot)/lib/rustlib/$(rustc -vV | sed -n 's/^host: //p')/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+mkdir -p reports
+for nb in notebooks/*.ipynb; do
+  echo "executing $nb"
+  start=$(date +%s)
+  jupyter nbconvert --to html --execute --ExecutePreprocessor.timeout=3000 \
+    --ExecutePreprocessor.kernel_name=rust --output-dir reports "$nb"
+  echo "  $(( $(date +%s) - start )) s"
+done
+cargo run --release --locked --quiet -- report --out reports
