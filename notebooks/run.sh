@@ -24,12 +24,26 @@ evcxr_jupyter --install > /dev/null
 # evcxr's compiled cells link libstd dynamically through a relative rpath that misses the
 # toolchain when EVCXR_TMPDIR is under $HOME; point the loader at the toolchain directly.
 export LD_LIBRARY_PATH="$(rustc --print sysroot)/lib/rustlib/$(rustc -vV | sed -n 's/^host: //p')/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
-mkdir -p reports
+mkdir -p reports/executed
 for nb in notebooks/*.ipynb; do
+  name=$(basename "$nb" .ipynb)
   echo "executing $nb"
   start=$(date +%s)
-  jupyter nbconvert --to html --execute --ExecutePreprocessor.timeout=3000 \
-    --ExecutePreprocessor.kernel_name=rust --output-dir reports "$nb"
+  jupyter nbconvert --to notebook --execute --ExecutePreprocessor.timeout=3000 \
+    --ExecutePreprocessor.kernel_name=rust --output-dir reports/executed "$nb"
+  # evcxr reports a panic inside a cell as printed text, not as a cell error: fail on it too.
+  python3 - "reports/executed/$name.ipynb" <<'PY'
+import json, sys
+bad = []
+for i, cell in enumerate(json.load(open(sys.argv[1]))["cells"]):
+    for out in cell.get("outputs", []):
+        text = "".join(out.get("text", [])) if isinstance(out.get("text"), list) else str(out.get("text", ""))
+        if out.get("output_type") == "error" or "panicked at" in text:
+            bad.append(f"cell {i}: {out.get('evalue') or text.strip().splitlines()[0]}")
+if bad:
+    sys.exit(f"{sys.argv[1]}: " + "; ".join(bad))
+PY
+  jupyter nbconvert --to html --output-dir reports "reports/executed/$name.ipynb" 2> /dev/null
   echo "  $(( $(date +%s) - start )) s"
 done
 cargo run --release --locked --quiet -- report --out reports
