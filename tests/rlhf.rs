@@ -167,6 +167,9 @@ fn rlhf_run_writes_stage_metrics_beside_ppos_frames() {
     assert_eq!(prov["config"]["reward_model"]["method"], "ada-pref");
     let (pairs, _) = adapref::results::read_parquet(&files[4]).unwrap();
     assert!(pairs.height() > 0, "the last stage's test pairs are stored");
+    let policy: adapref::ppo::ActorCritic =
+        serde_json::from_str(&std::fs::read_to_string(&files[5]).unwrap()).unwrap();
+    assert_eq!(policy, r.ppo.policy, "policy.json is the final policy");
 }
 
 #[test]

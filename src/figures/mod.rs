@@ -346,19 +346,21 @@ pub fn sweep_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     Ok(v)
 }
 
-/// Trajectory GIFs of the policies saved under `<data>/policies/<env>.json`.
+/// Trajectory GIFs of the policy saved as `<data>/policies/<env>.json`, or else of the final
+/// policy of the `seg1` Ada-Pref run of seed 0 (`<data>/rlhf/seg1/<env>-ada-pref-s0/policy.json`).
 pub fn trajectories(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     let mut v = vec![];
     for env in crate::envs::EnvName::ALL {
         let name = "Trajectory of a trained policy (GIF)";
-        let policy = out.data_dir.join("policies").join(format!("{}.json", env.as_str()));
-        if !policy.exists() {
+        let saved = out.data_dir.join("policies").join(format!("{}.json", env.as_str()));
+        let run = out.data_dir.join(format!("rlhf/seg1/{}-ada-pref-s0/policy.json", env.as_str()));
+        let Some(policy) = [saved.clone(), run].into_iter().find(|p| p.exists()) else {
             v.push(Outcome::Missing {
                 name,
-                needs: format!("{} (a policy saved by an RLHF run)", policy.display()),
+                needs: format!("{} or an RLHF run's policy.json", saved.display()),
             });
             continue;
-        }
+        };
         let gif = out.figure_dir.join(format!("trajectory_{}.gif", env.as_str()));
         trajectory_gif(env, &policy, &gif)?;
         v.push(Outcome::Wrote(FigureReport { name, files: vec![gif] }));
