@@ -153,6 +153,8 @@ pub fn run_sweep(args: &SweepArgs) -> Result<(), String> {
 /// Runs `adapref rlhf --config <run>/config.toml --out <run>` for every `(id, run)` with
 /// `jobs` at a time, each logging to `<run>/log.txt`; a run with a `checkpoint.json` resumes.
 fn run_pool(exe: &std::path::Path, pending: Vec<(String, PathBuf)>, jobs: usize) -> Result<(), String> {
+    let total = pending.len();
+    let started = std::time::Instant::now();
     let mut queue = pending.into_iter();
     let mut running: Vec<(std::process::Child, String)> = vec![];
     let (mut finished, mut failed) = (0usize, vec![]);
@@ -181,8 +183,12 @@ fn run_pool(exe: &std::path::Path, pending: Vec<(String, PathBuf)>, jobs: usize)
                 if !status.success() {
                     failed.push(id.clone());
                 }
+                let done = 30 * finished / total.max(1);
                 eprintln!(
-                    "[{finished}] {id}: {}",
+                    "[{}{}] {finished}/{total} runs, {:.0} s  {id}: {}",
+                    "#".repeat(done),
+                    " ".repeat(30 - done),
+                    started.elapsed().as_secs_f64(),
                     if status.success() { "done" } else { "FAILED (see its log.txt)" }
                 );
             } else {

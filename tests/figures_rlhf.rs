@@ -206,3 +206,15 @@ fn figure_plans_name_each_run_once_with_valid_configs() {
     assert_eq!(cheetah.config.reward_model, preset.reward_model, "the paper's Table 5 settings");
     assert_eq!(cheetah.config.ppo.total_timesteps, 1_000_000);
 }
+
+#[test]
+fn the_same_frame_draws_the_same_bytes() {
+    let c = curves();
+    let plot = LearningCurvesPlot { curves: &c, set: "seg1", methods: &["pref", "ada-pref"], envs: &[], title: "t" };
+    let dir = tempfile::tempdir().unwrap();
+    let a = render_png_svg(&dir.path().join("a"), (500, 700), &plot).unwrap();
+    let b = render_png_svg(&dir.path().join("b"), (500, 700), &plot).unwrap();
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(std::fs::read(x).unwrap(), std::fs::read(y).unwrap(), "{}", x.display());
+    }
+}
