@@ -210,7 +210,8 @@ fn figure_plans_name_each_run_once_with_valid_configs() {
 #[test]
 fn the_same_frame_draws_the_same_bytes() {
     let c = curves();
-    let plot = LearningCurvesPlot { curves: &c, set: "seg1", methods: &["pref", "ada-pref"], envs: &[], title: "t" };
+    let plot =
+        LearningCurvesPlot { curves: &c, set: "seg1", methods: &["pref", "ada-pref"], envs: &[], title: "t" };
     let dir = tempfile::tempdir().unwrap();
     let a = render_png_svg(&dir.path().join("a"), (500, 700), &plot).unwrap();
     let b = render_png_svg(&dir.path().join("b"), (500, 700), &plot).unwrap();

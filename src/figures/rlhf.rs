@@ -748,13 +748,13 @@ impl Plot for SensitivityPlot<'_> {
     }
 }
 
-/// Per set, task and method: seeds, budget, final return (mean ± s.e.), best smoothed return,
-/// mean reward-model test accuracy, last-stage mean τ and share at τmax, as markdown.
-pub fn runs_table(curves: &DataFrame, stages: &DataFrame, set: &str) -> PolarsResult<String> {
-    let mut out = String::from(
-        "| task | method | seeds | final return | best EMA return | test accuracy | τ mean (last) | at τmax (last) |\n\
-         |---|---|---:|---:|---:|---:|---:|---:|\n",
-    );
+/// Per set, task and method: seeds, final return (mean and s.e. over seeds), best point of the
+/// seed-mean smoothed curve, mean reward-model test accuracy, and the last stage's mean τ and
+/// share at τmax (NaN for Pref): one row per task and method, in the paper's order.
+pub fn runs_table_frame(curves: &DataFrame, stages: &DataFrame, set: &str) -> PolarsResult<DataFrame> {
+    let (mut env_c, mut method_c, mut seeds_c) = (vec![], vec![], vec![]);
+    let (mut fm_c, mut fse_c, mut best_c, mut acc_c, mut tau_c, mut max_c) =
+        (vec![], vec![], vec![], vec![], vec![], vec![]);
     let d = select(curves, set, "", "")?;
     for env in env_order(distinct(&d, "env")) {
         for m in ["pref", "ada-pref", "ada-pref-quad"] {
@@ -769,17 +769,59 @@ pub fn runs_table(curves: &DataFrame, stages: &DataFrame, set: &str) -> PolarsRe
                 Ok(mean_se(&l).0)
             };
             let (fm, fse) = mean_se(&s.finals);
-            let best = s.points.iter().map(|p| p.1).fold(f64::MIN, f64::max);
             let ada = m != "pref";
-            out.push_str(&format!(
-                "| {env} | {} | {} | {fm:.1} ± {fse:.1} | {best:.1} | {:.2}% | {} | {} |\n",
-                method_label(m),
-                s.finals.len(),
-                100.0 * mean_se(&acc).0,
-                if ada { format!("{:.3}", at_last("tau_mean")?) } else { "–".into() },
-                if ada { format!("{:.1}%", 100.0 * at_last("tau_at_max")?) } else { "–".into() },
-            ));
+            env_c.push(env.clone());
+            method_c.push(m.to_string());
+            seeds_c.push(s.finals.len() as u32);
+            fm_c.push(fm);
+            fse_c.push(fse);
+            best_c.push(s.points.iter().map(|p| p.1).fold(f64::MIN, f64::max));
+            acc_c.push(mean_se(&acc).0);
+            tau_c.push(if ada { at_last("tau_mean")? } else { f64::NAN });
+            max_c.push(if ada { at_last("tau_at_max")? } else { f64::NAN });
         }
+    }
+    df!(
+        "env" => env_c, "method" => method_c, "seeds" => seeds_c, "final_return" => fm_c,
+        "final_return_se" => fse_c, "best_ema_return" => best_c, "test_accuracy" => acc_c,
+        "last_tau_mean" => tau_c, "last_tau_at_max" => max_c,
+    )
+}
+
+/// [`runs_table_frame`] as a markdown table.
+pub fn runs_table(curves: &DataFrame, stages: &DataFrame, set: &str) -> PolarsResult<String> {
+    let f = runs_table_frame(curves, stages, set)?;
+    let mut out = String::from(
+        "| task | method | seeds | final return | best EMA return | test accuracy | τ mean (last) | at τmax (last) |\n\
+         |---|---|---:|---:|---:|---:|---:|---:|\n",
+    );
+    let (env, method) = (str_column(&f, "env")?, str_column(&f, "method")?);
+    let seeds = num_column(&f, "seeds")?;
+    let cols: Vec<Vec<f64>> = [
+        "final_return",
+        "final_return_se",
+        "best_ema_return",
+        "test_accuracy",
+        "last_tau_mean",
+        "last_tau_at_max",
+    ]
+    .iter()
+    .map(|c| num_column(&f, c))
+    .collect::<PolarsResult<_>>()?;
+    for i in 0..f.height() {
+        let (tau, at_max) = (cols[4][i], cols[5][i]);
+        out.push_str(&format!(
+            "| {} | {} | {} | {:.1} ± {:.1} | {:.1} | {:.2}% | {} | {} |\n",
+            env[i],
+            method_label(&method[i]),
+            seeds[i],
+            cols[0][i],
+            cols[1][i],
+            cols[2][i],
+            100.0 * cols[3][i],
+            if tau.is_nan() { "–".into() } else { format!("{tau:.3}") },
+            if at_max.is_nan() { "–".into() } else { format!("{:.1}%", 100.0 * at_max) },
+        ));
     }
     Ok(out)
 }
