@@ -21,6 +21,7 @@
 //! | [`rlhf`] | teachers (perfect, B-Pref noisy), reward model, the online loop, presets, sweeps, tables, figure runs | §5.1, App. C.1, D |
 //! | [`rng`] | a reproducible random stream per seed | — |
 //! | [`figures`] | one function per paper figure (plotters), frames in parquet, inline notebook display | Figures 1–8 |
+//! | [`lang`] | preference data (TRL / HH-RLHF layout, JSON lines, parquet), a synthetic task with known strength (in progress) | §5.2, App. C.2 |
 //! | [`report`] | the HTML report CI renders from the notebooks, figures and tables | — |
 //! | [`results`] | polars frames written atomically with their provenance | — |
 //! | [`cli`] | the `adapref` command (`figures`, `report`, `tau`, `env`, `learnability`, `ppo`, `rlhf`, `sweep`, `table`) | — |
@@ -31,6 +32,7 @@ pub mod cli;
 pub mod dpo;
 pub mod envs;
 pub mod figures;
+pub mod lang;
 pub mod loss;
 pub mod nn;
 pub mod ppo;

@@ -1,0 +1,286 @@
+//! Preference data for the language study (Section 5.2): the TRL / HH-RLHF layout users already
+//! have (`prompt`, `chosen`, `rejected`, optional `confidence` 1–4 as in the TL;DR comparisons),
+//! read from JSON lines or parquet, and written back in the same layout.
+//!
+//! HH-RLHF files carry no `prompt`: each side is the whole dialogue. Such a record is split at
+//! the last `"\n\nAssistant:"` the two sides share ([`split_hh`]).
+
+use std::io::{BufRead, Write};
+use std::path::Path;
+
+use polars::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::results::{ResultsError, with_atomic_path};
+
+/// One preference pair.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PreferenceRecord {
+    /// The prompt (context) both responses answer.
+    pub prompt: String,
+    /// The preferred response.
+    pub chosen: String,
+    /// The other response.
+    pub rejected: String,
+    /// The labeller's confidence, 1 (barely) to 4 (certain), when the data has it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub confidence: Option<u8>,
+    /// The true preference probability `P(chosen ≻ rejected)`, when known (synthetic data).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub p_true: Option<f64>,
+}
+
+/// A record that could not be read.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("line {line}: {message}")]
+pub struct RecordError {
+    /// 1-based line (JSON lines) or row (parquet).
+    pub line: usize,
+    /// What is wrong, naming the field.
+    pub message: String,
+}
+
+/// What a read gave.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReadReport {
+    /// The records read.
+    pub records: Vec<PreferenceRecord>,
+    /// The records skipped (only when skipping was asked for), with why.
+    pub skipped: Vec<RecordError>,
+}
+
+/// A read failure.
+#[derive(Debug, thiserror::Error)]
+pub enum DataError {
+    /// Filesystem or parquet failure.
+    #[error(transparent)]
+    Results(#[from] ResultsError),
+    /// A malformed record (reading was strict).
+    #[error("{path}: {error}")]
+    Record { path: String, error: RecordError },
+}
+
+/// HH-RLHF's dialogue layout: splits `chosen` and `rejected` into the shared prompt (up to and
+/// including the last `"\n\nAssistant:"` they share) and the two responses.
+pub fn split_hh(chosen: &str, rejected: &str) -> Option<(String, String, String)> {
+    const TAG: &str = "\n\nAssistant:";
+    let common = chosen.bytes().zip(rejected.bytes()).take_while(|(a, b)| a == b).count();
+    let shared = &chosen[..chosen.floor_char_boundary(common)];
+    let cut = shared.rfind(TAG)? + TAG.len();
+    Some((chosen[..cut].to_string(), chosen[cut..].to_string(), rejected[cut..].to_string()))
+}
+
+/// Validates and builds a record from its fields.
+fn record(
+    line: usize,
+    prompt: Option<String>,
+    chosen: Option<String>,
+    rejected: Option<String>,
+    confidence: Option<f64>,
+    p_true: Option<f64>,
+) -> Result<PreferenceRecord, RecordError> {
+    let err = |message: String| RecordError { line, message };
+    let chosen = chosen.ok_or_else(|| err("field 'chosen' is missing (expected a string)".into()))?;
+    let rejected = rejected.ok_or_else(|| err("field 'rejected' is missing (expected a string)".into()))?;
+    let (prompt, chosen, rejected) = match prompt {
+        Some(p) => (p, chosen, rejected),
+        None => split_hh(&chosen, &rejected).ok_or_else(|| {
+            err("field 'prompt' is missing and 'chosen'/'rejected' share no \"\\n\\nAssistant:\" turn to split at".into())
+        })?,
+    };
+    let confidence = match confidence {
+        None => None,
+        Some(c) if c.fract() == 0.0 && (1.0..=4.0).contains(&c) => Some(c as u8),
+        Some(c) => {
+            return Err(err(format!("field 'confidence' = {c} is outside 1..=4 (expected an integer)")));
+        }
+    };
+    if let Some(p) = p_true
+        && !(0.0..=1.0).contains(&p)
+    {
+        return Err(err(format!("field 'p_true' = {p} is not a probability in [0, 1]")));
+    }
+    Ok(PreferenceRecord { prompt, chosen, rejected, confidence, p_true })
+}
+
+fn json_record(line: usize, text: &str) -> Result<PreferenceRecord, RecordError> {
+    let err = |message: String| RecordError { line, message };
+    let v: serde_json::Value = serde_json::from_str(text).map_err(|e| err(format!("not JSON: {e}")))?;
+    let obj = v.as_object().ok_or_else(|| err("not a JSON object".into()))?;
+    let string = |k: &str| -> Result<Option<String>, RecordError> {
+        match obj.get(k) {
+            None | Some(serde_json::Value::Null) => Ok(None),
+            Some(serde_json::Value::String(s)) => Ok(Some(s.clone())),
+            Some(other) => Err(err(format!("field '{k}' = {other} is not a string"))),
+        }
+    };
+    let number = |k: &str| -> Result<Option<f64>, RecordError> {
+        match obj.get(k) {
+            None | Some(serde_json::Value::Null) => Ok(None),
+            Some(serde_json::Value::Number(n)) => Ok(n.as_f64()),
+            Some(other) => Err(err(format!("field '{k}' = {other} is not a number"))),
+        }
+    };
+    record(
+        line,
+        string("prompt")?,
+        string("chosen")?,
+        string("rejected")?,
+        number("confidence")?,
+        number("p_true")?,
+    )
+}
+
+/// Reads JSON lines (blank lines ignored). A malformed line is an error naming the line and the
+/// field, unless `skip_bad`, which skips it and reports it in [`ReadReport::skipped`].
+pub fn read_jsonl(path: &Path, skip_bad: bool) -> Result<ReadReport, DataError> {
+    let io = |source| ResultsError::Io { path: path.to_path_buf(), source };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let (mut records, mut skipped) = (vec![], vec![]);
+    for (i, line) in std::io::BufReader::new(file).lines().enumerate() {
+        let line = line.map_err(io)?;
+        if line.trim().is_empty() {
+            continue;
+        }
+        match json_record(i + 1, &line) {
+            Ok(r) => records.push(r),
+            Err(e) if skip_bad => skipped.push(e),
+            Err(error) => return Err(DataError::Record { path: path.display().to_string(), error }),
+        }
+    }
+    Ok(ReadReport { records, skipped })
+}
+
+/// Writes JSON lines, atomically.
+pub fn write_jsonl(path: &Path, records: &[PreferenceRecord]) -> Result<(), ResultsError> {
+    with_atomic_path(path, |tmp| {
+        let io = |source| ResultsError::Io { path: tmp.to_path_buf(), source };
+        let mut w = std::io::BufWriter::new(std::fs::File::create(tmp).map_err(io)?);
+        for r in records {
+            serde_json::to_writer(&mut w, r).expect("a record serialises");
+            w.write_all(b"\n").map_err(io)?;
+        }
+        w.flush().map_err(io)
+    })
+}
+
+/// The records as a frame `prompt, chosen, rejected, confidence, p_true` (nulls where absent).
+pub fn records_frame(records: &[PreferenceRecord]) -> DataFrame {
+    df!(
+        "prompt" => records.iter().map(|r| r.prompt.as_str()).collect::<Vec<_>>(),
+        "chosen" => records.iter().map(|r| r.chosen.as_str()).collect::<Vec<_>>(),
+        "rejected" => records.iter().map(|r| r.rejected.as_str()).collect::<Vec<_>>(),
+        "confidence" => records.iter().map(|r| r.confidence.map(u32::from)).collect::<Vec<_>>(),
+        "p_true" => records.iter().map(|r| r.p_true).collect::<Vec<_>>(),
+    )
+    .expect("equal lengths")
+}
+
+/// Reads the parquet layout of [`records_frame`] (`prompt` may be absent: HH-RLHF dialogues;
+/// `confidence`, `p_true` optional), with the same errors and skipping as [`read_jsonl`].
+pub fn read_parquet_records(path: &Path, skip_bad: bool) -> Result<ReadReport, DataError> {
+    let (df, _) = crate::results::read_parquet(path)?;
+    let pol = |source| ResultsError::Polars { path: path.to_path_buf(), source };
+    let opt_str = |name: &str| -> Result<Option<Vec<Option<String>>>, ResultsError> {
+        if df.column(name).is_err() {
+            return Ok(None);
+        }
+        let c = df.column(name).map_err(pol)?.str().map_err(pol)?.clone();
+        Ok(Some(c.iter().map(|s| s.map(str::to_string)).collect()))
+    };
+    let opt_num = |name: &str| -> Result<Option<Vec<Option<f64>>>, ResultsError> {
+        if df.column(name).is_err() {
+            return Ok(None);
+        }
+        let c = df.column(name).map_err(pol)?.cast(&DataType::Float64).map_err(pol)?;
+        Ok(Some(c.f64().map_err(pol)?.iter().collect()))
+    };
+    let (prompt, chosen, rejected) = (opt_str("prompt")?, opt_str("chosen")?, opt_str("rejected")?);
+    let (confidence, p_true) = (opt_num("confidence")?, opt_num("p_true")?);
+    let get = |v: &Option<Vec<Option<String>>>, i: usize| v.as_ref().and_then(|v| v[i].clone());
+    let getn = |v: &Option<Vec<Option<f64>>>, i: usize| v.as_ref().and_then(|v| v[i]);
+    let (mut records, mut skipped) = (vec![], vec![]);
+    for i in 0..df.height() {
+        match record(
+            i + 1,
+            get(&prompt, i),
+            get(&chosen, i),
+            get(&rejected, i),
+            getn(&confidence, i),
+            getn(&p_true, i),
+        ) {
+            Ok(r) => records.push(r),
+            Err(e) if skip_bad => skipped.push(e),
+            Err(error) => return Err(DataError::Record { path: path.display().to_string(), error }),
+        }
+    }
+    Ok(ReadReport { records, skipped })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Vec<PreferenceRecord> {
+        vec![
+            PreferenceRecord {
+                prompt: "p1".into(),
+                chosen: "a".into(),
+                rejected: "b".into(),
+                confidence: Some(3),
+                p_true: Some(0.8),
+            },
+            PreferenceRecord {
+                prompt: "p2".into(),
+                chosen: "c".into(),
+                rejected: "d".into(),
+                confidence: None,
+                p_true: None,
+            },
+        ]
+    }
+
+    #[test]
+    fn jsonl_and_parquet_round_trip_with_and_without_confidence() {
+        let dir = tempfile::tempdir().unwrap();
+        let jl = dir.path().join("d.jsonl");
+        write_jsonl(&jl, &sample()).unwrap();
+        let back = read_jsonl(&jl, false).unwrap();
+        assert_eq!(back.records, sample());
+        assert!(back.skipped.is_empty());
+        let pq = dir.path().join("d.parquet");
+        crate::results::write_parquet(&mut records_frame(&sample()), &pq, &serde_json::json!({})).unwrap();
+        assert_eq!(read_parquet_records(&pq, false).unwrap().records, sample());
+    }
+
+    #[test]
+    fn malformed_lines_name_the_line_and_field_or_are_skipped_and_counted() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("bad.jsonl");
+        std::fs::write(
+            &p,
+            "{\"prompt\":\"p\",\"chosen\":\"a\",\"rejected\":\"b\"}\n{\"prompt\":\"p\",\"chosen\":\"a\"}\n\nnot json\n\
+             {\"prompt\":\"p\",\"chosen\":\"a\",\"rejected\":\"b\",\"confidence\":7}\n",
+        )
+        .unwrap();
+        let e = read_jsonl(&p, false).unwrap_err().to_string();
+        assert!(e.contains("line 2") && e.contains("'rejected'"), "{e}");
+        let r = read_jsonl(&p, true).unwrap();
+        assert_eq!(r.records.len(), 1);
+        let lines: Vec<usize> = r.skipped.iter().map(|s| s.line).collect();
+        assert_eq!(lines, vec![2, 4, 5]);
+        assert!(r.skipped[2].message.contains("'confidence' = 7"), "{}", r.skipped[2].message);
+    }
+
+    #[test]
+    fn hh_dialogues_split_at_the_last_shared_assistant_turn() {
+        let c = "\n\nHuman: hi\n\nAssistant: hello\n\nHuman: name a fruit\n\nAssistant: apple";
+        let r = "\n\nHuman: hi\n\nAssistant: hello\n\nHuman: name a fruit\n\nAssistant: a rock";
+        let (p, a, b) = split_hh(c, r).unwrap();
+        assert!(p.ends_with("name a fruit\n\nAssistant:"));
+        assert_eq!((a.as_str(), b.as_str()), (" apple", " a rock"));
+        let line = serde_json::json!({ "chosen": c, "rejected": r }).to_string();
+        assert_eq!(json_record(1, &line).unwrap().chosen, " apple");
+        assert!(split_hh("abc", "abd").is_none());
+    }
+}
