@@ -52,6 +52,95 @@ pub enum Command {
     Sweep(SweepArgs),
     /// The paper's two criteria over a sweep: `table.md` and `table.parquet`.
     Table(TableArgs),
+    /// Write the synthetic summarisation preferences (known gold strength) as JSON lines, with
+    /// the generator config beside them (`<out>.config.toml`).
+    SyntheticPrefs(SyntheticPrefsArgs),
+    /// Check a preference file (JSON lines or parquet, TRL / HH-RLHF layout): count records,
+    /// confidence levels and malformed rows.
+    CheckPrefs(CheckPrefsArgs),
+}
+
+/// Options of `adapref synthetic-prefs`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SyntheticPrefsArgs {
+    /// Seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Pairs.
+    #[arg(long, default_value_t = 4000)]
+    pub pairs: usize,
+    /// Topic words per prompt.
+    #[arg(long, default_value_t = 5)]
+    pub prompt_words: usize,
+    /// Gold rationality β of p = σ(β (r_a − r_b)).
+    #[arg(long, default_value_t = 1.0)]
+    pub beta: f64,
+    /// Output file (JSON lines).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Runs `adapref synthetic-prefs`.
+pub fn run_synthetic_prefs(a: &SyntheticPrefsArgs) -> Result<(), String> {
+    if !(a.beta > 0.0 && a.beta.is_finite()) {
+        return Err(format!("--beta = {} must be a finite number > 0", a.beta));
+    }
+    let config = crate::lang::synthetic::SyntheticConfig {
+        seed: a.seed,
+        pairs: a.pairs,
+        prompt_words: a.prompt_words,
+        beta: a.beta,
+    };
+    let records = crate::lang::synthetic::generate(&config);
+    crate::lang::data::write_jsonl(&a.out, &records).map_err(|e| e.to_string())?;
+    let cfg = a.out.with_extension("config.toml");
+    crate::results::write_atomic(&cfg, toml::to_string(&config).expect("config serialises").as_bytes())
+        .map_err(|e| e.to_string())?;
+    eprintln!(
+        "wrote {} pairs to {} and the generator config to {}",
+        records.len(),
+        a.out.display(),
+        cfg.display()
+    );
+    Ok(())
+}
+
+/// Options of `adapref check-prefs`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct CheckPrefsArgs {
+    /// A `.jsonl` or `.parquet` file.
+    pub file: PathBuf,
+    /// Skip malformed rows (and list them) instead of stopping at the first.
+    #[arg(long)]
+    pub skip_bad: bool,
+}
+
+/// Runs `adapref check-prefs`.
+pub fn run_check_prefs(a: &CheckPrefsArgs) -> Result<(), String> {
+    let parquet = a.file.extension().is_some_and(|e| e == "parquet");
+    let r = if parquet {
+        crate::lang::data::read_parquet_records(&a.file, a.skip_bad)
+    } else {
+        crate::lang::data::read_jsonl(&a.file, a.skip_bad)
+    }
+    .map_err(|e| e.to_string())?;
+    let mut by_conf = [0usize; 5];
+    for rec in &r.records {
+        by_conf[rec.confidence.map_or(0, usize::from)] += 1;
+    }
+    println!("{}: {} records", a.file.display(), r.records.len());
+    println!(
+        "confidence 1/2/3/4: {}/{}/{}/{}, none: {}",
+        by_conf[1], by_conf[2], by_conf[3], by_conf[4], by_conf[0]
+    );
+    println!("with p_true: {}", r.records.iter().filter(|x| x.p_true.is_some()).count());
+    if !r.skipped.is_empty() {
+        println!("skipped {} malformed rows:", r.skipped.len());
+        for s in &r.skipped {
+            println!("  {s}");
+        }
+    }
+    Ok(())
 }
 
 fn parse_list<T: std::str::FromStr>(s: &str, what: &str) -> Result<Vec<T>, String> {
@@ -956,6 +1045,8 @@ pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         Command::Ppo(a) => run_ppo(&a),
         Command::Rlhf(a) => run_rlhf(&a),
         Command::Sweep(a) => run_sweep(&a),
+        Command::SyntheticPrefs(a) => run_synthetic_prefs(&a),
+        Command::CheckPrefs(a) => run_check_prefs(&a),
         Command::Table(a) => crate::rlhf::sweep::write_table(&a.sweep, a.accuracy_fraction)
             .map_err(|e| e.to_string())
             .map(|md| print!("{md}")),

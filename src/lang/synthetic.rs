@@ -32,13 +32,13 @@ pub struct SyntheticConfig {
     pub pairs: usize,
     /// Topic words per prompt. Default 5.
     pub prompt_words: usize,
-    /// Gold rationality β of `p = σ(β (r_a − r_b))`. Default 3.
+    /// Gold rationality β of `p = σ(β (r_a − r_b))`. Default 1 (confidence levels 1–4 all common).
     pub beta: f64,
 }
 
 impl Default for SyntheticConfig {
     fn default() -> Self {
-        SyntheticConfig { seed: 0, pairs: 4000, prompt_words: 5, beta: 3.0 }
+        SyntheticConfig { seed: 0, pairs: 4000, prompt_words: 5, beta: 1.0 }
     }
 }
 

@@ -1,0 +1,15 @@
+//! The committed synthetic preference file is exactly what its generator config makes, and it
+//! reads back through the same reader users point at their HH-RLHF / TL;DR files.
+
+use adapref::lang::data::read_jsonl;
+use adapref::lang::synthetic::{SyntheticConfig, generate};
+
+#[test]
+fn committed_synthetic_preferences_regenerate_from_their_config() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/lang");
+    let config: SyntheticConfig =
+        toml::from_str(&std::fs::read_to_string(dir.join("summarize.config.toml")).unwrap()).unwrap();
+    let read = read_jsonl(&dir.join("summarize.jsonl"), false).unwrap();
+    assert!(read.skipped.is_empty());
+    assert_eq!(read.records, generate(&config));
+}
