@@ -305,9 +305,10 @@ pub fn runs_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, Figure
     let mut v = vec![];
     for set in sets {
         let md = format!(
-            "Online RLHF runs in `data/rlhf/{set}/` (paper hyperparameters, Table 5). Final return: mean of the last {} \
+            "Online RLHF runs in `data/rlhf/{set}/` (the paper's Table 5 hyperparameters{}). Final return: mean of the last {} \
              evaluations per seed, mean ± s.e. over seeds; best EMA return: the best point of the seed-mean \
              EMA(α = {}) curve; test accuracy: mean over all stages.\n\n{}",
+            if set == "seg25" { ", chosen for segment length 1, with segments of 25 steps" } else { "" },
             rlhf::FINAL_EVALS,
             rlhf::EMA_ALPHA,
             rlhf::runs_table(&f.curves, &f.stages, &set)?

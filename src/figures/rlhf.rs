@@ -151,11 +151,9 @@ pub fn rlhf_pairs_frame(runs: &[RunMeta]) -> Result<DataFrame, ResultsError> {
         let stage = df.column("stage")?.clone();
         let last = stage.u32()?.max().unwrap_or(0);
         let df = df.filter(&stage.u32()?.equal(last))?;
-        let mut cols = vec![];
-        for name in ["stage", "true_diff", "learned_diff", "tau"] {
-            cols.push(df.column(name)?.cast(&DataType::Float64)?);
-        }
-        DataFrame::new_infer_height(cols)
+        // Kept as stored (stage u32, the rest f32): the frame is large.
+        let cols = ["stage", "true_diff", "learned_diff", "tau"].map(|name| df.column(name).cloned());
+        DataFrame::new_infer_height(cols.into_iter().collect::<PolarsResult<Vec<_>>>()?)
     })
 }
 
