@@ -142,9 +142,11 @@ fn strength_bins_of_pairs_show_tau_rising_with_strength() {
 #[test]
 fn runs_table_reports_each_method_with_its_seeds_and_accuracy() {
     let md = runs_table(&curves(), &stages(), "seg1").unwrap();
-    assert!(md.contains("| ant | Pref | 3 | 26.0 ± 0.6 |"), "{md}");
+    assert!(md.contains("| ant | Pref | – | 3 | 26.0 ± 0.6 |"), "{md}");
     assert!(
-        md.contains("| ant | Ada-Pref | 3 | 126.0 ± 0.6 |") && md.contains("85.00%") && md.contains("40.0%"),
+        md.contains("| ant | Ada-Pref | 0.1 | 3 | 126.0 ± 0.6 |")
+            && md.contains("85.00%")
+            && md.contains("40.0%"),
         "{md}"
     );
 }

@@ -265,3 +265,17 @@ fn malformed_teacher_setting_is_an_error_naming_the_key() {
     let e = toml::from_str::<adapref::rlhf::RlhfConfig>(text).unwrap_err().to_string();
     assert!(e.contains("mistakes"), "{e}");
 }
+
+/// A stage whose segments cannot fit inside any episode has no pairs: its metrics are NaN,
+/// not a misleading 0% accuracy, and averages skip it.
+#[test]
+fn a_stage_without_pairs_reports_nan_not_zero() {
+    let mut ro = random_rollout();
+    let n = ro.dones.len();
+    ro.dones = (0..n).map(|t| t % 5 == 4).collect();
+    let rm = RewardModelConfig { segment_len: 25, ..RewardModelConfig::default() };
+    let mut m = RewardModel::new(rm, ro.obs_dim, ro.act_dim, &mut Rng::new(0)).unwrap();
+    let s = m.train_stage(&ro, &mut Rng::new(1));
+    assert_eq!(s.test_pairs, 0);
+    assert!(s.test_accuracy.is_nan() && s.test_ece.is_nan() && s.train_loss.is_nan() && s.tau_mean.is_nan(), "{s:?}");
+}

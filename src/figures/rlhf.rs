@@ -140,6 +140,12 @@ pub fn rlhf_stages_frame(runs: &[RunMeta]) -> Result<DataFrame, ResultsError> {
         for name in ["test_accuracy", "test_ece", "tau_mean", "tau_at_min", "tau_at_max"] {
             cols.push(df.column(&format!("rm/{name}"))?.clone().with_name(name.into()));
         }
+        // Older runs do not record the number of test pairs per stage.
+        let pairs = match df.column("rm/test_pairs") {
+            Ok(c) => c.cast(&DataType::Float64)?,
+            Err(_) => Column::new("p".into(), vec![f64::NAN; df.height()]),
+        };
+        cols.push(pairs.with_name("test_pairs".into()));
         DataFrame::new_infer_height(cols)
     })
 }
@@ -753,34 +759,49 @@ pub fn runs_table_frame(curves: &DataFrame, stages: &DataFrame, set: &str) -> Po
     let (mut env_c, mut method_c, mut seeds_c) = (vec![], vec![], vec![]);
     let (mut fm_c, mut fse_c, mut best_c, mut acc_c, mut tau_c, mut max_c) =
         (vec![], vec![], vec![], vec![], vec![], vec![]);
+    let mut rho_c = vec![];
     let d = select(curves, set, "", "")?;
     for env in env_order(distinct(&d, "env")) {
         for m in ["pref", "ada-pref", "ada-pref-quad"] {
-            let Some(s) = summarise_curves(curves, set, &env, m)? else { continue };
-            let st = select(stages, set, &env, m)?;
-            let acc = num_column(&st, "test_accuracy")?;
-            let t = num_column(&st, "timesteps")?;
-            let last = t.iter().copied().fold(f64::MIN, f64::max);
-            let at_last = |col: &str| -> PolarsResult<f64> {
-                let v = num_column(&st, col)?;
-                let l: Vec<f64> = v.iter().zip(&t).filter(|(_, t)| **t == last).map(|(v, _)| *v).collect();
-                Ok(mean_se(&l).0)
-            };
-            let (fm, fse) = mean_se(&s.finals);
-            let ada = m != "pref";
-            env_c.push(env.clone());
-            method_c.push(m.to_string());
-            seeds_c.push(s.finals.len() as u32);
-            fm_c.push(fm);
-            fse_c.push(fse);
-            best_c.push(s.points.iter().map(|p| p.1).fold(f64::MIN, f64::max));
-            acc_c.push(mean_se(&acc).0);
-            tau_c.push(if ada { at_last("tau_mean")? } else { f64::NAN });
-            max_c.push(if ada { at_last("tau_at_max")? } else { f64::NAN });
+            let dm = select(curves, set, &env, m)?;
+            let mut rhos = if dm.height() > 0 { num_column(&dm, "rho0")? } else { vec![] };
+            rhos.sort_by(f64::total_cmp);
+            rhos.dedup();
+            for rho in rhos {
+                let by_rho = |df: &DataFrame| -> PolarsResult<DataFrame> {
+                    let d = select(df, set, &env, m)?;
+                    let mask = d.column("rho0")?.f64()?.equal(rho);
+                    d.filter(&mask)
+                };
+                let Some(s) = summarise_curves(&by_rho(curves)?, set, &env, m)? else { continue };
+                let st = by_rho(stages)?;
+                let acc: Vec<f64> =
+                    num_column(&st, "test_accuracy")?.into_iter().filter(|a| !a.is_nan()).collect();
+                let t = num_column(&st, "timesteps")?;
+                let last = t.iter().copied().fold(f64::MIN, f64::max);
+                let at_last = |col: &str| -> PolarsResult<f64> {
+                    let v = num_column(&st, col)?;
+                    let l: Vec<f64> =
+                        v.iter().zip(&t).filter(|(_, t)| **t == last).map(|(v, _)| *v).collect();
+                    Ok(mean_se(&l).0)
+                };
+                let (fm, fse) = mean_se(&s.finals);
+                let ada = m != "pref";
+                env_c.push(env.clone());
+                method_c.push(m.to_string());
+                seeds_c.push(s.finals.len() as u32);
+                fm_c.push(fm);
+                fse_c.push(fse);
+                best_c.push(s.points.iter().map(|p| p.1).fold(f64::MIN, f64::max));
+                acc_c.push(mean_se(&acc).0);
+                tau_c.push(if ada { at_last("tau_mean")? } else { f64::NAN });
+                max_c.push(if ada { at_last("tau_at_max")? } else { f64::NAN });
+                rho_c.push(if ada { rho } else { f64::NAN });
+            }
         }
     }
     df!(
-        "env" => env_c, "method" => method_c, "seeds" => seeds_c, "final_return" => fm_c,
+        "env" => env_c, "method" => method_c, "rho0" => rho_c, "seeds" => seeds_c, "final_return" => fm_c,
         "final_return_se" => fse_c, "best_ema_return" => best_c, "test_accuracy" => acc_c,
         "last_tau_mean" => tau_c, "last_tau_at_max" => max_c,
     )
@@ -790,11 +811,11 @@ pub fn runs_table_frame(curves: &DataFrame, stages: &DataFrame, set: &str) -> Po
 pub fn runs_table(curves: &DataFrame, stages: &DataFrame, set: &str) -> PolarsResult<String> {
     let f = runs_table_frame(curves, stages, set)?;
     let mut out = String::from(
-        "| task | method | seeds | final return | best EMA return | test accuracy | τ mean (last) | at τmax (last) |\n\
-         |---|---|---:|---:|---:|---:|---:|---:|\n",
+        "| task | method | ρ0 | seeds | final return | best EMA return | test accuracy | τ mean (last) | at τmax (last) |\n\
+         |---|---|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     let (env, method) = (str_column(&f, "env")?, str_column(&f, "method")?);
-    let seeds = num_column(&f, "seeds")?;
+    let (seeds, rho) = (num_column(&f, "seeds")?, num_column(&f, "rho0")?);
     let cols: Vec<Vec<f64>> = [
         "final_return",
         "final_return_se",
@@ -809,9 +830,10 @@ pub fn runs_table(curves: &DataFrame, stages: &DataFrame, set: &str) -> PolarsRe
     for i in 0..f.height() {
         let (tau, at_max) = (cols[4][i], cols[5][i]);
         out.push_str(&format!(
-            "| {} | {} | {} | {:.1} ± {:.1} | {:.1} | {:.2}% | {} | {} |\n",
+            "| {} | {} | {} | {} | {:.1} ± {:.1} | {:.1} | {:.2}% | {} | {} |\n",
             env[i],
             method_label(&method[i]),
+            if rho[i].is_nan() { "–".into() } else { format!("{}", rho[i]) },
             seeds[i],
             cols[0][i],
             cols[1][i],

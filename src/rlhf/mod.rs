@@ -111,6 +111,7 @@ pub fn stages_frame(result: &RlhfResult) -> DataFrame {
         "rm/tau_mean" => col(|m| m.tau_mean),
         "rm/tau_at_min" => col(|m| m.tau_at_min),
         "rm/tau_at_max" => col(|m| m.tau_at_max),
+        "rm/test_pairs" => s.iter().map(|m| m.test_pairs as u64).collect::<Vec<_>>(),
     )
     .expect("one stage per update")
 }

@@ -68,7 +68,8 @@ impl Default for RewardModelConfig {
 /// What one reward-learning stage measured.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StageMetrics {
-    /// Mean training loss over the last epoch's pairs.
+    /// Mean training loss over the last epoch's pairs. Every metric is NaN for a stage that had
+    /// no pairs (episodes shorter than a segment).
     #[serde(with = "crate::results::nan_as_null")]
     pub train_loss: f64,
     /// Share of test pairs whose learned difference (winner - loser) is ≥ 0.
@@ -361,14 +362,16 @@ impl RewardModel {
         }
         // Pref has no τ domain: its shares at the bounds are 0.
         let (lo, hi) = self.adaptive.as_ref().map_or((f64::NEG_INFINITY, f64::INFINITY), |a| a.domain());
-        let nt = taus_last.len().max(1) as f64;
+        // A stage without pairs (e.g. episodes shorter than a segment) has no metrics: NaN.
+        let ratio = |a: f64, n: usize| if n == 0 { f64::NAN } else { a / n as f64 };
+        let nt = taus_last.len();
         let metrics = StageMetrics {
-            train_loss: loss_sum / pairs_n.max(1) as f64,
-            test_accuracy: correct as f64 / total.max(1) as f64,
-            test_ece: ece(&probs, &labels, 15),
-            tau_mean: taus_last.iter().sum::<f64>() / nt,
-            tau_at_min: taus_last.iter().filter(|&&t| t <= lo).count() as f64 / nt,
-            tau_at_max: taus_last.iter().filter(|&&t| t >= hi).count() as f64 / nt,
+            train_loss: ratio(loss_sum, pairs_n),
+            test_accuracy: ratio(correct as f64, total),
+            test_ece: if total == 0 { f64::NAN } else { ece(&probs, &labels, 15) },
+            tau_mean: ratio(taus_last.iter().sum::<f64>(), nt),
+            tau_at_min: ratio(taus_last.iter().filter(|&&t| t <= lo).count() as f64, nt),
+            tau_at_max: ratio(taus_last.iter().filter(|&&t| t >= hi).count() as f64, nt),
             test_pairs: total,
         };
         (metrics, records)

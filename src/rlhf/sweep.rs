@@ -146,7 +146,9 @@ pub fn summarise(dir: &Path, accuracy_fraction: f64) -> Result<DataFrame, Result
             .into_no_null_iter()
             .collect();
         let limit = accuracy_fraction * job.config.ppo.total_timesteps as f64;
-        let early: Vec<f64> = acc.iter().zip(&ts).filter(|(_, t)| **t <= limit).map(|(a, _)| *a).collect();
+        // Stages without test pairs (NaN accuracy) carry no information.
+        let early: Vec<f64> =
+            acc.iter().zip(&ts).filter(|(a, t)| **t <= limit && !a.is_nan()).map(|(a, _)| *a).collect();
         let entry = rows.entry(job.setting.clone()).or_insert_with(|| {
             (
                 serde_json::to_value(job.config.reward_model.method).unwrap().as_str().unwrap().to_string(),
