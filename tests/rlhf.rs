@@ -277,5 +277,8 @@ fn a_stage_without_pairs_reports_nan_not_zero() {
     let mut m = RewardModel::new(rm, ro.obs_dim, ro.act_dim, &mut Rng::new(0)).unwrap();
     let s = m.train_stage(&ro, &mut Rng::new(1));
     assert_eq!(s.test_pairs, 0);
-    assert!(s.test_accuracy.is_nan() && s.test_ece.is_nan() && s.train_loss.is_nan() && s.tau_mean.is_nan(), "{s:?}");
+    assert!(
+        s.test_accuracy.is_nan() && s.test_ece.is_nan() && s.train_loss.is_nan() && s.tau_mean.is_nan(),
+        "{s:?}"
+    );
 }

@@ -795,7 +795,8 @@ pub fn runs_table_frame(curves: &DataFrame, stages: &DataFrame, set: &str) -> Po
                 best_c.push(s.points.iter().map(|p| p.1).fold(f64::MIN, f64::max));
                 acc_c.push(mean_se(&acc).0);
                 tau_c.push(if ada { at_last("tau_mean")? } else { f64::NAN });
-                max_c.push(if ada { at_last("tau_at_max")? } else { f64::NAN });
+                // The quadratic form has no τmax (τ ≥ τ0 only).
+                max_c.push(if m == "ada-pref" { at_last("tau_at_max")? } else { f64::NAN });
                 rho_c.push(if ada { rho } else { f64::NAN });
             }
         }
