@@ -1,0 +1,131 @@
+//! A small causal transformer language model in burn (GPT-style: token and position
+//! embeddings, pre-LN encoder blocks under a causal mask, a final LayerNorm and an untied head),
+//! and the sequence log-probability DPO needs: `log π(y | x) = Σ_{t ∈ y} log π(y_t | x, y_<t)`
+//! over the response tokens only (the prompt is masked, see [`super::tokenize`]).
+
+use burn::nn::attention::generate_autoregressive_mask;
+use burn::nn::transformer::{TransformerEncoder, TransformerEncoderConfig, TransformerEncoderInput};
+use burn::nn::{Embedding, EmbeddingConfig, Initializer, LayerNorm, LayerNormConfig, Linear, LinearConfig};
+use burn::prelude::*;
+use burn::tensor::activation::log_softmax;
+use serde::{Deserialize, Serialize};
+
+use super::tokenize::{Batch, VOCAB};
+
+/// Model size.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LmConfig {
+    /// Width. Default 64.
+    pub d_model: usize,
+    /// Attention heads. Default 4.
+    pub n_heads: usize,
+    /// Decoder blocks. Default 2.
+    pub n_layers: usize,
+    /// Feed-forward width. Default 256.
+    pub d_ff: usize,
+    /// Longest sequence. Default 128.
+    pub max_len: usize,
+}
+
+impl Default for LmConfig {
+    fn default() -> Self {
+        LmConfig { d_model: 64, n_heads: 4, n_layers: 2, d_ff: 256, max_len: 128 }
+    }
+}
+
+/// The model.
+#[derive(Module, Debug)]
+pub struct Lm {
+    tok: Embedding,
+    pos: Embedding,
+    blocks: TransformerEncoder,
+    norm: LayerNorm,
+    head: Linear,
+}
+
+impl LmConfig {
+    /// A fresh model on `device` (embeddings N(0, 0.02), no dropout).
+    pub fn init(&self, device: &Device) -> Lm {
+        let small = Initializer::Normal { mean: 0.0, std: 0.02 };
+        Lm {
+            tok: EmbeddingConfig::new(VOCAB, self.d_model).with_initializer(small.clone()).init(device),
+            pos: EmbeddingConfig::new(self.max_len, self.d_model).with_initializer(small).init(device),
+            blocks: TransformerEncoderConfig::new(self.d_model, self.d_ff, self.n_heads, self.n_layers)
+                .with_dropout(0.0)
+                .with_norm_first(true)
+                .init(device),
+            norm: LayerNormConfig::new(self.d_model).init(device),
+            head: LinearConfig::new(self.d_model, VOCAB).init(device),
+        }
+    }
+}
+
+/// `[rows, len]` integer tokens of a batch on `device`.
+pub fn tokens(values: &[u32], rows: usize, len: usize, device: &Device) -> Tensor<2, Int> {
+    let v: Vec<i64> = values.iter().map(|&t| i64::from(t)).collect();
+    Tensor::from_data(TensorData::new(v, [rows, len]), device)
+}
+
+impl Lm {
+    /// Logits `[rows, len, VOCAB]` of the next token at every position.
+    pub fn forward(&self, inputs: Tensor<2, Int>) -> Tensor<3> {
+        let [b, t] = inputs.dims();
+        let device = inputs.device();
+        let pos = Tensor::<1, Int>::arange(0..t as i64, &device).reshape([1, t]);
+        let x = self.tok.forward(inputs) + self.pos.forward(pos);
+        let mask = generate_autoregressive_mask(b, t, &device);
+        let x = self.blocks.forward(TransformerEncoderInput::new(x).mask_attn(mask));
+        self.head.forward(self.norm.forward(x))
+    }
+
+    /// Each row's response log-probability `[rows]`: the masked sum of the targets' log-softmax.
+    pub fn sequence_logprob(&self, batch: &Batch, device: &Device) -> Tensor<1> {
+        let (b, t) = (batch.rows, batch.len);
+        let logp = log_softmax(self.forward(tokens(&batch.inputs, b, t, device)), 2);
+        let targets = tokens(&batch.targets, b, t, device).unsqueeze_dim::<3>(2);
+        let picked = logp.gather(2, targets).squeeze_dim::<2>(2);
+        let mask: Vec<f32> = batch.mask.iter().map(|&m| if m { 1.0 } else { 0.0 }).collect();
+        let mask = Tensor::<2>::from_data(TensorData::new(mask, [b, t]), device);
+        (picked * mask).sum_dim(1).squeeze_dim::<1>(1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lang::tokenize::{batch, encode};
+
+    /// The tensor path equals a hand computation from the logits: log-softmax per position,
+    /// the target's entry, summed over the response only.
+    #[test]
+    fn sequence_logprob_masks_the_prompt_and_matches_a_hand_computation() {
+        let device = Device::flex();
+        let cfg = LmConfig { d_model: 16, n_heads: 2, n_layers: 1, d_ff: 32, max_len: 32 };
+        let model = cfg.init(&device);
+        let b = batch(&[encode("ab", "xyz", 32).unwrap(), encode("hello", "k", 32).unwrap()]);
+        let got: Vec<f64> =
+            model.sequence_logprob(&b, &device).into_data().convert::<f64>().try_to_vec::<f64>().unwrap();
+        let logits: Vec<f64> = model
+            .forward(tokens(&b.inputs, b.rows, b.len, &device))
+            .into_data()
+            .convert::<f64>()
+            .try_to_vec::<f64>()
+            .unwrap();
+        for r in 0..b.rows {
+            let mut want = 0.0;
+            for t in 0..b.len {
+                if !b.mask[r * b.len + t] {
+                    continue;
+                }
+                let row = &logits[(r * b.len + t) * VOCAB..(r * b.len + t + 1) * VOCAB];
+                let m = row.iter().copied().fold(f64::MIN, f64::max);
+                let lse = m + row.iter().map(|x| (x - m).exp()).sum::<f64>().ln();
+                want += row[b.targets[r * b.len + t] as usize] - lse;
+            }
+            assert!((got[r] - want).abs() < 1e-4, "row {r}: {} vs {want}", got[r]);
+        }
+        // The sums ran over the response and EOS only: 3 + 1 and 1 + 1 targets.
+        assert_eq!(b.mask.iter().filter(|&&m| m).count(), 4 + 2);
+    }
+}
