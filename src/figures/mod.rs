@@ -169,11 +169,27 @@ impl RlhfFrames {
             pairs: read("rlhf_pairs")?,
         })
     }
+}
 
-    /// Whether `set` has runs of every one of `methods` on `env` (empty `env`: any task).
-    pub fn has(&self, frame: &DataFrame, set: &str, env: &str, methods: &[&str]) -> bool {
-        methods.iter().all(|m| rlhf::has_rows(frame, set, env, m).unwrap_or(false))
+/// Whether `frame` has rows of every one of `methods` on `env` in `set` (empty `env`: any task).
+fn has_all(frame: &DataFrame, set: &str, env: &str, methods: &[&str]) -> bool {
+    methods.iter().all(|m| rlhf::has_rows(frame, set, env, m).unwrap_or(false))
+}
+
+/// Writes a markdown table (and, when given, its frame as parquet) and reports them.
+fn write_table(
+    name: &'static str,
+    md_path: PathBuf,
+    md: &str,
+    frame: Option<(&mut DataFrame, PathBuf, serde_json::Value)>,
+) -> Result<Outcome, FigureError> {
+    crate::results::write_atomic(&md_path, md.as_bytes())?;
+    let mut files = vec![md_path];
+    if let Some((df, path, prov)) = frame {
+        write_parquet(df, &path, &prov)?;
+        files.push(path);
     }
+    Ok(Outcome::Wrote(FigureReport { name, files }))
 }
 
 fn missing_runs(set: &str, what: &str) -> String {
@@ -189,7 +205,7 @@ pub fn figure2(out: &Outputs, f: &RlhfFrames, set: &str) -> Result<Outcome, Figu
     } else {
         "Figure 2: learning curves and percentile plots, Pref vs Ada-Pref"
     };
-    if !f.has(&f.curves, set, "", &["pref", "ada-pref"]) {
+    if !has_all(&f.curves, set, "", &["pref", "ada-pref"]) {
         return Ok(Outcome::Missing { name, needs: missing_runs(set, "pref and ada-pref") });
     }
     let title = format!("Pref vs Ada-Pref, online RLHF ({set})");
@@ -229,7 +245,7 @@ fn tau_figure(
     name: &'static str,
     stem: &str,
 ) -> Result<Outcome, FigureError> {
-    if !f.has(&f.pairs, "seg1", env, &["pref", adaptive]) {
+    if !has_all(&f.pairs, "seg1", env, &["pref", adaptive]) {
         return Ok(Outcome::Missing {
             name,
             needs: missing_runs("seg1", &format!("pref and {adaptive} on {env}, with pairs.parquet")),
@@ -249,7 +265,7 @@ fn tau_figure(
 /// Figure 7: the quadratic variant on Ant, learning curves and τ analysis.
 pub fn figure7(out: &Outputs, f: &RlhfFrames, env: &str) -> Result<Vec<Outcome>, FigureError> {
     let name = "Figure 7 (left): Ada-Pref-Quad learning curve and percentile plot";
-    let curves = if f.has(&f.curves, "seg1", env, &["pref", "ada-pref-quad"]) {
+    let curves = if has_all(&f.curves, "seg1", env, &["pref", "ada-pref-quad"]) {
         let title = format!("{env}: Pref vs Ada-Pref-Quad");
         let envs = [env];
         let plot = LearningCurvesPlot {
@@ -297,13 +313,15 @@ pub fn figure8(out: &Outputs, f: &RlhfFrames, env: &str) -> Result<Outcome, Figu
     Ok(Outcome::Wrote(FigureReport { name, files }))
 }
 
-/// Per-set runs tables (final return, accuracy, τ per task and method) as markdown.
+/// Per-set runs tables (final return, accuracy, τ per task and method): markdown in
+/// `figures/table_runs_<set>.md`, the frame in `data/table_runs_<set>.parquet`.
 pub fn runs_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, FigureError> {
     let mut sets = if f.curves.height() > 0 { crate::results::str_column(&f.curves, "set")? } else { vec![] };
     sets.sort();
     sets.dedup();
     let mut v = vec![];
     for set in sets {
+        let mut frame = rlhf::runs_table_frame(&f.curves, &f.stages, &set)?;
         let md = format!(
             "Online RLHF runs in `data/rlhf/{set}/` (the paper's Table 5 hyperparameters{}). Final return: mean of the last {} \
              evaluations per seed, mean ± s.e. over seeds; best EMA return: the best point of the seed-mean \
@@ -311,14 +329,18 @@ pub fn runs_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, Figure
             if set == "seg25" { ", chosen for segment length 1, with segments of 25 steps" } else { "" },
             rlhf::FINAL_EVALS,
             rlhf::EMA_ALPHA,
-            rlhf::runs_table(&f.curves, &f.stages, &set)?
+            rlhf::runs_table_markdown(&frame)?
         );
-        let path = out.figure_dir.join(format!("table_runs_{set}.md"));
-        crate::results::write_atomic(&path, md.as_bytes())?;
-        v.push(Outcome::Wrote(FigureReport {
-            name: "Runs table: return, accuracy and τ per task and method",
-            files: vec![path],
-        }));
+        v.push(write_table(
+            "Runs table: return, accuracy and τ per task and method",
+            out.figure_dir.join(format!("table_runs_{set}.md")),
+            &md,
+            Some((
+                &mut frame,
+                out.data_dir.join(format!("table_runs_{set}.parquet")),
+                provenance("runs table", &set),
+            )),
+        )?);
     }
     Ok(v)
 }
@@ -337,12 +359,9 @@ pub fn sweep_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     for dir in dirs {
         let md = crate::rlhf::sweep::write_table(&dir, 1.0 / 3.0)?;
         let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        // Its frame is the sweep's own `table.parquet`, written by `sweep::write_table` above.
         let path = out.figure_dir.join(format!("table1_2_{name}.md"));
-        crate::results::write_atomic(&path, md.as_bytes())?;
-        v.push(Outcome::Wrote(FigureReport {
-            name: "Tables 1–2: the two tuning criteria (sweep)",
-            files: vec![path],
-        }));
+        v.push(write_table("Tables 1–2: the two tuning criteria (sweep)", path, &md, None)?);
     }
     Ok(v)
 }

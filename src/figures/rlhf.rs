@@ -810,13 +810,17 @@ pub fn runs_table_frame(curves: &DataFrame, stages: &DataFrame, set: &str) -> Po
 
 /// [`runs_table_frame`] as a markdown table.
 pub fn runs_table(curves: &DataFrame, stages: &DataFrame, set: &str) -> PolarsResult<String> {
-    let f = runs_table_frame(curves, stages, set)?;
+    runs_table_markdown(&runs_table_frame(curves, stages, set)?)
+}
+
+/// A [`runs_table_frame`] rendered as a markdown table.
+pub fn runs_table_markdown(f: &DataFrame) -> PolarsResult<String> {
     let mut out = String::from(
         "| task | method | ρ0 | seeds | final return | best EMA return | test accuracy | τ mean (last) | at τmax (last) |\n\
          |---|---|---:|---:|---:|---:|---:|---:|---:|\n",
     );
-    let (env, method) = (str_column(&f, "env")?, str_column(&f, "method")?);
-    let (seeds, rho) = (num_column(&f, "seeds")?, num_column(&f, "rho0")?);
+    let (env, method) = (str_column(f, "env")?, str_column(f, "method")?);
+    let (seeds, rho) = (num_column(f, "seeds")?, num_column(f, "rho0")?);
     let cols: Vec<Vec<f64>> = [
         "final_return",
         "final_return_se",
@@ -826,7 +830,7 @@ pub fn runs_table(curves: &DataFrame, stages: &DataFrame, set: &str) -> PolarsRe
         "last_tau_at_max",
     ]
     .iter()
-    .map(|c| num_column(&f, c))
+    .map(|c| num_column(f, c))
     .collect::<PolarsResult<_>>()?;
     for i in 0..f.height() {
         let (tau, at_max) = (cols[4][i], cols[5][i]);
