@@ -64,49 +64,29 @@ pub fn figure_runs(scale: Scale) -> Vec<PlannedRun> {
         }
         c
     };
-    let name = |env: EnvName, m, rho0: Option<f64>, seed| match rho0 {
-        Some(r) => format!("{}-{}-r{r}-s{seed}", env.as_str(), method_name(m)),
-        None => format!("{}-{}-s{seed}", env.as_str(), method_name(m)),
+    let run = |set, env: EnvName, m, seed, segment_len, rho0: Option<f64>| {
+        let name = match rho0 {
+            Some(r) => format!("{}-{}-r{r}-s{seed}", env.as_str(), method_name(m)),
+            None => format!("{}-{}-s{seed}", env.as_str(), method_name(m)),
+        };
+        PlannedRun { set, name, config: make(env, m, seed, segment_len, rho0) }
     };
+    let both = [Method::Pref, Method::AdaPref];
     let mut out = vec![];
     for env in EnvName::ALL {
         for &seed in &seeds {
-            for m in [Method::Pref, Method::AdaPref] {
-                out.push(PlannedRun {
-                    set: "seg1",
-                    name: name(env, m, None, seed),
-                    config: make(env, m, seed, 1, None),
-                });
-            }
+            out.extend(both.map(|m| run("seg1", env, m, seed, 1, None)));
         }
     }
-    for &seed in &seeds {
-        let m = Method::AdaPrefQuad;
-        out.push(PlannedRun {
-            set: "seg1",
-            name: name(EnvName::Ant, m, None, seed),
-            config: make(EnvName::Ant, m, seed, 1, None),
-        });
-    }
+    out.extend(seeds.iter().map(|&seed| run("seg1", EnvName::Ant, Method::AdaPrefQuad, seed, 1, None)));
     for rho0 in [0.3, 0.5] {
-        for &seed in &side_seeds {
-            let m = Method::AdaPref;
-            out.push(PlannedRun {
-                set: "rho0",
-                name: name(EnvName::Ant, m, Some(rho0), seed),
-                config: make(EnvName::Ant, m, seed, 1, Some(rho0)),
-            });
-        }
+        out.extend(
+            side_seeds.iter().map(|&seed| run("rho0", EnvName::Ant, Method::AdaPref, seed, 1, Some(rho0))),
+        );
     }
     for env in EnvName::ALL {
         for &seed in &side_seeds {
-            for m in [Method::Pref, Method::AdaPref] {
-                out.push(PlannedRun {
-                    set: "seg25",
-                    name: name(env, m, None, seed),
-                    config: make(env, m, seed, 25, None),
-                });
-            }
+            out.extend(both.map(|m| run("seg25", env, m, seed, 25, None)));
         }
     }
     out
