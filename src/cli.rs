@@ -58,6 +58,231 @@ pub enum Command {
     /// Check a preference file (JSON lines or parquet, TRL / HH-RLHF layout): count records,
     /// confidence levels and malformed rows.
     CheckPrefs(CheckPrefsArgs),
+    /// The language study: SFT reference, then DPO / IPO / SLiC-HF / Ada-DPO / Ada-DPO-Quad on a
+    /// small transformer; held-out accuracy, win rate against SFT by the gold reward, per-pair τ.
+    /// Writes a run directory and resumes from its checkpoint; the SFT reference is cached in
+    /// the parent folder (`sft-<key>/`) and shared by runs with the same data, model and SFT.
+    Dpo(DpoArgs),
+    /// Every run of the language figures (each loss on several seeds, DPO's β and Ada-DPO's ρ0
+    /// sweeps) as `adapref dpo` jobs under `--out`; finished runs are skipped, interrupted ones
+    /// resume.
+    DpoStudy(DpoStudyArgs),
+}
+
+/// Options of `adapref dpo-study`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct DpoStudyArgs {
+    /// quick (tiny model, minutes), reduced (the committed runs) or paper (10 seeds).
+    #[arg(long, value_enum, default_value = "reduced")]
+    pub scale: crate::rlhf::plan::Scale,
+    /// Runs folder.
+    #[arg(long, default_value = "data/lang/runs")]
+    pub out: PathBuf,
+    /// Runs at a time.
+    #[arg(long, default_value_t = 2)]
+    pub jobs: usize,
+    /// Print the runs and exit.
+    #[arg(long)]
+    pub plan: bool,
+}
+
+/// Runs `adapref dpo-study`.
+pub fn run_dpo_study(a: &DpoStudyArgs) -> Result<(), String> {
+    dpo_study(a.scale, &a.out, a.jobs, a.plan)
+}
+
+/// The language study's runs at `scale` under `out`, `jobs` at a time (or only listed, `plan`).
+fn dpo_study(
+    scale: crate::rlhf::plan::Scale,
+    out: &std::path::Path,
+    jobs: usize,
+    plan: bool,
+) -> Result<(), String> {
+    let runs = crate::lang::plan::study_runs(scale);
+    let mut pending = vec![];
+    for r in &runs {
+        let dir = out.join(&r.name);
+        if plan {
+            println!("{}", dir.display());
+            continue;
+        }
+        if dir.join("evals.parquet").exists() {
+            continue;
+        }
+        let text = toml::to_string(&r.config).expect("config serialises");
+        crate::results::write_atomic(&dir.join("config.toml"), text.as_bytes()).map_err(|e| e.to_string())?;
+        pending.push((r.name.clone(), dir, r.config.seed));
+    }
+    if plan {
+        return Ok(());
+    }
+    eprintln!("language study: {} of {} runs to do under {}", pending.len(), runs.len(), out.display());
+    // Runs of one seed share the SFT reference: train those first, one per seed, so that the
+    // rest load it instead of training it again in parallel.
+    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    let mut seeds = std::collections::HashSet::new();
+    let (mut first, mut rest) = (vec![], vec![]);
+    for (name, dir, seed) in pending {
+        if seeds.insert(seed) { first.push((name, dir)) } else { rest.push((name, dir)) }
+    }
+    run_pool_of(&exe, "dpo", first, jobs)?;
+    run_pool_of(&exe, "dpo", rest, jobs)
+}
+
+/// Options of `adapref dpo`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct DpoArgs {
+    /// A TOML config (`adapref dpo --print-config` shows every key with its default).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Print the effective config as TOML and exit.
+    #[arg(long)]
+    pub print_config: bool,
+    /// Run directory.
+    #[arg(long, default_value = "runs/dpo")]
+    pub out: PathBuf,
+    /// Compute device: flex (CPU) or gpu (needs `--features wgpu` or `cuda` at build time).
+    #[arg(long, default_value = "flex")]
+    pub device: String,
+    /// Loss (overrides the config).
+    #[arg(long, value_enum)]
+    pub method: Option<DpoMethodArg>,
+    /// Seed (overrides the config).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// β of d = βh (overrides the config).
+    #[arg(long)]
+    pub beta: Option<f64>,
+    /// ρ0 of Ada-DPO (overrides the config).
+    #[arg(long)]
+    pub rho0: Option<f64>,
+    /// τmax of Ada-DPO (overrides the config).
+    #[arg(long)]
+    pub tau_max: Option<f64>,
+    /// Preference-stage learning rate (overrides the config).
+    #[arg(long)]
+    pub lr: Option<f64>,
+    /// Preference epochs (overrides the config).
+    #[arg(long)]
+    pub epochs: Option<usize>,
+    /// A preference file instead of the synthetic task (JSON lines or parquet).
+    #[arg(long)]
+    pub data: Option<PathBuf>,
+}
+
+/// The DPO family on the command line.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum DpoMethodArg {
+    /// DPO.
+    Dpo,
+    /// IPO.
+    Ipo,
+    /// SLiC-HF.
+    Slic,
+    /// Robust DPO.
+    Robust,
+    /// Ada-DPO.
+    AdaDpo,
+    /// Ada-DPO-Quad.
+    AdaDpoQuad,
+}
+
+impl From<DpoMethodArg> for crate::dpo::DpoMethod {
+    fn from(m: DpoMethodArg) -> Self {
+        use crate::dpo::DpoMethod as M;
+        match m {
+            DpoMethodArg::Dpo => M::Dpo,
+            DpoMethodArg::Ipo => M::Ipo,
+            DpoMethodArg::Slic => M::Slic,
+            DpoMethodArg::Robust => M::Robust,
+            DpoMethodArg::AdaDpo => M::AdaDpo,
+            DpoMethodArg::AdaDpoQuad => M::AdaDpoQuad,
+        }
+    }
+}
+
+/// The effective config of `adapref dpo`: the file (or defaults) with the flags applied.
+pub fn dpo_config(a: &DpoArgs) -> Result<crate::lang::train::LangConfig, String> {
+    let mut c = match &a.config {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+            toml::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))?
+        }
+        None => crate::lang::train::LangConfig::default(),
+    };
+    if let Some(m) = a.method {
+        c.loss.method = m.into();
+    }
+    if let Some(s) = a.seed {
+        c.seed = s;
+    }
+    if let Some(b) = a.beta {
+        c.loss.beta = b;
+    }
+    if let Some(r) = a.rho0 {
+        c.loss.adaptive.rho0 = r;
+    }
+    if let Some(t) = a.tau_max {
+        c.loss.adaptive.tau_max = t;
+    }
+    if let Some(lr) = a.lr {
+        c.train.lr = lr;
+    }
+    if let Some(e) = a.epochs {
+        c.train.epochs = e;
+    }
+    if let Some(d) = &a.data {
+        c.data.path = Some(d.clone());
+    }
+    c.validate().map_err(|e| e.to_string())?;
+    Ok(c)
+}
+
+/// A one-line progress display for the language study.
+pub fn dpo_progress(p: crate::lang::train::Progress) {
+    use crate::lang::train::Progress;
+    match p {
+        Progress::Sft { step, of, nll } => {
+            if step % 10 == 0 || step == of {
+                eprint!("\r  sft {step:>5}/{of}  nll/token {nll:.3}   ");
+                if step == of {
+                    eprintln!();
+                }
+            }
+        }
+        Progress::Pref { of, step } => eprint!(
+            "\r  step {:>5}/{of}  loss {:.4}  batch acc {:.2}  mean τ {:.3}   ",
+            step.step, step.loss, step.rewards_accuracies, step.tau_mean
+        ),
+        Progress::Eval(e) => {
+            let win = if e.win_rate.is_nan() {
+                String::new()
+            } else {
+                format!("  win rate {:.3} ({}/{}/{})", e.win_rate, e.wins, e.ties, e.losses)
+            };
+            eprintln!(
+                "\r  eval @ {:>5}: held-out acc {:.3}  margin {:+.3}{win}        ",
+                e.step, e.test_accuracy, e.test_margin
+            );
+        }
+    }
+}
+
+/// Runs `adapref dpo`.
+pub fn run_dpo(a: &DpoArgs) -> Result<(), String> {
+    let config = dpo_config(a)?;
+    if a.print_config {
+        print!("{}", toml::to_string(&config).expect("config serialises"));
+        return Ok(());
+    }
+    let device = crate::lang::train::device(&a.device).map_err(|e| e.to_string())?.autodiff();
+    eprintln!("dpo: {:?} → {}", config.loss.method, a.out.display());
+    let result =
+        crate::lang::train::run(&config, Some(&a.out), &device, dpo_progress).map_err(|e| e.to_string())?;
+    for f in crate::lang::train::write_run(&a.out, &config, &result).map_err(|e| e.to_string())? {
+        eprintln!("wrote {}", f.display());
+    }
+    Ok(())
 }
 
 /// Options of `adapref synthetic-prefs`.
@@ -242,6 +467,16 @@ pub fn run_sweep(args: &SweepArgs) -> Result<(), String> {
 /// Runs `adapref rlhf --config <run>/config.toml --out <run>` for every `(id, run)` with
 /// `jobs` at a time, each logging to `<run>/log.txt`; a run with a `checkpoint.json` resumes.
 fn run_pool(exe: &std::path::Path, pending: Vec<(String, PathBuf)>, jobs: usize) -> Result<(), String> {
+    run_pool_of(exe, "rlhf", pending, jobs)
+}
+
+/// [`run_pool`] for the subcommand `sub` (`rlhf` resumes with `--resume`; `dpo` by itself).
+fn run_pool_of(
+    exe: &std::path::Path,
+    sub: &str,
+    pending: Vec<(String, PathBuf)>,
+    jobs: usize,
+) -> Result<(), String> {
     let total = pending.len();
     let started = std::time::Instant::now();
     let mut queue = pending.into_iter();
@@ -252,8 +487,8 @@ fn run_pool(exe: &std::path::Path, pending: Vec<(String, PathBuf)>, jobs: usize)
             let Some((id, run)) = queue.next() else { break };
             let log = std::fs::File::create(run.join("log.txt")).map_err(|e| e.to_string())?;
             let mut cmd = std::process::Command::new(exe);
-            cmd.args(["rlhf", "--config"]).arg(run.join("config.toml")).arg("--out").arg(&run);
-            if run.join("checkpoint.json").exists() {
+            cmd.args([sub, "--config"]).arg(run.join("config.toml")).arg("--out").arg(&run);
+            if sub == "rlhf" && run.join("checkpoint.json").exists() {
                 cmd.arg("--resume");
             }
             let child =
@@ -815,9 +1050,10 @@ pub struct FiguresArgs {
     /// `--rerun quick`).
     #[arg(long)]
     pub figure_dir: Option<PathBuf>,
-    /// First (re)compute the RLHF runs behind the figures: `quick` (2 seeds × 20k steps,
-    /// minutes), `reduced` (the committed runs: 1M steps, 3 seeds; hours) or `paper` (3M steps,
-    /// 10 seeds; days). Finished runs are skipped and interrupted ones resume.
+    /// First (re)compute the runs behind the figures, RLHF then language: `quick` (2 seeds ×
+    /// 20k steps, and the tiny language model; minutes), `reduced` (the committed runs: 1M
+    /// steps, 3 seeds, and the default language model; hours) or `paper` (3M steps, 10 seeds;
+    /// days). Finished runs are skipped and interrupted ones resume.
     #[arg(long, value_enum)]
     pub rerun: Option<crate::rlhf::plan::Scale>,
     /// Runs at once for `--rerun`.
@@ -1022,6 +1258,7 @@ pub fn run_figures(args: &FiguresArgs) -> Result<(), String> {
         );
         let exe = std::env::current_exe().map_err(|e| e.to_string())?;
         run_pool(&exe, pending, args.jobs)?;
+        dpo_study(scale, &out.data_dir.join("lang/runs"), args.jobs, false)?;
     }
     let missing = print_outcomes(regenerate(&out).map_err(|e| e.to_string())?).len();
     if missing > 0 {
@@ -1047,6 +1284,8 @@ pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         Command::Sweep(a) => run_sweep(&a),
         Command::SyntheticPrefs(a) => run_synthetic_prefs(&a),
         Command::CheckPrefs(a) => run_check_prefs(&a),
+        Command::Dpo(a) => run_dpo(&a),
+        Command::DpoStudy(a) => run_dpo_study(&a),
         Command::Table(a) => crate::rlhf::sweep::write_table(&a.sweep, a.accuracy_fraction)
             .map_err(|e| e.to_string())
             .map(|md| print!("{md}")),

@@ -21,12 +21,10 @@
 //! | [`rlhf`] | teachers (perfect, B-Pref noisy), reward model, the online loop, presets, sweeps, tables, figure runs | §5.1, App. C.1, D |
 //! | [`rng`] | a reproducible random stream per seed | — |
 //! | [`figures`] | one function per paper figure (plotters), frames in parquet, inline notebook display | Figures 1–8 |
-//! | [`lang`] | preference data (TRL / HH-RLHF layout, JSON lines, parquet), a synthetic task with known strength (in progress) | §5.2, App. C.2 |
+//! | [`lang`] | preference data (TRL / HH-RLHF layout, JSON lines, parquet), a synthetic task with known strength, a burn transformer, SFT, the DPO family's training, win rate and τ analysis, the study's runs | §5.2, App. C.2 |
 //! | [`report`] | the HTML report CI renders from the notebooks, figures and tables | — |
 //! | [`results`] | polars frames written atomically with their provenance | — |
-//! | [`cli`] | the `adapref` command (`figures`, `report`, `tau`, `env`, `learnability`, `ppo`, `rlhf`, `sweep`, `table`) | — |
-//!
-//! The language experiments (Ada-DPO on a small transformer) are added by issue 7.
+//! | [`cli`] | the `adapref` command (`figures`, `report`, `tau`, `env`, `learnability`, `ppo`, `rlhf`, `sweep`, `table`, `dpo`, `dpo-study`, …) | — |
 
 pub mod cli;
 pub mod dpo;
@@ -44,3 +42,6 @@ pub mod rng;
 /// The polars this crate's frames are made with, for notebooks and downstream code that name
 /// frame types (`adapref::polars::prelude::DataFrame`).
 pub use polars;
+
+/// The burn this crate's language models are made with (`adapref::burn::prelude::Device`).
+pub use burn;

@@ -5,6 +5,7 @@
 //! `cargo run --release` calls it.
 
 mod fig1_loss_shape;
+pub mod lang;
 mod ppo_curves;
 pub mod rlhf;
 mod style;
@@ -15,6 +16,7 @@ use std::path::PathBuf;
 use polars::prelude::DataFrame;
 
 pub use fig1_loss_shape::{LossShapeConfig, LossShapePlot, loss_shape_frame, tau_frame};
+pub use lang::{ConfidencePlot, CriteriaPlot, Rho0WinPlot};
 pub use ppo_curves::{PpoCurvesPlot, ppo_curves_frame};
 pub use rlhf::{LearningCurvesPlot, SensitivityPlot, TauAnalysisPlot};
 pub use style::{
@@ -388,6 +390,168 @@ pub fn trajectories(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     Ok(v)
 }
 
+/// The language frames of every run under `<data>/lang/runs/<run>/`, rebuilt from the runs and
+/// saved as `<data>/lang_{runs,evals,pairs,cases}.parquet` (read back from those files when the
+/// run directories are absent, as in a fresh clone).
+pub struct LangFrames {
+    /// [`lang::lang_runs_frame`].
+    pub runs: DataFrame,
+    /// [`lang::lang_evals_frame`].
+    pub evals: DataFrame,
+    /// [`lang::lang_pairs_frame`].
+    pub pairs: DataFrame,
+    /// [`lang::lang_cases_frame`] of the seed-0 Ada-DPO and DPO runs.
+    pub cases: DataFrame,
+}
+
+const LANG_FRAMES: [&str; 4] = ["lang_runs", "lang_evals", "lang_pairs", "lang_cases"];
+
+impl LangFrames {
+    /// Builds (and saves) or loads the frames; `files` gets what was written.
+    pub fn load(out: &Outputs, files: &mut Vec<PathBuf>) -> Result<Self, FigureError> {
+        let root = out.data_dir.join("lang/runs");
+        let runs = lang::lang_runs(&root)?;
+        if runs.is_empty() {
+            return Self::read(&out.data_dir);
+        }
+        let evals = lang::lang_evals_frame(&runs)?;
+        let pairs = lang::lang_pairs_frame(&runs)?;
+        let (ada, dpo) = (root.join("ada-dpo-s0"), root.join("dpo-s0"));
+        let cases = if ada.join("pairs.parquet").exists() && dpo.join("pairs.parquet").exists() {
+            lang::lang_cases_frame(&ada, &dpo, 4)?
+        } else {
+            DataFrame::empty()
+        };
+        let mut frames = LangFrames { runs: lang::lang_runs_frame(&evals, &pairs)?, evals, pairs, cases };
+        let names: Vec<String> = runs.iter().map(|r| r.dir.display().to_string()).collect();
+        let prov = provenance("language frames", &names);
+        let dfs = [&mut frames.runs, &mut frames.evals, &mut frames.pairs, &mut frames.cases];
+        for (df, n) in dfs.into_iter().zip(LANG_FRAMES) {
+            if df.height() > 0 {
+                let p = out.data_dir.join(format!("{n}.parquet"));
+                write_parquet(df, &p, &prov)?;
+                files.push(p);
+            }
+        }
+        Ok(frames)
+    }
+
+    /// Reads the frames saved under `data_dir` (nothing is written); a frame never saved is empty.
+    pub fn read(data_dir: impl AsRef<std::path::Path>) -> Result<Self, FigureError> {
+        let read = |n: &str| -> Result<DataFrame, FigureError> {
+            let p = data_dir.as_ref().join(format!("{n}.parquet"));
+            Ok(if p.exists() { crate::results::read_parquet(&p)?.0 } else { DataFrame::empty() })
+        };
+        Ok(LangFrames {
+            runs: read(LANG_FRAMES[0])?,
+            evals: read(LANG_FRAMES[1])?,
+            pairs: read(LANG_FRAMES[2])?,
+            cases: read(LANG_FRAMES[3])?,
+        })
+    }
+}
+
+fn lang_missing(name: &'static str, what: &str) -> Outcome {
+    Outcome::Missing {
+        name,
+        needs: format!("{what} under data/lang/runs/ (`adapref dpo-study`, then `adapref figures`)"),
+    }
+}
+
+fn has_method(runs: &DataFrame, method: &str) -> bool {
+    runs.height() > 0
+        && crate::results::str_column(runs, "method").is_ok_and(|m| m.iter().any(|x| x == method))
+}
+
+/// Figure 3: DPO and Ada-DPO under the two selection criteria (also as a table).
+pub fn figure3(out: &Outputs, l: &LangFrames) -> Result<Outcome, FigureError> {
+    let name = "Figure 3: DPO vs Ada-DPO, win rate and accuracy under both criteria";
+    if !(has_method(&l.runs, "dpo") && has_method(&l.runs, "ada-dpo")) {
+        return Ok(lang_missing(name, "DPO and Ada-DPO runs"));
+    }
+    let mut frame = lang::lang_criteria_frame(&l.runs)?;
+    let plot = CriteriaPlot {
+        criteria: &frame,
+        title: "Language: the two selection criteria (synthetic summarisation)",
+    };
+    let mut files = render_png_svg(&out.figure_dir.join("fig3_criteria_language"), (980, 460), &plot)?;
+    let md = format!(
+        "Selection criteria over the seed-0 runs of `data/lang/runs/` (DPO over β, Ada-DPO over ρ0 at β = 0.1): the run with the best win rate against SFT and its accuracy, and the run with the best held-out accuracy and its win rate.\n\n{}",
+        lang::lang_criteria_markdown(&frame)?
+    );
+    let md_path = out.figure_dir.join("table_criteria_language.md");
+    crate::results::write_atomic(&md_path, md.as_bytes())?;
+    let pq = out.data_dir.join("table_criteria_language.parquet");
+    write_parquet(&mut frame, &pq, &provenance("language criteria", &"seed 0"))?;
+    files.extend([md_path, pq]);
+    Ok(Outcome::Wrote(FigureReport { name, files }))
+}
+
+/// Figure 5: Ada-DPO's τ histogram and mean τ per confidence level.
+pub fn figure5(out: &Outputs, l: &LangFrames) -> Result<Outcome, FigureError> {
+    let name = "Figure 5: summarization τ histogram and confidence vs τ";
+    if !has_method(&l.runs, "ada-dpo") {
+        return Ok(lang_missing(name, "Ada-DPO runs"));
+    }
+    let plot = ConfidencePlot {
+        pairs: &l.pairs,
+        method: "ada-dpo",
+        title: "Ada-DPO: τ and the labellers' confidence",
+    };
+    let files = render_png_svg(&out.figure_dir.join("fig5_tau_confidence_language"), (980, 440), &plot)?;
+    Ok(Outcome::Wrote(FigureReport { name, files }))
+}
+
+/// Figure 6: the pairs with the largest and smallest τ, with their DPO and Ada-DPO margins.
+pub fn figure6(out: &Outputs, l: &LangFrames) -> Result<Outcome, FigureError> {
+    let name = "Figure 6: case study of the largest and smallest τ";
+    if l.cases.height() == 0 {
+        return Ok(lang_missing(name, "the seed-0 runs ada-dpo-s0 and dpo-s0"));
+    }
+    let md = format!(
+        "Training pairs of `ada-dpo-s0` with the largest and smallest τ (at each pair's last step), with the implicit reward margin βh of the final policy under Ada-DPO and under DPO (`dpo-s0`, same split).\n\n{}",
+        lang::lang_cases_markdown(&l.cases)?
+    );
+    let path = out.figure_dir.join("fig6_case_study_language.md");
+    crate::results::write_atomic(&path, md.as_bytes())?;
+    Ok(Outcome::Wrote(FigureReport { name, files: vec![path] }))
+}
+
+/// Figure 8 (right): Ada-DPO's win rate against ρ0.
+pub fn figure8_language(out: &Outputs, l: &LangFrames) -> Result<Outcome, FigureError> {
+    let name = "Figure 8 (right): summarization win rate against ρ0";
+    let plot = Rho0WinPlot { runs: &l.runs, title: "Ada-DPO: sensitivity to ρ0 (language)" };
+    let (pts, _) = if has_method(&l.runs, "ada-dpo") { plot.points()? } else { (vec![], None) };
+    if pts.len() < 2 {
+        return Ok(lang_missing(name, "seed-0 Ada-DPO runs at two or more ρ0"));
+    }
+    let files = render_png_svg(&out.figure_dir.join("fig8_rho0_sensitivity_language"), (900, 420), &plot)?;
+    Ok(Outcome::Wrote(FigureReport { name, files }))
+}
+
+/// The language methods table: every loss at the defaults over seeds.
+pub fn lang_methods_table(out: &Outputs, l: &LangFrames) -> Result<Outcome, FigureError> {
+    let name = "Language table: accuracy and win rate per loss";
+    if l.runs.height() == 0 {
+        return Ok(lang_missing(name, "runs of the DPO family"));
+    }
+    let mut frame = lang::lang_methods_table_frame(&l.runs)?;
+    let md = format!(
+        "The DPO family on the synthetic summarisation task (`data/lang/runs/`, default config: β = 0.1, τ0 = 0.1, ρ0 = 0.1, 5 Newton steps). Held-out accuracy: share of the 400 held-out pairs with implicit reward margin > 0; win rate: one sampled response per held-out prompt against the SFT model's, judged by the gold reward, ties as ½. Mean ± s.e. over seeds.\n\n{}",
+        lang::lang_methods_table_markdown(&frame)?
+    );
+    write_table(
+        name,
+        out.figure_dir.join("table_lang_methods.md"),
+        &md,
+        Some((
+            &mut frame,
+            out.data_dir.join("table_lang_methods.parquet"),
+            provenance("language table", &"defaults"),
+        )),
+    )
+}
+
 /// Regenerates every figure and table in paper order from the frames and runs under `data/`;
 /// a figure whose data is missing is reported as [`Outcome::Missing`], never drawn.
 pub fn regenerate(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
@@ -402,15 +566,22 @@ pub fn regenerate(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     }
     v.push(figure2(out, &f, "seg1")?);
     v.push(figure2(out, &f, "seg25")?);
-    let language =
-        |name| Outcome::Missing { name, needs: "the language study (issue 7: Ada-DPO in burn)".into() };
-    v.push(language("Figure 3: DPO family, win rate and accuracy under both criteria"));
+    let mut lang_files = vec![];
+    let l = LangFrames::load(out, &mut lang_files)?;
+    if !lang_files.is_empty() {
+        v.push(Outcome::Wrote(FigureReport {
+            name: "Language frames (runs, evaluations, pairs, case study)",
+            files: lang_files,
+        }));
+    }
+    v.push(figure3(out, &l)?);
     v.push(figure4(out, &f, "ant")?);
-    v.push(language("Figure 5: summarization τ histogram and confidence vs τ"));
-    v.push(language("Figure 6: case study of the largest and smallest τ"));
+    v.push(figure5(out, &l)?);
+    v.push(figure6(out, &l)?);
     v.extend(figure7(out, &f, "ant")?);
     v.push(figure8(out, &f, "ant")?);
-    v.push(language("Figure 8 (right): summarization win rate against ρ0"));
+    v.push(figure8_language(out, &l)?);
+    v.push(lang_methods_table(out, &l)?);
     v.extend(sweep_tables(out)?);
     v.extend(runs_tables(out, &f)?);
     v.extend(trajectories(out)?);

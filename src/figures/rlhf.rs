@@ -260,7 +260,7 @@ pub fn summarise_curves(
     Ok(Some(CurveSummary { method: method.to_string(), points, finals }))
 }
 
-fn e<T: std::fmt::Display>(x: T) -> String {
+pub(super) fn e<T: std::fmt::Display>(x: T) -> String {
     x.to_string()
 }
 
@@ -278,7 +278,7 @@ fn env_order(mut envs: Vec<String>) -> Vec<String> {
     envs
 }
 
-fn mesh<'a, DB: DrawingBackend, X, Y>(
+pub(super) fn mesh<'a, DB: DrawingBackend, X, Y>(
     chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
     x: &str,
     y: &str,
@@ -302,7 +302,7 @@ where
         .map_err(e)
 }
 
-fn legend<'a, DB: DrawingBackend + 'a>(
+pub(super) fn legend<'a, DB: DrawingBackend + 'a>(
     chart: &mut ChartContext<
         'a,
         DB,
@@ -350,7 +350,7 @@ fn wrap(text: &str, width: usize) -> Vec<String> {
     lines
 }
 
-fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+pub(super) fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values.fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
     if lo > hi {
         return (0.0, 1.0);
@@ -360,7 +360,7 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 }
 
 /// Draws a caption line at the bottom of `root` and returns the area above it.
-fn with_footer<DB: DrawingBackend>(
+pub(super) fn with_footer<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
     footer: &str,

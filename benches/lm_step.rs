@@ -1,0 +1,66 @@
+//! The language study's hot path on the default model (d 64, 4 heads, 2 blocks, byte vocab):
+//! one preference step (a `[64, len]` forward of 32 pairs, the loss, backward, Adam) for DPO and
+//! Ada-DPO side by side, one SFT step of 32 sequences, and the frozen forward pass that gives
+//! the reference log-probabilities. Throughput is in tokens (rows × padded length).
+//! Run: `cargo bench --bench lm_step`.
+
+use adapref::dpo::{DpoConfig, DpoMethod};
+use adapref::lang::model::LmConfig;
+use adapref::lang::tokenize::{Encoded, batch};
+use adapref::lang::train::{EncodedPair, LangConfig, host_logprobs, load_dataset, preference_step};
+use burn::optim::{AdamConfig, GradientsParams};
+use burn::prelude::*;
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+
+fn bench(c: &mut Criterion) {
+    let config = LangConfig::default();
+    let data = load_dataset(&config).unwrap();
+    let pairs: Vec<&EncodedPair> = data.train[..32].iter().collect();
+    let mut seqs: Vec<Encoded> = pairs.iter().map(|p| p.chosen.clone()).collect();
+    seqs.extend(pairs.iter().map(|p| p.rejected.clone()));
+    let b = batch(&seqs);
+    let tokens = (b.rows * b.len) as u64;
+    eprintln!("batch: {} rows × {} tokens", b.rows, b.len);
+    let device = Device::flex().autodiff();
+    device.seed(0);
+    let plain = Device::flex();
+    let reference = LmConfig::default().init(&device);
+    let frozen = reference.valid();
+    let refs: Vec<&Encoded> = seqs.iter().collect();
+    let lp = host_logprobs(&frozen, &refs, 64, &plain);
+    let (rc, rr) = lp.split_at(32);
+
+    let mut group = c.benchmark_group("lm_step");
+    group.throughput(Throughput::Elements(tokens));
+    group.sample_size(20);
+    for method in [DpoMethod::Dpo, DpoMethod::AdaDpo] {
+        let loss = DpoConfig { method, ..DpoConfig::default() }.build().unwrap();
+        let mut policy = Some(reference.clone());
+        let mut optim = AdamConfig::new().init();
+        group.bench_function(format!("preference_step/{method:?}"), |bench| {
+            bench.iter(|| {
+                let (next, value, _) =
+                    preference_step(policy.take().unwrap(), &mut optim, &loss, &pairs, rc, rr, 1e-4, &device);
+                policy = Some(next);
+                value
+            })
+        });
+    }
+    let mut model = Some(reference.clone());
+    let mut optim = AdamConfig::new().init();
+    group.bench_function("sft_step_64_rows", |bench| {
+        bench.iter(|| {
+            let m = model.take().unwrap();
+            let loss = m.sequence_logprob(&b, &device).sum().neg();
+            let grads = GradientsParams::from_grads(loss.backward(), &m);
+            model = Some(optim.step(1e-3, m, grads));
+        })
+    });
+    group.bench_function("frozen_forward_logprobs", |bench| {
+        bench.iter(|| host_logprobs(&frozen, &refs, 64, &plain))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,581 @@
+//! Figures 3, 5, 6 and 8 (right) and the methods table of the language study, from the run
+//! directories of `adapref dpo` under one folder (see [`crate::lang::plan`]).
+//!
+//! Frames: [`lang_runs_frame`] (one row per run: its loss and hyperparameters, final held-out
+//! accuracy and win rate against SFT), [`lang_evals_frame`] (every evaluation) and
+//! [`lang_pairs_frame`] (every pair's final margin and τ, with confidence and true preference
+//! probability); [`lang_cases_frame`] picks Figure 6's pairs.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use polars::prelude::*;
+
+use super::rlhf::{e, legend, mean_se, mesh, range, with_footer};
+use super::style::{FAMILY, Plot, method_colour, method_label};
+use crate::lang::plan::method_name;
+use crate::lang::train::LangConfig;
+use crate::results::{ResultsError, num_column, read_parquet, run_dirs, str_column};
+
+/// One finished language run.
+#[derive(Clone, Debug)]
+pub struct LangRunMeta {
+    /// Its directory.
+    pub dir: PathBuf,
+    /// Its configuration.
+    pub config: LangConfig,
+}
+
+impl LangRunMeta {
+    fn name(&self) -> String {
+        self.dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
+    }
+}
+
+/// Every finished run (`config.toml` and `evals.parquet`) under `root`, sorted by name; a
+/// missing root is no runs.
+pub fn lang_runs(root: &Path) -> Result<Vec<LangRunMeta>, ResultsError> {
+    if !root.exists() {
+        return Ok(vec![]);
+    }
+    let mut v = vec![];
+    for dir in run_dirs(root, "evals.parquet")? {
+        let path = dir.join("config.toml");
+        let text = std::fs::read_to_string(&path)
+            .map_err(|source| ResultsError::Io { path: path.clone(), source })?;
+        let config = toml::from_str(&text)
+            .map_err(|err| ResultsError::Invalid { path: path.clone(), message: err.to_string() })?;
+        v.push(LangRunMeta { dir, config });
+    }
+    Ok(v)
+}
+
+fn tags(run: &LangRunMeta, rows: usize) -> Vec<Column> {
+    let c = &run.config;
+    vec![
+        Column::new("run".into(), vec![run.name(); rows]),
+        Column::new("method".into(), vec![method_name(c.loss.method).to_string(); rows]),
+        Column::new("seed".into(), vec![c.seed; rows]),
+        Column::new("beta".into(), vec![c.loss.beta; rows]),
+        Column::new("rho0".into(), vec![c.loss.adaptive.rho0; rows]),
+    ]
+}
+
+fn stack(runs: &[LangRunMeta], file: &str, keep: Option<&[&str]>) -> Result<DataFrame, ResultsError> {
+    let mut out: Option<DataFrame> = None;
+    for run in runs {
+        let path = run.dir.join(file);
+        let pol = |source| ResultsError::Polars { path: path.clone(), source };
+        let (df, _) = read_parquet(&path)?;
+        let df = match keep {
+            Some(cols) => df.select(cols.iter().copied()).map_err(pol)?,
+            None => df,
+        };
+        let mut cols = tags(run, df.height());
+        cols.extend(df.columns().iter().cloned());
+        let df = DataFrame::new_infer_height(cols).map_err(pol)?;
+        out = Some(match out {
+            None => df,
+            Some(mut acc) => {
+                acc.vstack_mut(&df).map_err(pol)?;
+                acc
+            }
+        });
+    }
+    Ok(out.unwrap_or_default())
+}
+
+/// Every evaluation of every run, tagged `run, method, seed, beta, rho0`.
+pub fn lang_evals_frame(runs: &[LangRunMeta]) -> Result<DataFrame, ResultsError> {
+    stack(runs, "evals.parquet", None)
+}
+
+/// Every pair of every run (numbers only): `index, test, confidence, p_true, margin, tau`.
+pub fn lang_pairs_frame(runs: &[LangRunMeta]) -> Result<DataFrame, ResultsError> {
+    stack(runs, "pairs.parquet", Some(&["index", "test", "confidence", "p_true", "margin", "tau"]))
+}
+
+/// One row per run: the last evaluation (held-out accuracy, win rate, wins, ties, losses) and
+/// the mean τ of its training pairs.
+pub fn lang_runs_frame(evals: &DataFrame, pairs: &DataFrame) -> PolarsResult<DataFrame> {
+    let runs = str_column(evals, "run")?;
+    let steps = num_column(evals, "step")?;
+    let mut last: BTreeMap<&str, usize> = BTreeMap::new();
+    for (i, r) in runs.iter().enumerate() {
+        let e = last.entry(r).or_insert(i);
+        if steps[i] >= steps[*e] {
+            *e = i;
+        }
+    }
+    let rows: Vec<usize> = last.values().copied().collect();
+    let idx = IdxCa::from_vec("i".into(), rows.iter().map(|&i| i as IdxSize).collect());
+    let mut out = evals.take(&idx)?;
+    let (pr, pt, ptest) =
+        (str_column(pairs, "run")?, num_column(pairs, "tau")?, pairs.column("test")?.bool()?.clone());
+    let tau_mean: Vec<f64> = last
+        .keys()
+        .map(|r| {
+            let v: Vec<f64> = (0..pr.len())
+                .filter(|&i| pr[i] == *r && ptest.get(i) == Some(false) && !pt[i].is_nan())
+                .map(|i| pt[i])
+                .collect();
+            mean_se(&v).0
+        })
+        .collect();
+    out.with_column(Column::new("train_tau_mean".into(), tau_mean))?;
+    Ok(out)
+}
+
+fn select_run(df: &DataFrame, pred: impl Fn(&str, f64, f64) -> bool) -> PolarsResult<Vec<usize>> {
+    let (m, b, r) = (str_column(df, "method")?, num_column(df, "beta")?, num_column(df, "rho0")?);
+    Ok((0..df.height()).filter(|&i| pred(&m[i], b[i], r[i])).collect())
+}
+
+fn is_default(method: &str, beta: f64, rho0: f64) -> bool {
+    let d = crate::dpo::DpoConfig::default();
+    let ada = method.starts_with("ada");
+    (beta - d.beta).abs() < 1e-12 && (!ada || (rho0 - d.adaptive.rho0).abs() < 1e-12)
+}
+
+/// Per loss at the default hyperparameters: seeds, held-out accuracy and win rate against SFT
+/// (mean ± s.e. over seeds), pooled wins/ties/losses and the mean training τ.
+pub fn lang_methods_table_frame(runs: &DataFrame) -> PolarsResult<DataFrame> {
+    let rows = select_run(runs, is_default)?;
+    let m = str_column(runs, "method")?;
+    let cols: Vec<Vec<f64>> = ["test_accuracy", "win_rate", "wins", "ties", "losses", "train_tau_mean"]
+        .iter()
+        .map(|c| num_column(runs, c))
+        .collect::<PolarsResult<_>>()?;
+    let (mut name, mut seeds, mut acc, mut acc_se, mut win, mut win_se, mut w, mut t, mut l, mut tau) =
+        (vec![], vec![], vec![], vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
+    for method in crate::lang::plan::METHODS.map(method_name) {
+        let r: Vec<usize> = rows.iter().copied().filter(|&i| m[i] == method).collect();
+        if r.is_empty() {
+            continue;
+        }
+        let col = |k: usize| r.iter().map(|&i| cols[k][i]).collect::<Vec<f64>>();
+        let (a, ase) = mean_se(&col(0));
+        let (wr, wse) = mean_se(&col(1));
+        name.push(method.to_string());
+        seeds.push(r.len() as u32);
+        acc.push(a);
+        acc_se.push(ase);
+        win.push(wr);
+        win_se.push(wse);
+        w.push(col(2).iter().sum::<f64>());
+        t.push(col(3).iter().sum::<f64>());
+        l.push(col(4).iter().sum::<f64>());
+        tau.push(if method.starts_with("ada") { mean_se(&col(5)).0 } else { f64::NAN });
+    }
+    df!(
+        "method" => name, "seeds" => seeds, "test_accuracy" => acc, "test_accuracy_se" => acc_se,
+        "win_rate" => win, "win_rate_se" => win_se, "wins" => w, "ties" => t, "losses" => l,
+        "train_tau_mean" => tau,
+    )
+}
+
+/// [`lang_methods_table_frame`] as markdown.
+pub fn lang_methods_table_markdown(f: &DataFrame) -> PolarsResult<String> {
+    let mut out = String::from(
+        "| loss | seeds | held-out accuracy | win rate vs SFT | wins / ties / losses | mean τ (train) |\n\
+         |---|---:|---:|---:|---|---:|\n",
+    );
+    let m = str_column(f, "method")?;
+    let c: Vec<Vec<f64>> = [
+        "seeds",
+        "test_accuracy",
+        "test_accuracy_se",
+        "win_rate",
+        "win_rate_se",
+        "wins",
+        "ties",
+        "losses",
+        "train_tau_mean",
+    ]
+    .iter()
+    .map(|k| num_column(f, k))
+    .collect::<PolarsResult<_>>()?;
+    for i in 0..f.height() {
+        out.push_str(&format!(
+            "| {} | {} | {:.1}% ± {:.1} | {:.1}% ± {:.1} | {} / {} / {} | {} |\n",
+            method_label(&m[i]),
+            c[0][i],
+            100.0 * c[1][i],
+            100.0 * c[2][i],
+            100.0 * c[3][i],
+            100.0 * c[4][i],
+            c[5][i],
+            c[6][i],
+            c[7][i],
+            if c[8][i].is_nan() { "–".into() } else { format!("{:.3}", c[8][i]) },
+        ));
+    }
+    Ok(out)
+}
+
+/// The paper's two selection criteria (Figs. 2–3) over seed-0 runs of a loss family: DPO over β,
+/// Ada-DPO over ρ0. Rows: `method, criterion, run, win_rate, test_accuracy`.
+pub fn lang_criteria_frame(runs: &DataFrame) -> PolarsResult<DataFrame> {
+    let (name, seed) = (str_column(runs, "run")?, num_column(runs, "seed")?);
+    let (win, acc) = (num_column(runs, "win_rate")?, num_column(runs, "test_accuracy")?);
+    let (mut m_c, mut crit_c, mut run_c, mut win_c, mut acc_c) = (vec![], vec![], vec![], vec![], vec![]);
+    for (method, varied) in [("dpo", "β"), ("ada-dpo", "ρ0")] {
+        let r: Vec<usize> = select_run(runs, |m, b, _| {
+            m == method && (method == "dpo" || (b - crate::dpo::DpoConfig::default().beta).abs() < 1e-12)
+        })?
+        .into_iter()
+        .filter(|&i| seed[i] == 0.0)
+        .collect();
+        let _ = varied;
+        for (criterion, key) in [("best win rate", &win), ("best accuracy", &acc)] {
+            let Some(&best) = r.iter().max_by(|&&a, &&b| key[a].total_cmp(&key[b])) else { continue };
+            m_c.push(method.to_string());
+            crit_c.push(criterion.to_string());
+            run_c.push(name[best].clone());
+            win_c.push(win[best]);
+            acc_c.push(acc[best]);
+        }
+    }
+    df!("method" => m_c, "criterion" => crit_c, "run" => run_c, "win_rate" => win_c, "test_accuracy" => acc_c)
+}
+
+/// [`lang_criteria_frame`] as markdown.
+pub fn lang_criteria_markdown(f: &DataFrame) -> PolarsResult<String> {
+    let mut out = String::from(
+        "| loss | criterion | chosen run | win rate vs SFT | held-out accuracy |\n|---|---|---|---:|---:|\n",
+    );
+    let (m, c, r) = (str_column(f, "method")?, str_column(f, "criterion")?, str_column(f, "run")?);
+    let (w, a) = (num_column(f, "win_rate")?, num_column(f, "test_accuracy")?);
+    for i in 0..f.height() {
+        out.push_str(&format!(
+            "| {} | {} | {} | {:.1}% | {:.1}% |\n",
+            method_label(&m[i]),
+            c[i],
+            r[i],
+            100.0 * w[i],
+            100.0 * a[i]
+        ));
+    }
+    Ok(out)
+}
+
+/// Figure 3: win rate and held-out accuracy of DPO and Ada-DPO under the two selection criteria.
+pub struct CriteriaPlot<'a> {
+    /// A [`lang_criteria_frame`].
+    pub criteria: &'a DataFrame,
+    /// Title.
+    pub title: &'a str,
+}
+
+impl Plot for CriteriaPlot<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let f = self.criteria;
+        let (m, c, r) = (
+            str_column(f, "method").map_err(e)?,
+            str_column(f, "criterion").map_err(e)?,
+            str_column(f, "run").map_err(e)?,
+        );
+        let (w, a) = (num_column(f, "win_rate").map_err(e)?, num_column(f, "test_accuracy").map_err(e)?);
+        let chosen: Vec<String> =
+            (0..f.height()).map(|i| format!("{} / {}: {}", method_label(&m[i]), c[i], r[i])).collect();
+        let footer = format!(
+            "Seed-0 runs; DPO over β, Ada-DPO over ρ0 (β = 0.1). Chosen: {}. Win rate counts ties as ½.",
+            chosen.join("; ")
+        );
+        let body = with_footer(root, self.title, &footer)?;
+        let panels = body.split_evenly((1, 2));
+        for (p, criterion) in ["best win rate", "best accuracy"].iter().enumerate() {
+            let (y0, y1) = range((0..f.height()).flat_map(|i| [w[i], a[i]]).chain([0.5]));
+            // Headroom for the legend above the bars.
+            let y1 = y1 + 0.25 * (y1 - y0.min(0.45));
+            let mut chart = ChartBuilder::on(&panels[p])
+                .caption(format!("criterion: {criterion}"), (FAMILY, 16))
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(56)
+                .build_cartesian_2d(0.0..2.0, y0.min(0.45)..y1)
+                .map_err(e)?;
+            chart
+                .configure_mesh()
+                .disable_x_mesh()
+                .x_labels(5)
+                .x_label_formatter(&|x: &f64| {
+                    if (*x - 0.5).abs() < 0.01 {
+                        "win rate".into()
+                    } else if (*x - 1.5).abs() < 0.01 {
+                        "accuracy".into()
+                    } else {
+                        String::new()
+                    }
+                })
+                .y_desc("share")
+                .label_style((FAMILY, 13))
+                .axis_desc_style((FAMILY, 14))
+                .draw()
+                .map_err(e)?;
+            for (k, method) in ["dpo", "ada-dpo"].iter().enumerate() {
+                let Some(i) = (0..f.height()).find(|&i| m[i] == *method && c[i] == *criterion) else {
+                    continue;
+                };
+                let col = method_colour(method);
+                let x = 0.1 + 0.4 * k as f64;
+                chart
+                    .draw_series([(0.0, w[i]), (1.0, a[i])].map(|(g, v)| {
+                        Rectangle::new([(g + x, y0.min(0.45)), (g + x + 0.38, v)], col.mix(0.8).filled())
+                    }))
+                    .map_err(e)?
+                    .label(method_label(method))
+                    .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], col.filled()));
+            }
+            legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+        }
+        Ok(())
+    }
+}
+
+/// Figure 5: the Ada-DPO τ histogram over training pairs, and mean τ per confidence level
+/// (1 = near-tie … 4 = clear), pooled over the seeds at the default hyperparameters.
+pub struct ConfidencePlot<'a> {
+    /// A [`lang_pairs_frame`].
+    pub pairs: &'a DataFrame,
+    /// The adaptive loss (`ada-dpo`).
+    pub method: &'a str,
+    /// Title.
+    pub title: &'a str,
+}
+
+/// `(confidence, mean τ, s.e., pairs)` of one confidence level.
+pub type ConfidenceLevel = (u32, f64, f64, usize);
+/// Ada-DPO's `(ρ0, win rate, accuracy)` points and DPO's `(win rate, accuracy)`.
+pub type Rho0Points = (Vec<(f64, f64, f64)>, Option<(f64, f64)>);
+
+impl ConfidencePlot<'_> {
+    /// Training-pair τ of the default runs, and `(confidence, mean τ, s.e., pairs)` per level.
+    pub fn points(&self) -> PolarsResult<(Vec<f64>, Vec<ConfidenceLevel>)> {
+        let rows = select_run(self.pairs, |m, b, r| m == self.method && is_default(m, b, r))?;
+        let (tau, conf) = (num_column(self.pairs, "tau")?, num_column(self.pairs, "confidence")?);
+        let test = self.pairs.column("test")?.bool()?.clone();
+        let rows: Vec<usize> =
+            rows.into_iter().filter(|&i| test.get(i) == Some(false) && !tau[i].is_nan()).collect();
+        let taus: Vec<f64> = rows.iter().map(|&i| tau[i]).collect();
+        let levels = (1..=4)
+            .map(|c| {
+                let v: Vec<f64> =
+                    rows.iter().filter(|&&i| conf[i] == f64::from(c)).map(|&i| tau[i]).collect();
+                let (m, se) = mean_se(&v);
+                (c, m, se, v.len())
+            })
+            .filter(|p| p.3 > 0)
+            .collect();
+        Ok((taus, levels))
+    }
+}
+
+impl Plot for ConfidencePlot<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let (taus, levels) = self.points().map_err(e)?;
+        let footer = format!(
+            "{} training pairs (τ at each pair's last step), pooled over seeds; confidence 1–4 bins |p − ½| of \
+             the gold preference probability p at 0.1, 0.2, 0.35. Mean ± 1 s.e.",
+            taus.len()
+        );
+        let body = with_footer(root, self.title, &footer)?;
+        let panels = body.split_evenly((1, 2));
+        let (t0, t1) = range(taus.iter().copied());
+        let nb = 30;
+        let w = (t1 - t0) / nb as f64;
+        let mut counts = vec![0usize; nb];
+        for &t in &taus {
+            counts[(((t - t0) / w) as usize).min(nb - 1)] += 1;
+        }
+        let share: Vec<f64> = counts.iter().map(|&c| c as f64 / taus.len().max(1) as f64).collect();
+        let ymax = share.iter().copied().fold(0.0, f64::max).max(1e-3) * 1.08;
+        let col = method_colour(self.method);
+        let mut chart = ChartBuilder::on(&panels[0])
+            .caption(format!("τ of {}", method_label(self.method)), (FAMILY, 16))
+            .margin(10)
+            .x_label_area_size(36)
+            .y_label_area_size(56)
+            .build_cartesian_2d(t0..t1, 0.0..ymax)
+            .map_err(e)?;
+        mesh(&mut chart, "τ", "share of pairs")?;
+        chart
+            .draw_series(share.iter().enumerate().map(|(i, &s)| {
+                let x = t0 + i as f64 * w;
+                Rectangle::new([(x, 0.0), (x + w, s)], col.mix(0.7).filled())
+            }))
+            .map_err(e)?;
+        let (y0, y1) = range(levels.iter().flat_map(|p| [p.1 - p.2, p.1 + p.2]));
+        let mut chart = ChartBuilder::on(&panels[1])
+            .caption("confidence vs τ", (FAMILY, 16))
+            .margin(10)
+            .x_label_area_size(36)
+            .y_label_area_size(56)
+            .build_cartesian_2d(0.5..4.5, y0..y1)
+            .map_err(e)?;
+        mesh(&mut chart, "confidence (1 = near tie, 4 = clear)", "mean τ")?;
+        let pts: Vec<(f64, f64)> = levels.iter().map(|p| (f64::from(p.0), p.1)).collect();
+        chart
+            .draw_series(levels.iter().map(|p| {
+                PathElement::new(
+                    [(f64::from(p.0), p.1 - p.2), (f64::from(p.0), p.1 + p.2)],
+                    col.stroke_width(2),
+                )
+            }))
+            .map_err(e)?;
+        chart.draw_series(LineSeries::new(pts.clone(), col.stroke_width(2))).map_err(e)?;
+        chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 5, col.filled()))).map_err(e)?;
+        Ok(())
+    }
+}
+
+/// Figure 8 (right): Ada-DPO's win rate and accuracy against ρ0 (seed 0), with DPO at the same β.
+pub struct Rho0WinPlot<'a> {
+    /// A [`lang_runs_frame`].
+    pub runs: &'a DataFrame,
+    /// Title.
+    pub title: &'a str,
+}
+
+impl Rho0WinPlot<'_> {
+    /// `(ρ0, win rate, accuracy)` of Ada-DPO, and `(win rate, accuracy)` of DPO, seed 0, default β.
+    pub fn points(&self) -> PolarsResult<Rho0Points> {
+        let beta = crate::dpo::DpoConfig::default().beta;
+        let seed = num_column(self.runs, "seed")?;
+        let (w, a, r) = (
+            num_column(self.runs, "win_rate")?,
+            num_column(self.runs, "test_accuracy")?,
+            num_column(self.runs, "rho0")?,
+        );
+        let ada = select_run(self.runs, |m, b, _| m == "ada-dpo" && (b - beta).abs() < 1e-12)?;
+        let mut pts: Vec<(f64, f64, f64)> =
+            ada.into_iter().filter(|&i| seed[i] == 0.0).map(|i| (r[i], w[i], a[i])).collect();
+        pts.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let dpo = select_run(self.runs, |m, b, _| m == "dpo" && (b - beta).abs() < 1e-12)?
+            .into_iter()
+            .find(|&i| seed[i] == 0.0)
+            .map(|i| (w[i], a[i]));
+        Ok((pts, dpo))
+    }
+}
+
+impl Plot for Rho0WinPlot<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let (pts, dpo) = self.points().map_err(e)?;
+        let body = with_footer(
+            root,
+            self.title,
+            "Seed 0, β = 0.1; dashed: DPO at the same β. Win rate against the SFT model by the gold reward, ties as ½.",
+        )?;
+        let panels = body.split_evenly((1, 2));
+        for (p, (label, k)) in [("win rate vs SFT", 1usize), ("held-out accuracy", 2)].into_iter().enumerate()
+        {
+            let val = |q: &(f64, f64, f64)| if k == 1 { q.1 } else { q.2 };
+            let base = dpo.map(|d| if k == 1 { d.0 } else { d.1 });
+            let (y0, y1) = range(pts.iter().map(val).chain(base));
+            let (x0, x1) = range(pts.iter().map(|q| q.0).chain([0.0]));
+            let mut chart = ChartBuilder::on(&panels[p])
+                .caption(label, (FAMILY, 16))
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(56)
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(e)?;
+            mesh(&mut chart, "ρ0", label)?;
+            let c = method_colour("ada-dpo");
+            chart
+                .draw_series(LineSeries::new(pts.iter().map(|q| (q.0, val(q))), c.stroke_width(2)))
+                .map_err(e)?
+                .label("Ada-DPO")
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 22, y)], c.stroke_width(2)));
+            chart.draw_series(pts.iter().map(|q| Circle::new((q.0, val(q)), 5, c.filled()))).map_err(e)?;
+            if let Some(b) = base {
+                let d = method_colour("dpo");
+                chart
+                    .draw_series(DashedLineSeries::new([(x0, b), (x1, b)], 6, 4, d.stroke_width(2)))
+                    .map_err(e)?
+                    .label("DPO")
+                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 22, y)], d.stroke_width(2)));
+            }
+            let pos = if k == 1 { SeriesLabelPosition::LowerRight } else { SeriesLabelPosition::UpperRight };
+            legend(&mut chart, pos)?;
+        }
+        Ok(())
+    }
+}
+
+/// Figure 6's pairs: the `k` training pairs with the largest and the smallest τ in the Ada-DPO
+/// run `ada` (a run directory), with their margins there and in the DPO run `dpo` of the same
+/// seed (same split and pairs). Columns: `rank, tau, confidence, p_true, margin_ada,
+/// margin_dpo, prompt, chosen, rejected`.
+pub fn lang_cases_frame(ada: &Path, dpo: &Path, k: usize) -> Result<DataFrame, ResultsError> {
+    let (a, _) = read_parquet(&ada.join("pairs.parquet"))?;
+    let (d, _) = read_parquet(&dpo.join("pairs.parquet"))?;
+    let pol = |source| ResultsError::Polars { path: ada.join("pairs.parquet"), source };
+    let (ai, at, am) = (
+        num_column(&a, "index").map_err(pol)?,
+        num_column(&a, "tau").map_err(pol)?,
+        num_column(&a, "margin").map_err(pol)?,
+    );
+    let atest = a.column("test").map_err(pol)?.bool().map_err(pol)?.clone();
+    let (di, dm) = (num_column(&d, "index").map_err(pol)?, num_column(&d, "margin").map_err(pol)?);
+    let dpo_margin: BTreeMap<u64, f64> = di.iter().zip(&dm).map(|(i, m)| (*i as u64, *m)).collect();
+    let mut train: Vec<usize> =
+        (0..a.height()).filter(|&i| atest.get(i) == Some(false) && !at[i].is_nan()).collect();
+    train.sort_by(|&x, &y| at[y].total_cmp(&at[x]).then(ai[x].total_cmp(&ai[y])));
+    let n = train.len();
+    let picked: Vec<(String, usize)> = train[..k.min(n)]
+        .iter()
+        .enumerate()
+        .map(|(r, &i)| (format!("largest τ #{}", r + 1), i))
+        .chain(
+            train[n.saturating_sub(k)..]
+                .iter()
+                .rev()
+                .enumerate()
+                .map(|(r, &i)| (format!("smallest τ #{}", r + 1), i)),
+        )
+        .collect();
+    let text = |col: &str| str_column(&a, col).map_err(pol);
+    let (prompt, chosen, rejected) = (text("prompt")?, text("chosen")?, text("rejected")?);
+    let (conf, p) = (num_column(&a, "confidence").map_err(pol)?, num_column(&a, "p_true").map_err(pol)?);
+    df!(
+        "rank" => picked.iter().map(|x| x.0.clone()).collect::<Vec<_>>(),
+        "tau" => picked.iter().map(|x| at[x.1]).collect::<Vec<_>>(),
+        "confidence" => picked.iter().map(|x| conf[x.1] as u32).collect::<Vec<_>>(),
+        "p_true" => picked.iter().map(|x| p[x.1]).collect::<Vec<_>>(),
+        "margin_ada" => picked.iter().map(|x| am[x.1]).collect::<Vec<_>>(),
+        "margin_dpo" => picked.iter().map(|x| dpo_margin.get(&(ai[x.1] as u64)).copied().unwrap_or(f64::NAN)).collect::<Vec<_>>(),
+        "prompt" => picked.iter().map(|x| prompt[x.1].clone()).collect::<Vec<_>>(),
+        "chosen" => picked.iter().map(|x| chosen[x.1].clone()).collect::<Vec<_>>(),
+        "rejected" => picked.iter().map(|x| rejected[x.1].clone()).collect::<Vec<_>>(),
+    )
+    .map_err(pol)
+}
+
+/// [`lang_cases_frame`] as markdown.
+pub fn lang_cases_markdown(f: &DataFrame) -> PolarsResult<String> {
+    let mut out = String::from(
+        "| pair | τ (Ada-DPO) | confidence | p(chosen ≻ rejected) | margin Ada-DPO | margin DPO | prompt | chosen | rejected |\n\
+         |---|---:|---:|---:|---:|---:|---|---|---|\n",
+    );
+    let (rank, prompt, chosen, rejected) = (
+        str_column(f, "rank")?,
+        str_column(f, "prompt")?,
+        str_column(f, "chosen")?,
+        str_column(f, "rejected")?,
+    );
+    let c: Vec<Vec<f64>> = ["tau", "confidence", "p_true", "margin_ada", "margin_dpo"]
+        .iter()
+        .map(|k| num_column(f, k))
+        .collect::<PolarsResult<_>>()?;
+    for i in 0..f.height() {
+        out.push_str(&format!(
+            "| {} | {:.3} | {} | {:.3} | {:+.3} | {:+.3} | {} | {} | {} |\n",
+            rank[i], c[0][i], c[1][i], c[2][i], c[3][i], c[4][i], prompt[i], chosen[i], rejected[i]
+        ));
+    }
+    Ok(out)
+}
