@@ -1,7 +1,8 @@
 //! The runs behind the language figures (Figures 3, 5, 6 and 8 right), flat under one folder so
 //! that runs of one seed share their SFT reference (`<root>/sft-<key>/`):
 //!
-//! - every loss (DPO, IPO, SLiC-HF, Ada-DPO, Ada-DPO-Quad) at the defaults, on several seeds;
+//! - every loss (DPO, IPO, SLiC-HF, Ada-DPO, Ada-DPO-Quad) at the defaults, on several seeds,
+//!   and the headline pair (DPO, Ada-DPO) on [`HEADLINE_SEEDS`] seeds at the reduced scale;
 //! - a one-seed sweep for the selection criteria: DPO over β and Ada-DPO over ρ0 (which is
 //!   also Figure 8's right panel).
 //!
@@ -35,6 +36,8 @@ pub fn method_name(m: DpoMethod) -> &'static str {
 /// The compared losses, baseline first.
 pub const METHODS: [DpoMethod; 5] =
     [DpoMethod::Dpo, DpoMethod::Ipo, DpoMethod::Slic, DpoMethod::AdaDpo, DpoMethod::AdaDpoQuad];
+/// Seeds of DPO and Ada-DPO at the reduced scale (the other losses get 3).
+pub const HEADLINE_SEEDS: u64 = 5;
 /// DPO's β sweep (β = 0.1 is the default run).
 pub const BETAS: [f64; 3] = [0.05, 0.2, 0.4];
 /// Ada-DPO's ρ0 sweep (ρ0 = 0.1 is the default run).
@@ -58,8 +61,8 @@ pub fn tiny(method: DpoMethod, seed: u64) -> LangConfig {
 }
 
 /// Every run of the language figures at `scale`: `Quick` is [`tiny`] on 2 seeds (minutes);
-/// `Reduced` the defaults on 3 seeds with a one-seed sweep (the committed runs, about two
-/// minutes each on 2 cores); `Paper` the same on 10 seeds (the paper's Llama-2 7B runs are out
+/// `Reduced` the defaults on 3 seeds (DPO and Ada-DPO on [`HEADLINE_SEEDS`]) with a one-seed
+/// sweep (the committed runs, about two and a half minutes each on 2 cores); `Paper` the same on 10 seeds (the paper's Llama-2 7B runs are out
 /// of reach on a CPU).
 pub fn study_runs(scale: Scale) -> Vec<LangRun> {
     let seeds: Vec<u64> = match scale {
@@ -79,6 +82,13 @@ pub fn study_runs(scale: Scale) -> Vec<LangRun> {
     for &seed in &seeds {
         for m in METHODS {
             v.push(LangRun { name: format!("{}-s{seed}", method_name(m)), config: base(m, seed) });
+        }
+    }
+    if scale == Scale::Reduced {
+        for seed in seeds.len() as u64..HEADLINE_SEEDS {
+            for m in [DpoMethod::Dpo, DpoMethod::AdaDpo] {
+                v.push(LangRun { name: format!("{}-s{seed}", method_name(m)), config: base(m, seed) });
+            }
         }
     }
     for b in BETAS {
