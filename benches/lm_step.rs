@@ -22,9 +22,8 @@ fn bench(c: &mut Criterion) {
     let tokens = (b.rows * b.len) as u64;
     eprintln!("batch: {} rows × {} tokens", b.rows, b.len);
     let device = Device::flex().autodiff();
-    device.seed(0);
     let plain = Device::flex();
-    let reference = LmConfig::default().init(&device);
+    let reference = LmConfig::default().init_seeded(0, &device);
     let frozen = reference.valid();
     let refs: Vec<&Encoded> = seqs.iter().collect();
     let lp = host_logprobs(&frozen, &refs, 64, &plain);

@@ -61,6 +61,37 @@ impl LmConfig {
     }
 }
 
+/// Serialises the seeded initialisations: burn draws initial weights from the device's global
+/// generator, lazily, so two models made at once on different threads would interleave draws.
+static INIT: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+impl LmConfig {
+    /// [`LmConfig::init`] from the device generator seeded with `seed`, every weight drawn at
+    /// once (a one-token forward pass touches them in forward order) while no other model of
+    /// this crate is being made: the same seed gives the same model on any thread.
+    pub fn init_seeded(&self, seed: u64, device: &Device) -> Lm {
+        let _guard = INIT.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        device.seed(seed);
+        let model = self.init(device);
+        let _ = model.forward(tokens(&[super::tokenize::BOS], 1, 1, device));
+        model
+    }
+
+    /// A model of this shape with the weights of `record` (no random draws reach other threads'
+    /// seeded initialisations).
+    ///
+    /// # Errors
+    /// A record of another shape.
+    pub fn load(
+        &self,
+        record: burn::store::ModuleRecord,
+        device: &Device,
+    ) -> Result<Lm, burn::store::RecordError> {
+        let _guard = INIT.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        self.init(device).try_load_record(record)
+    }
+}
+
 /// `[rows, len]` integer tokens of a batch on `device`.
 pub fn tokens(values: &[u32], rows: usize, len: usize, device: &Device) -> Tensor<2, Int> {
     let v: Vec<i64> = values.iter().map(|&t| i64::from(t)).collect();

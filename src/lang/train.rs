@@ -341,8 +341,7 @@ pub fn sft(
     device: &Device,
     mut progress: impl FnMut(usize, f64),
 ) -> (Lm, Vec<SftStep>) {
-    device.seed(config.seed);
-    let mut model = config.model.init(device);
+    let mut model = config.model.init_seeded(config.seed, device);
     let mut optim = AdamConfig::new().init();
     let mut rng = Rng::new(config.seed ^ 0x5F7);
     let mut log = Vec::with_capacity(config.sft.steps);
@@ -550,7 +549,7 @@ fn load_model(config: &LmConfig, path: &Path, device: &Device) -> Result<Lm, Lan
         std::fs::read(path).map_err(|e| LangError::Record { path: path.into(), message: e.to_string() })?;
     let record =
         ModuleRecord::from_bytes(burn::tensor::Bytes::from_bytes_vec(bytes)).map_err(record_err(path))?;
-    config.init(device).try_load_record(record).map_err(record_err(path))
+    config.load(record, device).map_err(record_err(path))
 }
 
 /// The SFT reference of `config`: loaded from `cache/sft-<key>/model.bpk` when a cache folder is
