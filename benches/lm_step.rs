@@ -16,8 +16,8 @@ fn bench(c: &mut Criterion) {
     let config = LangConfig::default();
     let data = load_dataset(&config).unwrap();
     let pairs: Vec<&EncodedPair> = data.train[..32].iter().collect();
-    let mut seqs: Vec<Encoded> = pairs.iter().map(|p| p.chosen.clone()).collect();
-    seqs.extend(pairs.iter().map(|p| p.rejected.clone()));
+    let mut seqs: Vec<&Encoded> = pairs.iter().map(|p| &p.chosen).collect();
+    seqs.extend(pairs.iter().map(|p| &p.rejected));
     let b = batch(&seqs);
     let tokens = (b.rows * b.len) as u64;
     eprintln!("batch: {} rows × {} tokens", b.rows, b.len);
@@ -25,8 +25,7 @@ fn bench(c: &mut Criterion) {
     let plain = Device::flex();
     let reference = LmConfig::default().init_seeded(0, &device);
     let frozen = reference.valid();
-    let refs: Vec<&Encoded> = seqs.iter().collect();
-    let lp = host_logprobs(&frozen, &refs, 64, &plain);
+    let lp = host_logprobs(&frozen, &seqs, 64, &plain);
     let (rc, rr) = lp.split_at(32);
 
     let mut group = c.benchmark_group("lm_step");
@@ -56,7 +55,7 @@ fn bench(c: &mut Criterion) {
         })
     });
     group.bench_function("frozen_forward_logprobs", |bench| {
-        bench.iter(|| host_logprobs(&frozen, &refs, 64, &plain))
+        bench.iter(|| host_logprobs(&frozen, &seqs, 64, &plain))
     });
     group.finish();
 }

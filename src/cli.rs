@@ -470,7 +470,8 @@ fn run_pool(exe: &std::path::Path, pending: Vec<(String, PathBuf)>, jobs: usize)
     run_pool_of(exe, "rlhf", pending, jobs)
 }
 
-/// [`run_pool`] for the subcommand `sub` (`rlhf` resumes with `--resume`; `dpo` by itself).
+/// [`run_pool`] for the subcommand `sub` (an RLHF run with `checkpoint.json` gets `--resume`;
+/// `dpo` runs resume from their `checkpoint/` folder by themselves).
 fn run_pool_of(
     exe: &std::path::Path,
     sub: &str,
@@ -488,7 +489,7 @@ fn run_pool_of(
             let log = std::fs::File::create(run.join("log.txt")).map_err(|e| e.to_string())?;
             let mut cmd = std::process::Command::new(exe);
             cmd.args([sub, "--config"]).arg(run.join("config.toml")).arg("--out").arg(&run);
-            if sub == "rlhf" && run.join("checkpoint.json").exists() {
+            if run.join("checkpoint.json").exists() {
                 cmd.arg("--resume");
             }
             let child =

@@ -115,6 +115,11 @@ pub fn num_column(df: &DataFrame, name: &str) -> PolarsResult<Vec<f64>> {
     Ok(df.column(name)?.cast(&DataType::Float64)?.f64()?.into_no_null_iter().collect())
 }
 
+/// [`num_column`] of each of `names`, in order.
+pub fn num_columns(df: &DataFrame, names: &[&str]) -> PolarsResult<Vec<Vec<f64>>> {
+    names.iter().map(|n| num_column(df, n)).collect()
+}
+
 /// The values of a float column, for plotting.
 pub fn f64_column(df: &DataFrame, name: &str) -> PolarsResult<Vec<f64>> {
     Ok(df.column(name)?.f64()?.into_no_null_iter().collect())

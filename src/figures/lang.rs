@@ -17,7 +17,7 @@ use super::rlhf::{e, legend, mean_se, mesh, range, with_footer};
 use super::style::{FAMILY, Plot, method_colour, method_label};
 use crate::lang::plan::method_name;
 use crate::lang::train::LangConfig;
-use crate::results::{ResultsError, num_column, read_parquet, run_dirs, str_column};
+use crate::results::{ResultsError, num_column, num_columns, read_parquet, run_dirs, str_column};
 
 /// One finished language run.
 #[derive(Clone, Debug)]
@@ -144,10 +144,8 @@ fn is_default(method: &str, beta: f64, rho0: f64) -> bool {
 pub fn lang_methods_table_frame(runs: &DataFrame) -> PolarsResult<DataFrame> {
     let rows = select_run(runs, is_default)?;
     let m = str_column(runs, "method")?;
-    let cols: Vec<Vec<f64>> = ["test_accuracy", "win_rate", "wins", "ties", "losses", "train_tau_mean"]
-        .iter()
-        .map(|c| num_column(runs, c))
-        .collect::<PolarsResult<_>>()?;
+    let cols: Vec<Vec<f64>> =
+        num_columns(runs, &["test_accuracy", "win_rate", "wins", "ties", "losses", "train_tau_mean"])?;
     let (mut name, mut seeds, mut acc, mut acc_se, mut win, mut win_se, mut w, mut t, mut l, mut tau) =
         (vec![], vec![], vec![], vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
     for method in crate::lang::plan::METHODS.map(method_name) {
@@ -183,20 +181,20 @@ pub fn lang_methods_table_markdown(f: &DataFrame) -> PolarsResult<String> {
          |---|---:|---:|---:|---|---:|\n",
     );
     let m = str_column(f, "method")?;
-    let c: Vec<Vec<f64>> = [
-        "seeds",
-        "test_accuracy",
-        "test_accuracy_se",
-        "win_rate",
-        "win_rate_se",
-        "wins",
-        "ties",
-        "losses",
-        "train_tau_mean",
-    ]
-    .iter()
-    .map(|k| num_column(f, k))
-    .collect::<PolarsResult<_>>()?;
+    let c: Vec<Vec<f64>> = num_columns(
+        f,
+        &[
+            "seeds",
+            "test_accuracy",
+            "test_accuracy_se",
+            "win_rate",
+            "win_rate_se",
+            "wins",
+            "ties",
+            "losses",
+            "train_tau_mean",
+        ],
+    )?;
     for i in 0..f.height() {
         out.push_str(&format!(
             "| {} | {} | {:.1}% ± {:.1} | {:.1}% ± {:.1} | {} / {} / {} | {} |\n",
@@ -221,14 +219,13 @@ pub fn lang_criteria_frame(runs: &DataFrame) -> PolarsResult<DataFrame> {
     let (name, seed) = (str_column(runs, "run")?, num_column(runs, "seed")?);
     let (win, acc) = (num_column(runs, "win_rate")?, num_column(runs, "test_accuracy")?);
     let (mut m_c, mut crit_c, mut run_c, mut win_c, mut acc_c) = (vec![], vec![], vec![], vec![], vec![]);
-    for (method, varied) in [("dpo", "β"), ("ada-dpo", "ρ0")] {
+    for method in ["dpo", "ada-dpo"] {
         let r: Vec<usize> = select_run(runs, |m, b, _| {
             m == method && (method == "dpo" || (b - crate::dpo::DpoConfig::default().beta).abs() < 1e-12)
         })?
         .into_iter()
         .filter(|&i| seed[i] == 0.0)
         .collect();
-        let _ = varied;
         for (criterion, key) in [("best win rate", &win), ("best accuracy", &acc)] {
             let Some(&best) = r.iter().max_by(|&&a, &&b| key[a].total_cmp(&key[b])) else { continue };
             m_c.push(method.to_string());
@@ -567,10 +564,7 @@ pub fn lang_cases_markdown(f: &DataFrame) -> PolarsResult<String> {
         str_column(f, "chosen")?,
         str_column(f, "rejected")?,
     );
-    let c: Vec<Vec<f64>> = ["tau", "confidence", "p_true", "margin_ada", "margin_dpo"]
-        .iter()
-        .map(|k| num_column(f, k))
-        .collect::<PolarsResult<_>>()?;
+    let c: Vec<Vec<f64>> = num_columns(f, &["tau", "confidence", "p_true", "margin_ada", "margin_dpo"])?;
     for i in 0..f.height() {
         out.push_str(&format!(
             "| {} | {:.3} | {} | {:.3} | {:+.3} | {:+.3} | {} | {} | {} |\n",

@@ -126,21 +126,37 @@ pub struct RlhfFrames {
     pub pairs: DataFrame,
 }
 
+const RLHF_FRAMES: [&str; 3] = ["rlhf_curves", "rlhf_stages", "rlhf_pairs"];
+
+/// `<data_dir>/<name>.parquet`, or an empty frame when it was never saved.
+fn read_frame(data_dir: &std::path::Path, name: &str) -> Result<DataFrame, FigureError> {
+    let p = data_dir.join(format!("{name}.parquet"));
+    Ok(if p.exists() { crate::results::read_parquet(&p)?.0 } else { DataFrame::empty() })
+}
+
+/// Saves each non-empty frame as `<data_dir>/<name>.parquet` with `prov`; `files` gets them.
+fn save_frames<'a>(
+    data_dir: &std::path::Path,
+    frames: impl IntoIterator<Item = (&'a mut DataFrame, &'a str)>,
+    prov: &serde_json::Value,
+    files: &mut Vec<PathBuf>,
+) -> Result<(), FigureError> {
+    for (df, name) in frames {
+        if df.height() > 0 {
+            let p = data_dir.join(format!("{name}.parquet"));
+            write_parquet(df, &p, prov)?;
+            files.push(p);
+        }
+    }
+    Ok(())
+}
+
 impl RlhfFrames {
     /// Builds (and saves) or loads the frames; `files` gets what was written.
     pub fn load(out: &Outputs, files: &mut Vec<PathBuf>) -> Result<Self, FigureError> {
         let runs = rlhf::rlhf_runs(&out.data_dir.join("rlhf"))?;
-        let names = ["rlhf_curves", "rlhf_stages", "rlhf_pairs"];
-        let paths: Vec<PathBuf> = names.iter().map(|n| out.data_dir.join(format!("{n}.parquet"))).collect();
         if runs.is_empty() {
-            let read = |p: &PathBuf| -> Result<DataFrame, FigureError> {
-                Ok(if p.exists() { crate::results::read_parquet(p)?.0 } else { DataFrame::empty() })
-            };
-            return Ok(RlhfFrames {
-                curves: read(&paths[0])?,
-                stages: read(&paths[1])?,
-                pairs: read(&paths[2])?,
-            });
+            return Self::read(&out.data_dir);
         }
         let mut frames = RlhfFrames {
             curves: rlhf::rlhf_curves_frame(&runs)?,
@@ -148,27 +164,24 @@ impl RlhfFrames {
             pairs: rlhf::rlhf_pairs_frame(&runs)?,
         };
         let dirs: Vec<String> = runs.iter().map(|r| format!("{}/{}", r.set, r.dir.display())).collect();
-        let prov = provenance("rlhf frames", &dirs);
-        for (df, p) in [&mut frames.curves, &mut frames.stages, &mut frames.pairs].into_iter().zip(&paths) {
-            if df.height() > 0 {
-                write_parquet(df, p, &prov)?;
-                files.push(p.clone());
-            }
-        }
+        let dfs = [&mut frames.curves, &mut frames.stages, &mut frames.pairs];
+        save_frames(
+            &out.data_dir,
+            dfs.into_iter().zip(RLHF_FRAMES),
+            &provenance("rlhf frames", &dirs),
+            files,
+        )?;
         Ok(frames)
     }
 
     /// Reads the frames saved under `data_dir` by the main command (for notebooks: nothing is
     /// written); a frame that was never saved is empty.
     pub fn read(data_dir: impl AsRef<std::path::Path>) -> Result<Self, FigureError> {
-        let read = |n: &str| -> Result<DataFrame, FigureError> {
-            let p = data_dir.as_ref().join(format!("{n}.parquet"));
-            Ok(if p.exists() { crate::results::read_parquet(&p)?.0 } else { DataFrame::empty() })
-        };
+        let d = data_dir.as_ref();
         Ok(RlhfFrames {
-            curves: read("rlhf_curves")?,
-            stages: read("rlhf_stages")?,
-            pairs: read("rlhf_pairs")?,
+            curves: read_frame(d, RLHF_FRAMES[0])?,
+            stages: read_frame(d, RLHF_FRAMES[1])?,
+            pairs: read_frame(d, RLHF_FRAMES[2])?,
         })
     }
 }
@@ -185,13 +198,22 @@ fn write_table(
     md: &str,
     frame: Option<(&mut DataFrame, PathBuf, serde_json::Value)>,
 ) -> Result<Outcome, FigureError> {
+    Ok(Outcome::Wrote(FigureReport { name, files: table_files(md_path, md, frame)? }))
+}
+
+/// Writes a markdown table and, when given, its frame; returns the paths written.
+fn table_files(
+    md_path: PathBuf,
+    md: &str,
+    frame: Option<(&mut DataFrame, PathBuf, serde_json::Value)>,
+) -> Result<Vec<PathBuf>, FigureError> {
     crate::results::write_atomic(&md_path, md.as_bytes())?;
     let mut files = vec![md_path];
     if let Some((df, path, prov)) = frame {
         write_parquet(df, &path, &prov)?;
         files.push(path);
     }
-    Ok(Outcome::Wrote(FigureReport { name, files }))
+    Ok(files)
 }
 
 fn missing_runs(set: &str, what: &str) -> String {
@@ -424,29 +446,24 @@ impl LangFrames {
         };
         let mut frames = LangFrames { runs: lang::lang_runs_frame(&evals, &pairs)?, evals, pairs, cases };
         let names: Vec<String> = runs.iter().map(|r| r.dir.display().to_string()).collect();
-        let prov = provenance("language frames", &names);
         let dfs = [&mut frames.runs, &mut frames.evals, &mut frames.pairs, &mut frames.cases];
-        for (df, n) in dfs.into_iter().zip(LANG_FRAMES) {
-            if df.height() > 0 {
-                let p = out.data_dir.join(format!("{n}.parquet"));
-                write_parquet(df, &p, &prov)?;
-                files.push(p);
-            }
-        }
+        save_frames(
+            &out.data_dir,
+            dfs.into_iter().zip(LANG_FRAMES),
+            &provenance("language frames", &names),
+            files,
+        )?;
         Ok(frames)
     }
 
     /// Reads the frames saved under `data_dir` (nothing is written); a frame never saved is empty.
     pub fn read(data_dir: impl AsRef<std::path::Path>) -> Result<Self, FigureError> {
-        let read = |n: &str| -> Result<DataFrame, FigureError> {
-            let p = data_dir.as_ref().join(format!("{n}.parquet"));
-            Ok(if p.exists() { crate::results::read_parquet(&p)?.0 } else { DataFrame::empty() })
-        };
+        let d = data_dir.as_ref();
         Ok(LangFrames {
-            runs: read(LANG_FRAMES[0])?,
-            evals: read(LANG_FRAMES[1])?,
-            pairs: read(LANG_FRAMES[2])?,
-            cases: read(LANG_FRAMES[3])?,
+            runs: read_frame(d, LANG_FRAMES[0])?,
+            evals: read_frame(d, LANG_FRAMES[1])?,
+            pairs: read_frame(d, LANG_FRAMES[2])?,
+            cases: read_frame(d, LANG_FRAMES[3])?,
         })
     }
 }
@@ -476,14 +493,20 @@ pub fn figure3(out: &Outputs, l: &LangFrames) -> Result<Outcome, FigureError> {
     };
     let mut files = render_png_svg(&out.figure_dir.join("fig3_criteria_language"), (980, 460), &plot)?;
     let md = format!(
-        "Selection criteria over the seed-0 runs of `data/lang/runs/` (DPO over β, Ada-DPO over ρ0 at β = 0.1): the run with the best win rate against SFT and its accuracy, and the run with the best held-out accuracy and its win rate.\n\n{}",
+        "Selection criteria over the seed-0 runs of `data/lang/runs/` (DPO over β, Ada-DPO over ρ0 at \
+         β = 0.1): the run with the best win rate against SFT and its accuracy, and the run with the best \
+         held-out accuracy and its win rate.\n\n{}",
         lang::lang_criteria_markdown(&frame)?
     );
-    let md_path = out.figure_dir.join("table_criteria_language.md");
-    crate::results::write_atomic(&md_path, md.as_bytes())?;
-    let pq = out.data_dir.join("table_criteria_language.parquet");
-    write_parquet(&mut frame, &pq, &provenance("language criteria", &"seed 0"))?;
-    files.extend([md_path, pq]);
+    files.extend(table_files(
+        out.figure_dir.join("table_criteria_language.md"),
+        &md,
+        Some((
+            &mut frame,
+            out.data_dir.join("table_criteria_language.parquet"),
+            provenance("language criteria", &"seed 0"),
+        )),
+    )?);
     Ok(Outcome::Wrote(FigureReport { name, files }))
 }
 
@@ -509,12 +532,12 @@ pub fn figure6(out: &Outputs, l: &LangFrames) -> Result<Outcome, FigureError> {
         return Ok(lang_missing(name, "the seed-0 runs ada-dpo-s0 and dpo-s0"));
     }
     let md = format!(
-        "Training pairs of `ada-dpo-s0` with the largest and smallest τ (at each pair's last step), with the implicit reward margin βh of the final policy under Ada-DPO and under DPO (`dpo-s0`, same split).\n\n{}",
+        "Training pairs of `ada-dpo-s0` with the largest and smallest τ (at each pair's last step), with \
+         the implicit reward margin βh of the final policy under Ada-DPO and under DPO (`dpo-s0`, same \
+         split).\n\n{}",
         lang::lang_cases_markdown(&l.cases)?
     );
-    let path = out.figure_dir.join("fig6_case_study_language.md");
-    crate::results::write_atomic(&path, md.as_bytes())?;
-    Ok(Outcome::Wrote(FigureReport { name, files: vec![path] }))
+    write_table(name, out.figure_dir.join("fig6_case_study_language.md"), &md, None)
 }
 
 /// Figure 8 (right): Ada-DPO's win rate against ρ0.
@@ -537,7 +560,10 @@ pub fn lang_methods_table(out: &Outputs, l: &LangFrames) -> Result<Outcome, Figu
     }
     let mut frame = lang::lang_methods_table_frame(&l.runs)?;
     let md = format!(
-        "The DPO family on the synthetic summarisation task (`data/lang/runs/`, default config: β = 0.1, τ0 = 0.1, ρ0 = 0.1, 5 Newton steps). Held-out accuracy: share of the 400 held-out pairs with implicit reward margin > 0; win rate: one sampled response per held-out prompt against the SFT model's, judged by the gold reward, ties as ½. Mean ± s.e. over seeds.\n\n{}",
+        "The DPO family on the synthetic summarisation task (`data/lang/runs/`, default config: β = 0.1, \
+         τ0 = 0.1, ρ0 = 0.1, 5 Newton steps). Held-out accuracy: share of the 400 held-out pairs with \
+         implicit reward margin > 0; win rate: one sampled response per held-out prompt against the SFT \
+         model's, judged by the gold reward, ties as ½. Mean ± s.e. over seeds.\n\n{}",
         lang::lang_methods_table_markdown(&frame)?
     );
     write_table(

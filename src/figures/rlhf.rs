@@ -15,7 +15,7 @@ use plotters::prelude::*;
 use polars::prelude::*;
 
 use super::style::{FAMILY, Plot, method_colour, method_label};
-use crate::results::{ResultsError, num_column, read_parquet, run_dirs, str_column};
+use crate::results::{ResultsError, num_column, num_columns, read_parquet, run_dirs, str_column};
 use crate::rlhf::RlhfConfig;
 
 /// EMA weight of the newest point in the paper's smoothed curves.
@@ -821,17 +821,17 @@ pub fn runs_table_markdown(f: &DataFrame) -> PolarsResult<String> {
     );
     let (env, method) = (str_column(f, "env")?, str_column(f, "method")?);
     let (seeds, rho) = (num_column(f, "seeds")?, num_column(f, "rho0")?);
-    let cols: Vec<Vec<f64>> = [
-        "final_return",
-        "final_return_se",
-        "best_ema_return",
-        "test_accuracy",
-        "last_tau_mean",
-        "last_tau_at_max",
-    ]
-    .iter()
-    .map(|c| num_column(f, c))
-    .collect::<PolarsResult<_>>()?;
+    let cols: Vec<Vec<f64>> = num_columns(
+        f,
+        &[
+            "final_return",
+            "final_return_se",
+            "best_ema_return",
+            "test_accuracy",
+            "last_tau_mean",
+            "last_tau_at_max",
+        ],
+    )?;
     for i in 0..f.height() {
         let (tau, at_max) = (cols[4][i], cols[5][i]);
         out.push_str(&format!(

@@ -68,11 +68,12 @@ pub struct Batch {
     pub mask: Vec<bool>,
 }
 
-/// Pads `seqs` to a common length.
-pub fn batch(seqs: &[Encoded]) -> Batch {
-    let len = seqs.iter().map(|s| s.inputs.len()).max().unwrap_or(0);
+/// Pads `seqs` (owned or borrowed) to a common length.
+pub fn batch<E: std::borrow::Borrow<Encoded>>(seqs: &[E]) -> Batch {
+    let len = seqs.iter().map(|s| s.borrow().inputs.len()).max().unwrap_or(0);
     let mut b = Batch { rows: seqs.len(), len, inputs: vec![], targets: vec![], mask: vec![] };
     for s in seqs {
+        let s = s.borrow();
         let pad = len - s.inputs.len();
         b.inputs.extend(s.inputs.iter().copied().chain(std::iter::repeat_n(PAD, pad)));
         b.targets.extend(s.targets.iter().copied().chain(std::iter::repeat_n(PAD, pad)));

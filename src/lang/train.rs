@@ -314,8 +314,7 @@ pub fn device(name: &str) -> Result<Device, LangError> {
 
 /// Summed response log-probabilities of `seqs` on `device` (tracked when the model is).
 pub fn logprobs(model: &Lm, seqs: &[&Encoded], device: &Device) -> Tensor<1> {
-    let owned: Vec<Encoded> = seqs.iter().map(|&s| s.clone()).collect();
-    model.sequence_logprob(&batch(&owned), device)
+    model.sequence_logprob(&batch(seqs), device)
 }
 
 /// [`logprobs`] on the host in chunks of `chunk`, for a frozen model.
@@ -347,8 +346,8 @@ pub fn sft(
     let mut log = Vec::with_capacity(config.sft.steps);
     let n = data.train.len();
     for step in 1..=config.sft.steps {
-        let seqs: Vec<Encoded> =
-            (0..config.sft.batch_size).map(|_| data.train[rng.below(n)].chosen.clone()).collect();
+        let seqs: Vec<&Encoded> =
+            (0..config.sft.batch_size).map(|_| &data.train[rng.below(n)].chosen).collect();
         let b = batch(&seqs);
         let tokens_in_mask = b.mask.iter().filter(|&&m| m).count().max(1) as f64;
         let loss = model.sequence_logprob(&b, device).sum().neg().div_scalar(tokens_in_mask);
@@ -599,6 +598,27 @@ fn epoch_order(seed: u64, epoch: usize, n: usize) -> Vec<usize> {
     order
 }
 
+/// Summed response log-probabilities of every pair's chosen (or rejected) side, frozen model.
+fn side_logprobs(model: &Lm, set: &[EncodedPair], chosen: bool, device: &Device) -> Vec<f64> {
+    let seqs: Vec<&Encoded> = set.iter().map(|p| if chosen { &p.chosen } else { &p.rejected }).collect();
+    host_logprobs(model, &seqs, 64, device)
+}
+
+/// The frozen `policy`'s log-probabilities of `set` (chosen, rejected) and its implicit reward
+/// margins `βh` against the reference's `ref_c`, `ref_r`.
+fn margins(
+    policy: &Lm,
+    set: &[EncodedPair],
+    ref_c: &[f64],
+    ref_r: &[f64],
+    beta: f64,
+    device: &Device,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let (pc, pr) = (side_logprobs(policy, set, true, device), side_logprobs(policy, set, false, device));
+    let m = (0..set.len()).map(|i| beta * ((pc[i] - ref_c[i]) - (pr[i] - ref_r[i]))).collect();
+    (pc, pr, m)
+}
+
 /// Held-out accuracy and mean margin of `policy` (frozen), and the per-pair margins and τ.
 fn held_out(
     policy: &Lm,
@@ -608,12 +628,8 @@ fn held_out(
     ref_r: &[f64],
     device: &Device,
 ) -> (f64, f64, Vec<f64>, Vec<f64>) {
-    let pc = host_logprobs(policy, &test.iter().map(|p| &p.chosen).collect::<Vec<_>>(), 64, device);
-    let pr = host_logprobs(policy, &test.iter().map(|p| &p.rejected).collect::<Vec<_>>(), 64, device);
+    let (pc, pr, margins) = margins(policy, test, ref_c, ref_r, loss.config().beta, device);
     let (_, m) = loss.forward_host(&pc, &pr, ref_c, ref_r);
-    let beta = loss.config().beta;
-    let margins: Vec<f64> =
-        (0..test.len()).map(|i| beta * ((pc[i] - ref_c[i]) - (pr[i] - ref_r[i]))).collect();
     let n = margins.len().max(1) as f64;
     let acc = margins.iter().filter(|&&x| x > 0.0).count() as f64 / n;
     (acc, margins.iter().sum::<f64>() / n, margins, m.tau)
@@ -665,12 +681,10 @@ pub fn run(
     let (sft_model, sft_log) = reference(config, &data, cache, device, &mut progress)?;
     let reference = sft_model.valid();
     let plain = device.clone().without_autodiff();
-    let sides = |set: &[EncodedPair], chosen: bool| -> Vec<f64> {
-        let seqs: Vec<&Encoded> = set.iter().map(|p| if chosen { &p.chosen } else { &p.rejected }).collect();
-        host_logprobs(&reference, &seqs, 64, &plain)
+    let sides = |set: &[EncodedPair]| {
+        (side_logprobs(&reference, set, true, &plain), side_logprobs(&reference, set, false, &plain))
     };
-    let (ref_c, ref_r) = (sides(&data.train, true), sides(&data.train, false));
-    let (test_c, test_r) = (sides(&data.test, true), sides(&data.test, false));
+    let ((ref_c, ref_r), (test_c, test_r)) = (sides(&data.train), sides(&data.test));
 
     let n = data.train.len();
     let bs = config.train.batch_size.min(n.max(1));
@@ -772,30 +786,28 @@ pub fn run(
             )?;
         }
     }
-    let (e, margins, tau, samples) = evaluate(&policy, state.step, true);
+    let (e, test_margins, test_tau, samples) = evaluate(&policy, state.step, true);
     progress(Progress::Eval(&e));
     state.evals.push(e);
     if let Some(d) = dir {
         save_model(&policy, &d.join("model.bpk"))?;
     }
     // Train pairs: margins under the final policy, τ at their last step.
-    let frozen = policy.valid();
-    let beta = config.loss.beta;
-    let tc = host_logprobs(&frozen, &data.train.iter().map(|p| &p.chosen).collect::<Vec<_>>(), 64, &plain);
-    let tr = host_logprobs(&frozen, &data.train.iter().map(|p| &p.rejected).collect::<Vec<_>>(), 64, &plain);
+    let (_, _, train_margins) =
+        margins(&policy.valid(), &data.train, &ref_c, &ref_r, config.loss.beta, &plain);
     let mut pairs: Vec<PairOutcome> = (0..n)
         .map(|i| PairOutcome {
             index: data.train[i].index,
             test: false,
-            margin: beta * ((tc[i] - ref_c[i]) - (tr[i] - ref_r[i])),
+            margin: train_margins[i],
             tau: state.train_tau[i].unwrap_or(f64::NAN),
         })
         .collect();
     pairs.extend(data.test.iter().enumerate().map(|(i, p)| PairOutcome {
         index: p.index,
         test: true,
-        margin: margins[i],
-        tau: tau[i],
+        margin: test_margins[i],
+        tau: test_tau[i],
     }));
     let samples = prompts.into_iter().zip(samples).zip(sft_samples).map(|((p, a), b)| (p, a, b)).collect();
     Ok(LangResult {
