@@ -38,6 +38,12 @@ pub enum Command {
     Tau(TauArgs),
     /// Run a locomotion environment under a fixed policy and report returns, reward terms and speed.
     Env(EnvArgs),
+    /// Measure the robots against PyBullet 3.2.7's recorded rollouts (tests/fixtures, written by
+    /// benches/pybullet/reference.py): the parity table, figure and frame.
+    Parity(ParityArgs),
+    /// Serve one environment over standard input/output, a line per call, so another learner
+    /// (e.g. Stable-Baselines3 through benches/pybullet/sb3_pybullet.py) can train on it.
+    EnvServer(EnvServerArgs),
     /// Learnability check: random search over linear policies on the true reward, against the
     /// zero-torque and random-action baselines.
     Learnability(LearnabilityArgs),
@@ -963,21 +969,128 @@ pub fn run_learnability(args: &LearnabilityArgs) -> Result<(), String> {
     Ok(())
 }
 
+/// Options of `adapref parity`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ParityArgs {
+    /// Folder of the PyBullet reference (`pybullet_<env>_rollouts.json`, `actions_<env>.csv`).
+    #[arg(long, default_value = "tests/fixtures")]
+    pub fixtures: PathBuf,
+    /// Tasks to measure (default: all three).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub envs: Vec<crate::envs::EnvName>,
+    /// Folder for the frame (`parity_pybullet.parquet`).
+    #[arg(long, default_value = "data")]
+    pub data_dir: PathBuf,
+    /// Folder for the figure and the table.
+    #[arg(long, default_value = "figures")]
+    pub figure_dir: PathBuf,
+    /// Folder of the side-by-side learning runs (`adapref-<env>-s<seed>/` from `adapref ppo`,
+    /// `sb3-pybullet-<env>-s<seed>.json` from `benches/pybullet/sb3_pybullet.py`); drawn when it
+    /// exists.
+    #[arg(long, default_value = "data/parity_learning")]
+    pub learning: PathBuf,
+}
+
+/// Runs `adapref parity`: measures every task against its reference and writes the table,
+/// figure and frame; prints the table.
+pub fn run_parity(args: &ParityArgs, out: &mut impl Write) -> Result<(), String> {
+    let envs = if args.envs.is_empty() { crate::envs::EnvName::ALL.to_vec() } else { args.envs.clone() };
+    let mut all = vec![];
+    for env in envs {
+        eprintln!("measuring {} against PyBullet ...", env.as_str());
+        let (reference, actions) =
+            crate::envs::parity::load_reference(&args.fixtures, env).map_err(|e| e.to_string())?;
+        all.push(crate::envs::parity::measure(env, &reference, &actions));
+    }
+    let outputs =
+        crate::figures::Outputs { data_dir: args.data_dir.clone(), figure_dir: args.figure_dir.clone() };
+    let mut files = crate::figures::parity::write_parity(&outputs, &all).map_err(|e| e.to_string())?.files;
+    if args.learning.is_dir() {
+        let learning =
+            crate::figures::parity::write_learning(&outputs, &args.learning).map_err(|e| e.to_string())?;
+        files.extend(learning.files);
+    }
+    for f in &files {
+        eprintln!("wrote {}", f.display());
+    }
+    out.write_all(crate::figures::parity::parity_table(&all).as_bytes())
+        .map_err(|e| format!("writing output: {e}"))
+}
+
+/// Options of `adapref env-server`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct EnvServerArgs {
+    /// Task.
+    #[arg(long, value_enum)]
+    pub name: crate::envs::EnvName,
+}
+
+/// Runs `adapref env-server`: reads `reset [SEED]` or `step A1 A2 …` lines and answers each with
+/// one line: the observation after a reset; `REWARD TERMINATED TRUNCATED OBS…` after a step
+/// (flags 0/1, floats in full precision). An empty line or end of input stops it.
+pub fn run_env_server(
+    args: &EnvServerArgs,
+    input: impl std::io::BufRead,
+    out: &mut impl Write,
+) -> Result<(), String> {
+    use crate::envs::Env;
+    let mut env = crate::envs::make(args.name);
+    let io = |e: std::io::Error| format!("env-server: {e}");
+    let join = |v: &[f64]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" ");
+    for line in input.lines() {
+        let line = line.map_err(io)?;
+        let mut words = line.split_whitespace();
+        let reply = match words.next() {
+            None => break,
+            Some("reset") => {
+                let seed = match words.next() {
+                    Some(w) => Some(
+                        w.parse::<u64>().map_err(|_| format!("env-server: seed {w:?} is not an integer"))?,
+                    ),
+                    None => None,
+                };
+                join(&env.reset(seed))
+            }
+            Some("step") => {
+                let a = words
+                    .map(|w| {
+                        w.parse::<f64>()
+                            .map_err(|_| format!("env-server: action value {w:?} is not a number"))
+                    })
+                    .collect::<Result<Vec<f64>, _>>()?;
+                let s = env.step(&a).map_err(|e| format!("env-server: {e}"))?;
+                format!("{} {} {} {}", s.reward, u8::from(s.terminated), u8::from(s.truncated), join(&s.obs))
+            }
+            Some(other) => {
+                return Err(format!("env-server: unknown command {other:?}; expected reset or step"));
+            }
+        };
+        writeln!(out, "{reply}").and_then(|()| out.flush()).map_err(io)?;
+    }
+    Ok(())
+}
+
 /// Options of `adapref env`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct EnvArgs {
     /// Task.
     #[arg(long, value_enum)]
     pub name: crate::envs::EnvName,
-    /// Environment steps to run (episodes reset automatically).
-    #[arg(long, default_value_t = 10_000)]
-    pub steps: usize,
+    /// Environment steps to run (episodes reset automatically) [default: 10000, or every row of
+    /// `--actions`].
+    #[arg(long)]
+    pub steps: Option<usize>,
     /// Seed of the reset noise and of the random policy.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Policy: uniform random actions or zero torque.
     #[arg(long, value_enum, default_value = "random")]
     pub policy: crate::envs::CheckPolicy,
+    /// Replay this action file instead of a policy: CSV, one row of act_dim values per step,
+    /// continuing across resets (the same file runs on PyBullet with
+    /// `benches/pybullet/reference.py`). Runs every row unless `--steps` asks for fewer.
+    #[arg(long, conflicts_with = "policy")]
+    pub actions: Option<PathBuf>,
     /// Output: a readable summary or one JSON object.
     #[arg(long, value_enum, default_value = "table")]
     pub format: EnvFormat,
@@ -1008,7 +1121,27 @@ pub fn run_env(args: &EnvArgs, out: &mut impl Write) -> Result<(), String> {
             crate::envs::render_gif(&mut env, args.seed, 400, 4, policy, path).map_err(|e| e.to_string())?;
         eprintln!("wrote {} frames to {}", frames, path.display());
     }
-    let r = crate::envs::run_policy(args.name, args.steps, args.seed, args.policy);
+    let r = match &args.actions {
+        Some(path) => {
+            let text =
+                std::fs::read_to_string(path).map_err(|e| format!("reading {}: {e}", path.display()))?;
+            let mut rows =
+                crate::envs::parse_actions(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+            if let Some(n) = args.steps {
+                if n > rows.len() {
+                    return Err(format!(
+                        "--steps {n} asks for more steps than {} holds ({} rows)",
+                        path.display(),
+                        rows.len()
+                    ));
+                }
+                rows.truncate(n);
+            }
+            crate::envs::run_actions(args.name, &rows, args.seed)
+                .map_err(|e| format!("{}: {e}", path.display()))?
+        }
+        None => crate::envs::run_policy(args.name, args.steps.unwrap_or(10_000), args.seed, args.policy),
+    };
     let text = match args.format {
         EnvFormat::Json => serde_json::to_string(&r).expect("report serialises") + "\n",
         EnvFormat::Table => {
@@ -1279,6 +1412,8 @@ pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         Command::Report(a) => run_report(&a),
         Command::Tau(a) => run_tau(&a, std::io::stdin().lock(), &mut std::io::stdout().lock()),
         Command::Env(a) => run_env(&a, &mut std::io::stdout().lock()),
+        Command::Parity(a) => run_parity(&a, &mut std::io::stdout().lock()),
+        Command::EnvServer(a) => run_env_server(&a, std::io::stdin().lock(), &mut std::io::stdout().lock()),
         Command::Learnability(a) => run_learnability(&a),
         Command::Ppo(a) => run_ppo(&a),
         Command::Rlhf(a) => run_rlhf(&a),

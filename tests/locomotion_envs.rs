@@ -52,22 +52,16 @@ fn zero_torque_hopper_falls_and_terminates_in_its_first_episode() {
     assert!(steps < 200, "terminated after {steps} steps");
 }
 
-/// Reported in the closing note: the Ant's resting torso height with zero torque.
+/// PyBullet's Ant with zero torque: the reset leaves its ankles below their 30° stops, the
+/// stops do not pull them in, the legs give way and the torso lands (z 0.25) at step 19–20.
 #[test]
-fn zero_torque_ant_settles_on_its_legs() {
-    let mut env = make(EnvName::Ant);
-    let z0 = 0.75;
-    env.reset(Some(0));
-    let mut heights = vec![];
-    for _ in 0..MAX_EPISODE_STEPS {
-        let s = env.step(&[0.0; 8]).unwrap();
-        assert!(!s.terminated, "the ant must not collapse");
-        heights.push(s.obs[0] + z0);
+fn zero_torque_ant_falls_flat_and_ends_at_step_20_as_in_pybullet() {
+    for seed in 0..5 {
+        let mut env = make(EnvName::Ant);
+        env.reset(Some(seed));
+        let end = (1..=MAX_EPISODE_STEPS).find(|_| env.step(&[0.0; 8]).unwrap().terminated);
+        assert!(matches!(end, Some(18..=22)), "seed {seed}: ended at {end:?}");
     }
-    let last = &heights[900..];
-    let (lo, hi) = last.iter().fold((f64::MAX, f64::MIN), |(a, b), &z| (a.min(z), b.max(z)));
-    println!("ant resting torso height {lo:.4}..{hi:.4} m");
-    assert!(lo > 0.35 && hi < 0.75 && hi - lo < 1e-3, "settled between {lo} and {hi}");
 }
 
 #[test]
@@ -77,19 +71,23 @@ fn half_cheetah_never_terminates() {
     assert!(r.episode_lengths.iter().all(|&l| l == MAX_EPISODE_STEPS));
 }
 
-/// 100k random-action steps per task: every value finite, and every joint within its range
-/// up to the overshoot of a joint driven into its stop: beyond the range by less than 0.5 rad
-/// ever and by more than 0.05 rad in less than `share` of joint-steps. Counted after the
-/// first 30 steps of an episode (PyBullet's reset puts some Ant and cheetah joints outside
-/// their ranges, and the limits pull them in). Measured at the default physics: HalfCheetah
-/// 2.4% of joint-steps beyond 0.05 rad (max 0.46 rad), Ant 0.39% (max 0.26), Hopper 0%
-/// (max 0.035); with 8 substeps: 0.46%, 0.006%, 0%.
+/// 100k random-action steps per task: every value finite, and no joint pushed further out of
+/// its range than it was at reset (PyBullet's stops hold a joint where it is; see
+/// `Locomotion::hold_limits`) by more than the overshoot of a joint driven into its stop: less
+/// than 0.5 rad ever, and by more than 0.05 rad in less than `share` of joint-steps, counted
+/// after the first 30 steps of an episode. Measured at the default physics: HalfCheetah 0.86% of
+/// joint-steps beyond 0.05 rad (max 0.32 rad), Ant 0.001% (max 0.10), Hopper 0.21% (max 0.07);
+/// with 8 substeps: 0.07%, 0%, 0%.
 fn check_limits(physics: Physics, share_max: [f64; 3]) {
     for (name, share_max) in EnvName::ALL.into_iter().zip(share_max) {
         let mut env = Locomotion::with_physics(name.robot(), physics);
         let limits: Vec<[f64; 2]> = env.robot().hinges().map(|(_, h)| h.range).collect();
         let mut rng = Rng::new(3);
         env.reset(Some(3));
+        let held = |env: &Locomotion| -> Vec<[f64; 2]> {
+            env.joint_state().iter().zip(&limits).map(|((q, _), r)| [r[0].min(*q), r[1].max(*q)]).collect()
+        };
+        let mut start = held(&env);
         let mut worst = vec![0.0f64; limits.len()];
         let (mut counted, mut beyond) = (0usize, 0usize);
         for _ in 0..100_000 {
@@ -97,7 +95,7 @@ fn check_limits(physics: Physics, share_max: [f64; 3]) {
             let s = env.step(&a).unwrap();
             assert!(s.obs.iter().all(|x| x.is_finite()) && s.reward.is_finite(), "{name:?}: {s:?}");
             if env.elapsed() > 30 {
-                for (((q, qd), r), w) in env.joint_state().into_iter().zip(&limits).zip(&mut worst) {
+                for (((q, qd), r), w) in env.joint_state().into_iter().zip(&start).zip(&mut worst) {
                     assert!(q.is_finite() && qd.is_finite());
                     let v = (r[0] - q).max(q - r[1]);
                     *w = w.max(v);
@@ -107,6 +105,7 @@ fn check_limits(physics: Physics, share_max: [f64; 3]) {
             }
             if s.terminated || s.truncated {
                 env.reset(None);
+                start = held(&env);
             }
         }
         let share = beyond as f64 / counted as f64;
@@ -122,7 +121,7 @@ fn check_limits(physics: Physics, share_max: [f64; 3]) {
 
 #[test]
 fn random_actions_keep_values_finite_and_joints_within_limits() {
-    check_limits(Physics::default(), [0.03, 0.006, 0.001]);
+    check_limits(Physics::default(), [0.03, 0.006, 0.004]);
 }
 
 #[test]
@@ -130,26 +129,17 @@ fn finer_substeps_hold_the_cheetahs_limits_tighter() {
     check_limits(Physics { substeps: 8, solver_iterations: 4 }, [0.006, 0.0005, 0.001]);
 }
 
-/// From a state where every joint is inside its range (reached with zero torque), one step of
-/// +1 on joint j moves that joint further in the positive direction than a zero-torque step.
+/// From a state where every joint sits mid-range (`reset_to`), one step of +1 on joint j moves
+/// that joint further in the positive direction than a zero-torque step.
 #[test]
 fn positive_torque_accelerates_its_joint_positively() {
     for name in EnvName::ALL {
         let n = make(name).spec().act_dim;
-        let limits: Vec<[f64; 2]> = make(name).robot().hinges().map(|(_, h)| h.range).collect();
-        let inside = |env: &adapref::envs::Locomotion| {
-            env.joint_state().iter().zip(&limits).all(|((q, _), r)| *q > r[0] + 0.05 && *q < r[1] - 0.05)
-        };
-        let mut probe = make(name);
-        probe.reset(Some(5));
-        let settle = (0..300).find(|_| inside(&probe) || probe.step(&vec![0.0; n]).is_err());
-        let settle = settle.unwrap_or_else(|| panic!("{name:?}: joints never all inside their ranges"));
-        let speed_after = |j: Option<usize>| {
+        let mid: Vec<f64> =
+            make(name).robot().hinges().map(|(_, h)| 0.5 * (h.range[0] + h.range[1])).collect();
+        let angle_after = |j: Option<usize>| {
             let mut env = make(name);
-            env.reset(Some(5));
-            for _ in 0..settle {
-                env.step(&vec![0.0; n]).unwrap();
-            }
+            env.reset_to(&mid);
             let mut a = vec![0.0; n];
             if let Some(j) = j {
                 a[j] = 1.0;
@@ -157,9 +147,9 @@ fn positive_torque_accelerates_its_joint_positively() {
             env.step(&a).unwrap();
             env.joint_state()
         };
-        let base = speed_after(None);
+        let base = angle_after(None);
         for j in 0..n {
-            let pushed = speed_after(Some(j));
+            let pushed = angle_after(Some(j));
             assert!(
                 pushed[j].0 > base[j].0 + 1e-3,
                 "{name:?} joint {j}: angle {} vs {}",
@@ -170,14 +160,22 @@ fn positive_torque_accelerates_its_joint_positively() {
     }
 }
 
+/// Dragging every body at 2 m/s moves every part of `robot.parts` but the floor, which PyBullet
+/// counts in the mean: progress is 2 · (n − 1) / n, less Bullet's damping over one step.
 #[test]
-fn progress_equals_forward_velocity_when_dragged() {
+fn progress_is_the_parts_mean_velocity_when_dragged() {
     for name in EnvName::ALL {
         let mut env = make(name);
         env.reset(Some(0));
         env.set_root_velocity_x(2.0);
+        let n = env.robot().parts().len() as f64;
         let s = env.step(&vec![0.0; env.spec().act_dim]).unwrap();
-        assert!((s.terms.progress - 2.0).abs() < 0.15, "{name:?}: progress {}", s.terms.progress);
+        let expected = 2.0 * (n - 1.0) / n;
+        assert!(
+            (s.terms.progress - expected).abs() < 0.1,
+            "{name:?}: progress {} vs {expected}",
+            s.terms.progress
+        );
     }
 }
 
@@ -241,4 +239,19 @@ fn vec_env_auto_resets_and_keeps_the_terminal_observation() {
     }
     assert!(ended >= 3);
     assert!(venv.step(&vec![vec![0.0; 3]; 2]).is_err());
+}
+
+/// PyBullet ends an episode whose state is not finite; so do we, with a flag, and the values
+/// handed to the learner stay finite.
+#[test]
+fn a_non_finite_state_ends_the_episode_with_the_diverged_flag() {
+    let mut env = make(EnvName::Hopper);
+    env.reset(Some(0));
+    let s = env.step(&[0.0; 3]).unwrap();
+    assert!(!s.diverged);
+    env.set_root_velocity_x(f64::NAN);
+    let s = env.step(&[0.0; 3]).unwrap();
+    assert!(s.diverged && s.terminated && !s.truncated, "{s:?}");
+    assert!(s.obs.iter().all(|x| x.is_finite()) && s.reward.is_finite(), "{s:?}");
+    assert_eq!(env.step(&[0.0; 3]), Err(EnvError::EpisodeOver));
 }

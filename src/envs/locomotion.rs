@@ -5,7 +5,7 @@ use std::f64::consts::PI;
 
 use rapier3d::prelude::*;
 
-use super::robots::{AliveRule, Robot, Root, Shape};
+use super::robots::{AliveRule, FLOOR_FRICTION, Robot, Root, Shape};
 use super::{DT, Env, EnvError, EnvSpec, MAX_EPISODE_STEPS, OBS_CLIP, RewardTerms, Step};
 use crate::rng::Rng;
 
@@ -29,6 +29,15 @@ impl Default for Physics {
         Physics { substeps: 4, solver_iterations: 4 }
     }
 }
+/// btMultiBody's linear and angular damping coefficient k: a drag `m·v·(k + k·|v|)` on every
+/// link and `I·ω·(k + k·|ω|)` on its rotation (`btMultiBody.cpp`).
+pub const BULLET_DAMPING: f64 = 0.04;
+/// A foot touches the floor when its deepest contact point is within this distance, m. Bullet's
+/// `getContactPoints` reports manifold points up to its breaking threshold (0.02 m), so feet
+/// just above the floor count; 0.01 is the value that agrees best with PyBullet's flags over
+/// the replayed action file's first 50 steps (cheetah / Ant / Hopper: 78 / 90 / 82% of flags
+/// agree, against 75 / 76 / 73% at 0 and 78 / 92 / 73% at 0.02; `examples/parity_trace.rs`).
+const CONTACT_DISTANCE: f32 = 0.01;
 /// Distance of the walk target along x, m.
 const TARGET_X: f64 = 1000.0;
 /// Collision group of the floor.
@@ -44,6 +53,9 @@ fn v3(a: [f64; 3]) -> Vector {
 #[derive(Clone, Debug)]
 struct Actuator {
     joint: ImpulseJointHandle,
+    /// The limits rapier enforces now: the range, widened to the reset angle when that lies
+    /// outside it, narrowing as the joint moves in (see [`Locomotion::hold_limits`]).
+    held: [f64; 2],
     parent: RigidBodyHandle,
     child: RigidBodyHandle,
     /// Axis in the parent's frame.
@@ -51,6 +63,8 @@ struct Actuator {
     lo: f64,
     hi: f64,
     max_torque: f64,
+    /// Bullet's unnormalised-axis factor ([`Hinge::axis_length_sq`](super::robots::Hinge)).
+    axis_length_sq: f64,
 }
 
 /// Positions of a robot's shapes at one instant, for drawing.
@@ -65,6 +79,28 @@ pub struct Snapshot {
 /// One env step is one rapier step of `dt = 0.0165 s` split into [`Physics::substeps`],
 /// impulse hinges with limits, torques applied as equal and opposite pairs on the
 /// two bodies of each hinge, and a half-space floor.
+///
+/// What is PyBullet's (issue 12; `tests/pybullet_parity.rs` checks it against PyBullet 3.2.7):
+/// - masses, COMs and inertias set explicitly to `getDynamicsInfo`'s values (the colliders
+///   carry no mass);
+/// - friction combined by multiplying (links 0.8 or 1.5 × floor 0.8), as Bullet does;
+/// - Bullet's link damping [`BULLET_DAMPING`], as rapier damping coefficients `k(1 + |v|)`
+///   refreshed before every step;
+/// - `body_xyz` (and so the progress term) the mean over all of `robot.parts`, helper links
+///   and floor included ([`Robot::parts`](super::robots::Robot::parts));
+/// - the observation and the cheetah's alive check read the previous step's foot contacts;
+/// - joint limits that stop a joint without pulling it back: a joint reset outside its range
+///   (the noise puts the Ant's ankles and the Hopper's hips there) stays there until something
+///   moves it inward;
+/// - a non-finite state ends the episode (`Step::diverged`; rapier's quarantine of a body whose
+///   state went non-finite counts as one).
+/// - the Ant's ankles answer a motor torque as Bullet's unnormalised axis `(±1, 1, 0)` makes
+///   them: half the joint acceleration (the torque is divided by |axis|² = 2). Bullet's
+///   inconsistency goes further — the link's angular velocity is √2 times the rate its pose
+///   turns at, so loads from contacts also move the joint √2 times slower — which a consistent
+///   simulator cannot copy; only the motor side is matched.
+/// What is not: rapier detects contacts once per env step and solves them over the substeps
+/// (Bullet detects them every substep), and its soft constraints are not Bullet's.
 pub struct Locomotion {
     robot: Robot,
     physics: Physics,
@@ -73,6 +109,10 @@ pub struct Locomotion {
     bodies: Vec<RigidBodyHandle>,
     colliders: Vec<Vec<ColliderHandle>>,
     actuators: Vec<Actuator>,
+    /// `robot.parts` as (body, point in its frame); `None` is the floor at the origin.
+    parts: Vec<(Option<RigidBodyHandle>, Vector)>,
+    /// Joint angles read by the last `calc_state`, in action order.
+    angles: Vec<f64>,
     rng: Rng,
     elapsed: usize,
     over: bool,
@@ -108,6 +148,8 @@ impl Locomotion {
             bodies: vec![],
             colliders: vec![],
             actuators: vec![],
+            parts: vec![],
+            angles: vec![],
             rng: Rng::new(0),
             elapsed: 0,
             over: true,
@@ -140,7 +182,8 @@ impl Locomotion {
         let floor = world.insert_body(RigidBodyBuilder::fixed());
         world.insert_collider(
             ColliderBuilder::halfspace(rapier3d::na::Unit::new_unchecked(Vector::Z))
-                .friction(friction)
+                .friction(FLOOR_FRICTION as f32)
+                .friction_combine_rule(CoefficientCombineRule::Multiply)
                 .collision_groups(InteractionGroups::new(FLOOR, PARTS, InteractionTestMode::And)),
             Some(floor),
         );
@@ -161,7 +204,13 @@ impl Locomotion {
                 (None, _) => Pose::from_translation(v3(body.pos)),
             };
             poses.push(pose);
-            let mut rb = RigidBodyBuilder::dynamic().pose(pose).can_sleep(false);
+            let mprops = body
+                .inertial
+                .iter()
+                .map(|l| MassProperties::new(v3(l.com), l.mass as f32, v3(l.inertia)))
+                .fold(MassProperties::default(), |a, b| a + b);
+            let mut rb =
+                RigidBodyBuilder::dynamic().pose(pose).can_sleep(false).additional_mass_properties(mprops);
             if self.robot.root == Root::Planar && body.parent.is_none() {
                 rb = rb.enabled_translations(true, false, true).enabled_rotations(false, true, false);
             }
@@ -176,38 +225,48 @@ impl Locomotion {
                         ColliderBuilder::ball(radius as f32).translation(v3(center))
                     }
                 };
-                let builder = match body.mass {
-                    Some(m) => builder.mass((m / body.shapes.len() as f64) as f32),
-                    None => builder.density(1000.0),
-                };
-                hs.push(world.insert_collider(
-                    builder.friction(friction).collision_groups(InteractionGroups::new(
-                        PARTS,
-                        FLOOR,
-                        InteractionTestMode::And,
-                    )),
-                    Some(handle),
-                ));
+                hs.push(
+                    world.insert_collider(
+                        builder
+                            .density(0.0)
+                            .friction(friction)
+                            .friction_combine_rule(CoefficientCombineRule::Multiply)
+                            .collision_groups(InteractionGroups::new(PARTS, FLOOR, InteractionTestMode::And)),
+                        Some(handle),
+                    ),
+                );
             }
             if let (Some(p), Some(h)) = (body.parent, &body.hinge) {
+                let q0 = q[actuators.len()];
+                let held = [h.range[0].min(q0), h.range[1].max(q0)];
                 let joint = RevoluteJointBuilder::new(v3(h.axis))
                     .local_anchor1(v3(body.pos))
                     .local_anchor2(Vector::ZERO)
-                    .limits([h.range[0] as f32, h.range[1] as f32])
+                    .limits([held[0] as f32, held[1] as f32])
                     .contacts_enabled(false);
                 let jh = world.insert_impulse_joint(bodies[p], handle, joint);
                 actuators.push(Actuator {
                     joint: jh,
+                    held,
                     parent: bodies[p],
                     child: handle,
                     axis: v3(h.axis),
                     lo: h.range[0],
                     hi: h.range[1],
                     max_torque: h.max_torque,
+                    axis_length_sq: h.axis_length_sq,
                 });
             }
             bodies.push(handle);
             colliders.push(hs);
+        }
+        self.parts =
+            self.robot.parts().into_iter().map(|p| (p.body.map(|i| bodies[i]), v3(p.point))).collect();
+        // rapier folds the additional mass properties in at the next step; do it now so the
+        // body reports them (and its COM) from the start.
+        for &b in &bodies {
+            let PhysicsWorld { bodies: set, colliders: cs, .. } = &mut world;
+            set[b].recompute_mass_properties_from_colliders(cs);
         }
         self.world = world;
         self.bodies = bodies;
@@ -235,27 +294,34 @@ impl Locomotion {
             .collect()
     }
 
-    /// Floor contact (0/1) of each part in the robot's foot list.
+    /// Floor contact (0/1) of each part in the robot's foot list, as the last collision
+    /// detection found it. PyBullet reads them after `calc_state`, so the observation and the
+    /// cheetah's alive check of step t see the contacts of step t − 1 (none at reset).
     fn read_contacts(&mut self) {
         for (flag, &body) in self.feet_contact.iter_mut().zip(&self.robot.feet) {
             let touching = self.colliders[body].iter().any(|&c| {
-                self.world.narrow_phase.contact_pairs_with(c).any(|pair| pair.has_any_active_contact())
+                self.world.narrow_phase.contact_pairs_with(c).any(|pair| {
+                    pair.find_deepest_contact().is_some_and(|(_, contact)| contact.dist <= CONTACT_DISTANCE)
+                })
             });
             *flag = if touching { 1.0 } else { 0.0 };
         }
     }
 
-    /// Torso COM z, torso (roll, pitch, yaw), mean part COM (x, y), torso COM velocity.
+    /// Torso COM z, torso (roll, pitch, yaw), PyBullet's `body_xyz` (x, y): the mean over
+    /// [`Robot::parts`](super::robots::Robot::parts), and the torso COM velocity.
     fn base(&self) -> (f64, [f64; 3], [f64; 2], [f64; 3]) {
         let torso = &self.world.bodies[self.bodies[0]];
         let com = torso.center_of_mass();
         let (yaw, pitch, roll) = torso.rotation().to_euler(rapier3d::glamx::EulerRot::ZYX);
-        let n = self.bodies.len() as f64;
+        let n = self.parts.len() as f64;
         let (mut mx, mut my) = (0.0, 0.0);
-        for &b in &self.bodies {
-            let c = self.world.bodies[b].center_of_mass();
-            mx += c.x as f64 / n;
-            my += c.y as f64 / n;
+        for &(body, point) in &self.parts {
+            if let Some(b) = body {
+                let c = self.world.bodies[b].position() * point;
+                mx += c.x as f64 / n;
+                my += c.y as f64 / n;
+            }
         }
         let v = torso.linvel();
         (
@@ -269,7 +335,6 @@ impl Locomotion {
     /// PyBullet's `calc_state`: the clipped observation, the joints at their limits, the
     /// scaled joint speeds, torso z and pitch, and the distance to the target.
     fn calc_state(&mut self) -> State {
-        self.read_contacts();
         let (z, rpy, xy, v) = self.base();
         if self.initial_z.is_nan() {
             self.initial_z = z;
@@ -293,7 +358,9 @@ impl Locomotion {
         ]);
         let mut at_limit = 0usize;
         let mut speeds = Vec::with_capacity(self.actuators.len());
+        self.angles.clear();
         for (a, (q, qd)) in self.actuators.iter().zip(self.joint_state()) {
+            self.angles.push(q);
             let mid = 0.5 * (a.lo + a.hi);
             let scaled = 2.0 * (q - mid) / (a.hi - a.lo);
             at_limit += usize::from(scaled.abs() > 0.99);
@@ -301,10 +368,12 @@ impl Locomotion {
             obs.extend([scaled, 0.1 * qd]);
         }
         obs.extend(&self.feet_contact);
+        // PyBullet ends the episode on a non-finite state; the values handed on are made finite.
+        let finite = obs.iter().all(|x| x.is_finite()) && target_dist.is_finite();
         for x in &mut obs {
-            *x = x.clamp(-OBS_CLIP, OBS_CLIP);
+            *x = if x.is_finite() { x.clamp(-OBS_CLIP, OBS_CLIP) } else { 0.0 };
         }
-        State { obs, at_limit, speeds, z, pitch: rpy[1], target_dist }
+        State { obs, at_limit, speeds, z, pitch: rpy[1], target_dist, finite }
     }
 
     fn alive(&self, z: f64, pitch: f64) -> f64 {
@@ -347,6 +416,80 @@ impl Locomotion {
         }
     }
 
+    /// Starts an episode with the joints at angles `q` (action order), at rest, as PyBullet's
+    /// `resetJointState` does; the reset noise is not drawn. Used to replay PyBullet's own reset
+    /// states. Returns the first observation.
+    ///
+    /// # Panics
+    /// If `q` does not hold one angle per joint.
+    pub fn reset_to(&mut self, q: &[f64]) -> Vec<f64> {
+        assert_eq!(q.len(), self.spec.act_dim, "one angle per joint");
+        self.start_at(q)
+    }
+
+    fn start_at(&mut self, q: &[f64]) -> Vec<f64> {
+        self.build(q);
+        self.elapsed = 0;
+        self.over = false;
+        self.initial_z = f64::NAN;
+        self.feet_contact.iter_mut().for_each(|c| *c = 0.0);
+        let state = self.calc_state();
+        self.potential = -state.target_dist / DT;
+        state.obs
+    }
+
+    /// Bullet's joint limits are one-sided velocity stops with no pull back into the range: a
+    /// joint at angle q outside [lo, hi] cannot move further out, but nothing pushes it in
+    /// (measured: the Ant's ankles reset near 0°, below their 30° stop, and stay there through
+    /// the free fall). rapier's limits pull a joint back, so the limits it enforces are held at
+    /// [min(lo, q₀), max(hi, q₀)] from the reset angle q₀ and only ever narrow toward the range
+    /// as the joint moves in. Once inside they are the range itself, and a joint pressed against
+    /// it stops there, as in Bullet (widening them to follow a loaded joint's small overshoot
+    /// would let it creep out: the Ant's ankles then sink step by step until the torso lands).
+    fn hold_limits(&mut self) {
+        for (a, &q) in self.actuators.iter_mut().zip(&self.angles) {
+            let want = [a.held[0].max(a.lo.min(q)), a.held[1].min(a.hi.max(q))];
+            if want != a.held {
+                a.held = want;
+                if let Some(j) = self.world.impulse_joints.get_mut(a.joint, false) {
+                    j.data.set_limits(JointAxis::AngX, [want[0] as f32, want[1] as f32]);
+                }
+            }
+        }
+    }
+
+    /// The parts' positions (`robot.parts` order) in world coordinates.
+    pub fn part_positions(&self) -> Vec<[f64; 3]> {
+        self.parts
+            .iter()
+            .map(|&(body, point)| match body {
+                Some(b) => {
+                    let c = self.world.bodies[b].position() * point;
+                    [c.x as f64, c.y as f64, c.z as f64]
+                }
+                None => [0.0; 3],
+            })
+            .collect()
+    }
+
+    /// Mass, world centre of mass and principal inertia of each body, as rapier holds them.
+    pub fn mass_properties(&self) -> Vec<(f64, [f64; 3], [f64; 3])> {
+        self.bodies
+            .iter()
+            .map(|&b| {
+                let mp = self.world.bodies[b].mass_properties().local_mprops;
+                let c = self.world.bodies[b].center_of_mass();
+                let i = mp.principal_inertia();
+                (mp.mass() as f64, [c.x as f64, c.y as f64, c.z as f64], [i.x as f64, i.y as f64, i.z as f64])
+            })
+            .collect()
+    }
+
+    /// Torso centre-of-mass x, m (PyBullet's `body_real_xyz[0]`).
+    pub fn torso_x(&self) -> f64 {
+        self.world.bodies[self.bodies[0]].center_of_mass().x as f64
+    }
+
     /// Total mass of the robot, kg.
     pub fn total_mass(&self) -> f64 {
         self.bodies.iter().map(|&b| self.world.bodies[b].mass() as f64).sum()
@@ -360,6 +503,8 @@ struct State {
     z: f64,
     pitch: f64,
     target_dist: f64,
+    /// Every observed value (before clipping) and the distance were finite.
+    finite: bool,
 }
 
 impl Env for Locomotion {
@@ -372,17 +517,7 @@ impl Env for Locomotion {
             self.rng = Rng::new(s);
         }
         let q: Vec<f64> = (0..self.spec.act_dim).map(|_| self.rng.uniform_in(-0.1, 0.1)).collect();
-        self.build(&q);
-        // Contacts are known only after collision detection: run it once with no time passing.
-        self.world.integration_parameters.dt = 0.0;
-        self.world.step();
-        self.world.integration_parameters.dt = DT as f32;
-        self.elapsed = 0;
-        self.over = false;
-        self.initial_z = f64::NAN;
-        let state = self.calc_state();
-        self.potential = -state.target_dist / DT;
-        state.obs
+        self.start_at(&q)
     }
 
     fn step(&mut self, action: &[f64]) -> Result<Step, EnvError> {
@@ -399,11 +534,18 @@ impl Env for Locomotion {
         if self.over {
             return Err(EnvError::EpisodeOver);
         }
+        self.hold_limits();
         for &b in &self.bodies {
-            self.world.bodies[b].reset_torques(false);
+            let rb = &mut self.world.bodies[b];
+            rb.reset_torques(false);
+            let k = BULLET_DAMPING as f32;
+            let (v, w) = (rb.linvel().length(), rb.angvel().length());
+            rb.set_linear_damping(k * (1.0 + v));
+            rb.set_angular_damping(k * (1.0 + w));
         }
         for (a, &u) in self.actuators.iter().zip(action) {
-            let torque = (a.max_torque * u.clamp(-1.0, 1.0)) as f32;
+            // PyBullet's joint acceleration per unit torque is 1/|axis|² of ours (see Hinge).
+            let torque = (a.max_torque * u.clamp(-1.0, 1.0) / a.axis_length_sq) as f32;
             let axis = *self.world.bodies[a.parent].rotation() * a.axis;
             self.world.bodies[a.child].add_torque(axis * torque, true);
             self.world.bodies[a.parent].add_torque(axis * -torque, true);
@@ -412,8 +554,11 @@ impl Env for Locomotion {
         self.elapsed += 1;
         let state = self.calc_state();
         let alive = self.alive(state.z, state.pitch);
+        self.read_contacts();
         let old = self.potential;
-        self.potential = -state.target_dist / DT;
+        if state.finite {
+            self.potential = -state.target_dist / DT;
+        }
         let n = action.len() as f64;
         let electricity = -2.0 * action.iter().zip(&state.speeds).map(|(a, s)| (a * s).abs()).sum::<f64>()
             / n
@@ -424,9 +569,13 @@ impl Env for Locomotion {
             electricity,
             joints_at_limit: -0.1 * state.at_limit as f64,
         };
-        let terminated = self.robot.terminates && alive < 0.0;
+        // rapier catches a non-finite body state itself: it rolls the body back, disables it
+        // and reports it in its quarantine. Either way the state PyBullet would see is not finite.
+        let diverged = !state.finite || !self.world.quarantine().is_empty();
+        let terms = if diverged { RewardTerms { alive, ..RewardTerms::default() } } else { terms };
+        let terminated = (self.robot.terminates && alive < 0.0) || diverged;
         let truncated = !terminated && self.elapsed >= MAX_EPISODE_STEPS;
         self.over = terminated || truncated;
-        Ok(Step { obs: state.obs, reward: terms.total(), terms, terminated, truncated })
+        Ok(Step { obs: state.obs, reward: terms.total(), terms, terminated, truncated, diverged })
     }
 }

@@ -13,6 +13,7 @@
 //! ```
 
 mod locomotion;
+pub mod parity;
 mod random_search;
 mod render;
 pub mod robots;
@@ -21,10 +22,10 @@ mod vec_env;
 
 use serde::{Deserialize, Serialize};
 
-pub use locomotion::{Locomotion, Physics, Snapshot};
+pub use locomotion::{BULLET_DAMPING, Locomotion, Physics, Snapshot};
 pub use random_search::{ArsConfig, LearnabilityReport, learnability};
 pub use render::{render_gif, render_png};
-pub use runner::{CheckPolicy, RunReport, run_policy};
+pub use runner::{ActionsError, CheckPolicy, RunReport, parse_actions, run_actions, run_policy};
 pub use vec_env::{VecEnv, VecStep};
 
 /// Environment step length, s: 4 PyBullet substeps of 0.0165/4.
@@ -126,6 +127,10 @@ pub struct Step {
     pub terminated: bool,
     /// The episode hit the time limit (bootstrap from `obs`).
     pub truncated: bool,
+    /// The simulation produced a non-finite state; the episode is `terminated` (PyBullet:
+    /// `done = True` on a non-finite state) and `obs` and the reward terms are zeroed where
+    /// they were not finite.
+    pub diverged: bool,
 }
 
 /// A bad call to an environment.

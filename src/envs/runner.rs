@@ -35,6 +35,8 @@ pub struct RunReport {
     pub episode_returns: Vec<f64>,
     /// Length of each completed episode.
     pub episode_lengths: Vec<usize>,
+    /// Torso x displacement (COM, m) of each completed episode: end minus start.
+    pub episode_dx: Vec<f64>,
     /// Episodes that ended by termination.
     pub terminated: usize,
     /// Episodes that ended by the time limit.
@@ -47,11 +49,77 @@ pub struct RunReport {
 
 /// Runs `steps` steps of `env` under `policy` from `seed`, resetting after each episode.
 pub fn run_policy(env: EnvName, steps: usize, seed: u64, policy: CheckPolicy) -> RunReport {
-    let mut e = make(env);
     let mut rng = Rng::new(seed ^ 0xA5A5);
+    run(env, steps, seed, |_, action| {
+        if policy == CheckPolicy::Random {
+            action.iter_mut().for_each(|a| *a = rng.uniform_in(-1.0, 1.0));
+        }
+    })
+}
+
+/// Replays `actions` (one row of `act_dim` values per step, continuing across resets) on `env`
+/// from `seed`: the same action file can be run on PyBullet (`benches/pybullet/reference.py`).
+///
+/// # Errors
+/// [`ActionsError::Width`] when a row does not hold `act_dim` values.
+pub fn run_actions(env: EnvName, actions: &[Vec<f64>], seed: u64) -> Result<RunReport, ActionsError> {
+    let act_dim = make(env).spec().act_dim;
+    if let Some((row, a)) = actions.iter().enumerate().find(|(_, a)| a.len() != act_dim) {
+        return Err(ActionsError::Width { row: row + 1, got: a.len(), env, expected: act_dim });
+    }
+    Ok(run(env, actions.len(), seed, |t, action| action.copy_from_slice(&actions[t])))
+}
+
+/// A bad action file.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ActionsError {
+    /// A row has the wrong number of values.
+    #[error("row {row} has {got} values; {} expects {expected} (one per joint)", env.as_str())]
+    Width { row: usize, got: usize, env: EnvName, expected: usize },
+    /// A value is not a finite number.
+    #[error("row {row}, column {column}: {text:?} is not a finite number")]
+    Value { row: usize, column: usize, text: String },
+    /// The file holds no rows.
+    #[error("the action file has no rows")]
+    Empty,
+}
+
+/// Parses an action file: comma-separated numbers, one row per step; blank lines and lines
+/// starting with `#` are skipped.
+///
+/// # Errors
+/// [`ActionsError::Value`] naming the first bad entry, [`ActionsError::Empty`] for no rows.
+pub fn parse_actions(text: &str) -> Result<Vec<Vec<f64>>, ActionsError> {
+    let mut rows = vec![];
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let row =
+            line.split(',')
+                .enumerate()
+                .map(|(j, s)| {
+                    s.trim().parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
+                        ActionsError::Value { row: i + 1, column: j + 1, text: s.trim().to_string() }
+                    })
+                })
+                .collect::<Result<Vec<f64>, _>>()?;
+        rows.push(row);
+    }
+    if rows.is_empty() {
+        return Err(ActionsError::Empty);
+    }
+    Ok(rows)
+}
+
+/// Runs `steps` steps, `policy(t, action)` writing the action of step t.
+fn run(env: EnvName, steps: usize, seed: u64, mut policy: impl FnMut(usize, &mut [f64])) -> RunReport {
+    let mut e = make(env);
     let act_dim = e.spec().act_dim;
     let mut action = vec![0.0; act_dim];
     e.reset(Some(seed));
+    let mut x0 = e.torso_x();
     let (mut ret, mut len) = (0.0, 0usize);
     let mut report = RunReport {
         env,
@@ -61,6 +129,7 @@ pub fn run_policy(env: EnvName, steps: usize, seed: u64, policy: CheckPolicy) ->
         episodes: 0,
         episode_returns: vec![],
         episode_lengths: vec![],
+        episode_dx: vec![],
         terminated: 0,
         truncated: 0,
         reward_terms: RewardTerms::default(),
@@ -68,10 +137,8 @@ pub fn run_policy(env: EnvName, steps: usize, seed: u64, policy: CheckPolicy) ->
     };
     let mut sum = RewardTerms::default();
     let start = Instant::now();
-    for _ in 0..steps {
-        if policy == CheckPolicy::Random {
-            action.iter_mut().for_each(|a| *a = rng.uniform_in(-1.0, 1.0));
-        }
+    for t in 0..steps {
+        policy(t, &mut action);
         let s = e.step(&action).expect("valid action");
         sum.alive += s.terms.alive;
         sum.progress += s.terms.progress;
@@ -83,10 +150,12 @@ pub fn run_policy(env: EnvName, steps: usize, seed: u64, policy: CheckPolicy) ->
             report.episodes += 1;
             report.episode_returns.push(ret);
             report.episode_lengths.push(len);
+            report.episode_dx.push(e.torso_x() - x0);
             report.terminated += usize::from(s.terminated);
             report.truncated += usize::from(s.truncated);
             (ret, len) = (0.0, 0);
             e.reset(None);
+            x0 = e.torso_x();
         }
     }
     report.steps_per_sec = steps as f64 / start.elapsed().as_secs_f64().max(1e-9);

@@ -6,6 +6,7 @@
 
 mod fig1_loss_shape;
 pub mod lang;
+pub mod parity;
 mod ppo_curves;
 pub mod rlhf;
 mod style;

@@ -1,0 +1,119 @@
+"""Stable-Baselines3 PPO (defaults: the paper's Table 7) on PyBullet's own env, evaluated as the
+paper does (20 deterministic episodes every 10,000 timesteps, on a separate env object), for
+learning on the true reward side by side with `adapref ppo` (issue 12). Optional.
+
+    /tmp/pyb/bin/pip install "stable-baselines3==2.3.2" "gymnasium==0.29.1" "numpy<2" torch
+    OMP_NUM_THREADS=1 /tmp/pyb/bin/python sb3_pybullet.py hopper 0 300000 OUT.json [EVAL_EVERY]
+
+EVAL_EVERY (default 10000; 0: no evaluation, for throughput) sets the evaluation period.
+ENGINE=adapref in the environment trains SB3 on adapref's env instead (through `adapref
+env-server`; ADAPREF=path/to/adapref), which separates the simulator from the learner.
+
+Writes OUT.json: {"env", "seed", "timesteps", "evaluations": [{"timesteps", "mean_return",
+"std_return", "mean_length"}], "seconds", "timesteps_per_second" (training incl. evaluation)}.
+"""
+
+import json
+import os
+import sys
+import time
+
+import gymnasium
+import numpy as np
+import torch
+
+import pyb
+
+from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.evaluation import evaluate_policy
+
+
+class Adapter(gymnasium.Env):
+    """The old-gym PyBullet class as a gymnasium env with the 1000-step time limit."""
+
+    def __init__(self, name, seed):
+        self.env = pyb.make(name, seed)
+        self.action_space = gymnasium.spaces.Box(-1.0, 1.0, self.env.action_space.shape, np.float32)
+        self.observation_space = gymnasium.spaces.Box(-np.inf, np.inf, self.env.observation_space.shape, np.float32)
+        self.t = 0
+
+    def reset(self, seed=None, options=None):
+        if seed is not None:
+            self.env.seed(seed)
+        self.t = 0
+        return np.asarray(self.env.reset(), np.float32), {}
+
+    def step(self, action):
+        obs, r, done, info = self.env.step(action)
+        self.t += 1
+        truncated = not done and self.t >= pyb.MAX_STEPS
+        return np.asarray(obs, np.float32), float(r), bool(done), truncated, info
+
+
+class AdaprefAdapter(gymnasium.Env):
+    """adapref's env through `adapref env-server` (one subprocess, a line per call)."""
+
+    def __init__(self, name, seed):
+        import subprocess
+
+        exe = os.environ.get("ADAPREF", "adapref")
+        self.proc = subprocess.Popen([exe, "env-server", "--name", name], stdin=subprocess.PIPE,
+                                     stdout=subprocess.PIPE, text=True, bufsize=1)
+        self.seed_next = seed
+        obs = self._call("reset %d" % seed)
+        dims = {"half-cheetah": 6, "ant": 8, "hopper": 3}
+        self.action_space = gymnasium.spaces.Box(-1.0, 1.0, (dims[name],), np.float32)
+        self.observation_space = gymnasium.spaces.Box(-np.inf, np.inf, (len(obs),), np.float32)
+
+    def _call(self, line):
+        self.proc.stdin.write(line + "\n")
+        return [float(x) for x in self.proc.stdout.readline().split()]
+
+    def reset(self, seed=None, options=None):
+        o = self._call("reset %d" % seed if seed is not None else "reset")
+        return np.asarray(o, np.float32), {}
+
+    def step(self, action):
+        v = self._call("step " + " ".join(repr(float(a)) for a in action))
+        return np.asarray(v[3:], np.float32), v[0], bool(v[1]), bool(v[2]), {}
+
+
+class Evaluate(BaseCallback):
+    def __init__(self, env, every, episodes):
+        super().__init__()
+        self.env, self.every, self.episodes, self.rows = env, every, episodes, []
+
+    def _on_step(self):
+        if self.every and self.num_timesteps % self.every == 0:
+            r, l = evaluate_policy(self.model, self.env, n_eval_episodes=self.episodes, deterministic=True,
+                                   return_episode_rewards=True)
+            self.rows.append({"timesteps": self.num_timesteps, "mean_return": float(np.mean(r)),
+                              "std_return": float(np.std(r)), "mean_length": float(np.mean(l))})
+            print(self.rows[-1], flush=True)
+        return True
+
+
+def main():
+    name, seed, steps, out = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
+    every = int(sys.argv[5]) if len(sys.argv) > 5 else 10_000
+    torch.set_num_threads(1)
+    make = AdaprefAdapter if os.environ.get("ENGINE") == "adapref" else Adapter
+    env, eval_env = make(name, seed), make(name, seed + 1000)
+    model = PPO("MlpPolicy", env, device="cpu", seed=seed, verbose=0)
+    cb = Evaluate(eval_env, every, 20)
+    t = time.perf_counter()
+    model.learn(total_timesteps=steps, callback=cb)
+    dt = time.perf_counter() - t
+    engine = "adapref env-server" if make is AdaprefAdapter else "pybullet 3.2.7"
+    res = {"env": name, "seed": seed, "timesteps": steps, "evaluations": cb.rows, "seconds": dt,
+           "timesteps_per_second": steps / dt, "stack": "SB3 2.3.2, gymnasium 0.29.1, " + engine,
+           "torch": torch.__version__}
+    tmp = out + ".tmp"
+    with open(tmp, "w") as f:
+        json.dump(res, f, indent=1)
+    os.replace(tmp, out)
+
+
+if __name__ == "__main__":
+    main()

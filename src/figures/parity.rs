@@ -1,0 +1,427 @@
+//! PyBullet parity (issue 12, not a paper figure): for each task, PyBullet 3.2.7 beside adapref
+//! under uniform random actions — the sorted episode lengths, the sorted episode returns, and
+//! the mean reward terms per step — and the table of every comparison.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use polars::prelude::*;
+
+use super::style::{ADAPTIVE, BASELINE, FAMILY, Plot, QUADRATIC, render_png_svg};
+use crate::envs::parity::Parity;
+use crate::results::{ResultsError, write_atomic, write_parquet};
+
+/// Colour of PyBullet (the reference) in the parity figure.
+const PYBULLET: RGBColor = BASELINE;
+/// Colour of adapref in the parity figure.
+const OURS: RGBColor = ADAPTIVE;
+
+/// The long frame `env, quantity, pybullet, adapref, ratio` of every [`Parity::rows`].
+pub fn parity_frame(parity: &[Parity]) -> DataFrame {
+    let rows: Vec<_> = parity.iter().flat_map(|p| p.rows()).collect();
+    let env: Vec<&str> = rows.iter().map(|r| r.env.as_str()).collect();
+    let q: Vec<&str> = rows.iter().map(|r| r.quantity.as_str()).collect();
+    let p: Vec<f64> = rows.iter().map(|r| r.pybullet).collect();
+    let a: Vec<f64> = rows.iter().map(|r| r.adapref).collect();
+    let ratio: Vec<f64> = rows.iter().map(|r| r.adapref / r.pybullet).collect();
+    df!("env" => env, "quantity" => q, "pybullet" => p, "adapref" => a, "ratio" => ratio)
+        .expect("equal lengths")
+}
+
+/// The parity table as markdown.
+pub fn parity_table(parity: &[Parity]) -> String {
+    let mut s = String::from(
+        "| env | quantity | PyBullet 3.2.7 | adapref | adapref / PyBullet |\n|---|---|---|---|---|\n",
+    );
+    for r in parity.iter().flat_map(|p| p.rows()) {
+        s += &format!(
+            "| {} | {} | {:.3} | {:.3} | {:.2} |\n",
+            r.env.as_str(),
+            r.quantity,
+            r.pybullet,
+            r.adapref,
+            r.adapref / r.pybullet
+        );
+    }
+    s
+}
+
+/// The parity figure: one row per task.
+pub struct ParityPlot<'a>(pub &'a [Parity]);
+
+fn sorted(v: impl Iterator<Item = f64>) -> Vec<(f64, f64)> {
+    let mut v: Vec<f64> = v.collect();
+    v.sort_by(f64::total_cmp);
+    let n = v.len().max(1) as f64;
+    v.into_iter().enumerate().map(|(i, x)| ((i as f64 + 0.5) / n, x)).collect()
+}
+
+fn quantile_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    theirs: Vec<(f64, f64)>,
+    ours: Vec<(f64, f64)>,
+) -> Result<(), String> {
+    let e = |x: &dyn std::fmt::Display| x.to_string();
+    let (lo, hi) =
+        theirs.iter().chain(&ours).fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    let pad = 0.05 * (hi - lo).max(1.0);
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FAMILY, 16))
+        .margin(10)
+        .x_label_area_size(34)
+        .y_label_area_size(56)
+        .build_cartesian_2d(0.0..1.0, (lo - pad)..(hi + pad))
+        .map_err(|x| e(&x))?;
+    chart
+        .configure_mesh()
+        .x_desc("episode quantile")
+        .x_labels(5)
+        .y_label_formatter(&|y| format!("{y:.0}"))
+        .light_line_style(WHITE.mix(0.0))
+        .label_style((FAMILY, 12))
+        .axis_desc_style((FAMILY, 13))
+        .draw()
+        .map_err(|x| e(&x))?;
+    let n = (theirs.len(), ours.len());
+    chart
+        .draw_series(LineSeries::new(theirs, PYBULLET.stroke_width(2)))
+        .map_err(|x| e(&x))?
+        .label(format!("PyBullet ({} ep.)", n.0))
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], PYBULLET.stroke_width(2)));
+    chart
+        .draw_series(LineSeries::new(ours, OURS.stroke_width(2)))
+        .map_err(|x| e(&x))?
+        .label(format!("adapref ({} ep.)", n.1))
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], OURS.stroke_width(2)));
+    chart
+        .configure_series_labels()
+        .label_font((FAMILY, 12))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.3))
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(|x| e(&x))
+}
+
+fn terms_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Parity) -> Result<(), String> {
+    let e = |x: &dyn std::fmt::Display| x.to_string();
+    let t = |m: crate::envs::parity::MeanTerms| [m.alive, m.progress, m.electricity, m.joints_at_limit];
+    let (a, b) = (t(p.pybullet.random.mean_terms), t(p.adapref.random.mean_terms));
+    let (lo, hi) = a.iter().chain(&b).fold((0.0f64, 0.0f64), |(l, h), &x| (l.min(x), h.max(x)));
+    let pad = 0.1 * (hi - lo).max(0.1);
+    let names = ["alive", "progress", "electricity", "joints@limit"];
+    let mut chart = ChartBuilder::on(area)
+        .caption(format!("{}: reward terms per step (random)", p.env.as_str()), (FAMILY, 16))
+        .margin(10)
+        .x_label_area_size(34)
+        .y_label_area_size(56)
+        .build_cartesian_2d(0.0..4.0, (lo - pad)..(hi + pad))
+        .map_err(|x| e(&x))?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(4)
+        .x_label_formatter(&|x: &f64| {
+            names.get(x.floor() as usize).map(|s| s.to_string()).unwrap_or_default()
+        })
+        .y_label_formatter(&|y| format!("{y:.2}"))
+        .light_line_style(WHITE.mix(0.0))
+        .label_style((FAMILY, 12))
+        .draw()
+        .map_err(|x| e(&x))?;
+    for (k, (vals, colour)) in [(a, PYBULLET), (b, OURS)].into_iter().enumerate() {
+        chart
+            .draw_series(vals.iter().enumerate().map(|(i, &v)| {
+                let x0 = i as f64 + 0.15 + 0.35 * k as f64;
+                Rectangle::new([(x0, 0.0), (x0 + 0.33, v)], colour.filled())
+            }))
+            .map_err(|x| e(&x))?;
+    }
+    Ok(())
+}
+
+impl Plot for ParityPlot<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let rows = root.split_evenly((self.0.len().max(1), 3));
+        for (p, cells) in self.0.iter().zip(rows.chunks(3)) {
+            let len = |r: &crate::envs::parity::Reference| {
+                sorted(r.random.episode_lengths.iter().map(|&l| l as f64))
+            };
+            let ret = |r: &crate::envs::parity::Reference| sorted(r.random.episode_returns.iter().copied());
+            let env = p.env.as_str();
+            quantile_panel(
+                &cells[0],
+                &format!("{env}: episode length (random)"),
+                len(&p.pybullet),
+                len(&p.adapref),
+            )?;
+            quantile_panel(
+                &cells[1],
+                &format!("{env}: episode return (random)"),
+                ret(&p.pybullet),
+                ret(&p.adapref),
+            )?;
+            terms_panel(&cells[2], p)?;
+        }
+        Ok(())
+    }
+}
+
+/// Writes `data/parity_pybullet.parquet`, `figures/parity_pybullet.{png,svg}` and
+/// `figures/table_parity_pybullet.md`.
+///
+/// # Errors
+/// [`ResultsError`] when a file cannot be written.
+pub fn write_parity(out: &super::Outputs, parity: &[Parity]) -> Result<super::FigureReport, ResultsError> {
+    let mut df = parity_frame(parity);
+    let envs: Vec<&str> = parity.iter().map(|p| p.env.as_str()).collect();
+    let prov = crate::figures::provenance(
+        "parity_pybullet",
+        &serde_json::json!({ "envs": envs, "pybullet": "3.2.7" }),
+    );
+    let frame = out.data_dir.join("parity_pybullet.parquet");
+    write_parquet(&mut df, &frame, &prov)?;
+    let mut files = vec![frame];
+    let height = 300 * parity.len().max(1) as u32;
+    files.extend(render_png_svg(
+        &out.figure_dir.join("parity_pybullet"),
+        (1500, height),
+        &ParityPlot(parity),
+    )?);
+    let table = out.figure_dir.join("table_parity_pybullet.md");
+    let text = format!(
+        "PyBullet 3.2.7 beside adapref: zero torque (seeds 0-9, one episode each), uniform random actions \
+         (as many steps as PyBullet's >= 200 episodes), and the committed action file replayed from \
+         PyBullet's own reset angles. Regenerate with `adapref parity`.\n\n{}",
+        parity_table(parity)
+    );
+    write_atomic(&table, text.as_bytes())?;
+    files.push(table);
+    Ok(super::FigureReport { name: "PyBullet parity", files })
+}
+
+/// Learning on the true reward side by side (issue 12): `<dir>/adapref-<env>-s<seed>/evals.parquet`
+/// (`adapref ppo`), `<dir>/sb3-pybullet-<env>-s<seed>.json` (`benches/pybullet/sb3_pybullet.py`) and
+/// `<dir>/sb3-adapref-<env>-s<seed>.json` (the same script with `ENGINE=adapref`: SB3 on our env)
+/// as one long frame `stack, env, seed, timesteps, mean_return`.
+///
+/// # Errors
+/// [`ResultsError`] when a file cannot be read or parsed.
+pub fn learning_frame(dir: &std::path::Path) -> Result<DataFrame, ResultsError> {
+    let (mut stack, mut env, mut seed, mut t, mut r) = (vec![], vec![], vec![], vec![], vec![]);
+    let mut push = |s: &str, e: &str, k: u64, ts: f64, ret: f64| {
+        stack.push(s.to_string());
+        env.push(e.to_string());
+        seed.push(k);
+        t.push(ts);
+        r.push(ret);
+    };
+    let name_of = |p: &std::path::Path, prefix: &str, suffix: &str| -> Option<(String, u64)> {
+        let n = p.file_name()?.to_str()?.strip_prefix(prefix)?.strip_suffix(suffix)?.to_string();
+        let (e, s) = n.rsplit_once("-s")?;
+        Some((e.to_string(), s.parse().ok()?))
+    };
+    for d in crate::results::run_dirs(dir, "evals.parquet")? {
+        let Some((e, k)) = name_of(&d, "adapref-", "") else { continue };
+        let path = d.join("evals.parquet");
+        let (df, _) = crate::results::read_parquet(&path)?;
+        let pol = |source| ResultsError::Polars { path: path.clone(), source };
+        let ts = df.column("timesteps").and_then(|c| c.cast(&DataType::Float64)).map_err(pol)?;
+        let ts: Vec<f64> = ts.f64().map_err(pol)?.into_no_null_iter().collect();
+        let rs = crate::results::f64_column(&df, "eval/mean_return").map_err(pol)?;
+        ts.into_iter().zip(rs).for_each(|(a, b)| push("adapref", &e, k, a, b));
+    }
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .map_err(|source| ResultsError::Io { path: dir.to_path_buf(), source })?
+        .filter_map(|x| x.ok().map(|x| x.path()))
+        .collect();
+    files.sort();
+    for f in files {
+        let (label, (e, k)) =
+            match (name_of(&f, "sb3-pybullet-", ".json"), name_of(&f, "sb3-adapref-", ".json")) {
+                (Some(x), _) => ("SB3 on PyBullet", x),
+                (None, Some(x)) => ("SB3 on adapref", x),
+                (None, None) => continue,
+            };
+        let text =
+            std::fs::read_to_string(&f).map_err(|source| ResultsError::Io { path: f.clone(), source })?;
+        let v: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|err| ResultsError::Io { path: f.clone(), source: std::io::Error::other(err) })?;
+        for row in v["evaluations"].as_array().into_iter().flatten() {
+            if let (Some(a), Some(b)) = (row["timesteps"].as_f64(), row["mean_return"].as_f64()) {
+                push(label, &e, k, a, b);
+            }
+        }
+    }
+    Ok(df!("stack" => stack, "env" => env, "seed" => seed, "timesteps" => t, "mean_return" => r)
+        .expect("equal lengths"))
+}
+
+/// Per stack and task: seeds, the paper's statistic (maximum over evaluation times of the
+/// seed-mean curve) and the final return (mean of each seed's last 5 evaluations, mean over
+/// seeds), as a markdown table.
+pub fn learning_table(df: &DataFrame) -> String {
+    use std::collections::BTreeMap;
+    let col = |n: &str| crate::results::str_column(df, n).unwrap_or_default();
+    let (stack, env) = (col("stack"), col("env"));
+    let seed: Vec<u64> = df
+        .column("seed")
+        .ok()
+        .and_then(|c| c.u64().ok().map(|c| c.into_no_null_iter().collect()))
+        .unwrap_or_default();
+    let t = crate::results::f64_column(df, "timesteps").unwrap_or_default();
+    let r = crate::results::f64_column(df, "mean_return").unwrap_or_default();
+    // (env, stack) -> seed -> [(t, r)]
+    let mut runs: BTreeMap<(String, String), BTreeMap<u64, Vec<(f64, f64)>>> = BTreeMap::new();
+    for i in 0..t.len() {
+        runs.entry((env[i].clone(), stack[i].clone()))
+            .or_default()
+            .entry(seed[i])
+            .or_default()
+            .push((t[i], r[i]));
+    }
+    let mut s = String::from(
+        "| env | stack | seeds | timesteps | max over time of the seed mean (paper) | final return (last 5 evals) per seed | mean final |\n|---|---|---:|---:|---:|---|---:|\n",
+    );
+    for ((e, st), seeds) in &runs {
+        let mut by_t: BTreeMap<u64, Vec<f64>> = BTreeMap::new();
+        let mut finals = vec![];
+        let mut last_t = 0.0f64;
+        for pts in seeds.values() {
+            for &(a, b) in pts {
+                by_t.entry(a as u64).or_default().push(b);
+                last_t = last_t.max(a);
+            }
+            let tail: Vec<f64> = pts.iter().rev().take(5).map(|p| p.1).collect();
+            finals.push(tail.iter().sum::<f64>() / tail.len().max(1) as f64);
+        }
+        let best = by_t
+            .values()
+            .filter(|v| v.len() == seeds.len())
+            .map(|v| v.iter().sum::<f64>() / v.len() as f64)
+            .fold(f64::MIN, f64::max);
+        let per: Vec<String> = finals.iter().map(|f| format!("{f:.0}")).collect();
+        s += &format!(
+            "| {e} | {st} | {} | {:.0}k | {best:.0} | {} | {:.0} |\n",
+            seeds.len(),
+            last_t / 1e3,
+            per.join(" / "),
+            finals.iter().sum::<f64>() / finals.len().max(1) as f64
+        );
+    }
+    s
+}
+
+/// The learning figure: one panel per task, mean evaluation return against timesteps for each
+/// stack (thin lines: seeds).
+pub struct LearningPlot<'a>(pub &'a DataFrame);
+
+impl Plot for LearningPlot<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        use std::collections::BTreeMap;
+        let e = |x: &dyn std::fmt::Display| x.to_string();
+        root.fill(&WHITE).map_err(|x| e(&x))?;
+        let df = self.0;
+        let col = |n: &str| crate::results::str_column(df, n).map_err(|x| e(&x));
+        let (stack, env) = (col("stack")?, col("env")?);
+        let seed: Vec<u64> =
+            df.column("seed").map_err(|x| e(&x))?.u64().map_err(|x| e(&x))?.into_no_null_iter().collect();
+        let t = crate::results::f64_column(df, "timesteps").map_err(|x| e(&x))?;
+        let r = crate::results::f64_column(df, "mean_return").map_err(|x| e(&x))?;
+        let mut envs: Vec<String> = env.clone();
+        envs.sort();
+        envs.dedup();
+        let areas = root.split_evenly((1, envs.len().max(1)));
+        for (area, name) in areas.iter().zip(&envs) {
+            let idx: Vec<usize> = (0..t.len()).filter(|&i| &env[i] == name).collect();
+            let (x1, y0, y1) = idx
+                .iter()
+                .fold((1.0f64, f64::MAX, f64::MIN), |(a, b, c), &i| (a.max(t[i]), b.min(r[i]), c.max(r[i])));
+            let pad = 0.05 * (y1 - y0).max(1.0);
+            let mut chart = ChartBuilder::on(area)
+                .caption(format!("{name}: PPO on the true reward"), (FAMILY, 18))
+                .margin(12)
+                .x_label_area_size(38)
+                .y_label_area_size(58)
+                .build_cartesian_2d(0.0..x1, (y0 - pad)..(y1 + pad))
+                .map_err(|x| e(&x))?;
+            chart
+                .configure_mesh()
+                .x_desc("timesteps")
+                .y_desc("evaluation return")
+                .x_labels(6)
+                .x_label_formatter(&|x| format!("{:.0}k", x / 1e3))
+                .y_label_formatter(&|y| format!("{y:.0}"))
+                .light_line_style(WHITE.mix(0.0))
+                .label_style((FAMILY, 13))
+                .axis_desc_style((FAMILY, 14))
+                .draw()
+                .map_err(|x| e(&x))?;
+            for (st, colour) in
+                [("SB3 on PyBullet", PYBULLET), ("adapref", OURS), ("SB3 on adapref", QUADRATIC)]
+            {
+                if !idx.iter().any(|&i| stack[i] == st) {
+                    continue;
+                }
+                let mut per_seed: BTreeMap<u64, Vec<(f64, f64)>> = BTreeMap::new();
+                for &i in idx.iter().filter(|&&i| stack[i] == st) {
+                    per_seed.entry(seed[i]).or_default().push((t[i], r[i]));
+                }
+                let mut by_t: BTreeMap<u64, Vec<f64>> = BTreeMap::new();
+                for pts in per_seed.values() {
+                    pts.iter().for_each(|&(a, b)| by_t.entry(a as u64).or_default().push(b));
+                    chart
+                        .draw_series(LineSeries::new(pts.clone(), colour.mix(0.3).stroke_width(1)))
+                        .map_err(|x| e(&x))?;
+                }
+                let mean: Vec<(f64, f64)> = by_t
+                    .into_iter()
+                    .map(|(a, v)| (a as f64, v.iter().sum::<f64>() / v.len() as f64))
+                    .collect();
+                chart
+                    .draw_series(LineSeries::new(mean, colour.stroke_width(3)))
+                    .map_err(|x| e(&x))?
+                    .label(format!("{st} ({} seeds)", per_seed.len()))
+                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 22, y)], colour.stroke_width(3)));
+            }
+            chart
+                .configure_series_labels()
+                .label_font((FAMILY, 13))
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK.mix(0.3))
+                .position(SeriesLabelPosition::LowerRight)
+                .draw()
+                .map_err(|x| e(&x))?;
+        }
+        Ok(())
+    }
+}
+
+/// Writes `data/parity_learning.parquet`, `figures/parity_learning.{png,svg}` and
+/// `figures/table_parity_learning.md` from the runs under `dir`.
+///
+/// # Errors
+/// [`ResultsError`] when a run cannot be read or a file cannot be written.
+pub fn write_learning(
+    out: &super::Outputs,
+    dir: &std::path::Path,
+) -> Result<super::FigureReport, ResultsError> {
+    let mut df = learning_frame(dir)?;
+    let prov = crate::figures::provenance("parity_learning", &serde_json::json!({ "runs": dir }));
+    let frame = out.data_dir.join("parity_learning.parquet");
+    write_parquet(&mut df, &frame, &prov)?;
+    let mut files = vec![frame];
+    files.extend(render_png_svg(&out.figure_dir.join("parity_learning"), (1300, 420), &LearningPlot(&df))?);
+    let table = out.figure_dir.join("table_parity_learning.md");
+    let text = format!(
+        "PPO with SB3 defaults on the true reward: adapref on its rapier env vs Stable-Baselines3 2.3.2 on \
+         PyBullet 3.2.7 (the same protocol: 20 deterministic evaluation episodes every 10k timesteps). \
+         Runs in `{}`; regenerate with `adapref parity`.\n\n{}",
+        dir.display(),
+        learning_table(&df)
+    );
+    write_atomic(&table, text.as_bytes())?;
+    files.push(table);
+    Ok(super::FigureReport { name: "PyBullet parity: learning", files })
+}

@@ -1,0 +1,276 @@
+//! The rapier robots are PyBullet's robots: the facts PyBullet 3.2.7 reports (masses, inertias,
+//! centres of mass, parts, limits, torques, friction) and its measured behaviour (zero torque,
+//! uniform random actions, a replayed action file), read from fixtures that
+//! `benches/pybullet/reference.py` wrote (`facts`, `rollouts`). No Python runs at test time.
+//!
+//! Regenerate the fixtures:
+//!
+//! ```text
+//! python3 -m venv /tmp/pyb && /tmp/pyb/bin/pip install "pybullet==3.2.7" "gym==0.26.2" "numpy<2"
+//! cd benches/pybullet && /tmp/pyb/bin/python reference.py facts && /tmp/pyb/bin/python reference.py rollouts
+//! ```
+
+use std::collections::BTreeMap;
+
+use adapref::envs::robots::FLOOR_FRICTION;
+use adapref::envs::{Env, EnvName, make, parse_actions, run_actions};
+use serde_json::Value;
+
+fn fixture(name: &str) -> Value {
+    let path = format!("{}/tests/fixtures/{name}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+fn facts(env: EnvName) -> Value {
+    fixture(&format!("pybullet_{}.json", env.as_str()))
+}
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+fn floats(v: &Value) -> Vec<f64> {
+    v.as_array().unwrap_or_else(|| panic!("not an array: {v}")).iter().map(f).collect()
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-12)
+}
+
+/// Every PyBullet link with mass appears, by name, with its mass and inertia diagonal (1e-4
+/// relative), and the rapier bodies carry exactly those masses.
+#[test]
+fn masses_and_inertias_equal_pybullets_get_dynamics_info() {
+    for env in EnvName::ALL {
+        let facts = facts(env);
+        let robot = env.robot();
+        let ours: BTreeMap<&str, _> =
+            robot.bodies.iter().flat_map(|b| &b.inertial).map(|l| (l.name, *l)).collect();
+        let mut massive = 0;
+        for link in facts["links"].as_array().unwrap() {
+            let mass = f(&link["mass"]);
+            if mass == 0.0 {
+                continue;
+            }
+            massive += 1;
+            let name = match link["link"].as_str().unwrap() {
+                "base" => "torso",
+                n => n,
+            };
+            let l = ours.get(name).unwrap_or_else(|| panic!("{env:?}: no link {name}"));
+            assert!(rel(l.mass, mass) < 1e-4, "{env:?} {name}: mass {} vs {mass}", l.mass);
+            for (a, b) in l.inertia.iter().zip(floats(&link["inertia_diagonal"])) {
+                assert!(rel(*a, b) < 1e-4, "{env:?} {name}: inertia {:?} vs {b}", l.inertia);
+            }
+            assert_eq!(floats(&link["inertia_orientation"]), vec![0.0, 0.0, 0.0, 1.0], "{env:?} {name}");
+        }
+        assert_eq!(ours.len(), massive, "{env:?}: links with mass");
+        let total = f(&facts["total_mass"]);
+        assert!(rel(robot.total_mass(), total) < 1e-4, "{env:?}: {} vs {total}", robot.total_mass());
+        let sim = make(env);
+        let simulated: f64 = sim.mass_properties().iter().map(|m| m.0).sum();
+        assert!(rel(simulated, total) < 1e-4, "{env:?}: rapier holds {simulated} kg, PyBullet {total}");
+        // A body made of one link has that link's principal inertia.
+        for ((body, mp), b) in robot.bodies.iter().zip(sim.mass_properties()).zip(0..) {
+            if let [l] = body.inertial.as_slice() {
+                let (mut a, mut e) = (mp.2, l.inertia);
+                a.sort_by(f64::total_cmp);
+                e.sort_by(f64::total_cmp);
+                for (x, y) in a.iter().zip(e) {
+                    assert!(rel(*x, y) < 1e-4, "{env:?} body {b}: inertia {a:?} vs {e:?}");
+                }
+            }
+        }
+    }
+}
+
+/// `robot.parts` (whose mean x gives the progress term) has PyBullet's entries at PyBullet's
+/// positions with every joint at 0: each massive link's COM by name, all parts as a multiset.
+#[test]
+fn parts_and_centres_of_mass_sit_where_pybullets_do() {
+    for env in EnvName::ALL {
+        let facts = facts(env);
+        let theirs = facts["parts_at_zero_angles"].as_array().unwrap();
+        let mut sim = make(env);
+        sim.reset_to(&vec![0.0; sim.spec().act_dim]);
+        let parts = sim.robot().parts();
+        let at = sim.part_positions();
+        assert_eq!(parts.len(), theirs.len(), "{env:?}: number of parts");
+        let near = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-4);
+        for t in theirs {
+            let name = t["name"].as_str().unwrap();
+            let pos = floats(&t["position"]);
+            if let Some(i) = parts.iter().position(|p| p.name == name) {
+                assert!(near(&at[i], &pos), "{env:?} {name}: {:?} vs {pos:?}", at[i]);
+            }
+        }
+        let key = |p: &[f64]| p.iter().map(|x| (x * 1e4).round() as i64).collect::<Vec<_>>();
+        let mut a: Vec<_> = at.iter().map(|p| key(p)).collect();
+        let mut b: Vec<_> = theirs.iter().map(|t| key(&floats(&t["position"]))).collect();
+        a.sort();
+        b.sort();
+        assert_eq!(a, b, "{env:?}: part positions");
+    }
+}
+
+#[test]
+fn joint_limits_torques_and_friction_are_pybullets() {
+    for env in EnvName::ALL {
+        let facts = facts(env);
+        let robot = env.robot();
+        let joints = facts["joints"].as_array().unwrap();
+        let hinges: Vec<_> = robot.hinges().map(|(_, h)| h.clone()).collect();
+        assert_eq!(hinges.len(), joints.len(), "{env:?}");
+        for (h, j) in hinges.iter().zip(joints) {
+            assert_eq!(h.name, j["name"].as_str().unwrap(), "{env:?}: joint order");
+            assert!((h.range[0] - f(&j["lower"])).abs() < 1e-6 && (h.range[1] - f(&j["upper"])).abs() < 1e-6);
+            assert!(rel(h.max_torque, f(&j["max_torque"])) < 1e-9, "{env:?} {}", h.name);
+        }
+        let link_mu = facts["links"].as_array().unwrap().iter().find(|l| f(&l["mass"]) > 0.0).unwrap();
+        assert!(rel(robot.friction, f(&link_mu["lateral_friction"])) < 1e-6, "{env:?}");
+        assert!(rel(FLOOR_FRICTION, f(&facts["floor"]["lateral_friction"])) < 1e-6);
+        assert_eq!(facts["friction_combine"], "multiply");
+        let z0 = f(&facts["initial_torso_z"]);
+        let mut sim = make(env);
+        let obs = sim.reset(Some(0));
+        assert_eq!(obs[0], 0.0);
+        let z = robot.bodies[0].pos[2] + robot.bodies[0].inertial[0].com[2];
+        assert!((z - z0).abs() < 1e-6, "{env:?}: torso starts at z {z}, PyBullet {z0}");
+    }
+}
+
+/// Our side of every reference run, measured once per task for all the tests below.
+fn parity(env: EnvName) -> &'static adapref::envs::parity::Parity {
+    use std::sync::OnceLock;
+    static CACHE: [OnceLock<adapref::envs::parity::Parity>; 3] =
+        [OnceLock::new(), OnceLock::new(), OnceLock::new()];
+    let i = EnvName::ALL.iter().position(|&e| e == env).unwrap();
+    CACHE[i].get_or_init(|| {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures");
+        let (reference, actions) = adapref::envs::parity::load_reference(&dir, env).unwrap();
+        adapref::envs::parity::measure(env, &reference, &actions)
+    })
+}
+
+fn within(what: &str, env: EnvName, ours: f64, theirs: f64, tol: f64) {
+    println!("{env:?} {what}: adapref {ours:.3}, PyBullet {theirs:.3} (ratio {:.3})", ours / theirs);
+    assert!(
+        rel(ours, theirs) <= tol,
+        "{env:?} {what}: adapref {ours:.3} vs PyBullet {theirs:.3}, beyond {tol}"
+    );
+}
+
+/// Zero torque, seeds 0–9: the same way of ending (the cheetah runs to the time limit, the Ant
+/// and the Hopper fall and terminate), mean length and return within 15% of PyBullet's.
+#[test]
+fn zero_torque_outcome_matches_pybullet() {
+    for env in EnvName::ALL {
+        let p = parity(env);
+        for (ours, theirs) in p.adapref.zero.iter().zip(&p.pybullet.zero) {
+            let ends = |l: usize| l < 1000;
+            assert_eq!(
+                ends(ours.length),
+                ends(theirs.length),
+                "{env:?} seed {}: {} vs {}",
+                ours.seed,
+                ours.length,
+                theirs.length
+            );
+        }
+        let m = |r: &adapref::envs::parity::Reference, f: fn(&adapref::envs::parity::ZeroEpisode) -> f64| {
+            mean(&r.zero.iter().map(f).collect::<Vec<_>>())
+        };
+        within(
+            "zero-torque length",
+            env,
+            m(&p.adapref, |z| z.length as f64),
+            m(&p.pybullet, |z| z.length as f64),
+            0.15,
+        );
+        within("zero-torque return", env, m(&p.adapref, |z| z.ret), m(&p.pybullet, |z| z.ret), 0.15);
+    }
+}
+
+/// Uniform random actions over ≥ 200 episodes (PyBullet's step count): mean episode length and
+/// return within 10% of PyBullet's.
+#[test]
+fn random_policy_episode_lengths_and_returns_match_pybullet() {
+    for env in EnvName::ALL {
+        let p = parity(env);
+        assert!(p.pybullet.random.episode_lengths.len() >= 200, "{env:?}: reference too small");
+        assert!(
+            p.adapref.random.episode_lengths.len() >= 190,
+            "{env:?}: {} episodes",
+            p.adapref.random.episode_lengths.len()
+        );
+        within("random length", env, p.adapref.random.mean_length(), p.pybullet.random.mean_length(), 0.10);
+        within("random return", env, p.adapref.random.mean_return(), p.pybullet.random.mean_return(), 0.10);
+    }
+}
+
+/// The committed action file from PyBullet's own reset angles: the continuous observation
+/// entries track PyBullet's step by step until contacts take over. Reached (max |Δobs|): Ant ≤ 0.035
+/// over the first 10 steps (its feet are in the air or resting); Hopper ≤ 0.08 until its foot
+/// lands at step 4, cheetah ≤ 0.01 at step 1 and then up to 0.24 where its front foot, reset
+/// outside its range, hits its stop (rapier's limit holds softly where Bullet's holds at 0
+/// velocity). After a contact or a stop, velocities differ by up to 0.8 (×0.1 rad/s): rapier
+/// detects contacts once per step and solves soft constraints, Bullet detects them every
+/// substep. Contact flags agree on ≥ 70% of the first 50 steps.
+#[test]
+fn replayed_actions_track_pybullets_observations_from_its_reset_state() {
+    let bounds: [(EnvName, usize, f64); 4] = [
+        (EnvName::Ant, 10, 0.05),
+        (EnvName::Hopper, 3, 0.1),
+        (EnvName::HalfCheetah, 1, 0.01),
+        (EnvName::HalfCheetah, 3, 0.3),
+    ];
+    for (env, steps, tol) in bounds {
+        let p = parity(env);
+        let err = p.replay_obs_error(steps);
+        assert!(err[0] < 1e-6, "{env:?}: the reset state differs by {} (PyBullet's are f32)", err[0]);
+        println!("{env:?}: max |obs diff| over steps 0..={steps}: {err:.3?}");
+        assert!(err.iter().all(|&e| e <= tol), "{env:?}: {err:?} beyond {tol}");
+    }
+    for env in EnvName::ALL {
+        let agree = parity(env).replay_contact_agreement(50);
+        println!("{env:?}: contact flags agree on {:.1}% of the first 50 steps", 100.0 * agree);
+        assert!(agree >= 0.7, "{env:?}: {agree}");
+    }
+}
+
+#[test]
+fn action_files_replay_and_bad_rows_are_named() {
+    let acts = parse_actions("0.5,-0.5,1\n\n# comment\n0,0,0\n").unwrap();
+    assert_eq!(acts.len(), 2);
+    let r = run_actions(EnvName::Hopper, &acts, 0).unwrap();
+    assert_eq!(r.steps, 2);
+    let e = parse_actions("0.5,x,1\n").unwrap_err().to_string();
+    assert!(e.contains("row 1, column 2") && e.contains("\"x\""), "{e}");
+    let e = run_actions(EnvName::Hopper, &[vec![0.0; 3], vec![0.0; 2]], 0).unwrap_err().to_string();
+    assert!(e.contains("row 2") && e.contains("expects 3"), "{e}");
+    assert!(parse_actions("\n# nothing\n").is_err());
+}
+
+/// `adapref parity`'s outputs: the frame has a row per comparison, the table and both image
+/// formats are written.
+#[test]
+fn parity_frame_table_and_figure_are_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = adapref::figures::Outputs {
+        data_dir: dir.path().join("data"),
+        figure_dir: dir.path().join("figures"),
+    };
+    let p = vec![parity(EnvName::Hopper).clone()];
+    let report = adapref::figures::parity::write_parity(&out, &p).unwrap();
+    assert_eq!(report.files.len(), 4);
+    let df = adapref::figures::parity::parity_frame(&p);
+    assert_eq!(df.height(), p[0].rows().len());
+    let table = std::fs::read_to_string(out.figure_dir.join("table_parity_pybullet.md")).unwrap();
+    assert!(table.contains("| hopper | random: mean length |"), "{table}");
+    assert!(std::fs::read(out.figure_dir.join("parity_pybullet.png")).unwrap().starts_with(b"\x89PNG"));
+}
