@@ -71,6 +71,17 @@ impl Episodes {
         mean(self.episode_lengths.iter().map(|&l| l as f64))
     }
 
+    /// The `q` quantile of the episode lengths (nearest rank).
+    pub fn length_quantile(&self, q: f64) -> f64 {
+        let mut v: Vec<usize> = self.episode_lengths.clone();
+        v.sort_unstable();
+        if v.is_empty() {
+            return f64::NAN;
+        }
+        let i = ((q * v.len() as f64).ceil() as usize).clamp(1, v.len()) - 1;
+        v[i] as f64
+    }
+
     /// Mean episode return.
     pub fn mean_return(&self) -> f64 {
         mean(self.episode_returns.iter().copied())
@@ -232,6 +243,12 @@ impl Parity {
         push("zero torque: mean return", zr(p), zr(a));
         push("zero torque: final torso z", zz(p), zz(a));
         push("random: mean length", p.random.mean_length(), a.random.mean_length());
+        push(
+            "random: 25th percentile length",
+            p.random.length_quantile(0.25),
+            a.random.length_quantile(0.25),
+        );
+        push("random: median length", p.random.length_quantile(0.5), a.random.length_quantile(0.5));
         push("random: mean return", p.random.mean_return(), a.random.mean_return());
         push(
             "random: mean torso dx",

@@ -120,7 +120,7 @@ fn terms_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Parity) ->
     chart
         .configure_mesh()
         .disable_x_mesh()
-        .x_labels(4)
+        .x_labels(5)
         .x_label_formatter(&|x: &f64| {
             names.get(x.floor() as usize).map(|s| s.to_string()).unwrap_or_default()
         })
@@ -222,15 +222,17 @@ pub fn learning_frame(dir: &std::path::Path) -> Result<DataFrame, ResultsError> 
         let (e, s) = n.rsplit_once("-s")?;
         Some((e.to_string(), s.parse().ok()?))
     };
-    for d in crate::results::run_dirs(dir, "evals.parquet")? {
-        let Some((e, k)) = name_of(&d, "adapref-", "") else { continue };
-        let path = d.join("evals.parquet");
-        let (df, _) = crate::results::read_parquet(&path)?;
-        let pol = |source| ResultsError::Polars { path: path.clone(), source };
-        let ts = df.column("timesteps").and_then(|c| c.cast(&DataType::Float64)).map_err(pol)?;
-        let ts: Vec<f64> = ts.f64().map_err(pol)?.into_no_null_iter().collect();
-        let rs = crate::results::f64_column(&df, "eval/mean_return").map_err(pol)?;
-        ts.into_iter().zip(rs).for_each(|(a, b)| push("adapref", &e, k, a, b));
+    let ours = super::ppo_curves_frame(dir)?;
+    let pol = |source| ResultsError::Polars { path: dir.to_path_buf(), source };
+    let envs = crate::results::str_column(&ours, "env").map_err(pol)?;
+    let seeds: Vec<u64> =
+        ours.column("seed").and_then(|c| Ok(c.u64()?.into_no_null_iter().collect())).map_err(pol)?;
+    let ts = crate::results::f64_column(&ours, "timesteps").map_err(pol)?;
+    let rs = crate::results::f64_column(&ours, "mean_return").map_err(pol)?;
+    for i in 0..ts.len() {
+        if let Some(e) = envs[i].strip_prefix("adapref-") {
+            push("adapref", e, seeds[i], ts[i], rs[i]);
+        }
     }
     let mut files: Vec<_> = std::fs::read_dir(dir)
         .map_err(|source| ResultsError::Io { path: dir.to_path_buf(), source })?
