@@ -1025,49 +1025,13 @@ pub struct EnvServerArgs {
     pub name: crate::envs::EnvName,
 }
 
-/// Runs `adapref env-server`: reads `reset [SEED]` or `step A1 A2 …` lines and answers each with
-/// one line: the observation after a reset; `REWARD TERMINATED TRUNCATED OBS…` after a step
-/// (flags 0/1, floats in full precision). An empty line or end of input stops it.
+/// Runs `adapref env-server` ([`crate::envs::serve`]).
 pub fn run_env_server(
     args: &EnvServerArgs,
     input: impl std::io::BufRead,
     out: &mut impl Write,
 ) -> Result<(), String> {
-    use crate::envs::Env;
-    let mut env = crate::envs::make(args.name);
-    let io = |e: std::io::Error| format!("env-server: {e}");
-    let join = |v: &[f64]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" ");
-    for line in input.lines() {
-        let line = line.map_err(io)?;
-        let mut words = line.split_whitespace();
-        let reply = match words.next() {
-            None => break,
-            Some("reset") => {
-                let seed = match words.next() {
-                    Some(w) => Some(
-                        w.parse::<u64>().map_err(|_| format!("env-server: seed {w:?} is not an integer"))?,
-                    ),
-                    None => None,
-                };
-                join(&env.reset(seed))
-            }
-            Some("step") => {
-                let a = words
-                    .map(|w| {
-                        w.parse::<f64>()
-                            .map_err(|_| format!("env-server: action value {w:?} is not a number"))
-                    })
-                    .collect::<Result<Vec<f64>, _>>()?;
-                let s = env.step(&a).map_err(|e| format!("env-server: {e}"))?;
-                format!("{} {} {} {}", s.reward, u8::from(s.terminated), u8::from(s.truncated), join(&s.obs))
-            }
-            Some(other) => {
-                return Err(format!("env-server: unknown command {other:?}; expected reset or step"));
-            }
-        };
-        writeln!(out, "{reply}").and_then(|()| out.flush()).map_err(io)?;
-    }
-    Ok(())
+    crate::envs::serve(&mut crate::envs::make(args.name), input, out).map_err(|e| e.to_string())
 }
 
 /// Options of `adapref env`.
