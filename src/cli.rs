@@ -1115,7 +1115,7 @@ pub fn run_env(args: &EnvArgs, out: &mut impl Write) -> Result<(), String> {
             let t = &r.reward_terms;
             format!(
                 "{} (obs {}, act {}): {} steps, {} episodes ({} terminated, {} truncated)\n\
-                 mean episode return {:.2}, mean length {:.1}\n\
+                 mean episode return {:.2}, mean length {:.1}, mean torso x displacement {:.3} m\n\
                  mean reward terms per step: alive {:.4}, progress {:.4}, electricity {:.4}, joints_at_limit {:.4}\n\
                  {:.0} steps/s\n",
                 r.env.as_str(),
@@ -1127,6 +1127,7 @@ pub fn run_env(args: &EnvArgs, out: &mut impl Write) -> Result<(), String> {
                 r.truncated,
                 mean(&r.episode_returns),
                 mean(&lens),
+                mean(&r.episode_dx),
                 t.alive,
                 t.progress,
                 t.electricity,
