@@ -64,7 +64,8 @@ fn quantile_panel<DB: DrawingBackend>(
     let e = |x: &dyn std::fmt::Display| x.to_string();
     let (lo, hi) =
         theirs.iter().chain(&ours).fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
-    let pad = 0.05 * (hi - lo).max(1.0);
+    // A constant series (the cheetah's lengths are all 1000) still gets a readable axis.
+    let pad = (0.05 * (hi - lo)).max(0.05 * hi.abs()).max(1.0);
     let mut chart = ChartBuilder::on(area)
         .caption(title, (FAMILY, 16))
         .margin(10)
