@@ -114,6 +114,26 @@ impl RewardTerms {
     pub fn total(&self) -> f64 {
         self.alive + self.progress + self.electricity + self.joints_at_limit
     }
+
+    /// Each term divided by `steps` (at least 1): the mean per step of a running sum.
+    pub fn per_step(self, steps: usize) -> RewardTerms {
+        let n = steps.max(1) as f64;
+        RewardTerms {
+            alive: self.alive / n,
+            progress: self.progress / n,
+            electricity: self.electricity / n,
+            joints_at_limit: self.joints_at_limit / n,
+        }
+    }
+}
+
+impl std::ops::AddAssign for RewardTerms {
+    fn add_assign(&mut self, t: RewardTerms) {
+        self.alive += t.alive;
+        self.progress += t.progress;
+        self.electricity += t.electricity;
+        self.joints_at_limit += t.joints_at_limit;
+    }
 }
 
 /// What one step returns.

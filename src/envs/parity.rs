@@ -187,10 +187,7 @@ fn replay(env: EnvName, reference: &Replay, actions: &[Vec<f64>]) -> Replay {
             let t = s.terms;
             out.first_terms.push([t.alive, t.progress, t.electricity, t.joints_at_limit]);
         }
-        sum.alive += s.terms.alive;
-        sum.progress += s.terms.progress;
-        sum.electricity += s.terms.electricity;
-        sum.joints_at_limit += s.terms.joints_at_limit;
+        sum += s.terms;
         out.episodes.steps += 1;
         ret += s.reward;
         len += 1;
@@ -204,13 +201,7 @@ fn replay(env: EnvName, reference: &Replay, actions: &[Vec<f64>]) -> Replay {
             (ret, len, x0) = (0.0, 0, e.torso_x());
         }
     }
-    let n = out.episodes.steps.max(1) as f64;
-    out.episodes.mean_terms = MeanTerms {
-        alive: sum.alive / n,
-        progress: sum.progress / n,
-        electricity: sum.electricity / n,
-        joints_at_limit: sum.joints_at_limit / n,
-    };
+    out.episodes.mean_terms = sum.per_step(out.episodes.steps).into();
     out
 }
 

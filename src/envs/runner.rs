@@ -140,10 +140,7 @@ fn run(env: EnvName, steps: usize, seed: u64, mut policy: impl FnMut(usize, &mut
     for t in 0..steps {
         policy(t, &mut action);
         let s = e.step(&action).expect("valid action");
-        sum.alive += s.terms.alive;
-        sum.progress += s.terms.progress;
-        sum.electricity += s.terms.electricity;
-        sum.joints_at_limit += s.terms.joints_at_limit;
+        sum += s.terms;
         ret += s.reward;
         len += 1;
         if s.terminated || s.truncated {
@@ -159,12 +156,6 @@ fn run(env: EnvName, steps: usize, seed: u64, mut policy: impl FnMut(usize, &mut
         }
     }
     report.steps_per_sec = steps as f64 / start.elapsed().as_secs_f64().max(1e-9);
-    let n = steps.max(1) as f64;
-    report.reward_terms = RewardTerms {
-        alive: sum.alive / n,
-        progress: sum.progress / n,
-        electricity: sum.electricity / n,
-        joints_at_limit: sum.joints_at_limit / n,
-    };
+    report.reward_terms = sum.per_step(steps);
     report
 }

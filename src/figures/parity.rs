@@ -6,7 +6,9 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use polars::prelude::*;
 
-use super::style::{ADAPTIVE, BASELINE, FAMILY, Plot, QUADRATIC, render_png_svg};
+use std::collections::BTreeMap;
+
+use super::style::{ADAPTIVE, BASELINE, FAMILY, Plot, QUADRATIC, render_png_svg, return_curves_chart};
 use crate::envs::parity::Parity;
 use crate::results::{ResultsError, write_atomic, write_parquet};
 
@@ -261,22 +263,15 @@ pub fn learning_frame(dir: &std::path::Path) -> Result<DataFrame, ResultsError> 
         .expect("equal lengths"))
 }
 
-/// Per stack and task: seeds, the paper's statistic (maximum over evaluation times of the
-/// seed-mean curve) and the final return (mean of each seed's last 5 evaluations, mean over
-/// seeds), as a markdown table.
-pub fn learning_table(df: &DataFrame) -> String {
-    use std::collections::BTreeMap;
-    let col = |n: &str| crate::results::str_column(df, n).unwrap_or_default();
-    let (stack, env) = (col("stack"), col("env"));
-    let seed: Vec<u64> = df
-        .column("seed")
-        .ok()
-        .and_then(|c| c.u64().ok().map(|c| c.into_no_null_iter().collect()))
-        .unwrap_or_default();
-    let t = crate::results::f64_column(df, "timesteps").unwrap_or_default();
-    let r = crate::results::f64_column(df, "mean_return").unwrap_or_default();
-    // (env, stack) -> seed -> [(t, r)]
-    let mut runs: BTreeMap<(String, String), BTreeMap<u64, Vec<(f64, f64)>>> = BTreeMap::new();
+/// The runs of a [`learning_frame`]: (env, stack) → seed → [(timesteps, mean return)].
+type Runs = BTreeMap<(String, String), BTreeMap<u64, Vec<(f64, f64)>>>;
+
+fn learning_runs(df: &DataFrame) -> PolarsResult<Runs> {
+    let (stack, env) = (crate::results::str_column(df, "stack")?, crate::results::str_column(df, "env")?);
+    let seed: Vec<u64> = df.column("seed")?.u64()?.into_no_null_iter().collect();
+    let t = crate::results::f64_column(df, "timesteps")?;
+    let r = crate::results::f64_column(df, "mean_return")?;
+    let mut runs = Runs::new();
     for i in 0..t.len() {
         runs.entry((env[i].clone(), stack[i].clone()))
             .or_default()
@@ -284,26 +279,39 @@ pub fn learning_table(df: &DataFrame) -> String {
             .or_default()
             .push((t[i], r[i]));
     }
+    Ok(runs)
+}
+
+/// The seed-mean curve: at each evaluation time, the mean over the seeds evaluated then and
+/// how many they were.
+fn seed_mean(seeds: &BTreeMap<u64, Vec<(f64, f64)>>) -> Vec<(f64, f64, usize)> {
+    let mut by_t: BTreeMap<u64, Vec<f64>> = BTreeMap::new();
+    for &(t, r) in seeds.values().flatten() {
+        by_t.entry(t as u64).or_default().push(r);
+    }
+    by_t.into_iter().map(|(t, v)| (t as f64, v.iter().sum::<f64>() / v.len() as f64, v.len())).collect()
+}
+
+/// Per stack and task: seeds, the paper's statistic (maximum over evaluation times of the
+/// seed-mean curve) and the final return (mean of each seed's last 5 evaluations, mean over
+/// seeds), as a markdown table.
+pub fn learning_table(df: &DataFrame) -> String {
     let mut s = String::from(
         "| env | stack | seeds | timesteps | max over time of the seed mean (paper) | final return (last 5 evals) per seed | mean final |\n|---|---|---:|---:|---:|---|---:|\n",
     );
-    for ((e, st), seeds) in &runs {
-        let mut by_t: BTreeMap<u64, Vec<f64>> = BTreeMap::new();
-        let mut finals = vec![];
-        let mut last_t = 0.0f64;
-        for pts in seeds.values() {
-            for &(a, b) in pts {
-                by_t.entry(a as u64).or_default().push(b);
-                last_t = last_t.max(a);
-            }
-            let tail: Vec<f64> = pts.iter().rev().take(5).map(|p| p.1).collect();
-            finals.push(tail.iter().sum::<f64>() / tail.len().max(1) as f64);
-        }
-        let best = by_t
+    for ((e, st), seeds) in &learning_runs(df).unwrap_or_default() {
+        let finals: Vec<f64> = seeds
             .values()
-            .filter(|v| v.len() == seeds.len())
-            .map(|v| v.iter().sum::<f64>() / v.len() as f64)
-            .fold(f64::MIN, f64::max);
+            .map(|pts| {
+                let tail: Vec<f64> = pts.iter().rev().take(5).map(|p| p.1).collect();
+                tail.iter().sum::<f64>() / tail.len().max(1) as f64
+            })
+            .collect();
+        let last_t = seeds.values().flatten().fold(0.0f64, |m, p| m.max(p.0));
+        let best = seed_mean(seeds)
+            .into_iter()
+            .filter(|&(_, _, n)| n == seeds.len())
+            .fold(f64::MIN, |m, (_, r, _)| m.max(r));
         let per: Vec<String> = finals.iter().map(|f| format!("{f:.0}")).collect();
         s += &format!(
             "| {e} | {st} | {} | {:.0}k | {best:.0} | {} | {:.0} |\n",
@@ -322,70 +330,33 @@ pub struct LearningPlot<'a>(pub &'a DataFrame);
 
 impl Plot for LearningPlot<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        use std::collections::BTreeMap;
         let e = |x: &dyn std::fmt::Display| x.to_string();
         root.fill(&WHITE).map_err(|x| e(&x))?;
-        let df = self.0;
-        let col = |n: &str| crate::results::str_column(df, n).map_err(|x| e(&x));
-        let (stack, env) = (col("stack")?, col("env")?);
-        let seed: Vec<u64> =
-            df.column("seed").map_err(|x| e(&x))?.u64().map_err(|x| e(&x))?.into_no_null_iter().collect();
-        let t = crate::results::f64_column(df, "timesteps").map_err(|x| e(&x))?;
-        let r = crate::results::f64_column(df, "mean_return").map_err(|x| e(&x))?;
-        let mut envs: Vec<String> = env.clone();
-        envs.sort();
+        let runs = learning_runs(self.0).map_err(|x| e(&x))?;
+        let mut envs: Vec<&String> = runs.keys().map(|(env, _)| env).collect();
         envs.dedup();
         let areas = root.split_evenly((1, envs.len().max(1)));
-        for (area, name) in areas.iter().zip(&envs) {
-            let idx: Vec<usize> = (0..t.len()).filter(|&i| &env[i] == name).collect();
-            let (x1, y0, y1) = idx
-                .iter()
-                .fold((1.0f64, f64::MAX, f64::MIN), |(a, b, c), &i| (a.max(t[i]), b.min(r[i]), c.max(r[i])));
-            let pad = 0.05 * (y1 - y0).max(1.0);
-            let mut chart = ChartBuilder::on(area)
-                .caption(format!("{name}: PPO on the true reward"), (FAMILY, 18))
-                .margin(12)
-                .x_label_area_size(38)
-                .y_label_area_size(58)
-                .build_cartesian_2d(0.0..x1, (y0 - pad)..(y1 + pad))
-                .map_err(|x| e(&x))?;
-            chart
-                .configure_mesh()
-                .x_desc("timesteps")
-                .y_desc("evaluation return")
-                .x_labels(6)
-                .x_label_formatter(&|x| format!("{:.0}k", x / 1e3))
-                .y_label_formatter(&|y| format!("{y:.0}"))
-                .light_line_style(WHITE.mix(0.0))
-                .label_style((FAMILY, 13))
-                .axis_desc_style((FAMILY, 14))
-                .draw()
-                .map_err(|x| e(&x))?;
+        for (area, name) in areas.iter().zip(envs) {
+            let pts = runs.iter().filter(|((env, _), _)| env == name).flat_map(|(_, s)| s.values().flatten());
+            let (x1, y0, y1) =
+                pts.fold((1.0f64, f64::MAX, f64::MIN), |(a, b, c), &(t, r)| (a.max(t), b.min(r), c.max(r)));
+            let caption = format!("{name}: PPO on the true reward");
+            let mut chart =
+                return_curves_chart(area, &caption, x1, (y0, y1), &|x| format!("{:.0}k", x / 1e3))?;
             for (st, colour) in
                 [("SB3 on PyBullet", PYBULLET), ("adapref", OURS), ("SB3 on adapref", QUADRATIC)]
             {
-                if !idx.iter().any(|&i| stack[i] == st) {
-                    continue;
-                }
-                let mut per_seed: BTreeMap<u64, Vec<(f64, f64)>> = BTreeMap::new();
-                for &i in idx.iter().filter(|&&i| stack[i] == st) {
-                    per_seed.entry(seed[i]).or_default().push((t[i], r[i]));
-                }
-                let mut by_t: BTreeMap<u64, Vec<f64>> = BTreeMap::new();
-                for pts in per_seed.values() {
-                    pts.iter().for_each(|&(a, b)| by_t.entry(a as u64).or_default().push(b));
+                let Some(seeds) = runs.get(&(name.clone(), st.to_string())) else { continue };
+                for pts in seeds.values() {
                     chart
                         .draw_series(LineSeries::new(pts.clone(), colour.mix(0.3).stroke_width(1)))
                         .map_err(|x| e(&x))?;
                 }
-                let mean: Vec<(f64, f64)> = by_t
-                    .into_iter()
-                    .map(|(a, v)| (a as f64, v.iter().sum::<f64>() / v.len() as f64))
-                    .collect();
+                let mean = seed_mean(seeds).into_iter().map(|(t, r, _)| (t, r));
                 chart
                     .draw_series(LineSeries::new(mean, colour.stroke_width(3)))
                     .map_err(|x| e(&x))?
-                    .label(format!("{st} ({} seeds)", per_seed.len()))
+                    .label(format!("{st} ({} seeds)", seeds.len()))
                     .legend(move |(x, y)| PathElement::new([(x, y), (x + 22, y)], colour.stroke_width(3)));
             }
             chart

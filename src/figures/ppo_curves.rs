@@ -8,7 +8,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use polars::prelude::*;
 
-use super::style::{BASELINE, FAMILY, Plot};
+use super::style::{BASELINE, FAMILY, Plot, return_curves_chart};
 use crate::results::{ResultsError, f64_column, read_parquet, run_dirs};
 
 /// Builds the long frame `env, seed, timesteps, mean_return` from run directories named
@@ -76,26 +76,8 @@ impl PpoCurvesPlot<'_> {
             .iter()
             .zip(&rs)
             .fold((1.0f64, f64::MAX, f64::MIN), |(a, b, c), (&t, &r)| (a.max(t), b.min(r), c.max(r)));
-        let pad = 0.05 * (y1 - y0).max(1.0);
-        let mut chart = ChartBuilder::on(area)
-            .caption(format!("{env}: PPO on the true reward"), (FAMILY, 20))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0.0..x1, (y0 - pad)..(y1 + pad))
-            .map_err(|x| e(&x))?;
-        chart
-            .configure_mesh()
-            .x_desc("timesteps")
-            .y_desc("evaluation return")
-            .x_labels(6)
-            .x_label_formatter(&|x| format!("{:.1}M", x / 1e6))
-            .y_label_formatter(&|y| format!("{y:.0}"))
-            .light_line_style(WHITE.mix(0.0))
-            .label_style((FAMILY, 14))
-            .axis_desc_style((FAMILY, 15))
-            .draw()
-            .map_err(|x| e(&x))?;
+        let caption = format!("{env}: PPO on the true reward");
+        let mut chart = return_curves_chart(area, &caption, x1, (y0, y1), &|x| format!("{:.1}M", x / 1e6))?;
         let mut by_t: std::collections::BTreeMap<u64, Vec<f64>> = Default::default();
         for &s in &uniq {
             let pts: Vec<(f64, f64)> = ts

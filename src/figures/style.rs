@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Once;
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::results::{ResultsError, with_atomic_path, write_atomic};
@@ -84,4 +85,37 @@ pub fn method_label(method: &str) -> &str {
         "slic" => "SLiC-HF",
         other => other,
     }
+}
+
+/// The axes of a learning-curve panel: evaluation return against timesteps from 0 to `x_max`,
+/// `y` padded by 5% of its span, x labels by `x_label` (e.g. `1.5M`, `300k`).
+pub fn return_curves_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    caption: &str,
+    x_max: f64,
+    (y0, y1): (f64, f64),
+    x_label: &dyn Fn(&f64) -> String,
+) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, String> {
+    let e = |x: &dyn std::fmt::Display| x.to_string();
+    let pad = 0.05 * (y1 - y0).max(1.0);
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, (FAMILY, 20))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..x_max, (y0 - pad)..(y1 + pad))
+        .map_err(|x| e(&x))?;
+    chart
+        .configure_mesh()
+        .x_desc("timesteps")
+        .y_desc("evaluation return")
+        .x_labels(6)
+        .x_label_formatter(x_label)
+        .y_label_formatter(&|y| format!("{y:.0}"))
+        .light_line_style(WHITE.mix(0.0))
+        .label_style((FAMILY, 14))
+        .axis_desc_style((FAMILY, 15))
+        .draw()
+        .map_err(|x| e(&x))?;
+    Ok(chart)
 }
