@@ -566,9 +566,12 @@ pub struct RlhfArgs {
     /// Seed.
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Run directory.
+    /// Run directory (required unless --print-config).
+    #[arg(long, required_unless_present = "print_config")]
+    pub out: Option<PathBuf>,
+    /// Print the whole resolved config as TOML (it round-trips through --config) and exit.
     #[arg(long)]
-    pub out: PathBuf,
+    pub print_config: bool,
     /// Reward-model and teacher overrides.
     #[command(flatten)]
     pub overrides: RmOverrides,
@@ -616,6 +619,22 @@ pub struct RmOverrides {
     /// Keep the test pairs of every this-many-th stage (and the last) in pairs.parquet.
     #[arg(long)]
     pub record_pairs_every: Option<usize>,
+    /// When PPO's rewards are predicted: `lagged` (the authors' loop, the default: by the
+    /// model before this rollout's stage) or `fresh` (after training on this rollout).
+    #[arg(long, value_enum)]
+    pub relabel: Option<crate::rlhf::Relabel>,
+    /// The reward model's action input: `sampled` (the authors', unclipped) or `clipped`.
+    #[arg(long, value_enum)]
+    pub action_input: Option<crate::rlhf::ActionInput>,
+    /// The labels' per-step reward: `buffer` (the authors': + γ·V(s_T) on truncations) or `env`.
+    #[arg(long, value_enum)]
+    pub label_reward: Option<crate::rlhf::LabelReward>,
+    /// Beyond the paper: transform r̂ before PPO (`standardize`, `shift-live-nonnegative`).
+    #[arg(long, value_enum)]
+    pub transform: Option<crate::rlhf::RewardTransform>,
+    /// Beyond the paper: train without early termination (a fixed 1000-step horizon).
+    #[arg(long)]
+    pub fixed_horizon: bool,
 }
 
 impl RmOverrides {
@@ -643,6 +662,14 @@ impl RmOverrides {
         set(&mut rm.teacher.equal_threshold, self.teacher_equal);
         set(&mut rm.teacher.gamma, self.teacher_gamma);
         set(&mut config.record_pairs_every, self.record_pairs_every);
+        let rm = &mut config.reward_model;
+        set(&mut rm.relabel, self.relabel);
+        set(&mut rm.action_input, self.action_input);
+        set(&mut rm.label_reward, self.label_reward);
+        set(&mut rm.transform, self.transform);
+        if self.fixed_horizon {
+            config.ppo.fixed_horizon = true;
+        }
     }
 }
 
@@ -691,26 +718,33 @@ pub fn run_rlhf(args: &RlhfArgs) -> Result<(), String> {
         config.ppo.seed = s;
     }
     args.overrides.apply(&mut config);
+    if args.print_config {
+        print!("{}", toml::to_string(&config).map_err(|e| format!("config does not serialise: {e}"))?);
+        return Ok(());
+    }
+    let out = args.out.as_ref().ok_or("--out is required")?;
+    crate::rlhf::RewardModel::new(config.reward_model.clone(), 1, 1, &mut crate::rng::Rng::new(0))
+        .map_err(|e| format!("invalid reward-model configuration: {e}"))?;
     let total = config.ppo.total_timesteps;
-    let resume = if args.checkpoint.resume { Some(load_checkpoint(&args.out, &config.ppo)?) } else { None };
+    let resume = if args.checkpoint.resume { Some(load_checkpoint(out, &config.ppo)?) } else { None };
     if let Some(c) = &resume {
         let saved = c.reward_source.get("model").and_then(|m| m.get("config"));
         let current = serde_json::to_value(&config.reward_model).expect("config serialises");
         if saved != Some(&current) {
             return Err(format!(
                 "{}: the checkpoint's reward model was made with other settings: {}",
-                args.out.join("checkpoint.json").display(),
+                out.join("checkpoint.json").display(),
                 saved.map_or("none".into(), |v| v.to_string())
             ));
         }
     }
-    let mut writer = CheckpointWriter::new(&args.out, args.checkpoint.checkpoint_every);
+    let mut writer = CheckpointWriter::new(out, args.checkpoint.checkpoint_every);
     let save = |c: &crate::ppo::Checkpoint| writer.save(c);
     let result = crate::rlhf::run_resumable(&config, resume, save, |m, e| progress_line(m, e, total))
         .map_err(|e| format!("invalid reward-model configuration: {e}"))?;
     eprintln!();
     writer.finish()?;
-    report_written(crate::rlhf::write_run(&args.out, &config, &result).map_err(|e| e.to_string())?);
+    report_written(crate::rlhf::write_run(out, &config, &result).map_err(|e| e.to_string())?);
     Ok(())
 }
 
@@ -789,6 +823,13 @@ pub struct PpoArgs {
     /// Run directory (config.toml, updates.parquet, evals.parquet, policy.json, checkpoint.json).
     #[arg(long)]
     pub out: PathBuf,
+    /// Beyond the paper: subtract this constant from every step's reward PPO learns from
+    /// (evaluation still reports the true return).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub reward_offset: f64,
+    /// Beyond the paper: train without early termination (a fixed 1000-step horizon).
+    #[arg(long)]
+    pub fixed_horizon: bool,
     /// Checkpointing.
     #[command(flatten)]
     pub checkpoint: CheckpointArgs,
@@ -865,8 +906,13 @@ pub fn run_ppo(args: &PpoArgs) -> Result<(), String> {
         seed: args.seed,
         eval_every: args.eval_every,
         eval_episodes: args.eval_episodes,
+        reward_offset: args.reward_offset,
+        fixed_horizon: args.fixed_horizon,
         ..Default::default()
     };
+    if !args.reward_offset.is_finite() {
+        return Err(format!("--reward-offset {}: expected a finite number", args.reward_offset));
+    }
     let total = args.steps;
     let resume = if args.checkpoint.resume { Some(load_checkpoint(&args.out, &config)?) } else { None };
     let mut writer = CheckpointWriter::new(&args.out, args.checkpoint.checkpoint_every);

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::buffer::{bootstrap_truncation, gae};
+use super::buffer::gae;
 use super::policy::{ActorCritic, gaussian_entropy, gaussian_log_prob};
 use crate::envs::{Env, EnvName, Locomotion, make};
 use crate::nn::{Adam, Cache, clip_grad_norm};
@@ -51,6 +51,14 @@ pub struct PpoConfig {
     pub eval_every: usize,
     /// Deterministic evaluation episodes, run side by side. Default 20.
     pub eval_episodes: usize,
+    /// Beyond the paper: train on a fixed horizon, the episode never terminating on a fall
+    /// (only at the time limit), as Christiano et al.'s code and `imitation` recommend for
+    /// learned rewards. Evaluation keeps the env's termination. Default false.
+    pub fixed_horizon: bool,
+    /// Beyond the paper: a constant `c` subtracted from every step's learning reward (after
+    /// the reward source, before the truncation bootstrap), to measure what an offset alone
+    /// does. Default 0.
+    pub reward_offset: f64,
 }
 
 impl Default for PpoConfig {
@@ -73,6 +81,8 @@ impl Default for PpoConfig {
             hidden: 64,
             eval_every: 10_000,
             eval_episodes: 20,
+            fixed_horizon: false,
+            reward_offset: 0.0,
         }
     }
 }
@@ -96,6 +106,25 @@ pub struct Rollout {
     pub obs_dim: usize,
     /// Action dimension.
     pub act_dim: usize,
+    /// PPO's discount γ (for the buffer's truncation bootstrap).
+    pub gamma: f64,
+}
+
+impl Rollout {
+    /// Steps that ended an episode by termination (not by the time limit).
+    pub fn terminal(&self) -> Vec<bool> {
+        self.dones.iter().zip(&self.truncation_values).map(|(&d, tv)| d && tv.is_none()).collect()
+    }
+
+    /// The rollout buffer's rewards of `per_step` (one per step): `r_t + γ·V(s_T)` on a
+    /// time-limit truncation, `r_t` elsewhere (SB3's `collect_rollouts`).
+    pub fn with_bootstrap(&self, per_step: &[f64]) -> Vec<f64> {
+        per_step
+            .iter()
+            .zip(&self.truncation_values)
+            .map(|(&r, tv)| tv.map_or(r, |v| super::buffer::bootstrap_truncation(r, self.gamma, v)))
+            .collect()
+    }
 }
 
 /// Where PPO's learning reward comes from: the env's true reward, or (RLHF) a learned model.
@@ -276,6 +305,15 @@ fn mean_std(v: &[f64]) -> (f64, f64) {
     (m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n).sqrt())
 }
 
+/// The env PPO trains on: `config.env`, without termination under `fixed_horizon`.
+pub fn training_env(config: &PpoConfig) -> Locomotion {
+    let mut robot = config.env.robot();
+    if config.fixed_horizon {
+        robot.terminates = false;
+    }
+    Locomotion::new(robot)
+}
+
 /// Trains PPO on `config.env` with rewards from `reward`; `on_update` sees every update's
 /// metrics and the latest evaluation (for a progress display).
 pub fn train(
@@ -295,7 +333,7 @@ pub fn train_resumable(
     mut checkpoint: impl FnMut(&Checkpoint),
     mut on_update: impl FnMut(&UpdateMetrics, Option<&EvalMetrics>),
 ) -> TrainResult {
-    let mut env = make(config.env);
+    let mut env = training_env(config);
     let (obs_dim, act_dim) = (env.spec().obs_dim, env.spec().act_dim);
     let eval_seed = config.seed.wrapping_mul(0x9E37_79B9).wrapping_add(1_000_003);
     let (mut rng, mut policy, mut adam, mut timesteps, mut next_eval, mut train_seconds);
@@ -339,7 +377,7 @@ pub fn train_resumable(
         let started = Instant::now();
         // 1. Collect a rollout.
         let n = config.n_steps;
-        let mut ro = Rollout { obs_dim, act_dim, ..Rollout::default() };
+        let mut ro = Rollout { obs_dim, act_dim, gamma: config.gamma, ..Rollout::default() };
         let mut values = Vec::with_capacity(n);
         let mut old_logp = Vec::with_capacity(n);
         let (mut finished_returns, mut finished_lengths) = (vec![], vec![]);
@@ -380,12 +418,10 @@ pub fn train_resumable(
         timesteps += n;
         // 2. Rewards, truncation bootstrap, GAE.
         reward.relabel(&mut ro);
-        let rewards: Vec<f64> = ro
-            .rewards
-            .iter()
-            .zip(&ro.truncation_values)
-            .map(|(&r, tv)| tv.map_or(r, |v| bootstrap_truncation(r, config.gamma, v)))
-            .collect();
+        if config.reward_offset != 0.0 {
+            ro.rewards.iter_mut().for_each(|r| *r -= config.reward_offset);
+        }
+        let rewards = ro.with_bootstrap(&ro.rewards);
         policy.critic.forward(&to_f32(&obs), 1, &mut cc);
         let last_value = cc.output()[0] as f64;
         let (adv, ret) = gae(&rewards, &values, &ro.dones, last_value, config.gamma, config.gae_lambda);

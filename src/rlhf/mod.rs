@@ -9,6 +9,7 @@
 
 pub mod plan;
 pub mod presets;
+pub mod protocol;
 mod reward_model;
 pub mod sweep;
 pub mod teacher;
@@ -18,6 +19,7 @@ use std::path::{Path, PathBuf};
 use polars::prelude::*;
 use serde::{Deserialize, Serialize};
 
+pub use protocol::{ActionInput, LabelReward, OffsetFit, Relabel, RewardTransform};
 pub use reward_model::{
     LearnedReward, Method, PairRecord, RewardModel, RewardModelConfig, StageMetrics, ece,
 };
@@ -88,7 +90,7 @@ pub fn run_resumable(
     checkpoint: impl FnMut(&crate::ppo::Checkpoint),
     progress: impl FnMut(&crate::ppo::UpdateMetrics, Option<&crate::ppo::EvalMetrics>),
 ) -> Result<RlhfResult, crate::loss::ConfigError> {
-    let spec = crate::envs::make(config.ppo.env);
+    let spec = crate::ppo::training_env(&config.ppo);
     let (obs, act) = (crate::envs::Env::spec(&spec).obs_dim, crate::envs::Env::spec(&spec).act_dim);
     let mut rng = Rng::new(config.ppo.seed ^ 0x005E_ED0F_4E3A);
     let model = RewardModel::new(config.reward_model.clone(), obs, act, &mut rng)?;
@@ -112,6 +114,13 @@ pub fn stages_frame(result: &RlhfResult) -> DataFrame {
         "rm/tau_at_min" => col(|m| m.tau_at_min),
         "rm/tau_at_max" => col(|m| m.tau_at_max),
         "rm/test_pairs" => s.iter().map(|m| m.test_pairs as u64).collect::<Vec<_>>(),
+        "rhat/slope" => col(|m| m.offset.slope),
+        "rhat/intercept" => col(|m| m.offset.intercept),
+        "rhat/offset" => col(|m| m.offset.offset),
+        "rhat/live_mean" => col(|m| m.offset.live_mean),
+        "rhat/terminal_mean" => col(|m| m.offset.terminal_mean),
+        "rhat/live_true_mean" => col(|m| m.offset.live_true_mean),
+        "rhat/terminal_steps" => s.iter().map(|m| m.offset.terminal_steps as u64).collect::<Vec<_>>(),
     )
     .expect("one stage per update")
 }

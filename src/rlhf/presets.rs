@@ -41,7 +41,8 @@ fn table(env: EnvName, method: Method, criterion: Criterion) -> (usize, f32, f64
 }
 
 /// The paper's setting for `env` and `method`: PPO with SB3 defaults for 3M timesteps, the
-/// reward model of Table 5 or 6, minibatch 64 (Hopper 4), segment length 1.
+/// reward model of Table 5 or 6, minibatch 64 (Hopper 4), segment length 1, and the authors'
+/// loop ([`super::protocol`]: lagged relabelling, sampled action input, buffer labels).
 pub fn paper(env: EnvName, method: Method, criterion: Criterion, seed: u64) -> RlhfConfig {
     let (epochs, lr, tau_max, rho0) = table(env, method, criterion);
     RlhfConfig {
@@ -55,7 +56,7 @@ pub fn paper(env: EnvName, method: Method, criterion: Criterion, seed: u64) -> R
             batch_size: if env == EnvName::Hopper { 4 } else { 64 },
             segment_len: 1,
             hidden: 64,
-            teacher: super::teacher::TeacherConfig::default(),
+            ..RewardModelConfig::default()
         },
         record_pairs_every: 0,
     }

@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::protocol::{ActionInput, LabelReward, OffsetFit, Relabel, RewardTransform};
 use super::teacher::{Label, Segment, TeacherConfig, label_pairs, segments, split_half};
 use crate::loss::math::sigmoid;
 use crate::loss::{
@@ -47,6 +48,17 @@ pub struct RewardModelConfig {
     /// The synthetic teacher of the training labels. Default: the paper's perfect teacher.
     /// (Test accuracy and ECE are always measured against the true preference order.)
     pub teacher: TeacherConfig,
+    /// When PPO's rewards are predicted: `lagged` (the authors': by the model before this
+    /// rollout's stage) or `fresh` (after it). Default lagged.
+    pub relabel: Relabel,
+    /// The model's action input: `sampled` (the authors': unclipped) or `clipped`. Default sampled.
+    pub action_input: ActionInput,
+    /// The per-step reward behind the labels and the test order: `buffer` (the authors':
+    /// `+ γ·V(s_T)` on truncations) or `env`. Default buffer.
+    pub label_reward: LabelReward,
+    /// Beyond the paper: a transform of `r̂` before PPO sees it (`none`, `standardize`,
+    /// `shift-live-nonnegative`). Default none.
+    pub transform: RewardTransform,
 }
 
 impl Default for RewardModelConfig {
@@ -61,6 +73,10 @@ impl Default for RewardModelConfig {
             segment_len: 1,
             hidden: 64,
             teacher: TeacherConfig::default(),
+            relabel: Relabel::default(),
+            action_input: ActionInput::default(),
+            label_reward: LabelReward::default(),
+            transform: RewardTransform::default(),
         }
     }
 }
@@ -89,6 +105,10 @@ pub struct StageMetrics {
     pub tau_at_max: f64,
     /// Test pairs evaluated.
     pub test_pairs: usize,
+    /// The rewards PPO learned from this rollout (before any transform) against the true
+    /// ones: `r̂ ≈ a·r + b` over live steps, the mean `r̂` on live and terminal steps.
+    #[serde(default = "OffsetFit::missing")]
+    pub offset: OffsetFit,
 }
 
 /// One test pair of a recorded stage, for the τ analysis of Figure 4.
@@ -179,15 +199,30 @@ impl RewardModel {
         Ok(RewardModel { config, net, adam, adaptive, obs_dim, act_dim })
     }
 
-    /// Model inputs `concat(obs, clip(action))` of every step of a rollout.
+    /// The model's settings.
+    pub fn config(&self) -> &RewardModelConfig {
+        &self.config
+    }
+
+    /// Model inputs `concat(obs, action)` of every step of a rollout, the action sampled or
+    /// clipped to [-1, 1] as `action_input` says.
     fn inputs(&self, ro: &Rollout) -> Vec<f32> {
         let (od, ad) = (self.obs_dim, self.act_dim);
+        let clip = self.config.action_input == ActionInput::Clipped;
         let mut x = Vec::with_capacity(ro.dones.len() * (od + ad));
         for t in 0..ro.dones.len() {
             x.extend_from_slice(&ro.obs[t * od..(t + 1) * od]);
-            x.extend(ro.actions[t * ad..(t + 1) * ad].iter().map(|a| a.clamp(-1.0, 1.0)));
+            x.extend(ro.actions[t * ad..(t + 1) * ad].iter().map(|&a| if clip { a.clamp(-1.0, 1.0) } else { a }));
         }
         x
+    }
+
+    /// The per-step rewards the teacher labels from (`label_reward`).
+    pub fn label_rewards(&self, ro: &Rollout) -> Vec<f64> {
+        match self.config.label_reward {
+            LabelReward::Env => ro.true_rewards.clone(),
+            LabelReward::Buffer => ro.with_bootstrap(&ro.true_rewards),
+        }
     }
 
     /// Predicted per-step rewards of a rollout.
@@ -297,9 +332,10 @@ impl RewardModel {
         let segs = segments(&ro.dones, self.config.segment_len);
         let (train, test) = split_half(&segs, rng);
         let x = self.inputs(ro);
-        let seg_true = |s: &Segment| ro.true_rewards[s.start..s.start + s.len].iter().sum::<f64>();
+        let truth = self.label_rewards(ro);
+        let seg_true = |s: &Segment| truth[s.start..s.start + s.len].iter().sum::<f64>();
         let teacher = self.config.teacher.clone();
-        let seg_teacher = |s: &Segment| teacher.segment_return(&ro.true_rewards[s.start..s.start + s.len]);
+        let seg_teacher = |s: &Segment| teacher.segment_return(&truth[s.start..s.start + s.len]);
         let bs = self.config.batch_size.max(2);
         let (mut loss_sum, mut pairs_n, mut taus_last) = (0.0, 0usize, vec![]);
         let mut order = train.clone();
@@ -373,6 +409,7 @@ impl RewardModel {
             tau_at_min: ratio(taus_last.iter().filter(|&&t| t <= lo).count() as f64, nt),
             tau_at_max: ratio(taus_last.iter().filter(|&&t| t >= hi).count() as f64, nt),
             test_pairs: total,
+            offset: OffsetFit::missing(),
         };
         (metrics, records)
     }
@@ -420,13 +457,21 @@ impl RewardSource for LearnedReward {
         Ok(())
     }
 
+    /// Lagged: predict with the model as it stands, then train it on the rollout; fresh: train,
+    /// then predict. Either way the stage's [`OffsetFit`] is measured on the predictions PPO
+    /// receives, before `transform`.
     fn relabel(&mut self, rollout: &mut Rollout) {
         let stage = self.stages.len();
         let record = self.record_stages.contains(&stage);
-        let (m, pairs) = self.model.train_stage_recording(rollout, &mut self.rng, record);
+        let lagged = (self.model.config.relabel == Relabel::Lagged).then(|| self.model.predict(rollout));
+        let (mut m, pairs) = self.model.train_stage_recording(rollout, &mut self.rng, record);
         self.pairs.extend(pairs.into_iter().map(|p| (stage, p)));
+        let mut rewards = lagged.unwrap_or_else(|| self.model.predict(rollout));
+        let terminal = rollout.terminal();
+        m.offset = OffsetFit::measure(&rewards, &rollout.true_rewards, &terminal);
+        self.model.config.transform.apply(&mut rewards, &terminal);
+        rollout.rewards = rewards;
         self.stages.push(m);
-        rollout.rewards = self.model.predict(rollout);
     }
 }
 
