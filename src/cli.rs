@@ -51,7 +51,8 @@ pub enum Command {
     Ppo(PpoArgs),
     /// Draw PPO learning curves from run directories named `<env>-s<seed>` under `--runs`.
     PpoCurves(PpoCurvesArgs),
-    /// Online RLHF: PPO on a reward model learned from synthetic preferences (in progress).
+    /// Online RLHF: PPO on a reward model learned from synthetic preferences, in the authors' loop
+    /// order by default (`--print-config` shows every setting; `--relabel fresh` etc. change it).
     Rlhf(RlhfArgs),
     /// A grid of reward-model hyperparameters × seeds as idempotent RLHF jobs: run them on a
     /// local pool, or print them one command per line (`--plan`).

@@ -20,6 +20,7 @@
 //! | [`ppo`] | PPO with SB3 defaults: GAE, actor-critic, training loop, run directory, resume | §5.1, Table 7 |
 //! | [`rlhf`] | teachers (perfect, B-Pref noisy), reward model, the online loop, presets, sweeps, tables, figure runs | §5.1, App. C.1, D |
 //! | [`rng`] | a reproducible random stream per seed | — |
+//! | [`stats`] | the paper's statistics (max of the seed-mean curve, best per seed) and robust ones (final return, IQM, stratified bootstrap, probability of improvement, Welch) | §5.1 |
 //! | [`figures`] | one function per paper figure (plotters), frames in parquet, inline notebook display | Figures 1–8 |
 //! | [`lang`] | preference data (TRL / HH-RLHF layout, JSON lines, parquet), a synthetic task with known strength, a burn transformer, SFT, the DPO family's training, win rate and τ analysis, the study's runs | §5.2, App. C.2 |
 //! | [`report`] | the HTML report CI renders from the notebooks, figures and tables | — |
@@ -38,6 +39,7 @@ pub mod report;
 pub mod results;
 pub mod rlhf;
 pub mod rng;
+pub mod stats;
 
 /// The polars this crate's frames are made with, for notebooks and downstream code that name
 /// frame types (`adapref::polars::prelude::DataFrame`).

@@ -18,6 +18,7 @@ fn tagged(set: &str, env: &str, method: &str, seed: u64, rho0: f64, rows: usize)
         Column::new("tau0".into(), vec![0.1; rows]),
         Column::new("tau_max".into(), vec![1.0; rows]),
         Column::new("budget".into(), vec![40_000u64; rows]),
+        Column::new("loop".into(), vec!["port"; rows]),
     ]
 }
 
@@ -122,13 +123,18 @@ fn ema_and_standard_error_are_the_documented_formulas() {
 fn curve_summary_averages_smoothed_seeds_and_sorts_final_returns() {
     let s: CurveSummary = summarise_curves(&curves(), "seg1", "ant", "pref").unwrap().unwrap();
     assert_eq!(s.points.len(), 4);
-    // Seeds differ by a constant 0, 1, 2, so the smoothed mean is seed 1's smoothed curve.
+    // Seeds differ by a constant 0, 1, 2, so the smoothed mean is seed 1's smoothed curve and
+    // the band (the paper's: population std over seeds) is √(2/3).
     let seed1: Vec<f64> = ema(&[11.0, 21.0, 31.0, 41.0], 0.1);
     for (p, want) in s.points.iter().zip(&seed1) {
-        assert!((p.1 - want).abs() < 1e-9 && (p.2 - (1.0f64 / 3.0).sqrt()).abs() < 1e-9, "{p:?}");
+        assert!((p.1 - want).abs() < 1e-9 && (p.2 - (2.0f64 / 3.0).sqrt()).abs() < 1e-9, "{p:?}");
     }
     // Final return: mean of the last 5 (here all 4) evaluations: 25, 26, 27.
     assert_eq!(s.finals, vec![25.0, 26.0, 27.0]);
+    // The paper's: each seed's best evaluation, and the maximum of the raw seed-mean curve.
+    assert_eq!(s.bests, vec![40.0, 41.0, 42.0]);
+    let p = s.paper.unwrap();
+    assert!((p.best - 41.0).abs() < 1e-12 && p.at == 40_000.0 && (p.std - (2.0f64 / 3.0).sqrt()).abs() < 1e-12);
     assert!(summarise_curves(&curves(), "seg25", "ant", "pref").unwrap().is_none());
 }
 
@@ -142,13 +148,12 @@ fn strength_bins_of_pairs_show_tau_rising_with_strength() {
 #[test]
 fn runs_table_reports_each_method_with_its_seeds_and_accuracy() {
     let md = runs_table(&curves(), &stages(), "seg1").unwrap();
-    assert!(md.contains("| ant | Pref | – | 3 | 26.0 ± 0.6 |"), "{md}");
-    assert!(
-        md.contains("| ant | Ada-Pref | 0.1 | 3 | 126.0 ± 0.6 |")
-            && md.contains("85.00%")
-            && md.contains("40.0%"),
-        "{md}"
-    );
+    // Paper: max of the seed-mean curve (41) ± population std (0.8); final: 25, 26, 27 → 26.
+    assert!(md.contains("| ant | Pref | port | – | 3 | 41 ± 1 | 26 ["), "{md}");
+    assert!(md.contains("] | 26 | – | – | 85.00% |"), "{md}");
+    // Ada-Pref ends above every Pref seed: P = 1 with a degenerate interval, Welch p tiny.
+    assert!(md.contains("| ant | Ada-Pref | port | 0.1 | 3 | 141 ± 1 | 126 ["), "{md}");
+    assert!(md.contains("] | 126 | 1.00 [1.00, 1.00] | <0.001 | 85.00% | 0.700 | 40.0% |"), "{md}");
 }
 
 #[test]

@@ -217,7 +217,9 @@ fn rlhf_resume_equals_an_uninterrupted_run() {
     let ckpt: Checkpoint = serde_json::from_str(&serde_json::to_string(&last.unwrap()).unwrap()).unwrap();
     let resumed = run_resumable(&config, Some(ckpt), |_| {}, |_, _| {}).unwrap();
     assert_eq!(resumed.ppo.policy, straight.ppo.policy);
-    assert_eq!(resumed.stages, straight.stages);
+    // As JSON: a stage's offset fit has NaN fields (HalfCheetah never terminates), and NaN ≠ NaN.
+    let json = |r: &adapref::rlhf::RlhfResult| serde_json::to_string(&r.stages).unwrap();
+    assert_eq!(json(&resumed), json(&straight));
     assert_eq!(resumed.pairs, straight.pairs, "the recorded stages' pairs follow the resumed budget");
     let stages: std::collections::BTreeSet<usize> = straight.pairs.iter().map(|(s, _)| *s).collect();
     assert_eq!(stages.into_iter().collect::<Vec<_>>(), vec![0, 2, 3], "every 2nd stage and the last");

@@ -48,10 +48,17 @@ fn criteria_pick_best_return_and_best_accuracy_per_method() {
         "method" => ["ada-pref", "ada-pref", "pref", "pref"],
         "seeds" => [3u32, 3, 3, 3],
         "return" => [100.0, 200.0, 50.0, 40.0],
+        "final_return" => [90.0, 150.0, 45.0, 30.0],
+        "final_ci_lo" => [80.0, 120.0, 40.0, 20.0],
+        "final_ci_hi" => [95.0, 170.0, 50.0, 35.0],
+        "final_iqm" => [90.0, 150.0, 45.0, 30.0],
         "accuracy" => [0.9, 0.8, 0.7, 0.75],
     )
     .unwrap();
     let rows = criteria(&summary).unwrap();
+    // Criterion 1 maximises the paper's return; the chosen row carries its final return too.
+    let best = rows.iter().find(|r| r.method == "ada-pref" && r.criterion == 1).unwrap();
+    assert_eq!((best.ret, best.final_return, best.final_ci.lo, best.final_ci.hi), (200.0, 150.0, 120.0, 170.0));
     let pick =
         |m: &str, c: u8| rows.iter().find(|r| r.method == m && r.criterion == c).unwrap().setting.clone();
     assert_eq!((pick("ada-pref", 1), pick("ada-pref", 2)), ("a2".to_string(), "a1".to_string()));

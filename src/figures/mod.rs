@@ -6,6 +6,7 @@
 
 mod fig1_loss_shape;
 pub mod lang;
+pub mod loop_study;
 pub mod parity;
 mod ppo_curves;
 pub mod rlhf;
@@ -348,12 +349,11 @@ pub fn runs_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, Figure
     for set in sets {
         let mut frame = rlhf::runs_table_frame(&f.curves, &f.stages, &set)?;
         let md = format!(
-            "Online RLHF runs in `data/rlhf/{set}/` (the paper's Table 5 hyperparameters{}). Final return: mean of the last {} \
-             evaluations per seed, mean ± s.e. over seeds; best EMA return: the best point of the seed-mean \
-             EMA(α = {}) curve; test accuracy: mean over all stages.\n\n{}",
+            "Online RLHF runs in `data/rlhf/{set}/` (the paper's Table 5 hyperparameters{}). {} Loop: `authors` \
+             (lagged relabelling, sampled action input, buffer labels: the paper's), `port` (fresh, clipped, env: \
+             this port's original loop). Test accuracy: mean over all stages.\n\n{}",
             if set == "seg25" { ", chosen for segment length 1, with segments of 25 steps" } else { "" },
-            rlhf::FINAL_EVALS,
-            rlhf::EMA_ALPHA,
+            crate::stats::CAPTION,
             rlhf::runs_table_markdown(&frame)?
         );
         v.push(write_table(
@@ -611,6 +611,7 @@ pub fn regenerate(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     v.push(lang_methods_table(out, &l)?);
     v.extend(sweep_tables(out)?);
     v.extend(runs_tables(out, &f)?);
+    v.extend(loop_study::loop_tables(out)?);
     v.extend(trajectories(out)?);
     if let Some(r) = ppo_curves(out, None)? {
         v.push(Outcome::Wrote(r));

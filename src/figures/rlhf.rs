@@ -21,7 +21,7 @@ use crate::rlhf::RlhfConfig;
 /// EMA weight of the newest point in the paper's smoothed curves.
 pub const EMA_ALPHA: f64 = 0.1;
 /// Evaluations averaged into a run's final return.
-pub const FINAL_EVALS: usize = 5;
+pub const FINAL_EVALS: usize = crate::stats::FINAL_EVALS;
 
 /// One run directory and what made it.
 #[derive(Clone, Debug)]
@@ -89,7 +89,32 @@ fn tags(run: &RunMeta, rows: usize) -> Vec<Column> {
         Column::new("tau0".into(), vec![rm.adaptive.tau0; rows]),
         Column::new("tau_max".into(), vec![rm.adaptive.tau_max; rows]),
         Column::new("budget".into(), vec![run.config.ppo.total_timesteps as u64; rows]),
+        Column::new("loop".into(), vec![loop_label(&run.config); rows]),
     ]
+}
+
+/// A short name for a run's loop: `authors` (lagged, sampled, buffer: the paper's), `port`
+/// (fresh, clipped, env: this port's original loop), or the settings spelled out, with any
+/// remedy beyond the paper appended (`+fixed-horizon`, `+standardize`, …).
+pub fn loop_label(config: &RlhfConfig) -> String {
+    use crate::rlhf::{ActionInput as A, LabelReward as L, Relabel as R, RewardTransform as T};
+    let rm = &config.reward_model;
+    fn name<V: serde::Serialize>(v: &V) -> String {
+        serde_json::to_value(v).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default()
+    }
+    let mut label = match (rm.relabel, rm.action_input, rm.label_reward) {
+        (R::Lagged, A::Sampled, L::Buffer) => "authors".to_string(),
+        (R::Fresh, A::Clipped, L::Env) => "port".to_string(),
+        _ => format!("{}/{}/{}", name(&rm.relabel), name(&rm.action_input), name(&rm.label_reward)),
+    };
+    if config.ppo.fixed_horizon {
+        label.push_str("+fixed-horizon");
+    }
+    if rm.transform != T::None {
+        label.push('+');
+        label.push_str(&name(&rm.transform));
+    }
+    label
 }
 
 /// Stacks one frame per run, each with its tag columns in front.
@@ -132,8 +157,10 @@ pub fn rlhf_curves_frame(runs: &[RunMeta]) -> Result<DataFrame, ResultsError> {
     })
 }
 
-/// The tags and `timesteps, test_accuracy, test_ece, tau_mean, tau_at_min, tau_at_max` of
-/// every reward-model stage of every run.
+/// The tags and `timesteps, test_accuracy, test_ece, tau_mean, tau_at_min, tau_at_max,
+/// test_pairs` and the offset fit `rhat_slope, rhat_intercept, rhat_offset, rhat_live_mean,
+/// rhat_terminal_mean, rhat_live_true_mean` (NaN in older runs) of every reward-model stage of
+/// every run.
 pub fn rlhf_stages_frame(runs: &[RunMeta]) -> Result<DataFrame, ResultsError> {
     stack(runs, "stages.parquet", |_, df| {
         let mut cols = vec![df.column("timesteps")?.cast(&DataType::Float64)?];
@@ -146,6 +173,14 @@ pub fn rlhf_stages_frame(runs: &[RunMeta]) -> Result<DataFrame, ResultsError> {
             Err(_) => Column::new("p".into(), vec![f64::NAN; df.height()]),
         };
         cols.push(pairs.with_name("test_pairs".into()));
+        // Runs made before issue 13 have no offset fit.
+        for name in ["slope", "intercept", "offset", "live_mean", "terminal_mean", "live_true_mean"] {
+            let c = match df.column(&format!("rhat/{name}")) {
+                Ok(c) => c.cast(&DataType::Float64)?,
+                Err(_) => Column::new("x".into(), vec![f64::NAN; df.height()]),
+            };
+            cols.push(c.with_name(format!("rhat_{name}").into()));
+        }
         DataFrame::new_infer_height(cols)
     })
 }
@@ -208,11 +243,17 @@ pub fn has_rows(df: &DataFrame, set: &str, env: &str, method: &str) -> PolarsRes
 pub struct CurveSummary {
     /// `pref`, `ada-pref`, `ada-pref-quad`.
     pub method: String,
-    /// `(timesteps, mean, standard error)` over seeds of the EMA-smoothed returns, at the
-    /// evaluation times every seed reached.
+    /// `(timesteps, mean, population std)` over seeds of the EMA-smoothed returns, at the
+    /// evaluation times every seed reached (the paper's learning curve and band).
     pub points: Vec<(f64, f64, f64)>,
     /// Each seed's final return (mean of its last [`FINAL_EVALS`] raw evaluations), sorted.
     pub finals: Vec<f64>,
+    /// Each seed's best raw evaluation, sorted (the paper's percentile plot).
+    pub bests: Vec<f64>,
+    /// The paper's headline: the maximum of the seed-mean raw curve, ± std over seeds.
+    pub paper: Option<crate::stats::PaperReturn>,
+    /// Each seed's raw evaluations `(timesteps, mean return)`, by seed.
+    pub curves: Vec<Vec<(f64, f64)>>,
 }
 
 /// Summarises the evaluation curves of `method` on `env` in `set` of a [`rlhf_curves_frame`]
@@ -236,28 +277,25 @@ pub fn summarise_curves(
     if per_seed.is_empty() {
         return Ok(None);
     }
-    let mut by_t: BTreeMap<u64, Vec<f64>> = BTreeMap::new();
+    let mut smoothed = vec![];
     let mut finals = vec![];
     for pts in per_seed.values_mut() {
         pts.sort_by(|a, b| a.0.total_cmp(&b.0));
         let raw: Vec<f64> = pts.iter().map(|p| p.1).collect();
-        let k = raw.len().min(FINAL_EVALS);
-        finals.push(raw[raw.len() - k..].iter().sum::<f64>() / k as f64);
-        for (p, s) in pts.iter().zip(ema(&raw, EMA_ALPHA)) {
-            by_t.entry(p.0 as u64).or_default().push(s);
-        }
+        finals.push(crate::stats::final_return(pts, FINAL_EVALS));
+        smoothed.push(pts.iter().map(|p| p.0).zip(ema(&raw, EMA_ALPHA)).collect::<Vec<_>>());
     }
     finals.sort_by(f64::total_cmp);
-    let n = per_seed.len();
-    let points = by_t
-        .into_iter()
-        .filter(|(_, v)| v.len() == n)
-        .map(|(t, v)| {
-            let (m, se) = mean_se(&v);
-            (t as f64, m, se)
-        })
-        .collect();
-    Ok(Some(CurveSummary { method: method.to_string(), points, finals }))
+    let raw: Vec<&[(f64, f64)]> = per_seed.values().map(Vec::as_slice).collect();
+    let ema_curves: Vec<&[(f64, f64)]> = smoothed.iter().map(Vec::as_slice).collect();
+    Ok(Some(CurveSummary {
+        method: method.to_string(),
+        points: crate::stats::seed_mean_curve(&ema_curves),
+        finals,
+        bests: crate::stats::best_per_seed(&raw),
+        paper: crate::stats::paper_return(&raw),
+        curves: per_seed.into_values().collect(),
+    }))
 }
 
 pub(super) fn e<T: std::fmt::Display>(x: T) -> String {
@@ -380,8 +418,9 @@ pub(super) fn with_footer<DB: DrawingBackend>(
 }
 
 /// Figure 2 (and 7's left half): per task, learning curves (mean over seeds of EMA-smoothed
-/// evaluation returns, band ±1 standard error) over percentile plots (each seed's final
-/// return, sorted), one colour per method.
+/// evaluation returns, band ± 1 std over seeds, as the paper draws them) over percentile plots
+/// (each seed's best evaluation, sorted, as the paper; and each seed's final return, dashed),
+/// one colour per method.
 pub struct LearningCurvesPlot<'a> {
     /// A [`rlhf_curves_frame`].
     pub curves: &'a DataFrame,
@@ -414,8 +453,9 @@ impl LearningCurvesPlot<'_> {
         seeds.dedup();
         format!(
             "Top: mean over {} seeds of EMA(α = {EMA_ALPHA})-smoothed returns (20 deterministic episodes, true \
-             reward), band ±1 s.e.  Bottom: each seed's final return (mean of last {FINAL_EVALS} evaluations), \
-             sorted.  Budget {:.2}M timesteps, segment length {seg}.",
+             reward), band ± 1 std over seeds (the paper's).  Bottom: each seed's best evaluation, sorted (solid, \
+             the paper's percentile plot), and its final return, the mean of its last {FINAL_EVALS} evaluations \
+             (dashed).  Budget {:.2}M timesteps, segment length {seg}.",
             seeds.len(),
             budget / 1e6
         )
@@ -471,26 +511,30 @@ impl Plot for LearningCurvesPlot<'_> {
             if !sums.is_empty() {
                 legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
             }
-            // Percentile plots.
-            let (f0, f1) = range(sums.iter().flat_map(|s| s.finals.iter().copied()));
+            // Percentile plots: each seed's best evaluation (the paper's), and its final return.
+            let (f0, f1) = range(sums.iter().flat_map(|s| s.finals.iter().chain(&s.bests).copied()));
             let mut chart = ChartBuilder::on(&rows[cols + k])
                 .margin(10)
                 .x_label_area_size(36)
                 .y_label_area_size(56)
                 .build_cartesian_2d(-5.0..105.0, f0..f1)
                 .map_err(e)?;
-            mesh(&mut chart, "percentile of seeds (%)", "final return")?;
+            mesh(&mut chart, "percentile of seeds (%)", "best (solid) / final (dashed) return")?;
             for s in &sums {
                 let c = method_colour(&s.method);
-                let n = s.finals.len();
-                let pts: Vec<(f64, f64)> = s
-                    .finals
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &f)| (if n > 1 { 100.0 * i as f64 / (n - 1) as f64 } else { 50.0 }, f))
-                    .collect();
-                chart.draw_series(LineSeries::new(pts.clone(), c.stroke_width(2))).map_err(e)?;
-                chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 4, c.filled()))).map_err(e)?;
+                let at = |v: &[f64]| -> Vec<(f64, f64)> {
+                    let n = v.len();
+                    v.iter()
+                        .enumerate()
+                        .map(|(i, &f)| (if n > 1 { 100.0 * i as f64 / (n - 1) as f64 } else { 50.0 }, f))
+                        .collect()
+                };
+                let best = at(&s.bests);
+                chart.draw_series(LineSeries::new(best.clone(), c.stroke_width(2))).map_err(e)?;
+                chart.draw_series(best.into_iter().map(|p| Circle::new(p, 4, c.filled()))).map_err(e)?;
+                chart
+                    .draw_series(DashedLineSeries::new(at(&s.finals), 6, 4, c.stroke_width(1)))
+                    .map_err(e)?;
             }
         }
         Ok(())
@@ -752,60 +796,143 @@ impl Plot for SensitivityPlot<'_> {
     }
 }
 
-/// Per set, task and method: seeds, final return (mean and s.e. over seeds), best point of the
-/// seed-mean smoothed curve, mean reward-model test accuracy, and the last stage's mean τ and
-/// share at τmax (NaN for Pref): one row per task and method, in the paper's order.
+/// Per set, task, method, ρ0 and loop ([`loop_label`]): both kinds of statistics
+/// ([`crate::stats::summarise`]: the paper's headline, and the final return with its bootstrap
+/// interval and IQM; an adaptive row also against the Pref row of the same task and loop:
+/// probability of improvement and Welch's p), the mean reward-model test accuracy, and the
+/// last stage's mean τ and share at τmax (NaN for Pref): one row per group, in the paper's order.
 pub fn runs_table_frame(curves: &DataFrame, stages: &DataFrame, set: &str) -> PolarsResult<DataFrame> {
-    let (mut env_c, mut method_c, mut seeds_c) = (vec![], vec![], vec![]);
-    let (mut fm_c, mut fse_c, mut best_c, mut acc_c, mut tau_c, mut max_c) =
-        (vec![], vec![], vec![], vec![], vec![], vec![]);
-    let mut rho_c = vec![];
+    let mut t = TableColumns::default();
     let d = select(curves, set, "", "")?;
+    let mut loops = distinct(&d, "loop");
+    loops.sort_by_key(|l| (l != "authors", l != "port", l.clone()));
     for env in env_order(distinct(&d, "env")) {
-        for m in ["pref", "ada-pref", "ada-pref-quad"] {
-            let dm = select(curves, set, &env, m)?;
-            let mut rhos = if dm.height() > 0 { num_column(&dm, "rho0")? } else { vec![] };
-            rhos.sort_by(f64::total_cmp);
-            rhos.dedup();
-            for rho in rhos {
-                let by_rho = |df: &DataFrame| -> PolarsResult<DataFrame> {
-                    let d = select(df, set, &env, m)?;
-                    let mask = d.column("rho0")?.f64()?.equal(rho);
-                    d.filter(&mask)
-                };
-                let Some(s) = summarise_curves(&by_rho(curves)?, set, &env, m)? else { continue };
-                let st = by_rho(stages)?;
-                let acc: Vec<f64> =
-                    num_column(&st, "test_accuracy")?.into_iter().filter(|a| !a.is_nan()).collect();
-                let t = num_column(&st, "timesteps")?;
-                let last = t.iter().copied().fold(f64::MIN, f64::max);
-                let at_last = |col: &str| -> PolarsResult<f64> {
-                    let v = num_column(&st, col)?;
-                    let l: Vec<f64> =
-                        v.iter().zip(&t).filter(|(_, t)| **t == last).map(|(v, _)| *v).collect();
-                    Ok(mean_se(&l).0)
-                };
-                let (fm, fse) = mean_se(&s.finals);
-                let ada = m != "pref";
-                env_c.push(env.clone());
-                method_c.push(m.to_string());
-                seeds_c.push(s.finals.len() as u32);
-                fm_c.push(fm);
-                fse_c.push(fse);
-                best_c.push(s.points.iter().map(|p| p.1).fold(f64::MIN, f64::max));
-                acc_c.push(mean_se(&acc).0);
-                tau_c.push(if ada { at_last("tau_mean")? } else { f64::NAN });
-                // The quadratic form has no τmax (τ ≥ τ0 only).
-                max_c.push(if m == "ada-pref" { at_last("tau_at_max")? } else { f64::NAN });
-                rho_c.push(if ada { rho } else { f64::NAN });
+        for lp in &loops {
+            let by_loop = |df: &DataFrame| -> PolarsResult<DataFrame> {
+                let d = select(df, set, &env, "")?;
+                let mask = d.column("loop")?.str()?.equal(lp.as_str());
+                d.filter(&mask)
+            };
+            let (cl, sl) = (by_loop(curves)?, by_loop(stages)?);
+            let pref = summarise_curves(&cl, set, &env, "pref")?;
+            for m in ["pref", "ada-pref", "ada-pref-quad"] {
+                let dm = select(&cl, set, &env, m)?;
+                let mut rhos = if dm.height() > 0 { num_column(&dm, "rho0")? } else { vec![] };
+                rhos.sort_by(f64::total_cmp);
+                rhos.dedup();
+                for rho in rhos {
+                    let by_rho = |df: &DataFrame| -> PolarsResult<DataFrame> {
+                        let d = select(df, set, &env, m)?;
+                        let mask = d.column("rho0")?.f64()?.equal(rho);
+                        d.filter(&mask)
+                    };
+                    let Some(s) = summarise_curves(&by_rho(&cl)?, set, &env, m)? else { continue };
+                    let st = by_rho(&sl)?;
+                    let ada = m != "pref";
+                    let base: Option<Vec<&[(f64, f64)]>> =
+                        pref.as_ref().filter(|_| ada).map(|p| p.curves.iter().map(Vec::as_slice).collect());
+                    let own: Vec<&[(f64, f64)]> = s.curves.iter().map(Vec::as_slice).collect();
+                    let sum = crate::stats::summarise(&own, base.as_deref());
+                    t.push(&env, m, lp, if ada { rho } else { f64::NAN }, &sum, &st)?;
+                }
             }
         }
     }
-    df!(
-        "env" => env_c, "method" => method_c, "rho0" => rho_c, "seeds" => seeds_c, "final_return" => fm_c,
-        "final_return_se" => fse_c, "best_ema_return" => best_c, "test_accuracy" => acc_c,
-        "last_tau_mean" => tau_c, "last_tau_at_max" => max_c,
-    )
+    t.frame()
+}
+
+/// The columns of [`runs_table_frame`], filled row by row.
+#[derive(Default)]
+struct TableColumns {
+    env: Vec<String>,
+    method: Vec<String>,
+    lp: Vec<String>,
+    rho: Vec<f64>,
+    seeds: Vec<u32>,
+    num: BTreeMap<&'static str, Vec<f64>>,
+}
+
+/// The numeric columns of a runs table, in order.
+const RUNS_NUMERIC: [&str; 15] = [
+    "paper_return",
+    "paper_return_std",
+    "paper_return_at",
+    "final_return",
+    "final_ci_lo",
+    "final_ci_hi",
+    "final_iqm",
+    "poi_vs_pref",
+    "poi_ci_lo",
+    "poi_ci_hi",
+    "welch_t",
+    "welch_p",
+    "test_accuracy",
+    "last_tau_mean",
+    "last_tau_at_max",
+];
+
+impl TableColumns {
+    fn push(
+        &mut self,
+        env: &str,
+        method: &str,
+        lp: &str,
+        rho: f64,
+        s: &crate::stats::Summary,
+        st: &DataFrame,
+    ) -> PolarsResult<()> {
+        let acc: Vec<f64> = num_column(st, "test_accuracy")?.into_iter().filter(|a| !a.is_nan()).collect();
+        let t = num_column(st, "timesteps")?;
+        let last = t.iter().copied().fold(f64::MIN, f64::max);
+        let at_last = |col: &str| -> PolarsResult<f64> {
+            let v = num_column(st, col)?;
+            let l: Vec<f64> = v.iter().zip(&t).filter(|(_, t)| **t == last).map(|(v, _)| *v).collect();
+            Ok(mean_se(&l).0)
+        };
+        let nan = f64::NAN;
+        let (p, v) = (s.paper, s.versus);
+        let values = [
+            p.map_or(nan, |p| p.best),
+            p.map_or(nan, |p| p.std),
+            p.map_or(nan, |p| p.at),
+            s.final_mean,
+            s.final_ci.lo,
+            s.final_ci.hi,
+            s.final_iqm,
+            v.map_or(nan, |v| v.poi),
+            v.map_or(nan, |v| v.poi_ci.lo),
+            v.map_or(nan, |v| v.poi_ci.hi),
+            v.map_or(nan, |v| v.welch.t),
+            v.map_or(nan, |v| v.welch.p),
+            mean_se(&acc).0,
+            if method != "pref" { at_last("tau_mean")? } else { nan },
+            // The quadratic form has no τmax (τ ≥ τ0 only).
+            if method == "ada-pref" { at_last("tau_at_max")? } else { nan },
+        ];
+        for (name, x) in RUNS_NUMERIC.iter().zip(values) {
+            self.num.entry(name).or_default().push(x);
+        }
+        self.env.push(env.into());
+        self.method.push(method.into());
+        self.lp.push(lp.into());
+        self.rho.push(rho);
+        self.seeds.push(s.seeds as u32);
+        Ok(())
+    }
+
+    fn frame(mut self) -> PolarsResult<DataFrame> {
+        let mut cols = vec![
+            Column::new("env".into(), self.env),
+            Column::new("method".into(), self.method),
+            Column::new("loop".into(), self.lp),
+            Column::new("rho0".into(), self.rho),
+            Column::new("seeds".into(), self.seeds),
+        ];
+        for name in RUNS_NUMERIC {
+            cols.push(Column::new(name.into(), self.num.remove(name).unwrap_or_default()));
+        }
+        DataFrame::new_infer_height(cols)
+    }
 }
 
 /// [`runs_table_frame`] as a markdown table.
@@ -813,37 +940,46 @@ pub fn runs_table(curves: &DataFrame, stages: &DataFrame, set: &str) -> PolarsRe
     runs_table_markdown(&runs_table_frame(curves, stages, set)?)
 }
 
-/// A [`runs_table_frame`] rendered as a markdown table.
+/// A [`runs_table_frame`] rendered as a markdown table (both kinds of statistics; see
+/// [`crate::stats::CAPTION`]).
 pub fn runs_table_markdown(f: &DataFrame) -> PolarsResult<String> {
-    let mut out = String::from(
-        "| task | method | ρ0 | seeds | final return | best EMA return | test accuracy | τ mean (last) | at τmax (last) |\n\
-         |---|---|---:|---:|---:|---:|---:|---:|---:|\n",
+    let mut out = format!(
+        "| task | method | loop | ρ0 | seeds | {} | test accuracy | τ mean (last) | at τmax (last) |\n\
+         |---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+        crate::stats::MARKDOWN_HEADER.replace("baseline", "Pref")
     );
-    let (env, method) = (str_column(f, "env")?, str_column(f, "method")?);
+    let (env, method, lp) = (str_column(f, "env")?, str_column(f, "method")?, str_column(f, "loop")?);
     let (seeds, rho) = (num_column(f, "seeds")?, num_column(f, "rho0")?);
-    let cols: Vec<Vec<f64>> = num_columns(
-        f,
-        &[
-            "final_return",
-            "final_return_se",
-            "best_ema_return",
-            "test_accuracy",
-            "last_tau_mean",
-            "last_tau_at_max",
-        ],
-    )?;
+    let c: Vec<Vec<f64>> = num_columns(f, &RUNS_NUMERIC)?;
+    let col = |name: &str| RUNS_NUMERIC.iter().position(|n| *n == name).expect("a runs-table column");
     for i in 0..f.height() {
-        let (tau, at_max) = (cols[4][i], cols[5][i]);
+        let get = |name: &str| c[col(name)][i];
+        let summary = crate::stats::Summary {
+            seeds: seeds[i] as usize,
+            paper: (!get("paper_return").is_nan()).then(|| crate::stats::PaperReturn {
+                best: get("paper_return"),
+                at: get("paper_return_at"),
+                std: get("paper_return_std"),
+            }),
+            final_mean: get("final_return"),
+            final_ci: crate::stats::Interval { lo: get("final_ci_lo"), hi: get("final_ci_hi") },
+            final_iqm: get("final_iqm"),
+            versus: (!get("poi_vs_pref").is_nan()).then(|| crate::stats::Versus {
+                poi: get("poi_vs_pref"),
+                poi_ci: crate::stats::Interval { lo: get("poi_ci_lo"), hi: get("poi_ci_hi") },
+                welch: crate::stats::Welch { t: get("welch_t"), df: f64::NAN, p: get("welch_p") },
+            }),
+        };
+        let (tau, at_max) = (get("last_tau_mean"), get("last_tau_at_max"));
         out.push_str(&format!(
-            "| {} | {} | {} | {} | {:.1} ± {:.1} | {:.1} | {:.2}% | {} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {:.2}% | {} | {} |\n",
             env[i],
             method_label(&method[i]),
+            lp[i],
             if rho[i].is_nan() { "–".into() } else { format!("{}", rho[i]) },
             seeds[i],
-            cols[0][i],
-            cols[1][i],
-            cols[2][i],
-            100.0 * cols[3][i],
+            crate::stats::markdown_cells(&summary),
+            100.0 * get("test_accuracy"),
             if tau.is_nan() { "–".into() } else { format!("{tau:.3}") },
             if at_max.is_nan() { "–".into() } else { format!("{:.1}%", 100.0 * at_max) },
         ));

@@ -115,9 +115,10 @@ pub fn prepare(dir: &Path, grid: &SweepGrid) -> Result<Vec<(Job, PathBuf, bool)>
     Ok(out)
 }
 
-/// Per setting (averaged over its seeds): the mean final evaluation return and the mean
-/// reward-model test accuracy over the first `accuracy_fraction` of the budget (the paper
-/// averages over the first 1M of 3M steps).
+/// Per setting, over its seeds: the paper's return (the maximum of the seed-mean evaluation
+/// curve, `return`), the final return (mean of each seed's last 5 evaluations, its mean,
+/// bootstrap interval and IQM), and the mean reward-model test accuracy over the first
+/// `accuracy_fraction` of the budget (the paper averages over the first 1M of 3M steps).
 pub fn summarise(dir: &Path, accuracy_fraction: f64) -> Result<DataFrame, ResultsError> {
     let grid: SweepGrid = {
         let p = dir.join("grid.json");
@@ -126,7 +127,8 @@ pub fn summarise(dir: &Path, accuracy_fraction: f64) -> Result<DataFrame, Result
         serde_json::from_str(&text)
             .map_err(|e| ResultsError::Plot { path: p, message: format!("not a sweep grid: {e}") })?
     };
-    let mut rows: std::collections::BTreeMap<String, (String, Vec<f64>, Vec<f64>)> = Default::default();
+    type Curves = Vec<Vec<(f64, f64)>>;
+    let mut rows: std::collections::BTreeMap<String, (String, Curves, Vec<f64>)> = Default::default();
     for job in grid.jobs() {
         let run = dir.join("jobs").join(&job.id);
         if !is_done(&run) {
@@ -136,6 +138,14 @@ pub fn summarise(dir: &Path, accuracy_fraction: f64) -> Result<DataFrame, Result
         let (ev, _) = read_parquet(&run.join("evals.parquet"))?;
         let (st, _) = read_parquet(&run.join("stages.parquet"))?;
         let ret = f64_column(&ev, "eval/mean_return").map_err(pol(run.clone()))?;
+        let ev_t: Vec<f64> = ev
+            .column("timesteps")
+            .and_then(|c| c.cast(&DataType::Float64))
+            .map_err(pol(run.clone()))?
+            .f64()
+            .map_err(pol(run.clone()))?
+            .into_no_null_iter()
+            .collect();
         let acc = f64_column(&st, "rm/test_accuracy").map_err(pol(run.clone()))?;
         let ts: Vec<f64> = st
             .column("timesteps")
@@ -156,7 +166,7 @@ pub fn summarise(dir: &Path, accuracy_fraction: f64) -> Result<DataFrame, Result
                 vec![],
             )
         });
-        entry.1.push(*ret.last().unwrap_or(&f64::NAN));
+        entry.1.push(ev_t.into_iter().zip(ret).collect());
         entry.2.push(if early.is_empty() {
             f64::NAN
         } else {
@@ -165,15 +175,25 @@ pub fn summarise(dir: &Path, accuracy_fraction: f64) -> Result<DataFrame, Result
     }
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
     let (mut setting, mut method, mut seeds, mut ret, mut acc) = (vec![], vec![], vec![], vec![], vec![]);
-    for (s, (m, r, a)) in rows {
+    let (mut fin, mut lo, mut hi, mut iqm) = (vec![], vec![], vec![], vec![]);
+    for (s, (m, curves, a)) in rows {
+        let c: Vec<&[(f64, f64)]> = curves.iter().map(Vec::as_slice).collect();
+        let sum = crate::stats::summarise(&c, None);
         setting.push(s);
         method.push(m);
-        seeds.push(r.len() as u32);
-        ret.push(mean(&r));
+        seeds.push(curves.len() as u32);
+        ret.push(sum.paper.map_or(f64::NAN, |p| p.best));
+        fin.push(sum.final_mean);
+        lo.push(sum.final_ci.lo);
+        hi.push(sum.final_ci.hi);
+        iqm.push(sum.final_iqm);
         acc.push(mean(&a));
     }
-    Ok(df!("setting" => setting, "method" => method, "seeds" => seeds, "return" => ret, "accuracy" => acc)
-        .expect("equal lengths"))
+    Ok(df!(
+        "setting" => setting, "method" => method, "seeds" => seeds, "return" => ret, "final_return" => fin,
+        "final_ci_lo" => lo, "final_ci_hi" => hi, "final_iqm" => iqm, "accuracy" => acc,
+    )
+    .expect("equal lengths"))
 }
 
 /// One row of a sweep's table.
@@ -185,8 +205,14 @@ pub struct CriterionRow {
     pub criterion: u8,
     /// The chosen setting.
     pub setting: String,
-    /// Its mean final evaluation return.
+    /// Its paper return (maximum of the seed-mean evaluation curve).
     pub ret: f64,
+    /// Its final return: mean over seeds of each seed's last 5 evaluations.
+    pub final_return: f64,
+    /// The 95% bootstrap interval of `final_return`.
+    pub final_ci: crate::stats::Interval,
+    /// The IQM of the seeds' final returns.
+    pub final_iqm: f64,
     /// Its mean early reward-model accuracy.
     pub accuracy: f64,
     /// Seeds averaged.
@@ -202,6 +228,12 @@ pub fn criteria(summary: &DataFrame) -> Result<Vec<CriterionRow>, PolarsError> {
     let seeds: Vec<u32> = summary.column("seeds")?.u32()?.into_no_null_iter().collect();
     let ret = f64_column(summary, "return")?;
     let acc = f64_column(summary, "accuracy")?;
+    let (fin, lo, hi, iqm) = (
+        f64_column(summary, "final_return")?,
+        f64_column(summary, "final_ci_lo")?,
+        f64_column(summary, "final_ci_hi")?,
+        f64_column(summary, "final_iqm")?,
+    );
     let mut methods = method.clone();
     methods.sort();
     methods.dedup();
@@ -215,6 +247,9 @@ pub fn criteria(summary: &DataFrame) -> Result<Vec<CriterionRow>, PolarsError> {
                 criterion: c,
                 setting: setting[i].clone(),
                 ret: ret[i],
+                final_return: fin[i],
+                final_ci: crate::stats::Interval { lo: lo[i], hi: hi[i] },
+                final_iqm: iqm[i],
                 accuracy: acc[i],
                 seeds: seeds[i],
             });
@@ -234,7 +269,7 @@ pub fn write_table(dir: &Path, accuracy_fraction: f64) -> Result<String, Results
     )
     .map_err(|e| ResultsError::Plot { path: dir.join("grid.json"), message: e.to_string() })?;
     let mut md = format!(
-        "{} — {} timesteps per run; return: final evaluation (mean over seeds); accuracy: reward-model test accuracy over the first {:.0}% of the budget.\n\n| method | criterion | setting | seeds | return | accuracy |\n|---|---|---|---:|---:|---:|\n",
+        "{} — {} timesteps per run. Return (the paper's, which criterion 1 maximises): the maximum over evaluation times of the seed-mean curve. Final: each seed's mean of its last 5 evaluations; mean over seeds [95% bootstrap interval] and IQM. Accuracy: reward-model test accuracy over the first {:.0}% of the budget.\n\n| method | criterion | setting | seeds | return (paper) | final [95% CI] | final IQM | accuracy |\n|---|---|---|---:|---:|---:|---:|---:|\n",
         grid.base.ppo.env.as_str(),
         grid.base.ppo.total_timesteps,
         100.0 * accuracy_fraction
@@ -242,11 +277,15 @@ pub fn write_table(dir: &Path, accuracy_fraction: f64) -> Result<String, Results
     for r in &rows {
         let crit = if r.criterion == 1 { "1: best return" } else { "2: best accuracy" };
         md.push_str(&format!(
-            "| {} | {crit} | {} | {} | {:.1} | {:.2}% |\n",
+            "| {} | {crit} | {} | {} | {:.1} | {:.1} [{:.1}, {:.1}] | {:.1} | {:.2}% |\n",
             r.method,
             r.setting,
             r.seeds,
             r.ret,
+            r.final_return,
+            r.final_ci.lo,
+            r.final_ci.hi,
+            r.final_iqm,
             100.0 * r.accuracy
         ));
     }
@@ -256,6 +295,10 @@ pub fn write_table(dir: &Path, accuracy_fraction: f64) -> Result<String, Results
         "criterion" => rows.iter().map(|r| r.criterion as u32).collect::<Vec<_>>(),
         "setting" => rows.iter().map(|r| r.setting.clone()).collect::<Vec<_>>(),
         "return" => rows.iter().map(|r| r.ret).collect::<Vec<_>>(),
+        "final_return" => rows.iter().map(|r| r.final_return).collect::<Vec<_>>(),
+        "final_ci_lo" => rows.iter().map(|r| r.final_ci.lo).collect::<Vec<_>>(),
+        "final_ci_hi" => rows.iter().map(|r| r.final_ci.hi).collect::<Vec<_>>(),
+        "final_iqm" => rows.iter().map(|r| r.final_iqm).collect::<Vec<_>>(),
         "accuracy" => rows.iter().map(|r| r.accuracy).collect::<Vec<_>>(),
         "seeds" => rows.iter().map(|r| r.seeds).collect::<Vec<_>>(),
     )

@@ -1,0 +1,335 @@
+//! The tables of the loop study (issue 13; SPEC §5), from run directories under
+//! `<data>/loop/` made by `benches/loop_study.sh`:
+//!
+//! - `order/`: the paper preset under the authors' loop and under this port's original one;
+//! - `remedy/`: Hopper under the authors' loop with a remedy beyond the paper, beside the
+//!   `order/` runs of the authors' loop cut at the same budget;
+//! - `offset/`: PPO on Hopper's true reward minus a constant `c` per step.
+//!
+//! Every table carries the paper's statistic and the robust ones ([`crate::stats`]), how the
+//! episodes ended (Hopper), and how the learned reward sat against the true one
+//! ([`crate::rlhf::OffsetFit`], early and late stages).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use polars::prelude::*;
+
+use super::rlhf::{RunMeta, loop_label, rlhf_curves_frame, rlhf_runs, rlhf_stages_frame, runs_table_frame};
+use super::{FigureError, Outcome, Outputs, provenance, write_table};
+use crate::results::{ResultsError, num_column, read_parquet, run_dirs};
+use crate::stats::{Curve, FINAL_EVALS, summarise};
+
+/// Updates (and stages) averaged as "early": the first 20,480 timesteps.
+pub const EARLY_UPDATES: usize = 10;
+
+/// How a run's final policy ends its evaluation episodes (Hopper): the mean length of the last
+/// [`FINAL_EVALS`] evaluations below 20 steps is a collapse (it falls at once), 1000 is the
+/// full horizon.
+pub fn ending(final_length: f64) -> &'static str {
+    if final_length < 20.0 {
+        "collapsed"
+    } else if final_length >= 999.5 {
+        "full"
+    } else {
+        "short"
+    }
+}
+
+fn read_cols(dir: &Path, file: &str, cols: &[&str]) -> Result<Vec<Vec<f64>>, ResultsError> {
+    let path = dir.join(file);
+    let (df, _) = read_parquet(&path)?;
+    cols.iter()
+        .map(|c| num_column(&df, c).map_err(|source| ResultsError::Polars { path: path.clone(), source }))
+        .collect()
+}
+
+fn mean(v: impl Iterator<Item = f64>) -> f64 {
+    let v: Vec<f64> = v.filter(|x| !x.is_nan()).collect();
+    crate::stats::mean(&v)
+}
+
+/// One run's episode and offset diagnostics.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunDiagnostics {
+    /// Mean training episode length over the first [`EARLY_UPDATES`] updates, and the last.
+    pub train_length: (f64, f64),
+    /// Mean evaluation episode length of the last [`FINAL_EVALS`] evaluations.
+    pub final_eval_length: f64,
+    /// Mean live-step r̂, terminal-step r̂ and offset b/a over the first and the last
+    /// [`EARLY_UPDATES`] stages (NaN for PPO runs).
+    pub rhat_live: (f64, f64),
+    /// Terminal-step r̂, early and late.
+    pub rhat_terminal: (f64, f64),
+    /// The offset `b / a`, early and late.
+    pub rhat_offset: (f64, f64),
+}
+
+/// Reads a run directory's diagnostics (`updates.parquet`, `evals.parquet`, and
+/// `stages.parquet` when present).
+pub fn run_diagnostics(dir: &Path) -> Result<RunDiagnostics, ResultsError> {
+    let [len] = <[Vec<f64>; 1]>::try_from(read_cols(dir, "updates.parquet", &["charts/episodic_length"])?)
+        .expect("one column");
+    let [ev_len] =
+        <[Vec<f64>; 1]>::try_from(read_cols(dir, "evals.parquet", &["eval/mean_length"])?).expect("one column");
+    let k = EARLY_UPDATES;
+    let ends = |v: &[f64]| {
+        (mean(v.iter().take(k).copied()), mean(v.iter().skip(v.len().saturating_sub(k)).copied()))
+    };
+    let nan = (f64::NAN, f64::NAN);
+    let (mut live, mut term, mut off) = (nan, nan, nan);
+    if dir.join("stages.parquet").exists() {
+        let (df, _) = read_parquet(&dir.join("stages.parquet"))?;
+        if df.column("rhat/live_mean").is_ok() {
+            let c = read_cols(dir, "stages.parquet", &["rhat/live_mean", "rhat/terminal_mean", "rhat/offset"])?;
+            (live, term, off) = (ends(&c[0]), ends(&c[1]), ends(&c[2]));
+        }
+    }
+    Ok(RunDiagnostics {
+        train_length: ends(&len),
+        final_eval_length: mean(ev_len.iter().skip(ev_len.len().saturating_sub(FINAL_EVALS)).copied()),
+        rhat_live: live,
+        rhat_terminal: term,
+        rhat_offset: off,
+    })
+}
+
+fn fmt(x: f64, digits: usize) -> String {
+    if x.is_nan() { "–".into() } else { format!("{x:.digits$}") }
+}
+
+/// Per group of RLHF runs (task, method, loop): seeds, how their Hopper episodes end, and the
+/// early and late training episode length and r̂ offset fit, as a frame and markdown.
+pub fn diagnostics_table(runs: &[RunMeta]) -> Result<(DataFrame, String), ResultsError> {
+    let method = |r: &RunMeta| {
+        serde_json::to_value(r.config.reward_model.method)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_string))
+            .unwrap_or_default()
+    };
+    let mut groups: BTreeMap<(String, String, String), Vec<RunDiagnostics>> = BTreeMap::new();
+    for r in runs {
+        let key = (r.config.ppo.env.as_str().to_string(), loop_label(&r.config), method(r));
+        groups.entry(key).or_default().push(run_diagnostics(&r.dir)?);
+    }
+    let mut md = String::from(
+        "| task | loop | method | seeds | endings (collapsed / short / full) | train length: first 20k → last 20k | \
+         r̂ live: early → late | r̂ terminal: early → late | offset b/a: early → late |\n\
+         |---|---|---|---:|---|---|---|---|---|\n",
+    );
+    let mut cols: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
+    let (mut env_c, mut loop_c, mut method_c) = (vec![], vec![], vec![]);
+    for ((env, lp, m), ds) in &groups {
+        let count = |e: &str| ds.iter().filter(|d| ending(d.final_eval_length) == e).count();
+        let endings = if env == "hopper" {
+            format!("{} / {} / {}", count("collapsed"), count("short"), count("full"))
+        } else {
+            "– (no termination)".into()
+        };
+        let avg = |f: fn(&RunDiagnostics) -> f64| mean(ds.iter().map(f));
+        let pair = |a: f64, b: f64, d: usize| format!("{} → {}", fmt(a, d), fmt(b, d));
+        let values = [
+            ("train_length_early", avg(|d| d.train_length.0)),
+            ("train_length_late", avg(|d| d.train_length.1)),
+            ("final_eval_length", avg(|d| d.final_eval_length)),
+            ("rhat_live_early", avg(|d| d.rhat_live.0)),
+            ("rhat_live_late", avg(|d| d.rhat_live.1)),
+            ("rhat_terminal_early", avg(|d| d.rhat_terminal.0)),
+            ("rhat_terminal_late", avg(|d| d.rhat_terminal.1)),
+            ("rhat_offset_early", avg(|d| d.rhat_offset.0)),
+            ("rhat_offset_late", avg(|d| d.rhat_offset.1)),
+            ("collapsed", count("collapsed") as f64),
+            ("seeds", ds.len() as f64),
+        ];
+        let v: BTreeMap<&str, f64> = values.iter().copied().collect();
+        md.push_str(&format!(
+            "| {env} | {lp} | {} | {} | {endings} | {} | {} | {} | {} |\n",
+            super::style::method_label(m),
+            ds.len(),
+            pair(v["train_length_early"], v["train_length_late"], 0),
+            pair(v["rhat_live_early"], v["rhat_live_late"], 2),
+            pair(v["rhat_terminal_early"], v["rhat_terminal_late"], 2),
+            pair(v["rhat_offset_early"], v["rhat_offset_late"], 2),
+        ));
+        for (name, x) in values {
+            cols.entry(name).or_default().push(x);
+        }
+        env_c.push(env.clone());
+        loop_c.push(lp.clone());
+        method_c.push(m.clone());
+    }
+    let mut columns = vec![
+        Column::new("env".into(), env_c),
+        Column::new("loop".into(), loop_c),
+        Column::new("method".into(), method_c),
+    ];
+    columns.extend(cols.into_iter().map(|(n, v)| Column::new(n.into(), v)));
+    let df = DataFrame::new_infer_height(columns)
+        .map_err(|source| ResultsError::Polars { path: "diagnostics".into(), source })?;
+    Ok((df, md))
+}
+
+/// The PPO runs of `offset/`: per constant `c`, both kinds of return statistics against
+/// `c = 0`, and how the episodes went.
+pub fn offset_table(root: &Path) -> Result<(DataFrame, String), ResultsError> {
+    let mut by_c: BTreeMap<u64, Vec<(Vec<(f64, f64)>, RunDiagnostics)>> = BTreeMap::new();
+    for dir in run_dirs(root, "evals.parquet")? {
+        let path = dir.join("config.toml");
+        let text =
+            std::fs::read_to_string(&path).map_err(|source| ResultsError::Io { path: path.clone(), source })?;
+        let config: crate::ppo::PpoConfig = toml::from_str(&text)
+            .map_err(|e| ResultsError::Invalid { path: path.clone(), message: e.to_string() })?;
+        let c = read_cols(&dir, "evals.parquet", &["timesteps", "eval/mean_return"])?;
+        let curve: Vec<(f64, f64)> = c[0].iter().copied().zip(c[1].iter().copied()).collect();
+        by_c.entry(config.reward_offset.to_bits()).or_default().push((curve, run_diagnostics(&dir)?));
+    }
+    let mut keys: Vec<u64> = by_c.keys().copied().collect();
+    keys.sort_by(|a, b| f64::from_bits(*a).total_cmp(&f64::from_bits(*b)));
+    let zero: Option<Vec<Vec<(f64, f64)>>> =
+        by_c.get(&0f64.to_bits()).map(|v| v.iter().map(|(c, _)| c.clone()).collect());
+    let mut md = format!(
+        "| c | seeds | {} | train length: first 20k → last 20k | final eval length |\n\
+         |---:|---:|---:|---:|---:|---:|---:|---|---:|\n",
+        crate::stats::MARKDOWN_HEADER.replace("baseline", "c = 0")
+    );
+    let (mut c_col, mut seeds, mut paper, mut fin, mut lo, mut hi, mut len0, mut len1, mut evl) =
+        (vec![], vec![], vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
+    for k in keys {
+        let runs = &by_c[&k];
+        let c = f64::from_bits(k);
+        let curves: Vec<&Curve> = runs.iter().map(|(c, _)| c.as_slice()).collect();
+        let base: Option<Vec<&Curve>> =
+            zero.as_ref().filter(|_| c != 0.0).map(|z| z.iter().map(Vec::as_slice).collect());
+        let s = summarise(&curves, base.as_deref());
+        let d = |f: fn(&RunDiagnostics) -> f64| mean(runs.iter().map(|(_, d)| f(d)));
+        md.push_str(&format!(
+            "| {c} | {} | {} | {} → {} | {} |\n",
+            runs.len(),
+            crate::stats::markdown_cells(&s),
+            fmt(d(|d| d.train_length.0), 0),
+            fmt(d(|d| d.train_length.1), 0),
+            fmt(d(|d| d.final_eval_length), 0),
+        ));
+        c_col.push(c);
+        seeds.push(runs.len() as u32);
+        paper.push(s.paper.map_or(f64::NAN, |p| p.best));
+        fin.push(s.final_mean);
+        lo.push(s.final_ci.lo);
+        hi.push(s.final_ci.hi);
+        len0.push(d(|d| d.train_length.0));
+        len1.push(d(|d| d.train_length.1));
+        evl.push(d(|d| d.final_eval_length));
+    }
+    let df = df!(
+        "c" => c_col, "seeds" => seeds, "paper_return" => paper, "final_return" => fin, "final_ci_lo" => lo,
+        "final_ci_hi" => hi, "train_length_early" => len0, "train_length_late" => len1, "final_eval_length" => evl,
+    )
+    .map_err(|source| ResultsError::Polars { path: root.into(), source })?;
+    Ok((df, md))
+}
+
+/// Rows of `df` in `set`, and (when `with` is given) rows of `with.0` on Hopper under the
+/// authors' loop up to `with.1` timesteps, relabelled as `set`.
+fn with_baseline(df: &DataFrame, set: &str, with: Option<(&str, f64)>) -> PolarsResult<DataFrame> {
+    if df.height() == 0 {
+        return Ok(df.clone());
+    }
+    let mut out = df.filter(&df.column("set")?.str()?.equal(set))?;
+    if let Some((from, budget)) = with {
+        let mask = df.column("set")?.str()?.equal(from)
+            & df.column("env")?.str()?.equal("hopper")
+            & df.column("loop")?.str()?.equal("authors")
+            & df.column("timesteps")?.f64()?.lt_eq(budget);
+        let mut extra = df.filter(&mask)?;
+        extra.with_column(Column::new("set".into(), vec![set.to_string(); extra.height()]))?;
+        extra.with_column(Column::new("budget".into(), vec![budget as u64; extra.height()]))?;
+        out.vstack_mut_owned(extra)?;
+    }
+    Ok(out)
+}
+
+/// The loop study's tables: `figures/table_loop_{order,remedy,offset}.md` and their frames
+/// `data/table_loop_*.parquet` (with the episode and offset diagnostics of the RLHF sets).
+pub fn loop_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
+    let root = out.data_dir.join("loop");
+    let runs = rlhf_runs(&root)?;
+    let mut v = vec![];
+    if runs.is_empty() && !root.join("offset").is_dir() {
+        return Ok(vec![Outcome::Missing {
+            name: "Loop study tables (issue 13)",
+            needs: "runs under data/loop/ (`bash benches/loop_study.sh`)".into(),
+        }]);
+    }
+    let (curves, stages) = (rlhf_curves_frame(&runs)?, rlhf_stages_frame(&runs)?);
+    let pol = |source| FigureError::from(ResultsError::Polars { path: root.clone(), source });
+    for (set, with, about) in [
+        (
+            "order",
+            None,
+            "The paper preset (Table 5), 1M timesteps, under the authors' loop and under this port's original one.",
+        ),
+        (
+            "remedy",
+            Some(("order", 500_000.0)),
+            "Hopper, 500k timesteps, the authors' loop with a remedy beyond the paper; the `authors` rows are the \
+             `order` runs cut at 500k.",
+        ),
+    ] {
+        let c = with_baseline(&curves, set, with).map_err(pol)?;
+        if c.height() == 0 {
+            continue;
+        }
+        let s = with_baseline(&stages, set, with).map_err(pol)?;
+        let mut frame = runs_table_frame(&c, &s, set).map_err(pol)?;
+        let members: Vec<RunMeta> = runs
+            .iter()
+            .filter(|r| {
+                r.set == set
+                    || with.is_some_and(|(from, _)| {
+                        r.set == from
+                            && r.config.ppo.env == crate::envs::EnvName::Hopper
+                            && loop_label(&r.config) == "authors"
+                    })
+            })
+            .cloned()
+            .collect();
+        let (mut diag, diag_md) = diagnostics_table(&members)?;
+        let md = format!(
+            "Loop study, `data/loop/{set}/`. {about} Loop: `authors` = lagged relabelling, sampled action \
+             input, buffer labels (the paper's code); `port` = fresh, clipped, env (this port before issue 13); \
+             `+…` = a remedy beyond the paper.\n\n{}\n\n{}\n\nHow the runs went (means over seeds; endings by the \
+             mean length of the last {FINAL_EVALS} evaluation episodes: collapsed < 20 steps, full = 1000; r̂ fit \
+             over the first and last 10 stages, on the rewards PPO learned from, before any transform; the \
+             remedies' diagnostics in the `remedy` rows are their full 500k):\n\n{diag_md}",
+            crate::stats::CAPTION,
+            super::rlhf::runs_table_markdown(&frame).map_err(pol)?,
+        );
+        v.push(write_table(
+            "Loop study table",
+            out.figure_dir.join(format!("table_loop_{set}.md")),
+            &md,
+            Some((&mut frame, out.data_dir.join(format!("table_loop_{set}.parquet")), provenance("loop table", &set))),
+        )?);
+        crate::results::write_parquet(
+            &mut diag,
+            &out.data_dir.join(format!("table_loop_{set}_diagnostics.parquet")),
+            &provenance("loop diagnostics", &set),
+        )?;
+    }
+    if root.join("offset").is_dir() {
+        let (mut frame, table) = offset_table(&root.join("offset"))?;
+        let md = format!(
+            "PPO (SB3 defaults) on Hopper's true reward minus a constant c per step, 300k timesteps, \
+             `data/loop/offset/`: how much of the learned reward's failure an offset alone explains. Hopper's \
+             live-step true reward is ≈ 1 (alive) + progress − costs, so c ≥ 1 makes living cost.\n\n{}\n\n{table}",
+            crate::stats::CAPTION
+        );
+        v.push(write_table(
+            "Loop study: the offset alone",
+            out.figure_dir.join("table_loop_offset.md"),
+            &md,
+            Some((&mut frame, out.data_dir.join("table_loop_offset.parquet"), provenance("offset table", &"offset"))),
+        )?);
+    }
+    Ok(v)
+}

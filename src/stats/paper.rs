@@ -1,0 +1,88 @@
+//! The paper's statistics, as the authors' `eval_utils.py` computes them.
+//!
+//! - Headline return (`load_data`): at every evaluation time, the mean over seeds of the raw
+//!   evaluation means; the headline is the **maximum over time** of that seed-mean curve, and
+//!   its spread the standard deviation over seeds (population, `np.std`) at that time. A
+//!   maximum over ~300 noisy means is biased upward: it is not a final return.
+//! - Percentile plot (`load_percentile_data`): each seed's **best** evaluation, sorted.
+
+use std::collections::BTreeMap;
+
+use super::Curve;
+
+/// The paper's headline return of a method.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PaperReturn {
+    /// `max_t mean_seeds R_s(t)`.
+    pub best: f64,
+    /// The evaluation time of that maximum (the first, on ties).
+    pub at: f64,
+    /// Population standard deviation over seeds at that time.
+    pub std: f64,
+}
+
+/// The seed-mean curve `(t, mean_s R_s(t), population std_s R_s(t))` at the evaluation times
+/// every seed reached.
+pub fn seed_mean_curve(curves: &[&Curve]) -> Vec<(f64, f64, f64)> {
+    let mut by_t: BTreeMap<u64, Vec<f64>> = BTreeMap::new();
+    for c in curves {
+        for &(t, r) in c.iter() {
+            by_t.entry(t.to_bits()).or_default().push(r);
+        }
+    }
+    let mut out: Vec<(f64, f64, f64)> = by_t
+        .into_iter()
+        .filter(|(_, v)| v.len() == curves.len())
+        .map(|(t, v)| {
+            let n = v.len() as f64;
+            let m = v.iter().sum::<f64>() / n;
+            (f64::from_bits(t), m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n).sqrt())
+        })
+        .collect();
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out
+}
+
+/// The headline return of `curves` (one per seed); `None` without a common evaluation time.
+pub fn paper_return(curves: &[&Curve]) -> Option<PaperReturn> {
+    let mut best: Option<PaperReturn> = None;
+    for (t, m, s) in seed_mean_curve(curves) {
+        if best.is_none_or(|b| m > b.best) {
+            best = Some(PaperReturn { best: m, at: t, std: s });
+        }
+    }
+    best
+}
+
+/// Each seed's best evaluation (the points of the paper's percentile plot, sorted ascending).
+pub fn best_per_seed(curves: &[&Curve]) -> Vec<f64> {
+    let mut v: Vec<f64> =
+        curves.iter().map(|c| c.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max)).collect();
+    v.sort_by(f64::total_cmp);
+    v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn headline_is_the_maximum_of_the_seed_mean_curve_with_its_population_std() {
+        let a = [(10.0, 1.0), (20.0, 5.0), (30.0, 3.0)];
+        let b = [(10.0, 3.0), (20.0, 1.0), (30.0, 5.0)];
+        // Seed means 2, 3, 4: the best is at 30 with values 3 and 5 (std 1), not either
+        // seed's own best (5 at 20, 5 at 30).
+        let p = paper_return(&[&a, &b]).unwrap();
+        assert_eq!((p.best, p.at, p.std), (4.0, 30.0, 1.0));
+        assert_eq!(best_per_seed(&[&a, &b]), vec![5.0, 5.0]);
+    }
+
+    #[test]
+    fn only_times_every_seed_reached_count() {
+        let a = [(10.0, 1.0), (20.0, 100.0)];
+        let b = [(10.0, 3.0)];
+        let p = paper_return(&[&a, &b]).unwrap();
+        assert_eq!((p.best, p.at), (2.0, 10.0));
+        assert!(paper_return(&[&a[1..], &b]).is_none());
+    }
+}
