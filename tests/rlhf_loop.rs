@@ -85,6 +85,7 @@ fn one_step_rollout(action: f32, truncation: Option<f64>) -> Rollout {
         obs_dim: 2,
         act_dim: 1,
         gamma: 0.99,
+        last_obs: vec![0.0, 0.0],
     }
 }
 

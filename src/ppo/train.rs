@@ -108,6 +108,8 @@ pub struct Rollout {
     pub act_dim: usize,
     /// PPO's discount γ (for the buffer's truncation bootstrap).
     pub gamma: f64,
+    /// The observation after the last step (what GAE bootstraps from).
+    pub last_obs: Vec<f32>,
 }
 
 impl Rollout {
@@ -178,7 +180,8 @@ pub struct UpdateMetrics {
     /// `losses/entropy`.
     #[serde(with = "crate::results::nan_as_null")]
     pub entropy: f64,
-    /// `losses/approx_kl`: mean `(r - 1) - log r` over every minibatch of the update (SB3).
+    /// `losses/approx_kl`: mean `(r - 1) - log r` over the minibatches of the update's last
+    /// epoch (SB3's `train/approx_kl`).
     #[serde(with = "crate::results::nan_as_null")]
     pub approx_kl: f64,
     /// `losses/clipfrac`: share of samples with `|r - 1| > ε` (all epochs).
@@ -416,6 +419,7 @@ pub fn train_resumable(
             }
         }
         timesteps += n;
+        ro.last_obs = to_f32(&obs);
         // 2. Rewards, truncation bootstrap, GAE.
         reward.relabel(&mut ro);
         if config.reward_offset != 0.0 {
@@ -428,11 +432,13 @@ pub fn train_resumable(
         // 3. Update.
         let mut order: Vec<usize> = (0..n).collect();
         let (mut pl_sum, mut vl_sum, mut batches, mut clipped, mut seen) = (0.0, 0.0, 0usize, 0usize, 0usize);
-        let (mut kl_total, mut first_kl) = (0.0, f64::NAN);
+        // SB3 logs the approximate KL of the last epoch only.
+        let (mut kl_epoch, mut epoch_batches, mut first_kl) = (0.0, 0usize, f64::NAN);
         let bs = config.batch_size.min(n);
         let eps = config.clip_range;
         let mut mb_obs = vec![0.0f32; bs * obs_dim];
         for _ in 0..config.n_epochs {
+            (kl_epoch, epoch_batches) = (0.0, 0);
             for i in (1..n).rev() {
                 order.swap(i, rng.below(i + 1));
             }
@@ -509,7 +515,8 @@ pub fn train_resumable(
                 }
                 pl_sum += pl / b as f64;
                 vl_sum += vl / b as f64;
-                kl_total += kl / b as f64;
+                kl_epoch += kl / b as f64;
+                epoch_batches += 1;
                 batches += 1;
             }
         }
@@ -532,7 +539,7 @@ pub fn train_resumable(
             policy_loss: pl_sum / batches as f64,
             value_loss: vl_sum / batches as f64,
             entropy: gaussian_entropy(&policy.log_std) as f64,
-            approx_kl: kl_total / batches.max(1) as f64,
+            approx_kl: kl_epoch / epoch_batches.max(1) as f64,
             clip_fraction: clipped as f64 / seen.max(1) as f64,
             explained_variance: if var_ret == 0.0 { f64::NAN } else { 1.0 - var(&resid) / var_ret },
             learning_rate: config.learning_rate as f64,

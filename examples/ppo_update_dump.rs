@@ -1,0 +1,57 @@
+//! Dumps one PPO update for a side-by-side check against Stable-Baselines3
+//! (`benches/sb3/ppo_update_check.py`): the initial policy, one rollout of it on the true
+//! reward, and the policy after the update, as JSON.
+//!
+//! `cargo run --release --example ppo_update_dump -- ENV EPOCHS BATCH SEED OUT.json`
+
+use adapref::envs::EnvName;
+use adapref::ppo::{ActorCritic, PpoConfig, RewardSource, Rollout, TrueReward, train};
+use adapref::rng::Rng;
+
+struct Capture(Option<Rollout>);
+
+impl RewardSource for Capture {
+    fn name(&self) -> &str {
+        "capture"
+    }
+    fn relabel(&mut self, r: &mut Rollout) {
+        TrueReward.relabel(r);
+        self.0 = Some(r.clone());
+    }
+}
+
+fn main() {
+    let a: Vec<String> = std::env::args().skip(1).collect();
+    assert_eq!(a.len(), 5, "usage: ppo_update_dump ENV EPOCHS BATCH SEED OUT.json");
+    let env: EnvName = serde_json::from_value(serde_json::json!(a[0])).expect("an env name");
+    let config = PpoConfig {
+        env,
+        total_timesteps: 2048,
+        n_epochs: a[1].parse().expect("epochs"),
+        batch_size: a[2].parse().expect("batch"),
+        seed: a[3].parse().expect("seed"),
+        eval_every: 0,
+        ..PpoConfig::default()
+    };
+    let spec = adapref::envs::Env::spec(&adapref::envs::make(env)).clone();
+    // `train` draws the policy first from `Rng::new(seed)`.
+    let init = ActorCritic::new(spec.obs_dim, spec.act_dim, config.hidden, &mut Rng::new(config.seed));
+    let mut cap = Capture(None);
+    let result = train(&config, &mut cap, |_, _| {});
+    let ro = cap.0.expect("one rollout");
+    let out = serde_json::json!({
+        "config": config,
+        "init": init,
+        "final": result.policy,
+        "obs": ro.obs,
+        "actions": ro.actions,
+        "rewards": ro.rewards,
+        "dones": ro.dones,
+        "truncation_values": ro.truncation_values,
+        "last_obs": ro.last_obs,
+        "obs_dim": spec.obs_dim,
+        "act_dim": spec.act_dim,
+        "update": result.updates[0],
+    });
+    std::fs::write(&a[4], serde_json::to_string(&out).unwrap()).expect("write");
+}
