@@ -20,8 +20,12 @@ use super::{FigureError, Outcome, Outputs, provenance, write_table};
 use crate::results::{ResultsError, num_column, read_parquet, run_dirs};
 use crate::stats::{Curve, FINAL_EVALS, summarise};
 
-/// Updates (and stages) averaged as "early": the first 20,480 timesteps.
+/// Updates (and stages) averaged as "late": the last 10 (20,480 timesteps); training lengths
+/// are also averaged over the first 10.
 pub const EARLY_UPDATES: usize = 10;
+/// The stages whose r̂ fit is "early": the 2nd to the 25th rollout (≈ 2k–51k timesteps). The
+/// first is skipped: the untrained model's slope is ≈ 0, so its `b / a` is noise.
+pub const EARLY_STAGES: std::ops::Range<usize> = 1..25;
 
 /// How a run's final policy ends its evaluation episodes (Hopper): the mean length of the last
 /// [`FINAL_EVALS`] evaluations below 20 steps is a collapse (it falls at once), 1000 is the
@@ -56,13 +60,25 @@ pub struct RunDiagnostics {
     pub train_length: (f64, f64),
     /// Mean evaluation episode length of the last [`FINAL_EVALS`] evaluations.
     pub final_eval_length: f64,
-    /// Mean live-step r̂, terminal-step r̂ and offset b/a over the first and the last
-    /// [`EARLY_UPDATES`] stages (NaN for PPO runs).
+    /// Median live-step r̂ over the [`EARLY_STAGES`] and over the last [`EARLY_UPDATES`]
+    /// stages (NaN for PPO runs).
     pub rhat_live: (f64, f64),
-    /// Terminal-step r̂, early and late.
+    /// Median terminal-step r̂, early and late.
     pub rhat_terminal: (f64, f64),
-    /// The offset `b / a`, early and late.
+    /// Median offset `b / a`, early and late.
     pub rhat_offset: (f64, f64),
+    /// Mean of the last [`FINAL_EVALS`] evaluation returns.
+    pub final_return: f64,
+}
+
+fn median(v: impl Iterator<Item = f64>) -> f64 {
+    let mut v: Vec<f64> = v.filter(|x| !x.is_nan()).collect();
+    v.sort_by(f64::total_cmp);
+    match v.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => v[n / 2],
+        n => (v[n / 2 - 1] + v[n / 2]) / 2.0,
+    }
 }
 
 /// Reads a run directory's diagnostics (`updates.parquet`, `evals.parquet`, and
@@ -70,11 +86,19 @@ pub struct RunDiagnostics {
 pub fn run_diagnostics(dir: &Path) -> Result<RunDiagnostics, ResultsError> {
     let [len] = <[Vec<f64>; 1]>::try_from(read_cols(dir, "updates.parquet", &["charts/episodic_length"])?)
         .expect("one column");
-    let [ev_len] =
-        <[Vec<f64>; 1]>::try_from(read_cols(dir, "evals.parquet", &["eval/mean_length"])?).expect("one column");
+    let [ev_len, ev_ret] = <[Vec<f64>; 2]>::try_from(read_cols(
+        dir,
+        "evals.parquet",
+        &["eval/mean_length", "eval/mean_return"],
+    )?)
+    .expect("two columns");
     let k = EARLY_UPDATES;
     let ends = |v: &[f64]| {
         (mean(v.iter().take(k).copied()), mean(v.iter().skip(v.len().saturating_sub(k)).copied()))
+    };
+    let stage_ends = |v: &[f64]| {
+        let early = v.get(EARLY_STAGES.start..EARLY_STAGES.end.min(v.len())).unwrap_or(&[]);
+        (median(early.iter().copied()), median(v.iter().skip(v.len().saturating_sub(k)).copied()))
     };
     let nan = (f64::NAN, f64::NAN);
     let (mut live, mut term, mut off) = (nan, nan, nan);
@@ -82,7 +106,7 @@ pub fn run_diagnostics(dir: &Path) -> Result<RunDiagnostics, ResultsError> {
         let (df, _) = read_parquet(&dir.join("stages.parquet"))?;
         if df.column("rhat/live_mean").is_ok() {
             let c = read_cols(dir, "stages.parquet", &["rhat/live_mean", "rhat/terminal_mean", "rhat/offset"])?;
-            (live, term, off) = (ends(&c[0]), ends(&c[1]), ends(&c[2]));
+            (live, term, off) = (stage_ends(&c[0]), stage_ends(&c[1]), stage_ends(&c[2]));
         }
     }
     Ok(RunDiagnostics {
@@ -91,6 +115,7 @@ pub fn run_diagnostics(dir: &Path) -> Result<RunDiagnostics, ResultsError> {
         rhat_live: live,
         rhat_terminal: term,
         rhat_offset: off,
+        final_return: mean(ev_ret.iter().skip(ev_ret.len().saturating_sub(FINAL_EVALS)).copied()),
     })
 }
 
@@ -98,8 +123,9 @@ fn fmt(x: f64, digits: usize) -> String {
     if x.is_nan() { "–".into() } else { format!("{x:.digits$}") }
 }
 
-/// Per group of RLHF runs (task, method, loop): seeds, how their Hopper episodes end, and the
-/// early and late training episode length and r̂ offset fit, as a frame and markdown.
+/// One row per RLHF run (task, loop, method, seed): how its Hopper episodes end, its final
+/// return, the training episode length early and late, and the r̂ fit early and late, as a
+/// frame and markdown. Per run, not per group: seeds of one group can go opposite ways.
 pub fn diagnostics_table(runs: &[RunMeta]) -> Result<(DataFrame, String), ResultsError> {
     let method = |r: &RunMeta| {
         serde_json::to_value(r.config.reward_model.method)
@@ -107,61 +133,57 @@ pub fn diagnostics_table(runs: &[RunMeta]) -> Result<(DataFrame, String), Result
             .and_then(|v| v.as_str().map(str::to_string))
             .unwrap_or_default()
     };
-    let mut groups: BTreeMap<(String, String, String), Vec<RunDiagnostics>> = BTreeMap::new();
+    let mut rows: Vec<((String, String, String, u64), RunDiagnostics)> = vec![];
     for r in runs {
-        let key = (r.config.ppo.env.as_str().to_string(), loop_label(&r.config), method(r));
-        groups.entry(key).or_default().push(run_diagnostics(&r.dir)?);
+        let key = (r.config.ppo.env.as_str().to_string(), loop_label(&r.config), method(r), r.config.ppo.seed);
+        rows.push((key, run_diagnostics(&r.dir)?));
     }
+    rows.sort_by(|a, b| a.0.cmp(&b.0));
     let mut md = String::from(
-        "| task | loop | method | seeds | endings (collapsed / short / full) | train length: first 20k → last 20k | \
+        "| task | loop | method | seed | ending | final return | train length: first 20k → last 20k | \
          r̂ live: early → late | r̂ terminal: early → late | offset b/a: early → late |\n\
-         |---|---|---|---:|---|---|---|---|---|\n",
+         |---|---|---|---:|---|---:|---|---|---|---|\n",
     );
     let mut cols: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
-    let (mut env_c, mut loop_c, mut method_c) = (vec![], vec![], vec![]);
-    for ((env, lp, m), ds) in &groups {
-        let count = |e: &str| ds.iter().filter(|d| ending(d.final_eval_length) == e).count();
-        let endings = if env == "hopper" {
-            format!("{} / {} / {}", count("collapsed"), count("short"), count("full"))
-        } else {
-            "– (no termination)".into()
-        };
-        let avg = |f: fn(&RunDiagnostics) -> f64| mean(ds.iter().map(f));
-        let pair = |a: f64, b: f64, d: usize| format!("{} → {}", fmt(a, d), fmt(b, d));
-        let values = [
-            ("train_length_early", avg(|d| d.train_length.0)),
-            ("train_length_late", avg(|d| d.train_length.1)),
-            ("final_eval_length", avg(|d| d.final_eval_length)),
-            ("rhat_live_early", avg(|d| d.rhat_live.0)),
-            ("rhat_live_late", avg(|d| d.rhat_live.1)),
-            ("rhat_terminal_early", avg(|d| d.rhat_terminal.0)),
-            ("rhat_terminal_late", avg(|d| d.rhat_terminal.1)),
-            ("rhat_offset_early", avg(|d| d.rhat_offset.0)),
-            ("rhat_offset_late", avg(|d| d.rhat_offset.1)),
-            ("collapsed", count("collapsed") as f64),
-            ("seeds", ds.len() as f64),
-        ];
-        let v: BTreeMap<&str, f64> = values.iter().copied().collect();
+    let (mut env_c, mut loop_c, mut method_c, mut seed_c, mut end_c) = (vec![], vec![], vec![], vec![], vec![]);
+    for ((env, lp, m, seed), d) in &rows {
+        let end = if env == "hopper" { ending(d.final_eval_length) } else { "–" };
+        let pair = |a: (f64, f64), k: usize| format!("{} → {}", fmt(a.0, k), fmt(a.1, k));
         md.push_str(&format!(
-            "| {env} | {lp} | {} | {} | {endings} | {} | {} | {} | {} |\n",
+            "| {env} | {lp} | {} | {seed} | {end} | {:.0} | {} | {} | {} | {} |\n",
             super::style::method_label(m),
-            ds.len(),
-            pair(v["train_length_early"], v["train_length_late"], 0),
-            pair(v["rhat_live_early"], v["rhat_live_late"], 2),
-            pair(v["rhat_terminal_early"], v["rhat_terminal_late"], 2),
-            pair(v["rhat_offset_early"], v["rhat_offset_late"], 2),
+            d.final_return,
+            pair(d.train_length, 0),
+            pair(d.rhat_live, 2),
+            pair(d.rhat_terminal, 2),
+            pair(d.rhat_offset, 2),
         ));
-        for (name, x) in values {
+        for (name, x) in [
+            ("final_return", d.final_return),
+            ("final_eval_length", d.final_eval_length),
+            ("train_length_early", d.train_length.0),
+            ("train_length_late", d.train_length.1),
+            ("rhat_live_early", d.rhat_live.0),
+            ("rhat_live_late", d.rhat_live.1),
+            ("rhat_terminal_early", d.rhat_terminal.0),
+            ("rhat_terminal_late", d.rhat_terminal.1),
+            ("rhat_offset_early", d.rhat_offset.0),
+            ("rhat_offset_late", d.rhat_offset.1),
+        ] {
             cols.entry(name).or_default().push(x);
         }
         env_c.push(env.clone());
         loop_c.push(lp.clone());
         method_c.push(m.clone());
+        seed_c.push(*seed);
+        end_c.push(end.to_string());
     }
     let mut columns = vec![
         Column::new("env".into(), env_c),
         Column::new("loop".into(), loop_c),
         Column::new("method".into(), method_c),
+        Column::new("seed".into(), seed_c),
+        Column::new("ending".into(), end_c),
     ];
     columns.extend(cols.into_iter().map(|(n, v)| Column::new(n.into(), v)));
     let df = DataFrame::new_infer_height(columns)
@@ -297,10 +319,12 @@ pub fn loop_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
         let md = format!(
             "Loop study, `data/loop/{set}/`. {about} Loop: `authors` = lagged relabelling, sampled action \
              input, buffer labels (the paper's code); `port` = fresh, clipped, env (this port before issue 13); \
-             `+…` = a remedy beyond the paper.\n\n{}\n\n{}\n\nHow the runs went (means over seeds; endings by the \
-             mean length of the last {FINAL_EVALS} evaluation episodes: collapsed < 20 steps, full = 1000; r̂ fit \
-             over the first and last 10 stages, on the rewards PPO learned from, before any transform; the \
-             remedies' diagnostics in the `remedy` rows are their full 500k):\n\n{diag_md}",
+             `+…` = a remedy beyond the paper.\n\n{}\n\n{}\n\nHow each run went. Ending (Hopper), by the mean \
+             length of the last {FINAL_EVALS} evaluation episodes: collapsed < 20 steps, full = 1000, else short. \
+             r̂ fit `r̂ ≈ a·r + b` over live steps, on the rewards PPO learned from (before any transform): \
+             medians over the 2nd–25th stage (early, ≈ 2k–51k steps) and the last 10 (late); the offset b/a is \
+             in true-reward units (Hopper's live true reward ≈ 1.7, so b/a below about −1.7 makes living cost). \
+             The `authors` runs in `remedy` are listed over their full 1M.\n\n{diag_md}",
             crate::stats::CAPTION,
             super::rlhf::runs_table_markdown(&frame).map_err(pol)?,
         );
