@@ -296,29 +296,26 @@ fn seed_mean(seeds: &BTreeMap<u64, Vec<(f64, f64)>>) -> Vec<(f64, f64, usize)> {
 /// seed-mean curve) and the final return (mean of each seed's last 5 evaluations, mean over
 /// seeds), as a markdown table.
 pub fn learning_table(df: &DataFrame) -> String {
-    let mut s = String::from(
-        "| env | stack | seeds | timesteps | max over time of the seed mean (paper) | final return (last 5 evals) per seed | mean final |\n|---|---|---:|---:|---:|---|---:|\n",
+    let mut s = format!(
+        "| env | stack | seeds | timesteps | {} | final return per seed |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---|\n",
+        crate::stats::MARKDOWN_HEADER.replace("baseline", "SB3 on PyBullet")
     );
-    for ((e, st), seeds) in &learning_runs(df).unwrap_or_default() {
-        let finals: Vec<f64> = seeds
-            .values()
-            .map(|pts| {
-                let tail: Vec<f64> = pts.iter().rev().take(5).map(|p| p.1).collect();
-                tail.iter().sum::<f64>() / tail.len().max(1) as f64
-            })
-            .collect();
+    let runs = learning_runs(df).unwrap_or_default();
+    for ((e, st), seeds) in &runs {
+        let curves: Vec<&[(f64, f64)]> = seeds.values().map(Vec::as_slice).collect();
+        let base: Option<Vec<&[(f64, f64)]>> = runs
+            .get(&(e.clone(), "SB3 on PyBullet".to_string()))
+            .filter(|_| st != "SB3 on PyBullet")
+            .map(|b| b.values().map(Vec::as_slice).collect());
+        let sum = crate::stats::summarise(&curves, base.as_deref());
         let last_t = seeds.values().flatten().fold(0.0f64, |m, p| m.max(p.0));
-        let best = seed_mean(seeds)
-            .into_iter()
-            .filter(|&(_, _, n)| n == seeds.len())
-            .fold(f64::MIN, |m, (_, r, _)| m.max(r));
-        let per: Vec<String> = finals.iter().map(|f| format!("{f:.0}")).collect();
+        let per: Vec<String> = crate::stats::finals(&curves).iter().map(|f| format!("{f:.0}")).collect();
         s += &format!(
-            "| {e} | {st} | {} | {:.0}k | {best:.0} | {} | {:.0} |\n",
+            "| {e} | {st} | {} | {:.0}k | {} | {} |\n",
             seeds.len(),
             last_t / 1e3,
+            crate::stats::markdown_cells(&sum),
             per.join(" / "),
-            finals.iter().sum::<f64>() / finals.len().max(1) as f64
         );
     }
     s
@@ -391,8 +388,9 @@ pub fn write_learning(
     let text = format!(
         "PPO with SB3 defaults on the true reward: adapref on its rapier env vs Stable-Baselines3 2.3.2 on \
          PyBullet 3.2.7 (the same protocol: 20 deterministic evaluation episodes every 10k timesteps). \
-         Runs in `{}`; regenerate with `adapref parity`.\n\n{}",
+         Runs in `{}`; regenerate with `adapref parity`. {}\n\n{}",
         dir.display(),
+        crate::stats::CAPTION,
         learning_table(&df)
     );
     write_atomic(&table, text.as_bytes())?;
