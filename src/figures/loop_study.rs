@@ -123,16 +123,18 @@ fn fmt(x: f64, digits: usize) -> String {
     if x.is_nan() { "–".into() } else { format!("{x:.digits$}") }
 }
 
+fn method_name(r: &RunMeta) -> String {
+    serde_json::to_value(r.config.reward_model.method)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
+}
+
 /// One row per RLHF run (task, loop, method, seed): how its Hopper episodes end, its final
 /// return, the training episode length early and late, and the r̂ fit early and late, as a
 /// frame and markdown. Per run, not per group: seeds of one group can go opposite ways.
 pub fn diagnostics_table(runs: &[RunMeta]) -> Result<(DataFrame, String), ResultsError> {
-    let method = |r: &RunMeta| {
-        serde_json::to_value(r.config.reward_model.method)
-            .ok()
-            .and_then(|v| v.as_str().map(str::to_string))
-            .unwrap_or_default()
-    };
+    let method = method_name;
     let mut rows: Vec<((String, String, String, u64), RunDiagnostics)> = vec![];
     for r in runs {
         let key = (r.config.ppo.env.as_str().to_string(), loop_label(&r.config), method(r), r.config.ppo.seed);
@@ -334,6 +336,14 @@ pub fn loop_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
             &md,
             Some((&mut frame, out.data_dir.join(format!("table_loop_{set}.parquet")), provenance("loop table", &set))),
         )?);
+        if set == "order" {
+            let curves = offset_curves(&members)?;
+            if !curves.is_empty() {
+                let files =
+                    super::render_png_svg(&out.figure_dir.join("loop_offset_hopper"), (1300, 520), &OffsetPlot(&curves))?;
+                v.push(Outcome::Wrote(super::FigureReport { name: "Loop study: the Hopper collapse", files }));
+            }
+        }
         crate::results::write_parquet(
             &mut diag,
             &out.data_dir.join(format!("table_loop_{set}_diagnostics.parquet")),
@@ -356,4 +366,92 @@ pub fn loop_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
         )?);
     }
     Ok(v)
+}
+
+/// One Hopper run's curves for [`OffsetPlot`]: `(timesteps, b/a)` per stage, `(timesteps,
+/// training episode length)` per update, its loop and whether it collapsed.
+#[derive(Clone, Debug)]
+pub struct OffsetCurves {
+    /// `<loop> <method> s<seed>`.
+    pub label: String,
+    /// The `authors` loop (drawn solid; others dashed).
+    pub authors: bool,
+    /// Its final policy falls at once ([`ending`] is `collapsed`).
+    pub collapsed: bool,
+    /// The r̂ offset per stage.
+    pub offset: Vec<(f64, f64)>,
+    /// The training episode length per update.
+    pub length: Vec<(f64, f64)>,
+}
+
+/// The Hopper runs of `runs` as [`OffsetCurves`].
+pub fn offset_curves(runs: &[RunMeta]) -> Result<Vec<OffsetCurves>, ResultsError> {
+    let mut out = vec![];
+    for r in runs.iter().filter(|r| r.config.ppo.env == crate::envs::EnvName::Hopper) {
+        let st = read_cols(&r.dir, "stages.parquet", &["timesteps", "rhat/offset"])?;
+        let up = read_cols(&r.dir, "updates.parquet", &["timesteps", "charts/episodic_length"])?;
+        let d = run_diagnostics(&r.dir)?;
+        let lp = loop_label(&r.config);
+        out.push(OffsetCurves {
+            label: format!("{lp} {} s{}", super::style::method_label(&method_name(r)), r.config.ppo.seed),
+            authors: lp == "authors",
+            collapsed: ending(d.final_eval_length) == "collapsed",
+            offset: st[0].iter().copied().zip(st[1].iter().copied()).filter(|p| p.1.is_finite()).collect(),
+            length: up[0].iter().copied().zip(up[1].iter().copied()).filter(|p| p.1.is_finite()).collect(),
+        });
+    }
+    Ok(out)
+}
+
+/// The Hopper collapse, run by run: the learned reward's offset `b/a` (left, first 300k steps;
+/// clipped to ±6) and the training episode length (right), red for runs whose final policy
+/// collapsed, blue for the others; solid the authors' loop, dashed the port's.
+pub struct OffsetPlot<'a>(pub &'a [OffsetCurves]);
+
+impl super::Plot for OffsetPlot<'_> {
+    fn draw<DB: plotters::prelude::DrawingBackend>(
+        &self,
+        root: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), String> {
+        use plotters::prelude::*;
+        let e = |x: &dyn std::fmt::Display| x.to_string();
+        let footer = "Hopper, the paper preset, 1M steps. Left: offset b/a of the fit r̂ ≈ a·r + b over live steps, \
+                      per stage (true-reward units; below ≈ −1.7 living costs). Right: mean training episode length per \
+                      rollout. Red: the final policy collapsed (< 20 steps); blue: it did not. Solid: authors' loop; \
+                      dashed: port's.";
+        let body = super::rlhf::with_footer(root, "Why Hopper collapses under a learned reward", footer)?;
+        let panels = body.split_evenly((1, 2));
+        let style = |c: &OffsetCurves| if c.collapsed { RGBColor(214, 39, 40) } else { RGBColor(31, 119, 180) };
+        let mut left = ChartBuilder::on(&panels[0])
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(0.0..300_000.0, -6.0..6.0)
+            .map_err(|x| e(&x))?;
+        super::rlhf::mesh(&mut left, "timesteps", "offset b/a")?;
+        let mut right = ChartBuilder::on(&panels[1])
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(0.0..1_000_000.0, 0.0..1000.0)
+            .map_err(|x| e(&x))?;
+        super::rlhf::mesh(&mut right, "timesteps", "training episode length")?;
+        for c in self.0 {
+            let colour = style(c);
+            let off: Vec<(f64, f64)> =
+                c.offset.iter().filter(|p| p.0 <= 300_000.0).map(|&(t, o)| (t, o.clamp(-6.0, 6.0))).collect();
+            let width = if c.authors { 2 } else { 1 };
+            if c.authors {
+                left.draw_series(LineSeries::new(off, colour.stroke_width(width))).map_err(|x| e(&x))?;
+                right.draw_series(LineSeries::new(c.length.clone(), colour.stroke_width(width))).map_err(|x| e(&x))?;
+            } else {
+                left.draw_series(DashedLineSeries::new(off, 5, 4, colour.stroke_width(width))).map_err(|x| e(&x))?;
+                right
+                    .draw_series(DashedLineSeries::new(c.length.clone(), 5, 4, colour.stroke_width(width)))
+                    .map_err(|x| e(&x))?;
+            }
+        }
+        left.draw_series(LineSeries::new([(0.0, -1.7), (300_000.0, -1.7)], BLACK.mix(0.4))).map_err(|x| e(&x))?;
+        Ok(())
+    }
 }
