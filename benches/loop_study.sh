@@ -29,7 +29,7 @@ done
 authors="--relabel lagged --action-input sampled --label-reward buffer"
 port="--relabel fresh --action-input clipped --label-reward env"
 for env in hopper half-cheetah; do
-  for s in 0 1; do
+  for s in 0 1 2; do
     for m in pref ada-pref; do
       job "$ROOT/order/$env-$m-authors-s$s" "$BIN" rlhf --preset paper --env $env --method $m --seed $s --steps 1000000 $authors
       job "$ROOT/order/$env-$m-port-s$s" "$BIN" rlhf --preset paper --env $env --method $m --seed $s --steps 1000000 $port
