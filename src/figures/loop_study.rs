@@ -23,9 +23,10 @@ use crate::stats::{Curve, FINAL_EVALS, summarise};
 /// Updates (and stages) averaged as "late": the last 10 (20,480 timesteps); training lengths
 /// are also averaged over the first 10.
 pub const EARLY_UPDATES: usize = 10;
-/// The stages whose r̂ fit is "early": the 2nd to the 25th rollout (≈ 2k–51k timesteps). The
-/// first is skipped: the untrained model's slope is ≈ 0, so its `b / a` is noise.
-pub const EARLY_STAGES: std::ops::Range<usize> = 1..25;
+/// The stages whose r̂ fit is "early": the 11th to the 40th rollout (≈ 20k–82k timesteps),
+/// after the episodes first shorten and before a collapse locks in. (The first stages are
+/// noisy: the untrained model's slope is ≈ 0, so its `b / a` means nothing.)
+pub const EARLY_STAGES: std::ops::Range<usize> = 10..40;
 
 /// How a run's final policy ends its evaluation episodes (Hopper): the mean length of the last
 /// [`FINAL_EVALS`] evaluations below 20 steps is a collapse (it falls at once), 1000 is the
@@ -324,8 +325,8 @@ pub fn loop_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
              `+…` = a remedy beyond the paper.\n\n{}\n\n{}\n\nHow each run went. Ending (Hopper), by the mean \
              length of the last {FINAL_EVALS} evaluation episodes: collapsed < 20 steps, full = 1000, else short. \
              r̂ fit `r̂ ≈ a·r + b` over live steps, on the rewards PPO learned from (before any transform): \
-             medians over the 2nd–25th stage (early, ≈ 2k–51k steps) and the last 10 (late); the offset b/a is \
-             in true-reward units (Hopper's live true reward ≈ 1.7, so b/a below about −1.7 makes living cost). \
+             medians over the 11th–40th stage (early, ≈ 20k–82k steps) and the last 10 (late); the offset b/a is \
+             in true-reward units (Hopper's mean live true reward ≈ 1.7 under a random policy). \
              The `authors` runs in `remedy` are listed over their full 1M.\n\n{diag_md}",
             crate::stats::CAPTION,
             super::rlhf::runs_table_markdown(&frame).map_err(pol)?,
@@ -416,7 +417,7 @@ impl super::Plot for OffsetPlot<'_> {
         use plotters::prelude::*;
         let e = |x: &dyn std::fmt::Display| x.to_string();
         let footer = "Hopper, the paper preset, 1M steps. Left: offset b/a of the fit r̂ ≈ a·r + b over live steps, \
-                      per stage (true-reward units; below ≈ −1.7 living costs). Right: mean training episode length per \
+                      per stage (true-reward units); grey line at 0. Right: mean training episode length per \
                       rollout. Red: the final policy collapsed (< 20 steps); blue: it did not. Solid: authors' loop; \
                       dashed: port's.";
         let body = super::rlhf::with_footer(root, "Why Hopper collapses under a learned reward", footer)?;
@@ -451,7 +452,7 @@ impl super::Plot for OffsetPlot<'_> {
                     .map_err(|x| e(&x))?;
             }
         }
-        left.draw_series(LineSeries::new([(0.0, -1.7), (300_000.0, -1.7)], BLACK.mix(0.4))).map_err(|x| e(&x))?;
+        left.draw_series(LineSeries::new([(0.0, 0.0), (300_000.0, 0.0)], BLACK.mix(0.4))).map_err(|x| e(&x))?;
         Ok(())
     }
 }
