@@ -724,8 +724,7 @@ pub fn run_rlhf(args: &RlhfArgs) -> Result<(), String> {
         return Ok(());
     }
     let out = args.out.as_ref().ok_or("--out is required")?;
-    crate::rlhf::RewardModel::new(config.reward_model.clone(), 1, 1, &mut crate::rng::Rng::new(0))
-        .map_err(|e| format!("invalid reward-model configuration: {e}"))?;
+    config.reward_model.validate().map_err(|e| format!("invalid reward-model configuration: {e}"))?;
     let total = config.ppo.total_timesteps;
     let resume = if args.checkpoint.resume { Some(load_checkpoint(out, &config.ppo)?) } else { None };
     if let Some(c) = &resume {

@@ -202,3 +202,14 @@ fn print_config_round_trips_through_config_and_defaults_to_the_authors_loop() {
     let bad = adapref(&["rlhf", "--relabel", "later", "--print-config"]);
     assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("later"));
 }
+
+#[test]
+fn invalid_reward_model_setting_is_refused_before_any_training() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let o = adapref(&["rlhf", "--preset", "quick", "--batch-size", "1", "--out", out.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("reward_model.batch_size") && err.contains(">= 2"), "{err}");
+    assert!(!out.join("checkpoint.json").exists() && !out.join("evals.parquet").exists());
+}

@@ -61,6 +61,44 @@ pub struct RewardModelConfig {
     pub transform: RewardTransform,
 }
 
+impl RewardModelConfig {
+    /// Checks every setting, naming the first bad one (the adaptive loss's own bounds included).
+    ///
+    /// # Errors
+    /// The offending key, its value and what was expected.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.teacher.validate()?;
+        let positive = |name, v: usize| {
+            if v == 0 {
+                Err(ConfigError::OutOfRange { name, value: 0.0, expected: "an integer >= 1" })
+            } else {
+                Ok(())
+            }
+        };
+        positive("reward_model.segment_len", self.segment_len)?;
+        positive("reward_model.hidden", self.hidden)?;
+        if self.batch_size < 2 {
+            return Err(ConfigError::OutOfRange {
+                name: "reward_model.batch_size",
+                value: self.batch_size as f64,
+                expected: "an integer >= 2 (a minibatch needs a pair)",
+            });
+        }
+        if !(self.lr > 0.0 && self.lr.is_finite()) {
+            return Err(ConfigError::OutOfRange {
+                name: "reward_model.lr",
+                value: self.lr as f64,
+                expected: "a finite number > 0",
+            });
+        }
+        match self.method {
+            Method::Pref => Ok(()),
+            Method::AdaPref => self.adaptive.with_regularizer(Regularizer::Linear).build().map(|_| ()),
+            Method::AdaPrefQuad => self.adaptive.with_regularizer(Regularizer::Quadratic).build().map(|_| ()),
+        }
+    }
+}
+
 impl Default for RewardModelConfig {
     fn default() -> Self {
         RewardModelConfig {
@@ -158,30 +196,7 @@ impl RewardModel {
         act_dim: usize,
         rng: &mut Rng,
     ) -> Result<Self, ConfigError> {
-        config.teacher.validate()?;
-        let positive = |name, v: usize| {
-            if v == 0 {
-                Err(ConfigError::OutOfRange { name, value: 0.0, expected: "an integer >= 1" })
-            } else {
-                Ok(())
-            }
-        };
-        positive("reward_model.segment_len", config.segment_len)?;
-        positive("reward_model.hidden", config.hidden)?;
-        if config.batch_size < 2 {
-            return Err(ConfigError::OutOfRange {
-                name: "reward_model.batch_size",
-                value: config.batch_size as f64,
-                expected: "an integer >= 2 (a minibatch needs a pair)",
-            });
-        }
-        if !(config.lr > 0.0 && config.lr.is_finite()) {
-            return Err(ConfigError::OutOfRange {
-                name: "reward_model.lr",
-                value: config.lr as f64,
-                expected: "a finite number > 0",
-            });
-        }
+        config.validate()?;
         let adaptive = match config.method {
             Method::Pref => None,
             Method::AdaPref => Some(config.adaptive.with_regularizer(Regularizer::Linear).build()?),
