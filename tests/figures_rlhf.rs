@@ -134,7 +134,9 @@ fn curve_summary_averages_smoothed_seeds_and_sorts_final_returns() {
     // The paper's: each seed's best evaluation, and the maximum of the raw seed-mean curve.
     assert_eq!(s.bests, vec![40.0, 41.0, 42.0]);
     let p = s.paper.unwrap();
-    assert!((p.best - 41.0).abs() < 1e-12 && p.at == 40_000.0 && (p.std - (2.0f64 / 3.0).sqrt()).abs() < 1e-12);
+    assert!(
+        (p.best - 41.0).abs() < 1e-12 && p.at == 40_000.0 && (p.std - (2.0f64 / 3.0).sqrt()).abs() < 1e-12
+    );
     assert!(summarise_curves(&curves(), "seg25", "ant", "pref").unwrap().is_none());
 }
 

@@ -108,9 +108,14 @@ fn sampled_action_input_reads_the_unclipped_action_and_clipped_does_not() {
 fn buffer_labels_carry_gamma_times_the_terminal_value_on_truncation() {
     let ro = one_step_rollout(0.5, Some(10.0));
     let with = |label_reward| {
-        RewardModel::new(RewardModelConfig { label_reward, ..RewardModelConfig::default() }, 2, 1, &mut Rng::new(3))
-            .unwrap()
-            .label_rewards(&ro)
+        RewardModel::new(
+            RewardModelConfig { label_reward, ..RewardModelConfig::default() },
+            2,
+            1,
+            &mut Rng::new(3),
+        )
+        .unwrap()
+        .label_rewards(&ro)
     };
     assert_eq!(with(LabelReward::Env), vec![1.5]);
     assert_eq!(with(LabelReward::Buffer), vec![1.5 + 0.99 * 10.0]);
@@ -126,7 +131,10 @@ fn every_stage_records_the_offset_fit_of_the_rewards_ppo_saw() {
         let (ro, rewards) = &spy.seen[stage];
         let fit = adapref::rlhf::OffsetFit::measure(rewards, &ro.true_rewards, &ro.terminal());
         assert_eq!(m.offset, fit, "stage {stage}");
-        assert!(m.offset.slope.is_finite() && m.offset.terminal_steps > 0, "Hopper falls in 256 random steps");
+        assert!(
+            m.offset.slope.is_finite() && m.offset.terminal_steps > 0,
+            "Hopper falls in 256 random steps"
+        );
     }
 }
 
@@ -185,10 +193,21 @@ fn adapref(args: &[&str]) -> std::process::Output {
 
 #[test]
 fn print_config_round_trips_through_config_and_defaults_to_the_authors_loop() {
-    let o = adapref(&["rlhf", "--preset", "paper", "--env", "half-cheetah", "--method", "pref", "--print-config"]);
+    let o = adapref(&[
+        "rlhf",
+        "--preset",
+        "paper",
+        "--env",
+        "half-cheetah",
+        "--method",
+        "pref",
+        "--print-config",
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = String::from_utf8(o.stdout).unwrap();
-    for line in ["relabel = \"lagged\"", "action_input = \"sampled\"", "label_reward = \"buffer\"", "lr = 0.005"] {
+    for line in
+        ["relabel = \"lagged\"", "action_input = \"sampled\"", "label_reward = \"buffer\"", "lr = 0.005"]
+    {
         assert!(text.contains(line), "missing {line} in\n{text}");
     }
     let dir = tempfile::tempdir().unwrap();

@@ -58,7 +58,10 @@ fn criteria_pick_best_return_and_best_accuracy_per_method() {
     let rows = criteria(&summary).unwrap();
     // Criterion 1 maximises the paper's return; the chosen row carries its final return too.
     let best = rows.iter().find(|r| r.method == "ada-pref" && r.criterion == 1).unwrap();
-    assert_eq!((best.ret, best.final_return, best.final_ci.lo, best.final_ci.hi), (200.0, 150.0, 120.0, 170.0));
+    assert_eq!(
+        (best.ret, best.final_return, best.final_ci.lo, best.final_ci.hi),
+        (200.0, 150.0, 120.0, 170.0)
+    );
     let pick =
         |m: &str, c: u8| rows.iter().find(|r| r.method == m && r.criterion == c).unwrap().setting.clone();
     assert_eq!((pick("ada-pref", 1), pick("ada-pref", 2)), ("a2".to_string(), "a1".to_string()));

@@ -106,7 +106,8 @@ pub fn run_diagnostics(dir: &Path) -> Result<RunDiagnostics, ResultsError> {
     if dir.join("stages.parquet").exists() {
         let (df, _) = read_parquet(&dir.join("stages.parquet"))?;
         if df.column("rhat/live_mean").is_ok() {
-            let c = read_cols(dir, "stages.parquet", &["rhat/live_mean", "rhat/terminal_mean", "rhat/offset"])?;
+            let c =
+                read_cols(dir, "stages.parquet", &["rhat/live_mean", "rhat/terminal_mean", "rhat/offset"])?;
             (live, term, off) = (stage_ends(&c[0]), stage_ends(&c[1]), stage_ends(&c[2]));
         }
     }
@@ -138,7 +139,8 @@ pub fn diagnostics_table(runs: &[RunMeta]) -> Result<(DataFrame, String), Result
     let method = method_name;
     let mut rows: Vec<((String, String, String, u64), RunDiagnostics)> = vec![];
     for r in runs {
-        let key = (r.config.ppo.env.as_str().to_string(), loop_label(&r.config), method(r), r.config.ppo.seed);
+        let key =
+            (r.config.ppo.env.as_str().to_string(), loop_label(&r.config), method(r), r.config.ppo.seed);
         rows.push((key, run_diagnostics(&r.dir)?));
     }
     rows.sort_by(|a, b| a.0.cmp(&b.0));
@@ -148,7 +150,8 @@ pub fn diagnostics_table(runs: &[RunMeta]) -> Result<(DataFrame, String), Result
          |---|---|---|---:|---|---:|---|---|---|---|\n",
     );
     let mut cols: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
-    let (mut env_c, mut loop_c, mut method_c, mut seed_c, mut end_c) = (vec![], vec![], vec![], vec![], vec![]);
+    let (mut env_c, mut loop_c, mut method_c, mut seed_c, mut end_c) =
+        (vec![], vec![], vec![], vec![], vec![]);
     for ((env, lp, m, seed), d) in &rows {
         let end = if env == "hopper" { ending(d.final_eval_length) } else { "–" };
         let pair = |a: (f64, f64), k: usize| format!("{} → {}", fmt(a.0, k), fmt(a.1, k));
@@ -200,8 +203,8 @@ pub fn offset_table(root: &Path) -> Result<(DataFrame, String), ResultsError> {
     let mut by_c: BTreeMap<u64, Vec<(Vec<(f64, f64)>, RunDiagnostics)>> = BTreeMap::new();
     for dir in run_dirs(root, "evals.parquet")? {
         let path = dir.join("config.toml");
-        let text =
-            std::fs::read_to_string(&path).map_err(|source| ResultsError::Io { path: path.clone(), source })?;
+        let text = std::fs::read_to_string(&path)
+            .map_err(|source| ResultsError::Io { path: path.clone(), source })?;
         let config: crate::ppo::PpoConfig = toml::from_str(&text)
             .map_err(|e| ResultsError::Invalid { path: path.clone(), message: e.to_string() })?;
         let c = read_cols(&dir, "evals.parquet", &["timesteps", "eval/mean_return"])?;
@@ -335,14 +338,24 @@ pub fn loop_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
             "Loop study table",
             out.figure_dir.join(format!("table_loop_{set}.md")),
             &md,
-            Some((&mut frame, out.data_dir.join(format!("table_loop_{set}.parquet")), provenance("loop table", &set))),
+            Some((
+                &mut frame,
+                out.data_dir.join(format!("table_loop_{set}.parquet")),
+                provenance("loop table", &set),
+            )),
         )?);
         if set == "order" {
             let curves = offset_curves(&members)?;
             if !curves.is_empty() {
-                let files =
-                    super::render_png_svg(&out.figure_dir.join("loop_offset_hopper"), (1300, 520), &OffsetPlot(&curves))?;
-                v.push(Outcome::Wrote(super::FigureReport { name: "Loop study: the Hopper collapse", files }));
+                let files = super::render_png_svg(
+                    &out.figure_dir.join("loop_offset_hopper"),
+                    (1300, 520),
+                    &OffsetPlot(&curves),
+                )?;
+                v.push(Outcome::Wrote(super::FigureReport {
+                    name: "Loop study: the Hopper collapse",
+                    files,
+                }));
             }
         }
         crate::results::write_parquet(
@@ -363,7 +376,11 @@ pub fn loop_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
             "Loop study: the offset alone",
             out.figure_dir.join("table_loop_offset.md"),
             &md,
-            Some((&mut frame, out.data_dir.join("table_loop_offset.parquet"), provenance("offset table", &"offset"))),
+            Some((
+                &mut frame,
+                out.data_dir.join("table_loop_offset.parquet"),
+                provenance("offset table", &"offset"),
+            )),
         )?);
     }
     Ok(v)
@@ -422,7 +439,8 @@ impl super::Plot for OffsetPlot<'_> {
                       dashed: port's.";
         let body = super::rlhf::with_footer(root, "Why Hopper collapses under a learned reward", footer)?;
         let panels = body.split_evenly((1, 2));
-        let style = |c: &OffsetCurves| if c.collapsed { RGBColor(214, 39, 40) } else { RGBColor(31, 119, 180) };
+        let style =
+            |c: &OffsetCurves| if c.collapsed { RGBColor(214, 39, 40) } else { RGBColor(31, 119, 180) };
         let mut left = ChartBuilder::on(&panels[0])
             .margin(12)
             .x_label_area_size(40)
@@ -444,15 +462,19 @@ impl super::Plot for OffsetPlot<'_> {
             let width = if c.authors { 2 } else { 1 };
             if c.authors {
                 left.draw_series(LineSeries::new(off, colour.stroke_width(width))).map_err(|x| e(&x))?;
-                right.draw_series(LineSeries::new(c.length.clone(), colour.stroke_width(width))).map_err(|x| e(&x))?;
+                right
+                    .draw_series(LineSeries::new(c.length.clone(), colour.stroke_width(width)))
+                    .map_err(|x| e(&x))?;
             } else {
-                left.draw_series(DashedLineSeries::new(off, 5, 4, colour.stroke_width(width))).map_err(|x| e(&x))?;
+                left.draw_series(DashedLineSeries::new(off, 5, 4, colour.stroke_width(width)))
+                    .map_err(|x| e(&x))?;
                 right
                     .draw_series(DashedLineSeries::new(c.length.clone(), 5, 4, colour.stroke_width(width)))
                     .map_err(|x| e(&x))?;
             }
         }
-        left.draw_series(LineSeries::new([(0.0, 0.0), (300_000.0, 0.0)], BLACK.mix(0.4))).map_err(|x| e(&x))?;
+        left.draw_series(LineSeries::new([(0.0, 0.0), (300_000.0, 0.0)], BLACK.mix(0.4)))
+            .map_err(|x| e(&x))?;
         Ok(())
     }
 }

@@ -227,7 +227,9 @@ impl RewardModel {
         let mut x = Vec::with_capacity(ro.dones.len() * (od + ad));
         for t in 0..ro.dones.len() {
             x.extend_from_slice(&ro.obs[t * od..(t + 1) * od]);
-            x.extend(ro.actions[t * ad..(t + 1) * ad].iter().map(|&a| if clip { a.clamp(-1.0, 1.0) } else { a }));
+            x.extend(
+                ro.actions[t * ad..(t + 1) * ad].iter().map(|&a| if clip { a.clamp(-1.0, 1.0) } else { a }),
+            );
         }
         x
     }

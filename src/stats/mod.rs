@@ -13,7 +13,8 @@ pub mod welch;
 
 pub use paper::{PaperReturn, best_per_seed, paper_return, seed_mean_curve};
 pub use robust::{
-    Interval, bootstrap_ci, final_return, iqm, mean, probability_of_improvement, probability_of_improvement_ci,
+    Interval, bootstrap_ci, final_return, iqm, mean, probability_of_improvement,
+    probability_of_improvement_ci,
 };
 pub use welch::{Welch, student_t_two_sided, welch_t_test};
 
@@ -101,7 +102,8 @@ pub fn markdown_cells(s: &Summary) -> String {
 }
 
 /// The header cells matching [`markdown_cells`].
-pub const MARKDOWN_HEADER: &str = "paper: max seed-mean ± std | final [95% CI] | final IQM | P(> baseline) [95% CI] | Welch p";
+pub const MARKDOWN_HEADER: &str =
+    "paper: max seed-mean ± std | final [95% CI] | final IQM | P(> baseline) [95% CI] | Welch p";
 
 /// A p-value with two significant digits (`<0.001` below).
 pub fn p_value(p: f64) -> String {

@@ -68,7 +68,13 @@ fn percentile_interval(mut stats: Vec<f64>, level: f64) -> Interval {
 ///
 /// # Panics
 /// If a stratum is empty or `reps` is 0.
-pub fn bootstrap_ci(strata: &[Vec<f64>], stat: fn(&[f64]) -> f64, reps: usize, level: f64, seed: u64) -> Interval {
+pub fn bootstrap_ci(
+    strata: &[Vec<f64>],
+    stat: fn(&[f64]) -> f64,
+    reps: usize,
+    level: f64,
+    seed: u64,
+) -> Interval {
     assert!(reps > 0 && strata.iter().all(|s| !s.is_empty()), "bootstrap needs values in every stratum");
     let mut rng = Rng::new(seed);
     percentile_interval((0..reps).map(|_| stat(&resample(strata, &mut rng))).collect(), level)
