@@ -5,20 +5,8 @@
 //! `cargo run --release --example ppo_update_dump -- ENV EPOCHS BATCH SEED OUT.json`
 
 use adapref::envs::EnvName;
-use adapref::ppo::{ActorCritic, PpoConfig, RewardSource, Rollout, TrueReward, train};
+use adapref::ppo::{ActorCritic, PpoConfig, RecordedTrueReward, train};
 use adapref::rng::Rng;
-
-struct Capture(Option<Rollout>);
-
-impl RewardSource for Capture {
-    fn name(&self) -> &str {
-        "capture"
-    }
-    fn relabel(&mut self, r: &mut Rollout) {
-        TrueReward.relabel(r);
-        self.0 = Some(r.clone());
-    }
-}
 
 fn main() {
     let a: Vec<String> = std::env::args().skip(1).collect();
@@ -36,9 +24,9 @@ fn main() {
     let spec = adapref::envs::Env::spec(&adapref::envs::make(env)).clone();
     // `train` draws the policy first from `Rng::new(seed)`.
     let init = ActorCritic::new(spec.obs_dim, spec.act_dim, config.hidden, &mut Rng::new(config.seed));
-    let mut cap = Capture(None);
+    let mut cap = RecordedTrueReward::default();
     let result = train(&config, &mut cap, |_, _| {});
-    let ro = cap.0.expect("one rollout");
+    let ro = cap.last.expect("one rollout");
     let out = serde_json::json!({
         "config": config,
         "init": init,

@@ -1,6 +1,7 @@
 //! Writes a still of each robot at reset and after 60 zero-torque steps to /tmp:
 //! `cargo run --release --example stills`.
-use adapref::envs::{Env, EnvName, make, render_png};
+use adapref::envs::{Env, EnvName, make};
+use adapref::figures::render_png;
 fn main() {
     for name in EnvName::ALL {
         let mut env = make(name);

@@ -1127,8 +1127,8 @@ pub fn run_env(args: &EnvArgs, out: &mut impl Write) -> Result<(), String> {
         let n = crate::envs::Env::spec(&env).act_dim;
         let policy =
             |_: &[f64]| (0..n).map(|_| if random { rng.uniform_in(-1.0, 1.0) } else { 0.0 }).collect();
-        let frames =
-            crate::envs::render_gif(&mut env, args.seed, 400, 4, policy, path).map_err(|e| e.to_string())?;
+        let frames = crate::figures::render_gif(&mut env, args.seed, 400, 4, policy, path)
+            .map_err(|e| e.to_string())?;
         eprintln!("wrote {} frames to {}", frames, path.display());
     }
     let r = match &args.actions {

@@ -125,6 +125,35 @@ pub fn f64_column(df: &DataFrame, name: &str) -> PolarsResult<Vec<f64>> {
     Ok(df.column(name)?.f64()?.into_no_null_iter().collect())
 }
 
+/// The provenance stored with a result: what made it, with which config, by which version
+/// and commit. The commit is `git describe --always --dirty` of the working directory when the
+/// result is written (when it is a checkout): the checkout's state, not necessarily the one the
+/// running binary was built from.
+pub fn provenance(what: &str, config: &impl serde::Serialize) -> serde_json::Value {
+    serde_json::json!({
+        "result": what,
+        "config": config,
+        "adapref_version": env!("CARGO_PKG_VERSION"),
+        "commit": commit(),
+    })
+}
+
+/// The checkout's `git describe --always --dirty --abbrev=12`, looked up once.
+pub fn commit() -> Option<&'static str> {
+    static COMMIT: std::sync::OnceLock<Option<String>> = std::sync::OnceLock::new();
+    COMMIT
+        .get_or_init(|| {
+            let out = std::process::Command::new("git")
+                .args(["describe", "--always", "--dirty", "--abbrev=12"])
+                .stderr(std::process::Stdio::null())
+                .output()
+                .ok()?;
+            let s = String::from_utf8(out.stdout).ok()?.trim().to_string();
+            (out.status.success() && !s.is_empty()).then_some(s)
+        })
+        .as_deref()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -4,19 +4,7 @@
 //! written by `benches/sb3/ppo_update_check.py`).
 
 use adapref::envs::EnvName;
-use adapref::ppo::{ActorCritic, PpoConfig, RewardSource, Rollout, TrueReward, train};
-
-struct Capture(Option<Rollout>);
-
-impl RewardSource for Capture {
-    fn name(&self) -> &str {
-        "capture"
-    }
-    fn relabel(&mut self, r: &mut Rollout) {
-        TrueReward.relabel(r);
-        self.0 = Some(r.clone());
-    }
-}
+use adapref::ppo::{ActorCritic, PpoConfig, RecordedTrueReward, train};
 
 #[test]
 fn full_batch_update_lands_where_sb3s_does() {
@@ -31,9 +19,9 @@ fn full_batch_update_lands_where_sb3s_does() {
         ..PpoConfig::default()
     };
     assert_eq!(f["config"]["n_epochs"], 10);
-    let mut cap = Capture(None);
+    let mut cap = RecordedTrueReward::default();
     let ours = train(&config, &mut cap, |_, _| {}).policy;
-    let ro = cap.0.unwrap();
+    let ro = cap.last.unwrap();
     // The fixture was made from this very rollout (else the env changed: rerun the bench).
     let first: Vec<f64> = serde_json::from_value(f["first_obs"].clone()).unwrap();
     assert!(

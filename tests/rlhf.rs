@@ -3,7 +3,7 @@
 
 use adapref::envs::EnvName;
 use adapref::loss::math::sigmoid;
-use adapref::ppo::{PpoConfig, RewardSource, Rollout, TrueReward, train};
+use adapref::ppo::{PpoConfig, RecordedTrueReward, Rollout, train};
 use adapref::rlhf::teacher::{TeacherConfig, label_pairs};
 use adapref::rlhf::{LearnedReward, Method, RewardModel, RewardModelConfig};
 use adapref::rng::Rng;
@@ -46,17 +46,7 @@ fn segment_gradient_is_minus_sigmoid_of_minus_d_over_tau_with_tau_fixed() {
 
 /// A rollout of a random policy, collected through PPO's own loop (one update, no learning).
 fn random_rollout() -> Rollout {
-    struct Capture(Option<Rollout>);
-    impl RewardSource for Capture {
-        fn name(&self) -> &str {
-            "capture"
-        }
-        fn relabel(&mut self, r: &mut Rollout) {
-            TrueReward.relabel(r);
-            self.0 = Some(r.clone());
-        }
-    }
-    let mut cap = Capture(None);
+    let mut cap = RecordedTrueReward::default();
     let config = PpoConfig {
         env: EnvName::HalfCheetah,
         total_timesteps: 2048,
@@ -65,7 +55,7 @@ fn random_rollout() -> Rollout {
         ..PpoConfig::default()
     };
     train(&config, &mut cap, |_, _| {});
-    cap.0.unwrap()
+    cap.last.unwrap()
 }
 
 #[test]

@@ -15,7 +15,6 @@
 mod locomotion;
 pub mod parity;
 mod random_search;
-mod render;
 pub mod robots;
 mod runner;
 mod server;
@@ -25,7 +24,6 @@ use serde::{Deserialize, Serialize};
 
 pub use locomotion::{BULLET_DAMPING, Locomotion, Physics, Snapshot};
 pub use random_search::{ArsConfig, LearnabilityReport, learnability};
-pub use render::{render_gif, render_png};
 pub use runner::{ActionsError, CheckPolicy, RunReport, parse_actions, run_actions, run_policy};
 pub use server::{ServeError, serve};
 pub use vec_env::{VecEnv, VecStep};

@@ -9,6 +9,7 @@ pub mod lang;
 pub mod loop_study;
 pub mod parity;
 mod ppo_curves;
+mod render;
 pub mod rlhf;
 mod style;
 mod trajectory;
@@ -16,6 +17,9 @@ mod trajectory;
 use std::path::PathBuf;
 
 use polars::prelude::DataFrame;
+
+pub use crate::results::{commit, provenance};
+pub use render::{render_gif, render_png};
 
 pub use fig1_loss_shape::{LossShapeConfig, LossShapePlot, loss_shape_frame, tau_frame};
 pub use lang::{ConfidencePlot, CriteriaPlot, Rho0WinPlot};
@@ -617,31 +621,4 @@ pub fn regenerate(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
         v.push(Outcome::Wrote(r));
     }
     Ok(v)
-}
-
-/// The provenance stored with a result: what made it, with which config, by which version
-/// and commit (`git describe --always --dirty` of the working directory, when it is a checkout).
-pub fn provenance(what: &str, config: &impl serde::Serialize) -> serde_json::Value {
-    serde_json::json!({
-        "result": what,
-        "config": config,
-        "adapref_version": env!("CARGO_PKG_VERSION"),
-        "commit": commit(),
-    })
-}
-
-/// The checkout's `git describe --always --dirty --abbrev=12`, looked up once.
-pub fn commit() -> Option<&'static str> {
-    static COMMIT: std::sync::OnceLock<Option<String>> = std::sync::OnceLock::new();
-    COMMIT
-        .get_or_init(|| {
-            let out = std::process::Command::new("git")
-                .args(["describe", "--always", "--dirty", "--abbrev=12"])
-                .stderr(std::process::Stdio::null())
-                .output()
-                .ok()?;
-            let s = String::from_utf8(out.stdout).ok()?.trim().to_string();
-            (out.status.success() && !s.is_empty()).then_some(s)
-        })
-        .as_deref()
 }

@@ -33,7 +33,7 @@ pub fn trajectory_gif(env: EnvName, policy: &Path, gif: &Path) -> Result<usize, 
             ),
         });
     }
-    crate::envs::render_gif(&mut e, 0, GIF_STEPS, GIF_EVERY, |obs| p.act_deterministic(obs), gif)
+    super::render_gif(&mut e, 0, GIF_STEPS, GIF_EVERY, |obs| p.act_deterministic(obs), gif)
 }
 
 /// A figure rendered for a notebook: evcxr shows it inline through [`Inline::evcxr_display`].

@@ -579,7 +579,7 @@ pub fn reference(
         save_model(&model, &dir.join("model.bpk"))?;
         write_atomic(&dir.join("config.toml"), key.as_bytes())?;
         let mut df = sft_frame(&log);
-        write_parquet(&mut df, &dir.join("sft.parquet"), &crate::figures::provenance("sft", &key))?;
+        write_parquet(&mut df, &dir.join("sft.parquet"), &crate::results::provenance("sft", &key))?;
     }
     Ok((model, log))
 }
@@ -897,7 +897,7 @@ pub fn samples_frame(result: &LangResult) -> DataFrame {
 /// # Errors
 /// A failed write.
 pub fn write_run(dir: &Path, config: &LangConfig, result: &LangResult) -> Result<Vec<PathBuf>, LangError> {
-    let prov = crate::figures::provenance("dpo", config);
+    let prov = crate::results::provenance("dpo", config);
     let cfg = dir.join("config.toml");
     write_atomic(&cfg, toml::to_string(config).expect("config serialises").as_bytes())?;
     let mut files = vec![cfg];

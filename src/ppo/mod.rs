@@ -16,6 +16,6 @@ pub use buffer::{bootstrap_truncation, gae};
 pub use policy::{ActorCritic, gaussian_entropy, gaussian_log_prob};
 pub use run::{evals_frame, updates_frame, write_common, write_run};
 pub use train::{
-    Checkpoint, EvalMetrics, PpoConfig, RewardSource, Rollout, TrainResult, TrueReward, UpdateMetrics,
-    evaluate, train, train_resumable, training_env,
+    Checkpoint, EvalMetrics, PpoConfig, RecordedTrueReward, RewardSource, Rollout, TrainResult, TrueReward,
+    UpdateMetrics, evaluate, train, train_resumable, training_env,
 };

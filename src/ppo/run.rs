@@ -58,7 +58,7 @@ pub fn write_common(
 
 /// Writes a finished run to `dir` (the common files and `policy.json`); returns the files.
 pub fn write_run(dir: &Path, config: &PpoConfig, result: &TrainResult) -> Result<Vec<PathBuf>, ResultsError> {
-    let mut files = write_common(dir, config, &crate::figures::provenance("ppo", config), result)?;
+    let mut files = write_common(dir, config, &crate::results::provenance("ppo", config), result)?;
     let policy = dir.join("policy.json");
     write_atomic(&policy, serde_json::to_string(&result.policy).expect("policy serialises").as_bytes())?;
     files.push(policy);

@@ -160,6 +160,24 @@ impl RewardSource for TrueReward {
     }
 }
 
+/// The environment's true reward, keeping a copy of the last rollout (to inspect one, or to
+/// replay it in another learner).
+#[derive(Default)]
+pub struct RecordedTrueReward {
+    /// The last rollout, relabelled with the true reward.
+    pub last: Option<Rollout>,
+}
+
+impl RewardSource for RecordedTrueReward {
+    fn name(&self) -> &str {
+        "true (recorded)"
+    }
+    fn relabel(&mut self, rollout: &mut Rollout) {
+        TrueReward.relabel(rollout);
+        self.last = Some(rollout.clone());
+    }
+}
+
 /// Logged after every update (CleanRL / SB3 names in the docs).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct UpdateMetrics {

@@ -159,7 +159,7 @@ pub fn strength_bins(pairs: &[PairRecord], bins: usize) -> Vec<(f64, f64, f64)> 
 /// Writes `config.toml`, `updates.parquet`, `evals.parquet`, `stages.parquet`, `pairs.parquet`
 /// and `policy.json` (the final policy).
 pub fn write_run(dir: &Path, config: &RlhfConfig, result: &RlhfResult) -> Result<Vec<PathBuf>, ResultsError> {
-    let prov = crate::figures::provenance("rlhf", config);
+    let prov = crate::results::provenance("rlhf", config);
     let mut files = crate::ppo::write_common(dir, config, &prov, &result.ppo)?;
     files.extend([dir.join("stages.parquet"), dir.join("pairs.parquet")]);
     write_parquet(&mut stages_frame(result), &files[3], &prov)?;

@@ -138,23 +138,9 @@ pub fn summarise(dir: &Path, accuracy_fraction: f64) -> Result<DataFrame, Result
         let (ev, _) = read_parquet(&run.join("evals.parquet"))?;
         let (st, _) = read_parquet(&run.join("stages.parquet"))?;
         let ret = f64_column(&ev, "eval/mean_return").map_err(pol(run.clone()))?;
-        let ev_t: Vec<f64> = ev
-            .column("timesteps")
-            .and_then(|c| c.cast(&DataType::Float64))
-            .map_err(pol(run.clone()))?
-            .f64()
-            .map_err(pol(run.clone()))?
-            .into_no_null_iter()
-            .collect();
+        let ev_t = crate::results::num_column(&ev, "timesteps").map_err(pol(run.clone()))?;
         let acc = f64_column(&st, "rm/test_accuracy").map_err(pol(run.clone()))?;
-        let ts: Vec<f64> = st
-            .column("timesteps")
-            .and_then(|c| c.cast(&DataType::Float64))
-            .map_err(pol(run.clone()))?
-            .f64()
-            .map_err(pol(run.clone()))?
-            .into_no_null_iter()
-            .collect();
+        let ts = crate::results::num_column(&st, "timesteps").map_err(pol(run.clone()))?;
         let limit = accuracy_fraction * job.config.ppo.total_timesteps as f64;
         // Stages without test pairs (NaN accuracy) carry no information.
         let early: Vec<f64> =
@@ -303,6 +289,6 @@ pub fn write_table(dir: &Path, accuracy_fraction: f64) -> Result<String, Results
         "seeds" => rows.iter().map(|r| r.seeds).collect::<Vec<_>>(),
     )
     .expect("equal lengths");
-    write_parquet(&mut df, &dir.join("table.parquet"), &crate::figures::provenance("sweep table", &grid))?;
+    write_parquet(&mut df, &dir.join("table.parquet"), &crate::results::provenance("sweep table", &grid))?;
     Ok(md)
 }

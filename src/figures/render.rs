@@ -5,7 +5,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{Env, Locomotion, Snapshot};
+use crate::envs::{Env, Locomotion, Snapshot};
 use crate::results::{ResultsError, with_atomic_path};
 
 /// Frame size, pixels.
@@ -38,8 +38,8 @@ pub fn render_gif(
             break;
         }
     }
-    let delay = (1000.0 * super::DT * every as f64).round() as u32;
-    crate::figures::register_fonts();
+    let delay = (1000.0 * crate::envs::DT * every as f64).round() as u32;
+    super::register_fonts();
     let plot_err = |e: String| ResultsError::Plot { path: path.into(), message: e };
     with_atomic_path(path, |tmp| {
         let root =
@@ -55,7 +55,7 @@ pub fn render_gif(
 
 /// Draws the current state of `env` to a PNG (a still of [`render_gif`]'s view).
 pub fn render_png(env: &Locomotion, step: usize, path: &Path) -> Result<(), ResultsError> {
-    crate::figures::register_fonts();
+    super::register_fonts();
     let plot_err = |e: String| ResultsError::Plot { path: path.into(), message: e };
     with_atomic_path(path, |tmp| {
         let root = BitMapBackend::new(tmp, SIZE).into_drawing_area();
@@ -92,7 +92,7 @@ fn draw_frame<DB: DrawingBackend>(
             root.draw(&Circle::new(p, w / 2, colour.mix(0.85).filled())).map_err(|x| e(&x))?;
         }
     }
-    root.draw(&Text::new(format!("step {step}   x = {cx:.2} m"), (10, 10), (crate::figures::FAMILY, 16)))
+    root.draw(&Text::new(format!("step {step}   x = {cx:.2} m"), (10, 10), (super::FAMILY, 16)))
         .map_err(|x| e(&x))?;
     Ok(())
 }
