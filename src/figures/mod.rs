@@ -11,6 +11,8 @@ pub mod parity;
 mod ppo_curves;
 mod render;
 pub mod rlhf;
+mod runs_table;
+mod sensitivity;
 mod style;
 mod trajectory;
 

@@ -15,7 +15,7 @@ use plotters::prelude::*;
 use polars::prelude::*;
 
 use super::style::{FAMILY, Plot, method_colour, method_label};
-use crate::results::{ResultsError, num_column, num_columns, read_parquet, run_dirs, str_column};
+use crate::results::{ResultsError, num_column, read_parquet, run_dirs, str_column};
 use crate::rlhf::RlhfConfig;
 
 /// EMA weight of the newest point in the paper's smoothed curves.
@@ -220,7 +220,7 @@ pub fn mean_se(v: &[f64]) -> (f64, f64) {
 }
 
 /// Rows of a frame matching `set`, `env` (either may be empty: any) and `method`.
-fn select(df: &DataFrame, set: &str, env: &str, method: &str) -> PolarsResult<DataFrame> {
+pub(super) fn select(df: &DataFrame, set: &str, env: &str, method: &str) -> PolarsResult<DataFrame> {
     let mut mask = BooleanChunked::full("m".into(), true, df.height());
     for (col, want) in [("set", set), ("env", env), ("method", method)] {
         if !want.is_empty() {
@@ -302,7 +302,7 @@ pub(super) fn e<T: std::fmt::Display>(x: T) -> String {
     x.to_string()
 }
 
-fn distinct(df: &DataFrame, col: &str) -> Vec<String> {
+pub(super) fn distinct(df: &DataFrame, col: &str) -> Vec<String> {
     let mut v = str_column(df, col).unwrap_or_default();
     v.sort();
     v.dedup();
@@ -310,7 +310,7 @@ fn distinct(df: &DataFrame, col: &str) -> Vec<String> {
 }
 
 /// Tasks in the paper's order.
-fn env_order(mut envs: Vec<String>) -> Vec<String> {
+pub(super) fn env_order(mut envs: Vec<String>) -> Vec<String> {
     let rank = |e: &String| ["half-cheetah", "ant", "hopper"].iter().position(|n| n == e).unwrap_or(9);
     envs.sort_by_key(|e| (rank(e), e.clone()));
     envs
@@ -544,10 +544,6 @@ impl Plot for LearningCurvesPlot<'_> {
 /// One strength bin: `(mean true difference, mean τ, mean learned difference)`.
 pub type StrengthBin = (f64, f64, f64);
 
-/// Figure 8's points: per ρ0 `(ρ0, mean final return, s.e., seeds)` of the adaptive method,
-/// and `(mean, s.e., seeds)` of the baseline.
-pub type SensitivityPoints = (Vec<(f64, f64, f64, usize)>, Option<(f64, f64, usize)>);
-
 /// Mean τ and mean learned difference per equal-count bin of the preference strength, from
 /// rows of a [`rlhf_pairs_frame`]: `(mean true diff, mean τ, mean learned diff)`, weakest first.
 pub fn pair_bins(
@@ -688,301 +684,5 @@ impl Plot for TauAnalysisPlot<'_> {
     }
 }
 
-/// Figure 8 (robotic half): final return against ρ0 for the adaptive method on one task
-/// (mean ± 1 s.e. over seeds), with the baseline's mean as a horizontal line. Runs of every
-/// set in `sets` are pooled, so the ρ0 of the main set joins the sensitivity set's.
-pub struct SensitivityPlot<'a> {
-    /// A [`rlhf_curves_frame`].
-    pub curves: &'a DataFrame,
-    /// Sets pooled.
-    pub sets: &'a [&'a str],
-    /// The task.
-    pub env: &'a str,
-    /// Title.
-    pub title: &'a str,
-}
-
-impl SensitivityPlot<'_> {
-    /// `(ρ0, mean final return, s.e., seeds)` of Ada-Pref and `(mean, s.e., seeds)` of Pref,
-    /// from runs of equal budget (the largest present).
-    pub fn points(&self) -> PolarsResult<SensitivityPoints> {
-        let mut finals: BTreeMap<(String, u64), Vec<f64>> = BTreeMap::new();
-        let mut budget = 0.0f64;
-        for set in self.sets {
-            let d = select(self.curves, set, self.env, "")?;
-            budget = num_column(&d, "budget")?.into_iter().fold(budget, f64::max);
-        }
-        for set in self.sets {
-            for m in ["pref", "ada-pref"] {
-                let d = select(self.curves, set, self.env, m)?;
-                if d.height() == 0 {
-                    continue;
-                }
-                let rho: Vec<f64> = num_column(&d, "rho0")?;
-                let b = num_column(&d, "budget")?;
-                let mut rhos: Vec<f64> =
-                    rho.iter().zip(&b).filter(|(_, b)| **b == budget).map(|(r, _)| *r).collect();
-                rhos.sort_by(f64::total_cmp);
-                rhos.dedup();
-                for r in rhos {
-                    let mask = d.column("rho0")?.f64()?.equal(r);
-                    let dr = d.filter(&mask)?;
-                    if let Some(s) = summarise_curves(&dr, set, self.env, m)? {
-                        let key = (m.to_string(), if m == "pref" { 0 } else { (r * 1e6).round() as u64 });
-                        finals.entry(key).or_default().extend(s.finals);
-                    }
-                }
-            }
-        }
-        let mut ada = vec![];
-        let mut pref = None;
-        for ((m, r), v) in finals {
-            let (mean, se) = mean_se(&v);
-            if m == "pref" {
-                pref = Some((mean, se, v.len()));
-            } else {
-                ada.push((r as f64 / 1e6, mean, se, v.len()));
-            }
-        }
-        Ok((ada, pref))
-    }
-}
-
-impl Plot for SensitivityPlot<'_> {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        let (ada, pref) = self.points().map_err(e)?;
-        let seeds: Vec<String> = ada.iter().map(|p| format!("ρ0 {}: {}", p.0, p.3)).collect();
-        let footer = format!(
-            "Final return (mean of last {FINAL_EVALS} evaluations) per seed, mean ± 1 s.e.; seeds {}{}.",
-            seeds.join(", "),
-            pref.map_or(String::new(), |p| format!(", Pref: {}", p.2))
-        );
-        let body = with_footer(root, self.title, &footer)?;
-        let (x0, x1) = range(ada.iter().map(|p| p.0).chain([0.0, 0.6]));
-        let (y0, y1) = range(
-            ada.iter()
-                .flat_map(|p| [p.1 - p.2, p.1 + p.2])
-                .chain(pref.iter().flat_map(|p| [p.0 - p.1, p.0 + p.1])),
-        );
-        let mut chart = ChartBuilder::on(&body)
-            .caption(self.env, (FAMILY, 16))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(e)?;
-        mesh(&mut chart, "ρ0", "final return")?;
-        let c = method_colour("ada-pref");
-        chart
-            .draw_series(
-                ada.iter().map(|p| PathElement::new([(p.0, p.1 - p.2), (p.0, p.1 + p.2)], c.stroke_width(2))),
-            )
-            .map_err(e)?;
-        chart.draw_series(ada.iter().map(|p| Circle::new((p.0, p.1), 5, c.filled()))).map_err(e)?;
-        chart
-            .draw_series(LineSeries::new(ada.iter().map(|p| (p.0, p.1)), c.stroke_width(2)))
-            .map_err(e)?
-            .label("Ada-Pref")
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 22, y)], c.stroke_width(2)));
-        if let Some((m, _, _)) = pref {
-            let b = method_colour("pref");
-            chart
-                .draw_series(LineSeries::new([(x0, m), (x1, m)], b.stroke_width(2)))
-                .map_err(e)?
-                .label("Pref (no ρ0)")
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 22, y)], b.stroke_width(2)));
-        }
-        legend(&mut chart, SeriesLabelPosition::LowerRight)
-    }
-}
-
-/// Per set, task, method, ρ0 and loop ([`loop_label`]): both kinds of statistics
-/// ([`crate::stats::summarise`]: the paper's headline, and the final return with its bootstrap
-/// interval and IQM; an adaptive row also against the Pref row of the same task and loop:
-/// probability of improvement and Welch's p), the mean reward-model test accuracy, and the
-/// last stage's mean τ and share at τmax (NaN for Pref): one row per group, in the paper's order.
-pub fn runs_table_frame(curves: &DataFrame, stages: &DataFrame, set: &str) -> PolarsResult<DataFrame> {
-    let mut t = TableColumns::default();
-    let d = select(curves, set, "", "")?;
-    let mut loops = distinct(&d, "loop");
-    loops.sort_by_key(|l| (l != "authors", l != "port", l.clone()));
-    for env in env_order(distinct(&d, "env")) {
-        for lp in &loops {
-            let by_loop = |df: &DataFrame| -> PolarsResult<DataFrame> {
-                let d = select(df, set, &env, "")?;
-                let mask = d.column("loop")?.str()?.equal(lp.as_str());
-                d.filter(&mask)
-            };
-            let (cl, sl) = (by_loop(curves)?, by_loop(stages)?);
-            let pref = summarise_curves(&cl, set, &env, "pref")?;
-            for m in ["pref", "ada-pref", "ada-pref-quad"] {
-                let dm = select(&cl, set, &env, m)?;
-                let mut rhos = if dm.height() > 0 { num_column(&dm, "rho0")? } else { vec![] };
-                rhos.sort_by(f64::total_cmp);
-                rhos.dedup();
-                for rho in rhos {
-                    let by_rho = |df: &DataFrame| -> PolarsResult<DataFrame> {
-                        let d = select(df, set, &env, m)?;
-                        let mask = d.column("rho0")?.f64()?.equal(rho);
-                        d.filter(&mask)
-                    };
-                    let Some(s) = summarise_curves(&by_rho(&cl)?, set, &env, m)? else { continue };
-                    let st = by_rho(&sl)?;
-                    let ada = m != "pref";
-                    let base: Option<Vec<&[(f64, f64)]>> =
-                        pref.as_ref().filter(|_| ada).map(|p| p.curves.iter().map(Vec::as_slice).collect());
-                    let own: Vec<&[(f64, f64)]> = s.curves.iter().map(Vec::as_slice).collect();
-                    let sum = crate::stats::summarise(&own, base.as_deref());
-                    t.push(&env, m, lp, if ada { rho } else { f64::NAN }, &sum, &st)?;
-                }
-            }
-        }
-    }
-    t.frame()
-}
-
-/// The columns of [`runs_table_frame`], filled row by row.
-#[derive(Default)]
-struct TableColumns {
-    env: Vec<String>,
-    method: Vec<String>,
-    lp: Vec<String>,
-    rho: Vec<f64>,
-    seeds: Vec<u32>,
-    num: BTreeMap<&'static str, Vec<f64>>,
-}
-
-/// The numeric columns of a runs table, in order.
-const RUNS_NUMERIC: [&str; 15] = [
-    "paper_return",
-    "paper_return_std",
-    "paper_return_at",
-    "final_return",
-    "final_ci_lo",
-    "final_ci_hi",
-    "final_iqm",
-    "poi_vs_pref",
-    "poi_ci_lo",
-    "poi_ci_hi",
-    "welch_t",
-    "welch_p",
-    "test_accuracy",
-    "last_tau_mean",
-    "last_tau_at_max",
-];
-
-impl TableColumns {
-    fn push(
-        &mut self,
-        env: &str,
-        method: &str,
-        lp: &str,
-        rho: f64,
-        s: &crate::stats::Summary,
-        st: &DataFrame,
-    ) -> PolarsResult<()> {
-        let acc: Vec<f64> = num_column(st, "test_accuracy")?.into_iter().filter(|a| !a.is_nan()).collect();
-        let t = num_column(st, "timesteps")?;
-        let last = t.iter().copied().fold(f64::MIN, f64::max);
-        let at_last = |col: &str| -> PolarsResult<f64> {
-            let v = num_column(st, col)?;
-            let l: Vec<f64> = v.iter().zip(&t).filter(|(_, t)| **t == last).map(|(v, _)| *v).collect();
-            Ok(mean_se(&l).0)
-        };
-        let nan = f64::NAN;
-        let (p, v) = (s.paper, s.versus);
-        let values = [
-            p.map_or(nan, |p| p.best),
-            p.map_or(nan, |p| p.std),
-            p.map_or(nan, |p| p.at),
-            s.final_mean,
-            s.final_ci.lo,
-            s.final_ci.hi,
-            s.final_iqm,
-            v.map_or(nan, |v| v.poi),
-            v.map_or(nan, |v| v.poi_ci.lo),
-            v.map_or(nan, |v| v.poi_ci.hi),
-            v.map_or(nan, |v| v.welch.t),
-            v.map_or(nan, |v| v.welch.p),
-            mean_se(&acc).0,
-            if method != "pref" { at_last("tau_mean")? } else { nan },
-            // The quadratic form has no τmax (τ ≥ τ0 only).
-            if method == "ada-pref" { at_last("tau_at_max")? } else { nan },
-        ];
-        for (name, x) in RUNS_NUMERIC.iter().zip(values) {
-            self.num.entry(name).or_default().push(x);
-        }
-        self.env.push(env.into());
-        self.method.push(method.into());
-        self.lp.push(lp.into());
-        self.rho.push(rho);
-        self.seeds.push(s.seeds as u32);
-        Ok(())
-    }
-
-    fn frame(mut self) -> PolarsResult<DataFrame> {
-        let mut cols = vec![
-            Column::new("env".into(), self.env),
-            Column::new("method".into(), self.method),
-            Column::new("loop".into(), self.lp),
-            Column::new("rho0".into(), self.rho),
-            Column::new("seeds".into(), self.seeds),
-        ];
-        for name in RUNS_NUMERIC {
-            cols.push(Column::new(name.into(), self.num.remove(name).unwrap_or_default()));
-        }
-        DataFrame::new_infer_height(cols)
-    }
-}
-
-/// [`runs_table_frame`] as a markdown table.
-pub fn runs_table(curves: &DataFrame, stages: &DataFrame, set: &str) -> PolarsResult<String> {
-    runs_table_markdown(&runs_table_frame(curves, stages, set)?)
-}
-
-/// A [`runs_table_frame`] rendered as a markdown table (both kinds of statistics; see
-/// [`crate::stats::CAPTION`]).
-pub fn runs_table_markdown(f: &DataFrame) -> PolarsResult<String> {
-    let mut out = format!(
-        "| task | method | loop | ρ0 | seeds | {} | test accuracy | τ mean (last) | at τmax (last) |\n\
-         |---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
-        crate::stats::MARKDOWN_HEADER.replace("baseline", "Pref")
-    );
-    let (env, method, lp) = (str_column(f, "env")?, str_column(f, "method")?, str_column(f, "loop")?);
-    let (seeds, rho) = (num_column(f, "seeds")?, num_column(f, "rho0")?);
-    let c: Vec<Vec<f64>> = num_columns(f, &RUNS_NUMERIC)?;
-    let col = |name: &str| RUNS_NUMERIC.iter().position(|n| *n == name).expect("a runs-table column");
-    for i in 0..f.height() {
-        let get = |name: &str| c[col(name)][i];
-        let summary = crate::stats::Summary {
-            seeds: seeds[i] as usize,
-            paper: (!get("paper_return").is_nan()).then(|| crate::stats::PaperReturn {
-                best: get("paper_return"),
-                at: get("paper_return_at"),
-                std: get("paper_return_std"),
-            }),
-            final_mean: get("final_return"),
-            final_ci: crate::stats::Interval { lo: get("final_ci_lo"), hi: get("final_ci_hi") },
-            final_iqm: get("final_iqm"),
-            versus: (!get("poi_vs_pref").is_nan()).then(|| crate::stats::Versus {
-                poi: get("poi_vs_pref"),
-                poi_ci: crate::stats::Interval { lo: get("poi_ci_lo"), hi: get("poi_ci_hi") },
-                welch: crate::stats::Welch { t: get("welch_t"), df: f64::NAN, p: get("welch_p") },
-            }),
-        };
-        let (tau, at_max) = (get("last_tau_mean"), get("last_tau_at_max"));
-        out.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} | {:.2}% | {} | {} |\n",
-            env[i],
-            method_label(&method[i]),
-            lp[i],
-            if rho[i].is_nan() { "–".into() } else { format!("{}", rho[i]) },
-            seeds[i],
-            crate::stats::markdown_cells(&summary),
-            100.0 * get("test_accuracy"),
-            if tau.is_nan() { "–".into() } else { format!("{tau:.3}") },
-            if at_max.is_nan() { "–".into() } else { format!("{:.1}%", 100.0 * at_max) },
-        ));
-    }
-    Ok(out)
-}
+pub use super::runs_table::{runs_table, runs_table_frame, runs_table_markdown};
+pub use super::sensitivity::{SensitivityPlot, SensitivityPoints};
