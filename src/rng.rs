@@ -50,6 +50,23 @@ impl Rng {
     }
 }
 
+/// The stream as a `rand` generator, so `ndarray-rand` (`Array::random_using`) and
+/// `rand_distr` draw from the same seeded, serialisable state.
+impl ndarray_rand::rand::RngCore for Rng {
+    fn next_u32(&mut self) -> u32 {
+        (self.next_u64() >> 32) as u32
+    }
+    fn next_u64(&mut self) -> u64 {
+        Rng::next_u64(self)
+    }
+    fn fill_bytes(&mut self, dst: &mut [u8]) {
+        for chunk in dst.chunks_mut(8) {
+            let bytes = Rng::next_u64(self).to_le_bytes();
+            chunk.copy_from_slice(&bytes[..chunk.len()]);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,10 +1,12 @@
 //! The hand-written MLP gives the same outputs and gradients as burn's autodiff on the same
-//! weights (an MLP 26 → 64 → 64 → 6 with tanh hidden layers, squared-error loss).
+//! weights (an MLP 26 → 64 → 64 → 6 with tanh hidden layers, squared-error loss), for a
+//! single row, a small batch and PPO's batch of 64 (which take different kernel paths).
 
 use adapref::loss::to_host;
 use adapref::nn::{Cache, Mlp};
 use adapref::rng::Rng;
 use burn::tensor::{Device, Tensor, TensorData};
+use ndarray::ArrayView2;
 
 fn tensor2(values: Vec<f64>, shape: [usize; 2], device: &Device) -> Tensor<2> {
     let like = Tensor::<1>::zeros([1], device);
@@ -13,21 +15,26 @@ fn tensor2(values: Vec<f64>, shape: [usize; 2], device: &Device) -> Tensor<2> {
 
 #[test]
 fn mlp_forward_and_backward_equal_burn_autodiff() {
-    let mut rng = Rng::new(7);
+    for rows in [1, 13, 64] {
+        check(rows);
+    }
+}
+
+fn check(rows: usize) {
+    let mut rng = Rng::new(7 + rows as u64);
     let sizes = [26, 64, 64, 6];
     let mut net = Mlp::orthogonal(&sizes, 2f32.sqrt(), 0.5, &mut rng);
     net.params.iter_mut().for_each(|p| *p += 0.02 * rng.normal() as f32);
-    let rows = 16;
     let x: Vec<f32> = (0..rows * 26).map(|_| rng.normal() as f32).collect();
     let target: Vec<f32> = (0..rows * 6).map(|_| rng.normal() as f32).collect();
 
     // Hand-written: loss = ½ Σ (y - t)².
     let mut cache = Cache::default();
-    net.forward(&x, rows, &mut cache);
-    let y = cache.output().to_vec();
+    net.forward(ArrayView2::from_shape((rows, 26), &x).unwrap(), &mut cache);
+    let y: Vec<f32> = cache.output().iter().copied().collect();
     let dout: Vec<f32> = y.iter().zip(&target).map(|(a, b)| a - b).collect();
     let mut grad = vec![0.0; net.params.len()];
-    net.backward(&cache, &dout, &mut grad);
+    net.backward(&cache, ArrayView2::from_shape((rows, 6), &dout).unwrap(), &mut grad);
 
     // burn: the same weights as leaf tensors.
     let device = Device::flex().autodiff();

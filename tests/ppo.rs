@@ -110,14 +110,14 @@ fn smoke_run_writes_a_run_directory_with_config_and_frames() {
 /// (but for wall-clock fields), as training straight through.
 #[test]
 fn resuming_from_a_checkpoint_equals_training_straight_through() {
-    use adapref::ppo::{Checkpoint, train_resumable};
+    use adapref::ppo::{Checkpoint, EvalMode, train_resumable};
     let full = tiny(8);
     let straight = train(&full, &mut TrueReward, |_, _| {});
     let half = PpoConfig { total_timesteps: 512, ..full.clone() };
     let mut last: Option<Checkpoint> = None;
-    train_resumable(&half, &mut TrueReward, None, |c| last = Some(c.clone()), |_, _| {});
+    train_resumable(&half, &mut TrueReward, None, EvalMode::Inline, |c| last = Some(c.clone()), |_, _| {});
     let ckpt: Checkpoint = serde_json::from_str(&serde_json::to_string(&last.unwrap()).unwrap()).unwrap();
-    let resumed = train_resumable(&full, &mut TrueReward, Some(ckpt), |_| {}, |_, _| {});
+    let resumed = train_resumable(&full, &mut TrueReward, Some(ckpt), EvalMode::Inline, |_| {}, |_, _| {});
     assert_eq!(resumed.policy, straight.policy);
     let key = |r: &adapref::ppo::TrainResult| {
         r.updates
@@ -129,4 +129,64 @@ fn resuming_from_a_checkpoint_equals_training_straight_through() {
     let evals =
         |r: &adapref::ppo::TrainResult| r.evals.iter().map(|e| e.mean_return.to_bits()).collect::<Vec<_>>();
     assert_eq!(evals(&resumed), evals(&straight));
+}
+
+/// Every frame column but the wall-clock ones (`charts/SPS`, `eval/seconds`), as bits.
+fn frames_without_clocks(r: &adapref::ppo::TrainResult) -> Vec<(String, Vec<Option<u64>>)> {
+    let mut out = vec![];
+    for frame in [adapref::ppo::updates_frame(r), adapref::ppo::evals_frame(r)] {
+        for c in frame.columns() {
+            if c.name().as_str() == "charts/SPS" || c.name().as_str() == "eval/seconds" {
+                continue;
+            }
+            let v = c.cast(&polars::prelude::DataType::Float64).unwrap();
+            let bits = v.f64().unwrap().iter().map(|x| x.map(f64::to_bits)).collect();
+            out.push((c.name().to_string(), bits));
+        }
+    }
+    out
+}
+
+/// Evaluating on the second thread changes the wall clock only: the frames equal the inline
+/// run's, bit for bit, and every evaluation is there in order.
+#[test]
+fn overlapped_evaluation_gives_the_same_frames_as_inline() {
+    use adapref::ppo::{EvalMode, train_resumable};
+    let config = PpoConfig { total_timesteps: 2048, eval_every: 256, ..tiny(9) };
+    let inline = train_resumable(&config, &mut TrueReward, None, EvalMode::Inline, |_| {}, |_, _| {});
+    let thread = train_resumable(&config, &mut TrueReward, None, EvalMode::Thread, |_| {}, |_, _| {});
+    assert_eq!(inline.evals.len(), 8);
+    assert_eq!(
+        thread.evals.iter().map(|e| e.timesteps).collect::<Vec<_>>(),
+        (1..=8).map(|i| i * 256).collect::<Vec<_>>()
+    );
+    assert_eq!(frames_without_clocks(&thread), frames_without_clocks(&inline));
+    assert_eq!(thread.policy, inline.policy);
+}
+
+/// A checkpoint taken while evaluations are still queued on the thread carries their policy
+/// snapshots; resuming evaluates them and the run equals one trained straight through inline.
+#[test]
+fn resuming_with_queued_evaluations_loses_none() {
+    use adapref::ppo::{Checkpoint, EvalMode, train_resumable};
+    let full = PpoConfig { total_timesteps: 1024, eval_every: 256, ..tiny(10) };
+    let straight = train(&full, &mut TrueReward, |_, _| {});
+    let half = PpoConfig { total_timesteps: 512, ..full.clone() };
+    let mut first: Option<Checkpoint> = None;
+    // The first checkpoint comes right after the first update submitted its evaluation.
+    train_resumable(
+        &half,
+        &mut TrueReward,
+        None,
+        EvalMode::Thread,
+        |c| {
+            first.get_or_insert_with(|| c.clone());
+        },
+        |_, _| {},
+    );
+    let ckpt = first.unwrap();
+    assert_eq!(ckpt.evals.len() + ckpt.pending_evals.len(), 1, "one evaluation by 256 timesteps");
+    let ckpt: Checkpoint = serde_json::from_str(&serde_json::to_string(&ckpt).unwrap()).unwrap();
+    let resumed = train_resumable(&full, &mut TrueReward, Some(ckpt), EvalMode::Thread, |_| {}, |_, _| {});
+    assert_eq!(frames_without_clocks(&resumed), frames_without_clocks(&straight));
 }

@@ -203,9 +203,11 @@ fn rlhf_resume_equals_an_uninterrupted_run() {
     let straight = run(&config, |_, _| {}).unwrap();
     let half = RlhfConfig { ppo: PpoConfig { total_timesteps: 512, ..config.ppo.clone() }, ..config.clone() };
     let mut last: Option<Checkpoint> = None;
-    run_resumable(&half, None, |c| last = Some(c.clone()), |_, _| {}).unwrap();
+    run_resumable(&half, None, adapref::ppo::EvalMode::Inline, |c| last = Some(c.clone()), |_, _| {})
+        .unwrap();
     let ckpt: Checkpoint = serde_json::from_str(&serde_json::to_string(&last.unwrap()).unwrap()).unwrap();
-    let resumed = run_resumable(&config, Some(ckpt), |_| {}, |_, _| {}).unwrap();
+    let resumed =
+        run_resumable(&config, Some(ckpt), adapref::ppo::EvalMode::Thread, |_| {}, |_, _| {}).unwrap();
     assert_eq!(resumed.ppo.policy, straight.ppo.policy);
     // As JSON: a stage's offset fit has NaN fields (HalfCheetah never terminates), and NaN ≠ NaN.
     let json = |r: &adapref::rlhf::RlhfResult| serde_json::to_string(&r.stages).unwrap();

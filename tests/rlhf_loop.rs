@@ -76,8 +76,8 @@ fn fresh_order_gives_ppo_the_model_trained_on_the_same_rollout() {
 
 fn one_step_rollout(action: f32, truncation: Option<f64>) -> Rollout {
     Rollout {
-        obs: vec![0.3, -0.2],
-        actions: vec![action],
+        obs: ndarray::array![[0.3, -0.2]],
+        actions: ndarray::array![[action]],
         true_rewards: vec![1.5],
         rewards: vec![0.0],
         dones: vec![truncation.is_some()],
@@ -85,7 +85,7 @@ fn one_step_rollout(action: f32, truncation: Option<f64>) -> Rollout {
         obs_dim: 2,
         act_dim: 1,
         gamma: 0.99,
-        last_obs: vec![0.0, 0.0],
+        last_obs: ndarray::array![0.0, 0.0],
     }
 }
 

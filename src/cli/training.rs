@@ -38,15 +38,24 @@ pub struct PpoArgs {
     pub checkpoint: CheckpointArgs,
 }
 
-/// Checkpoint options shared by `adapref ppo` and `adapref rlhf`.
+/// How `adapref ppo` and `adapref rlhf` execute (never what they compute): checkpoints and
+/// the evaluation thread.
 #[derive(Debug, Clone, clap::Args)]
 pub struct CheckpointArgs {
+    /// Run the evaluations on a second thread beside training (for a run with a core to
+    /// spare; the numbers are the same either way).
+    #[arg(long)]
+    pub eval_thread: bool,
     /// Write `checkpoint.json` every this many updates (0: never).
     #[arg(long, default_value_t = 10)]
     pub checkpoint_every: usize,
     /// Continue from `<out>/checkpoint.json` (same settings; `--steps` may grow).
     #[arg(long)]
     pub resume: bool,
+}
+
+fn eval_mode(args: &CheckpointArgs) -> crate::ppo::EvalMode {
+    if args.eval_thread { crate::ppo::EvalMode::Thread } else { crate::ppo::EvalMode::Inline }
 }
 
 /// Reads `<dir>/checkpoint.json` and checks it was made with `config` (but for the budget).
@@ -120,9 +129,11 @@ pub fn run_ppo(args: &PpoArgs) -> Result<(), String> {
     let resume = if args.checkpoint.resume { Some(load_checkpoint(&args.out, &config)?) } else { None };
     let mut writer = CheckpointWriter::new(&args.out, args.checkpoint.checkpoint_every);
     let save = |c: &crate::ppo::Checkpoint| writer.save(c);
-    let result = crate::ppo::train_resumable(&config, &mut crate::ppo::TrueReward, resume, save, |m, e| {
-        progress_line(m, e, total)
-    });
+    let mode = eval_mode(&args.checkpoint);
+    let result =
+        crate::ppo::train_resumable(&config, &mut crate::ppo::TrueReward, resume, mode, save, |m, e| {
+            progress_line(m, e, total)
+        });
     eprintln!();
     writer.finish()?;
     report_written(crate::ppo::write_run(&args.out, &config, &result).map_err(|e| e.to_string())?);
@@ -347,7 +358,8 @@ pub fn run_rlhf(args: &RlhfArgs) -> Result<(), String> {
     }
     let mut writer = CheckpointWriter::new(out, args.checkpoint.checkpoint_every);
     let save = |c: &crate::ppo::Checkpoint| writer.save(c);
-    let result = crate::rlhf::run_resumable(&config, resume, save, |m, e| progress_line(m, e, total))
+    let mode = eval_mode(&args.checkpoint);
+    let result = crate::rlhf::run_resumable(&config, resume, mode, save, |m, e| progress_line(m, e, total))
         .map_err(|e| format!("invalid reward-model configuration: {e}"))?;
     eprintln!();
     writer.finish()?;

@@ -18,7 +18,7 @@
 mod adaptive;
 mod batch;
 mod config;
-mod kernels;
+pub(crate) mod kernels;
 pub mod math;
 mod root;
 mod tensor;

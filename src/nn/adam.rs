@@ -32,14 +32,55 @@ impl Adam {
         let (b1, b2) = (self.beta1, self.beta2);
         let bc1 = 1.0 - b1.powi(self.t as i32);
         let bc2 = 1.0 - b2.powi(self.t as i32);
-        let step = self.lr / bc1;
-        let bc2_sqrt = bc2.sqrt();
-        for (((p, &g), m), v) in params.iter_mut().zip(grad).zip(&mut self.m).zip(&mut self.v) {
-            *m = b1 * *m + (1.0 - b1) * g;
-            *v = b2 * *v + (1.0 - b2) * g * g;
-            *p -= step * *m / ((*v).sqrt() / bc2_sqrt + self.eps);
+        let k = Coefficients { b1, b2, step: self.lr / bc1, bc2_sqrt: bc2.sqrt(), eps: self.eps };
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the CPU supports AVX-512F (checked just above).
+                unsafe { update_avx512(k, params, grad, &mut self.m, &mut self.v) };
+                return;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2 (checked just above).
+                unsafe { update_avx2(k, params, grad, &mut self.m, &mut self.v) };
+                return;
+            }
         }
+        update(k, params, grad, &mut self.m, &mut self.v);
     }
+}
+
+/// One step's scalars.
+#[derive(Clone, Copy)]
+struct Coefficients {
+    b1: f32,
+    b2: f32,
+    step: f32,
+    bc2_sqrt: f32,
+    eps: f32,
+}
+
+/// The element-wise update. Multiplies, adds, `sqrt` and divisions are each correctly
+/// rounded (no fused multiply-add), so the SIMD builds below give the same bits as this one.
+#[inline(always)]
+fn update(k: Coefficients, params: &mut [f32], grad: &[f32], m: &mut [f32], v: &mut [f32]) {
+    for (((p, &g), m), v) in params.iter_mut().zip(grad).zip(m).zip(v) {
+        *m = k.b1 * *m + (1.0 - k.b1) * g;
+        *v = k.b2 * *v + (1.0 - k.b2) * g * g;
+        *p -= k.step * *m / ((*v).sqrt() / k.bc2_sqrt + k.eps);
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn update_avx512(k: Coefficients, params: &mut [f32], grad: &[f32], m: &mut [f32], v: &mut [f32]) {
+    update(k, params, grad, m, v);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn update_avx2(k: Coefficients, params: &mut [f32], grad: &[f32], m: &mut [f32], v: &mut [f32]) {
+    update(k, params, grad, m, v);
 }
 
 /// Scales `grads` (all parameter groups together) so their global L2 norm is at most
@@ -67,6 +108,66 @@ mod tests {
         let mut adam = Adam::new(3, 0.1, 1e-8);
         adam.step(&mut p, &[3.0, -0.5, 1e-3]);
         assert!((p[0] - 0.9).abs() < 1e-6 && (p[1] + 1.9).abs() < 1e-6 && (p[2] - 0.4).abs() < 1e-4, "{p:?}");
+    }
+
+    /// PyTorch's `Adam` written out by hand, step by step, in f64 (bias corrections
+    /// `1 - β^t`, `ε` added to `√v̂`): five steps on three parameters with changing gradients.
+    #[test]
+    fn adam_matches_a_hand_computation_over_several_steps() {
+        let grads = [
+            [0.3f32, -1.2, 4e-3],
+            [0.1, -0.8, -2e-3],
+            [-0.4, 0.5, 1e-3],
+            [0.2, 0.0, 5e-3],
+            [0.9, -0.1, -1e-3],
+        ];
+        let (lr, eps, b1, b2) = (0.01f64, 1e-5f64, 0.9f64, 0.999f64);
+        let mut p = vec![0.5f32, -1.0, 2.0];
+        let mut adam = Adam::new(3, lr as f32, eps as f32);
+        let (mut hp, mut hm, mut hv) = ([0.5f64, -1.0, 2.0], [0.0f64; 3], [0.0f64; 3]);
+        for (t, g) in grads.iter().enumerate() {
+            adam.step(&mut p, g);
+            let t = (t + 1) as i32;
+            for i in 0..3 {
+                let gi = g[i] as f64;
+                hm[i] = b1 * hm[i] + (1.0 - b1) * gi;
+                hv[i] = b2 * hv[i] + (1.0 - b2) * gi * gi;
+                let (mh, vh) = (hm[i] / (1.0 - b1.powi(t)), hv[i] / (1.0 - b2.powi(t)));
+                hp[i] -= lr * mh / (vh.sqrt() + eps);
+            }
+            for i in 0..3 {
+                assert!((p[i] as f64 - hp[i]).abs() < 1e-6, "step {t}, param {i}: {} vs {}", p[i], hp[i]);
+            }
+        }
+        // The third parameter's tiny gradients still move it by ~lr a step (Adam's scale
+        // invariance), which a wrong bias correction or ε placement would break.
+        assert!((hp[2] - 2.0).abs() > 1e-3);
+    }
+
+    #[test]
+    fn every_simd_path_gives_the_same_step() {
+        let n = 1037;
+        let mut r = crate::rng::Rng::new(4);
+        let g: Vec<f32> = (0..n).map(|_| r.normal() as f32).collect();
+        let p0: Vec<f32> = (0..n).map(|_| r.normal() as f32).collect();
+        let k = Coefficients { b1: 0.9, b2: 0.999, step: 3e-4 / 0.1, bc2_sqrt: 0.001f32.sqrt(), eps: 1e-5 };
+        let run = |f: &dyn Fn(&mut [f32], &mut [f32], &mut [f32])| {
+            let (mut p, mut m, mut v) = (p0.clone(), vec![0.1f32; n], vec![0.2f32; n]);
+            f(&mut p, &mut m, &mut v);
+            (p, m, v)
+        };
+        let base = run(&|p, m, v| update(k, p, &g, m, v));
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: AVX2 is present.
+                assert_eq!(run(&|p, m, v| unsafe { update_avx2(k, p, &g, m, v) }), base);
+            }
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: AVX-512F is present.
+                assert_eq!(run(&|p, m, v| unsafe { update_avx512(k, p, &g, m, v) }), base);
+            }
+        }
     }
 
     #[test]

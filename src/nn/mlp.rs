@@ -1,13 +1,20 @@
 //! A small fully connected network with a hand-written forward and backward pass, for the
 //! 64-wide MLPs of PPO and the reward model, where burn's per-op overhead dominates.
 //!
-//! Layer `l`: `y = x W_l + b_l`, `tanh` after every layer but the last. Weights are stored
-//! input-major (`w[k · out + o]`), so both the forward pass and the weight gradient are
-//! `axpy` loops over a contiguous output row, which the compiler vectorises; the input gradient
-//! uses an 8-accumulator dot product (fixed order: deterministic).
+//! Layer `l`: `y = x W_l + b_l`, `tanh` after every layer but the last. The parameters are one
+//! flat `Vec<f32>` (what Adam and gradient clipping see); each layer's `W_l` (`fan_in ×
+//! fan_out`, input-major) and `b_l` are ndarray views into it ([`Mlp::weights`],
+//! [`Mlp::bias`]). Batches go in and come out as `rows × dim` ndarray views. The three
+//! products of a layer (forward, weight gradient, input gradient) are one register-blocked
+//! kernel ([`super::kernels`]) whose sums run in a fixed order: deterministic, and the same
+//! bits on every x86-64 SIMD level.
 
+use ndarray::{Array1, Array2, ArrayView1, ArrayView2, ArrayViewMut2};
+use ndarray_rand::RandomExt;
+use ndarray_rand::rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
+use super::kernels::{gemm_acc, gemm_tn_acc, tanh_in_place, transpose};
 use crate::rng::Rng;
 
 /// One dense layer's parameters, as offsets into the network's flat parameter vector.
@@ -47,44 +54,26 @@ pub struct Mlp {
     pub activation: Activation,
 }
 
-/// Activations kept by [`Mlp::forward`] for [`Mlp::backward`].
+/// Activations kept by [`Mlp::forward`] for [`Mlp::backward`], and the backward pass's scratch.
 #[derive(Clone, Debug, Default)]
 pub struct Cache {
     /// `acts[0]` is the input; `acts[l + 1]` the output of layer `l` (after tanh if hidden).
     acts: Vec<Vec<f32>>,
+    dims: Vec<usize>,
     rows: usize,
 }
 
 impl Cache {
     /// The network's output for the cached batch (`rows × out`).
-    pub fn output(&self) -> &[f32] {
-        self.acts.last().expect("forward ran")
+    pub fn output(&self) -> ArrayView2<'_, f32> {
+        let out = *self.dims.last().expect("forward ran");
+        ArrayView2::from_shape((self.rows, out), self.acts.last().expect("forward ran")).expect("rows × out")
     }
-}
 
-#[inline]
-fn axpy(y: &mut [f32], a: f32, x: &[f32]) {
-    for (yi, &xi) in y.iter_mut().zip(x) {
-        *yi += a * xi;
+    /// The rows of the cached batch.
+    pub fn rows(&self) -> usize {
+        self.rows
     }
-}
-
-/// Dot product with 8 partial sums in a fixed order.
-#[inline]
-fn dot(a: &[f32], b: &[f32]) -> f32 {
-    let mut acc = [0.0f32; 8];
-    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        for j in 0..8 {
-            acc[j] += x[j] * y[j];
-        }
-    }
-    let mut s = ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
-    for (x, y) in ra.iter().zip(rb) {
-        s += x * y;
-    }
-    s
 }
 
 impl Mlp {
@@ -99,19 +88,16 @@ impl Mlp {
             layers.push(LayerShape { fan_in, fan_out, w: n, b: n + fan_in * fan_out });
             n += fan_in * fan_out + fan_out;
         }
-        let mut params = vec![0.0f32; n];
-        let last = layers.len() - 1;
-        for (l, s) in layers.iter().enumerate() {
+        let mut net = Mlp { layers, params: vec![0.0f32; n], activation: Activation::Tanh };
+        let last = net.layers.len() - 1;
+        for l in 0..net.layers.len() {
             let gain = if l == last { output_gain } else { hidden_gain };
+            let s = net.layers[l];
             let q = orthogonal_matrix(s.fan_out, s.fan_in, rng);
-            // q is fan_out × fan_in (PyTorch's weight layout); store input-major.
-            for o in 0..s.fan_out {
-                for k in 0..s.fan_in {
-                    params[s.w + k * s.fan_out + o] = gain * q[o * s.fan_in + k] as f32;
-                }
-            }
+            // q is fan_out × fan_in (PyTorch's weight layout); W is its transpose.
+            net.weights_mut(l).assign(&q.t().mapv(|v| gain * v as f32));
         }
-        Mlp { layers, params, activation: Activation::Tanh }
+        net
     }
 
     /// The same network with ReLU hidden layers.
@@ -129,38 +115,65 @@ impl Mlp {
         self.layers.last().expect("layers").fan_out
     }
 
-    /// Weight `W[k, o]` of layer `l` (input k, output o).
-    pub fn weight(&self, l: usize, k: usize, o: usize) -> f32 {
+    /// `W_l` (`fan_in × fan_out`), a view into the parameters.
+    pub fn weights(&self, l: usize) -> ArrayView2<'_, f32> {
         let s = self.layers[l];
-        self.params[s.w + k * s.fan_out + o]
+        ArrayView2::from_shape((s.fan_in, s.fan_out), &self.params[s.w..s.w + s.fan_in * s.fan_out])
+            .expect("fan_in × fan_out")
     }
 
-    /// Forward pass of `rows` inputs (`rows × input_dim`, row-major) into `cache`.
-    pub fn forward(&self, input: &[f32], rows: usize, cache: &mut Cache) {
-        assert_eq!(input.len(), rows * self.input_dim(), "input is not rows × input_dim");
+    /// `W_l`, mutably.
+    pub fn weights_mut(&mut self, l: usize) -> ArrayViewMut2<'_, f32> {
+        let s = self.layers[l];
+        ArrayViewMut2::from_shape((s.fan_in, s.fan_out), &mut self.params[s.w..s.w + s.fan_in * s.fan_out])
+            .expect("fan_in × fan_out")
+    }
+
+    /// `b_l`, a view into the parameters.
+    pub fn bias(&self, l: usize) -> ArrayView1<'_, f32> {
+        let s = self.layers[l];
+        ArrayView1::from(&self.params[s.b..s.b + s.fan_out])
+    }
+
+    /// Weight `W[k, o]` of layer `l` (input k, output o).
+    pub fn weight(&self, l: usize, k: usize, o: usize) -> f32 {
+        self.weights(l)[[k, o]]
+    }
+
+    /// Forward pass of a `rows × input_dim` batch into `cache`.
+    pub fn forward(&self, input: ArrayView2<'_, f32>, cache: &mut Cache) {
+        assert_eq!(
+            input.ncols(),
+            self.input_dim(),
+            "input has {} columns, the network takes {}",
+            input.ncols(),
+            self.input_dim()
+        );
+        let rows = input.nrows();
         cache.rows = rows;
+        cache.dims.clear();
+        cache.dims.push(self.input_dim());
+        cache.dims.extend(self.layers.iter().map(|s| s.fan_out));
         cache.acts.resize(self.layers.len() + 1, vec![]);
         cache.acts[0].clear();
-        cache.acts[0].extend_from_slice(input);
+        match input.as_slice() {
+            Some(x) => cache.acts[0].extend_from_slice(x),
+            None => cache.acts[0].extend(input.iter()),
+        }
         let last = self.layers.len() - 1;
         for (l, s) in self.layers.iter().enumerate() {
             let (before, after) = cache.acts.split_at_mut(l + 1);
-            let x = &before[l];
-            let y = &mut after[0];
+            let (x, y) = (&before[l], &mut after[0]);
             y.clear();
-            y.resize(rows * s.fan_out, 0.0);
-            let w = &self.params[s.w..s.w + s.fan_in * s.fan_out];
             let b = &self.params[s.b..s.b + s.fan_out];
-            for (yi, xi) in y.chunks_exact_mut(s.fan_out).zip(x.chunks_exact(s.fan_in)) {
-                yi.copy_from_slice(b);
-                for (k, &xk) in xi.iter().enumerate() {
-                    axpy(yi, xk, &w[k * s.fan_out..(k + 1) * s.fan_out]);
-                }
-                if l != last {
-                    match self.activation {
-                        Activation::Tanh => yi.iter_mut().for_each(|v| *v = v.tanh()),
-                        Activation::Relu => yi.iter_mut().for_each(|v| *v = v.max(0.0)),
-                    }
+            for _ in 0..rows {
+                y.extend_from_slice(b);
+            }
+            gemm_acc(rows, s.fan_in, s.fan_out, x, &self.params[s.w..s.b], y);
+            if l != last {
+                match self.activation {
+                    Activation::Tanh => tanh_in_place(y),
+                    Activation::Relu => y.iter_mut().for_each(|v| *v = v.max(0.0)),
                 }
             }
         }
@@ -168,10 +181,15 @@ impl Mlp {
 
     /// Adds to `grad` (same layout as `params`) the gradient of `Σ dout · output` for the
     /// batch in `cache`, where `dout` is `∂loss/∂output` (`rows × output_dim`).
-    pub fn backward(&self, cache: &Cache, dout: &[f32], grad: &mut [f32]) {
+    pub fn backward(&self, cache: &Cache, dout: ArrayView2<'_, f32>, grad: &mut [f32]) {
         assert_eq!(grad.len(), self.params.len());
         let rows = cache.rows;
-        let mut delta = dout.to_vec();
+        assert_eq!(dout.dim(), (rows, self.output_dim()), "dout is not rows × output_dim");
+        let mut delta: Vec<f32> = match dout.as_slice() {
+            Some(d) => d.to_vec(),
+            None => dout.iter().copied().collect(),
+        };
+        let (mut wt, mut prev) = (vec![], vec![]);
         let last = self.layers.len() - 1;
         for l in (0..self.layers.len()).rev() {
             let s = self.layers[l];
@@ -187,55 +205,52 @@ impl Mlp {
                 }
             }
             let x = &cache.acts[l];
-            {
-                let (gw, gb) = grad[s.w..s.b + s.fan_out].split_at_mut(s.fan_in * s.fan_out);
-                for (di, xi) in delta.chunks_exact(s.fan_out).zip(x.chunks_exact(s.fan_in)) {
-                    axpy(gb, 1.0, di);
-                    for (k, &xk) in xi.iter().enumerate() {
-                        axpy(&mut gw[k * s.fan_out..(k + 1) * s.fan_out], xk, di);
-                    }
-                }
+            let (gw, gb) = grad[s.w..s.b + s.fan_out].split_at_mut(s.fan_in * s.fan_out);
+            for di in delta.chunks_exact(s.fan_out) {
+                gb.iter_mut().zip(di).for_each(|(g, &d)| *g += d);
             }
+            // ∂W += Xᵀ Δ, summed over rows in order.
+            gemm_tn_acc(s.fan_in, rows, s.fan_out, x, &delta, gw);
             if l > 0 {
-                let w = &self.params[s.w..s.w + s.fan_in * s.fan_out];
-                let mut prev = vec![0.0f32; rows * s.fan_in];
-                for (pi, di) in prev.chunks_exact_mut(s.fan_in).zip(delta.chunks_exact(s.fan_out)) {
-                    for (k, p) in pi.iter_mut().enumerate() {
-                        *p = dot(&w[k * s.fan_out..(k + 1) * s.fan_out], di);
-                    }
-                }
-                delta = prev;
+                // ∂X = Δ Wᵀ.
+                transpose(s.fan_in, s.fan_out, &self.params[s.w..s.b], &mut wt);
+                prev.clear();
+                prev.resize(rows * s.fan_in, 0.0);
+                gemm_acc(rows, s.fan_out, s.fan_in, &delta, &wt, &mut prev);
+                std::mem::swap(&mut delta, &mut prev);
             }
         }
     }
 }
 
 /// A `rows × cols` matrix with orthonormal rows (or columns, whichever are fewer), from
-/// Gram–Schmidt on a Gaussian matrix: the distribution PyTorch's `orthogonal_` samples.
-pub fn orthogonal_matrix(rows: usize, cols: usize, rng: &mut Rng) -> Vec<f64> {
+/// Gram–Schmidt on a standard Gaussian matrix (drawn by `ndarray-rand` from `rng`'s stream):
+/// the distribution PyTorch's `orthogonal_` samples.
+pub fn orthogonal_matrix(rows: usize, cols: usize, rng: &mut Rng) -> Array2<f64> {
     let (n, m) = if rows >= cols { (rows, cols) } else { (cols, rows) };
-    // m orthonormal vectors of length n.
-    let mut q: Vec<Vec<f64>> = Vec::with_capacity(m);
-    while q.len() < m {
-        let mut v: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
+    // The m columns of g, made orthonormal in turn (two passes: classical Gram–Schmidt twice
+    // is as accurate as Householder for these sizes).
+    let mut g: Array2<f64> = Array2::random_using((n, m), StandardNormal, rng);
+    let mut j = 0;
+    while j < m {
         for _ in 0..2 {
-            for u in &q {
-                let p: f64 = v.iter().zip(u).map(|(a, b)| a * b).sum();
-                v.iter_mut().zip(u).for_each(|(a, b)| *a -= p * b);
+            for i in 0..j {
+                let p = g.column(j).dot(&g.column(i));
+                let qi = g.column(i).to_owned();
+                g.column_mut(j).scaled_add(-p, &qi);
             }
         }
-        let norm = v.iter().map(|a| a * a).sum::<f64>().sqrt();
+        let norm = g.column(j).dot(&g.column(j)).sqrt();
         if norm > 1e-6 {
-            q.push(v.into_iter().map(|a| a / norm).collect());
+            g.column_mut(j).mapv_inplace(|v| v / norm);
+            j += 1;
+        } else {
+            // Numerically dependent on the earlier columns (probability ~0): draw again.
+            let fresh: Array1<f64> = Array1::random_using(n, StandardNormal, rng);
+            g.column_mut(j).assign(&fresh);
         }
     }
-    let mut out = vec![0.0; rows * cols];
-    for r in 0..rows {
-        for c in 0..cols {
-            out[r * cols + c] = if rows >= cols { q[c][r] } else { q[r][c] };
-        }
-    }
-    out
+    if rows >= cols { g } else { g.reversed_axes() }
 }
 
 #[cfg(test)]
@@ -244,7 +259,7 @@ mod tests {
 
     fn loss(net: &Mlp, x: &[f32], rows: usize, target: &[f32]) -> f64 {
         let mut c = Cache::default();
-        net.forward(x, rows, &mut c);
+        net.forward(ArrayView2::from_shape((rows, net.input_dim()), x).unwrap(), &mut c);
         c.output().iter().zip(target).map(|(y, t)| 0.5 * ((y - t) as f64).powi(2)).sum()
     }
 
@@ -263,10 +278,10 @@ mod tests {
         let x: Vec<f32> = (0..rows * 5).map(|_| rng.normal() as f32).collect();
         let t: Vec<f32> = (0..rows * 3).map(|_| rng.normal() as f32).collect();
         let mut c = Cache::default();
-        net.forward(&x, rows, &mut c);
+        net.forward(ArrayView2::from_shape((rows, 5), &x).unwrap(), &mut c);
         let dout: Vec<f32> = c.output().iter().zip(&t).map(|(y, t)| y - t).collect();
         let mut g = vec![0.0; net.params.len()];
-        net.backward(&c, &dout, &mut g);
+        net.backward(&c, ArrayView2::from_shape((rows, 3), &dout).unwrap(), &mut g);
         for i in (0..net.params.len()).step_by(3) {
             let h = if act == Activation::Relu { 1e-3f32 } else { 1e-2 };
             let mut p = net.clone();

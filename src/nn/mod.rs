@@ -3,6 +3,7 @@
 //! autodiff on the same weights (`tests/nn_matches_burn.rs`).
 
 mod adam;
+pub mod kernels;
 mod mlp;
 
 pub use adam::{Adam, clip_grad_norm};

@@ -4,18 +4,24 @@
 //! - [`gae`]: the rollout buffer's advantages and returns; [`bootstrap_truncation`].
 //! - [`ActorCritic`]: separate 64-64 tanh actor and critic, orthogonal init, state-independent
 //!   log-std, diagonal Gaussian.
+//! - [`ppo_loss`]: the clipped surrogate, value and entropy terms and their gradient.
+//! - [`Evaluator`]: deterministic evaluation, inline or on a second thread.
 //! - [`train`]: rollout → [`RewardSource::relabel`] → truncation bootstrap → GAE → clipped
 //!   surrogate updates; deterministic evaluation every `eval_every` timesteps.
 
 mod buffer;
+mod eval;
+mod loss;
 mod policy;
 mod run;
 mod train;
 
 pub use buffer::{bootstrap_truncation, gae};
+pub use eval::{EvalMetrics, EvalMode, Evaluator, PendingEval, evaluate};
+pub use loss::{LossBatch, LossCoefficients, LossGradient, LossTerms, normalise_advantages, ppo_loss};
 pub use policy::{ActorCritic, gaussian_entropy, gaussian_log_prob};
 pub use run::{evals_frame, updates_frame, write_common, write_run};
 pub use train::{
-    Checkpoint, EvalMetrics, PpoConfig, RecordedTrueReward, RewardSource, Rollout, TrainResult, TrueReward,
-    UpdateMetrics, evaluate, train, train_resumable, training_env,
+    Checkpoint, PpoConfig, RecordedTrueReward, RewardSource, Rollout, TrainResult, TrueReward, UpdateMetrics,
+    train, train_resumable, training_env,
 };

@@ -74,15 +74,15 @@ impl ActorCritic {
     /// The deterministic action (the mean, clipped to [-1, 1]) for one observation, as in
     /// evaluation.
     pub fn act_deterministic(&self, obs: &[f64]) -> Vec<f64> {
-        let x: Vec<f32> = obs.iter().map(|&v| v as f32).collect();
+        let x = ndarray::Array2::from_shape_fn((1, obs.len()), |(_, k)| obs[k] as f32);
         let mut cache = Cache::default();
-        self.actor.forward(&x, 1, &mut cache);
+        self.actor.forward(x.view(), &mut cache);
         cache.output().iter().map(|&m| (m as f64).clamp(-1.0, 1.0)).collect()
     }
 
     /// Means and values of a batch of observations.
-    pub fn forward(&self, obs: &[f32], rows: usize, actor: &mut Cache, critic: &mut Cache) {
-        self.actor.forward(obs, rows, actor);
-        self.critic.forward(obs, rows, critic);
+    pub fn forward(&self, obs: ndarray::ArrayView2<'_, f32>, actor: &mut Cache, critic: &mut Cache) {
+        self.actor.forward(obs, actor);
+        self.critic.forward(obs, critic);
     }
 }

@@ -5,11 +5,14 @@
 
 use std::time::Instant;
 
+use ndarray::{Array1, Array2, ArrayView1, ArrayView2, Axis};
 use serde::{Deserialize, Serialize};
 
 use super::buffer::gae;
+use super::eval::{EvalMetrics, EvalMode, Evaluator, PendingEval, mean_std};
+use super::loss::{LossBatch, LossCoefficients, ppo_loss};
 use super::policy::{ActorCritic, gaussian_entropy, gaussian_log_prob};
-use crate::envs::{Env, EnvName, Locomotion, make};
+use crate::envs::{Env, EnvName, Locomotion};
 use crate::nn::{Adam, Cache, clip_grad_norm};
 use crate::rng::Rng;
 
@@ -90,10 +93,10 @@ impl Default for PpoConfig {
 /// One rollout, as collected (rewards are the env's true ones until relabelled).
 #[derive(Clone, Debug, Default)]
 pub struct Rollout {
-    /// Observations, `n × obs_dim`, f32.
-    pub obs: Vec<f32>,
+    /// Observations, `n × obs_dim`.
+    pub obs: Array2<f32>,
     /// Unclipped sampled actions, `n × act_dim`.
-    pub actions: Vec<f32>,
+    pub actions: Array2<f32>,
     /// The environment's true reward of each step.
     pub true_rewards: Vec<f64>,
     /// The reward PPO learns from (a [`RewardSource`] writes it).
@@ -109,7 +112,7 @@ pub struct Rollout {
     /// PPO's discount γ (for the buffer's truncation bootstrap).
     pub gamma: f64,
     /// The observation after the last step (what GAE bootstraps from).
-    pub last_obs: Vec<f32>,
+    pub last_obs: Array1<f32>,
 }
 
 impl Rollout {
@@ -219,25 +222,6 @@ pub struct UpdateMetrics {
     pub first_minibatch_kl: f64,
 }
 
-/// One deterministic evaluation.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct EvalMetrics {
-    /// Timesteps at evaluation.
-    pub timesteps: usize,
-    /// Mean true return over the episodes.
-    #[serde(with = "crate::results::nan_as_null")]
-    pub mean_return: f64,
-    /// Its standard deviation.
-    #[serde(with = "crate::results::nan_as_null")]
-    pub std_return: f64,
-    /// Mean episode length.
-    #[serde(with = "crate::results::nan_as_null")]
-    pub mean_length: f64,
-    /// Wall-clock seconds the evaluation took.
-    #[serde(with = "crate::results::nan_as_null")]
-    pub seconds: f64,
-}
-
 /// Everything needed to continue a run exactly where it stopped, taken after an update.
 ///
 /// The environment is restored by replaying: its episode's reset seed and the actions taken
@@ -273,6 +257,10 @@ pub struct Checkpoint {
     /// The reward source's state ([`RewardSource::save_state`]).
     #[serde(default)]
     pub reward_source: serde_json::Value,
+    /// Evaluations submitted to the evaluation thread and not finished at the checkpoint;
+    /// a resumed run evaluates them first.
+    #[serde(default)]
+    pub pending_evals: Vec<PendingEval>,
 }
 
 /// A finished (or partial) training run.
@@ -290,40 +278,9 @@ fn to_f32(x: &[f64]) -> Vec<f32> {
     x.iter().map(|&v| v as f32).collect()
 }
 
-/// Deterministic evaluation: `episodes` envs side by side, mean actions clipped to [-1, 1].
-pub fn evaluate(policy: &ActorCritic, name: EnvName, episodes: usize, seed: u64) -> (Vec<f64>, Vec<usize>) {
-    let mut envs: Vec<Locomotion> = (0..episodes).map(|_| make(name)).collect();
-    let mut obs: Vec<Vec<f64>> =
-        envs.iter_mut().enumerate().map(|(i, e)| e.reset(Some(seed.wrapping_add(i as u64)))).collect();
-    let mut live: Vec<bool> = vec![true; episodes];
-    let (mut returns, mut lengths) = (vec![0.0; episodes], vec![0usize; episodes]);
-    let act_dim = policy.log_std.len();
-    let mut cache = Cache::default();
-    while live.iter().any(|&l| l) {
-        let idx: Vec<usize> = (0..episodes).filter(|&i| live[i]).collect();
-        let batch: Vec<f32> = idx.iter().flat_map(|&i| to_f32(&obs[i])).collect();
-        policy.actor.forward(&batch, idx.len(), &mut cache);
-        for (row, &i) in idx.iter().enumerate() {
-            let a: Vec<f64> = cache.output()[row * act_dim..(row + 1) * act_dim]
-                .iter()
-                .map(|&m| (m as f64).clamp(-1.0, 1.0))
-                .collect();
-            let s = envs[i].step(&a).expect("clipped mean action is valid");
-            returns[i] += s.reward;
-            lengths[i] += 1;
-            obs[i] = s.obs;
-            if s.terminated || s.truncated {
-                live[i] = false;
-            }
-        }
-    }
-    (returns, lengths)
-}
-
-fn mean_std(v: &[f64]) -> (f64, f64) {
-    let n = v.len().max(1) as f64;
-    let m = v.iter().sum::<f64>() / n;
-    (m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n).sqrt())
+/// One observation as a `1 × obs_dim` batch.
+fn one_row(x: &[f32]) -> ArrayView2<'_, f32> {
+    ArrayView2::from_shape((1, x.len()), x).expect("1 × obs_dim")
 }
 
 /// The env PPO trains on: `config.env`, without termination under `fixed_horizon`.
@@ -342,21 +299,25 @@ pub fn train(
     reward: &mut dyn RewardSource,
     on_update: impl FnMut(&UpdateMetrics, Option<&EvalMetrics>),
 ) -> TrainResult {
-    train_resumable(config, reward, None, |_| {}, on_update)
+    train_resumable(config, reward, None, EvalMode::Inline, |_| {}, on_update)
 }
 
 /// [`train`], starting from `resume` when given (its config must equal `config` but for
-/// `total_timesteps`), and handing a [`Checkpoint`] to `checkpoint` after every update.
+/// `total_timesteps`), evaluating as `eval_mode` says (the numbers do not depend on it), and
+/// handing a [`Checkpoint`] to `checkpoint` after every update.
 pub fn train_resumable(
     config: &PpoConfig,
     reward: &mut dyn RewardSource,
     resume: Option<Checkpoint>,
+    eval_mode: EvalMode,
     mut checkpoint: impl FnMut(&Checkpoint),
     mut on_update: impl FnMut(&UpdateMetrics, Option<&EvalMetrics>),
 ) -> TrainResult {
     let mut env = training_env(config);
     let (obs_dim, act_dim) = (env.spec().obs_dim, env.spec().act_dim);
     let eval_seed = config.seed.wrapping_mul(0x9E37_79B9).wrapping_add(1_000_003);
+    let mut evaluator = Evaluator::new(config.env, config.eval_episodes, eval_seed, eval_mode);
+    let mut pending_on_resume = vec![];
     let (mut rng, mut policy, mut adam, mut timesteps, mut next_eval, mut train_seconds);
     let (mut episode_seed, mut episode_actions, mut ep_ret, mut ep_len, mut updates, mut evals);
     let mut obs;
@@ -378,6 +339,7 @@ pub fn train_resumable(
                 obs = env.step(a).expect("replayed actions are valid").obs;
             }
             episode_actions = c.episode_actions;
+            pending_on_resume = c.pending_evals;
         }
         None => {
             rng = Rng::new(config.seed);
@@ -390,38 +352,49 @@ pub fn train_resumable(
             (episode_actions, ep_ret, ep_len, updates, evals) = (vec![], 0.0, 0, vec![], vec![]);
         }
     }
+    for job in pending_on_resume {
+        evals.extend(evaluator.submit(job.timesteps, &job.policy));
+    }
     let mut params = policy.flat();
     let mut grad = vec![0.0f32; params.len()];
     let (na, nl) = (policy.actor.params.len(), policy.log_std.len());
     let (mut ac, mut cc) = (Cache::default(), Cache::default());
+    let coefficients = LossCoefficients {
+        clip_range: config.clip_range,
+        ent_coef: config.ent_coef,
+        vf_coef: config.vf_coef,
+    };
     while timesteps < config.total_timesteps {
         let started = Instant::now();
         // 1. Collect a rollout.
         let n = config.n_steps;
+        let (mut obs_rows, mut action_rows) =
+            (Vec::with_capacity(n * obs_dim), Vec::with_capacity(n * act_dim));
         let mut ro = Rollout { obs_dim, act_dim, gamma: config.gamma, ..Rollout::default() };
         let mut values = Vec::with_capacity(n);
         let mut old_logp = Vec::with_capacity(n);
         let (mut finished_returns, mut finished_lengths) = (vec![], vec![]);
+        let sigma: Vec<f32> = policy.log_std.iter().map(|l| l.exp()).collect();
         for _ in 0..n {
             let o = to_f32(&obs);
-            policy.forward(&o, 1, &mut ac, &mut cc);
+            policy.forward(one_row(&o), &mut ac, &mut cc);
             let mean = ac.output();
-            let a: Vec<f32> =
-                (0..act_dim).map(|j| mean[j] + policy.log_std[j].exp() * rng.normal() as f32).collect();
+            let mean = mean.as_slice().expect("standard layout");
+            let a: Vec<f32> = (0..act_dim).map(|j| mean[j] + sigma[j] * rng.normal() as f32).collect();
             old_logp.push(gaussian_log_prob(&a, mean, &policy.log_std));
-            values.push(cc.output()[0] as f64);
+            values.push(cc.output()[[0, 0]] as f64);
             let env_a: Vec<f64> = a.iter().map(|&x| (x as f64).clamp(-1.0, 1.0)).collect();
             let s = env.step(&env_a).expect("clipped action is valid");
             episode_actions.push(env_a);
-            ro.obs.extend(o);
-            ro.actions.extend(&a);
+            obs_rows.extend(o);
+            action_rows.extend(&a);
             ro.true_rewards.push(s.reward);
             ro.dones.push(s.terminated || s.truncated);
             ep_ret += s.reward;
             ep_len += 1;
             if s.truncated {
-                policy.critic.forward(&to_f32(&s.obs), 1, &mut cc);
-                ro.truncation_values.push(Some(cc.output()[0] as f64));
+                policy.critic.forward(one_row(&to_f32(&s.obs)), &mut cc);
+                ro.truncation_values.push(Some(cc.output()[[0, 0]] as f64));
             } else {
                 ro.truncation_values.push(None);
             }
@@ -437,110 +410,79 @@ pub fn train_resumable(
             }
         }
         timesteps += n;
-        ro.last_obs = to_f32(&obs);
+        ro.obs = Array2::from_shape_vec((n, obs_dim), obs_rows).expect("n × obs_dim");
+        ro.actions = Array2::from_shape_vec((n, act_dim), action_rows).expect("n × act_dim");
+        ro.last_obs = Array1::from(to_f32(&obs));
         // 2. Rewards, truncation bootstrap, GAE.
         reward.relabel(&mut ro);
         if config.reward_offset != 0.0 {
             ro.rewards.iter_mut().for_each(|r| *r -= config.reward_offset);
         }
         let rewards = ro.with_bootstrap(&ro.rewards);
-        policy.critic.forward(&to_f32(&obs), 1, &mut cc);
-        let last_value = cc.output()[0] as f64;
+        policy.critic.forward(ro.last_obs.view().insert_axis(Axis(0)), &mut cc);
+        let last_value = cc.output()[[0, 0]] as f64;
         let (adv, ret) = gae(&rewards, &values, &ro.dones, last_value, config.gamma, config.gae_lambda);
+        let (adv_a, ret_a, old_logp_a) = (Array1::from(adv), Array1::from(ret), Array1::from(old_logp));
         // 3. Update.
         let mut order: Vec<usize> = (0..n).collect();
         let (mut pl_sum, mut vl_sum, mut batches, mut clipped, mut seen) = (0.0, 0.0, 0usize, 0usize, 0usize);
         // SB3 logs the approximate KL of the last epoch only.
         let (mut kl_epoch, mut epoch_batches, mut first_kl) = (0.0, 0usize, f64::NAN);
         let bs = config.batch_size.min(n);
-        let eps = config.clip_range;
-        let mut mb_obs = vec![0.0f32; bs * obs_dim];
         for _ in 0..config.n_epochs {
             (kl_epoch, epoch_batches) = (0.0, 0);
             for i in (1..n).rev() {
                 order.swap(i, rng.below(i + 1));
             }
             for chunk in order.chunks(bs) {
-                let b = chunk.len();
-                mb_obs.resize(b * obs_dim, 0.0);
-                for (r, &i) in chunk.iter().enumerate() {
-                    mb_obs[r * obs_dim..(r + 1) * obs_dim]
-                        .copy_from_slice(&ro.obs[i * obs_dim..(i + 1) * obs_dim]);
-                }
-                policy.forward(&mb_obs, b, &mut ac, &mut cc);
-                let a_adv: Vec<f64> = chunk.iter().map(|&i| adv[i]).collect();
-                let am = a_adv.iter().sum::<f64>() / b as f64;
-                let asd = if b > 1 {
-                    (a_adv.iter().map(|x| (x - am).powi(2)).sum::<f64>() / (b - 1) as f64).sqrt()
-                } else {
-                    0.0
+                let mb_obs = ro.obs.select(Axis(0), chunk);
+                let mb_actions = ro.actions.select(Axis(0), chunk);
+                let (mb_adv, mb_ret, mb_old) = (
+                    adv_a.select(Axis(0), chunk),
+                    ret_a.select(Axis(0), chunk),
+                    old_logp_a.select(Axis(0), chunk),
+                );
+                policy.forward(mb_obs.view(), &mut ac, &mut cc);
+                let batch = LossBatch {
+                    actions: mb_actions.view(),
+                    old_log_prob: mb_old.view(),
+                    advantages: mb_adv.view(),
+                    returns: mb_ret.view(),
                 };
-                let mut dmean = vec![0.0f32; b * act_dim];
-                let mut dlog_std = vec![0.0f32; act_dim];
-                let mut dv = vec![0.0f32; b];
-                let inv_var: Vec<f32> = policy.log_std.iter().map(|&l| (-2.0 * l).exp()).collect();
-                let (mut pl, mut vl, mut kl) = (0.0f64, 0.0f64, 0.0f64);
-                for (r, &i) in chunk.iter().enumerate() {
-                    let a = &ro.actions[i * act_dim..(i + 1) * act_dim];
-                    let mean = &ac.output()[r * act_dim..(r + 1) * act_dim];
-                    let logp = gaussian_log_prob(a, mean, &policy.log_std);
-                    let log_ratio = logp - old_logp[i];
-                    let ratio = log_ratio.exp();
-                    let an = ((a_adv[r] - am) / (asd + 1e-8)) as f32;
-                    let unclipped = ratio * an;
-                    let cr = ratio.clamp(1.0 - eps, 1.0 + eps);
-                    let clipped_term = cr * an;
-                    pl -= unclipped.min(clipped_term) as f64;
-                    kl += ((ratio - 1.0) - log_ratio) as f64;
-                    clipped += usize::from((ratio - 1.0).abs() > eps);
-                    seen += 1;
-                    let inside = ratio > 1.0 - eps && ratio < 1.0 + eps;
-                    // ∂min(u, c)/∂r (PyTorch splits ties evenly), times ∂r/∂logp = r.
-                    let dr = if unclipped < clipped_term {
-                        an
-                    } else if unclipped == clipped_term {
-                        an * if inside { 1.0 } else { 0.5 }
-                    } else {
-                        0.0
-                    };
-                    let dlogp = -dr * ratio / b as f32;
-                    for j in 0..act_dim {
-                        let diff = a[j] - mean[j];
-                        dmean[r * act_dim + j] = dlogp * diff * inv_var[j];
-                        dlog_std[j] += dlogp * (diff * diff * inv_var[j] - 1.0);
-                    }
-                    let v = cc.output()[r];
-                    let target = ret[i] as f32;
-                    vl += ((target - v) as f64).powi(2);
-                    dv[r] = config.vf_coef * 2.0 * (v - target) / b as f32;
-                }
-                for d in &mut dlog_std {
-                    *d -= config.ent_coef; // ∂(-c · entropy)/∂log σ_j
-                }
+                let (terms, g) = ppo_loss(
+                    ac.output(),
+                    ArrayView1::from(&policy.log_std),
+                    cc.output(),
+                    &batch,
+                    coefficients,
+                );
+                clipped += terms.clipped;
+                seen += chunk.len();
                 grad.iter_mut().for_each(|g| *g = 0.0);
                 {
                     let (ga, rest) = grad.split_at_mut(na);
                     let (gl, gc) = rest.split_at_mut(nl);
-                    policy.actor.backward(&ac, &dmean, ga);
-                    gl.copy_from_slice(&dlog_std);
-                    policy.critic.backward(&cc, &dv, gc);
+                    policy.actor.backward(&ac, g.mean.view(), ga);
+                    gl.copy_from_slice(g.log_std.as_slice().expect("contiguous"));
+                    policy.critic.backward(&cc, g.value.view(), gc);
                     clip_grad_norm(&mut [ga, gl, gc], config.max_grad_norm);
                 }
                 adam.step(&mut params, &grad);
                 policy.set_flat(&params);
                 if first_kl.is_nan() {
-                    first_kl = kl / b as f64;
+                    first_kl = terms.approx_kl;
                 }
-                pl_sum += pl / b as f64;
-                vl_sum += vl / b as f64;
-                kl_epoch += kl / b as f64;
+                pl_sum += terms.policy_loss;
+                vl_sum += terms.value_loss;
+                kl_epoch += terms.approx_kl;
                 epoch_batches += 1;
                 batches += 1;
             }
         }
         let var = |x: &[f64]| mean_std(x).1.powi(2);
+        let ret = ret_a.as_slice().expect("contiguous");
         let resid: Vec<f64> = ret.iter().zip(&values).map(|(r, v)| r - v).collect();
-        let var_ret = var(&ret);
+        let var_ret = var(ret);
         train_seconds += started.elapsed().as_secs_f64();
         let m = UpdateMetrics {
             timesteps,
@@ -564,21 +506,12 @@ pub fn train_resumable(
             sps: timesteps as f64 / train_seconds,
             first_minibatch_kl: first_kl,
         };
-        // 4. Evaluate.
+        // 4. Evaluate the policy as it stands at the boundary (inline, or queued).
         while timesteps >= next_eval {
-            let t0 = Instant::now();
-            let (r, l) = evaluate(&policy, config.env, config.eval_episodes, eval_seed);
-            let (mr, sr) = mean_std(&r);
-            let ml = l.iter().sum::<usize>() as f64 / l.len().max(1) as f64;
-            evals.push(EvalMetrics {
-                timesteps,
-                mean_return: mr,
-                std_return: sr,
-                mean_length: ml,
-                seconds: t0.elapsed().as_secs_f64(),
-            });
+            evals.extend(evaluator.submit(timesteps, &policy));
             next_eval += config.eval_every;
         }
+        evals.extend(evaluator.finished(false));
         on_update(&m, evals.last());
         updates.push(m);
         checkpoint(&Checkpoint {
@@ -596,7 +529,9 @@ pub fn train_resumable(
             updates: updates.clone(),
             evals: evals.clone(),
             reward_source: reward.save_state(),
+            pending_evals: evaluator.pending(),
         });
     }
+    evals.extend(evaluator.finished(true));
     TrainResult { policy, updates, evals }
 }

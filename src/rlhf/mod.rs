@@ -75,18 +75,19 @@ pub fn run(
     config: &RlhfConfig,
     progress: impl FnMut(&crate::ppo::UpdateMetrics, Option<&crate::ppo::EvalMetrics>),
 ) -> Result<RlhfResult, crate::loss::ConfigError> {
-    run_resumable(config, None, |_| {}, progress)
+    run_resumable(config, None, crate::ppo::EvalMode::Inline, |_| {}, progress)
 }
 
-/// [`run`], continuing from `resume` when given and handing a checkpoint (PPO's, with the
-/// reward model, its optimiser, the teacher's RNG and the stage metrics inside) to
-/// `checkpoint` after every update.
+/// [`run`], continuing from `resume` when given, evaluating as `eval_mode` says, and handing
+/// a checkpoint (PPO's, with the reward model, its optimiser, the teacher's RNG and the stage
+/// metrics inside) to `checkpoint` after every update.
 ///
 /// # Errors
 /// An invalid reward-model configuration.
 pub fn run_resumable(
     config: &RlhfConfig,
     resume: Option<crate::ppo::Checkpoint>,
+    eval_mode: crate::ppo::EvalMode,
     checkpoint: impl FnMut(&crate::ppo::Checkpoint),
     progress: impl FnMut(&crate::ppo::UpdateMetrics, Option<&crate::ppo::EvalMetrics>),
 ) -> Result<RlhfResult, crate::loss::ConfigError> {
@@ -96,7 +97,7 @@ pub fn run_resumable(
     let model = RewardModel::new(config.reward_model.clone(), obs, act, &mut rng)?;
     let mut source = LearnedReward::new(model, rng.fork());
     source.record_stages = config.recorded_stages();
-    let ppo = crate::ppo::train_resumable(&config.ppo, &mut source, resume, checkpoint, progress);
+    let ppo = crate::ppo::train_resumable(&config.ppo, &mut source, resume, eval_mode, checkpoint, progress);
     Ok(RlhfResult { ppo, stages: source.stages, pairs: source.pairs })
 }
 

@@ -2,6 +2,7 @@
 //! two hidden layers of 64 with ReLU, Adam, trained once per PPO rollout on preferences over
 //! segments with the Bradley–Terry or the adaptive loss (τ detached, solved per pair).
 
+use ndarray::{Array2, ArrayView2, Axis};
 use serde::{Deserialize, Serialize};
 
 use super::protocol::{ActionInput, LabelReward, OffsetFit, Relabel, RewardTransform};
@@ -221,17 +222,10 @@ impl RewardModel {
 
     /// Model inputs `concat(obs, action)` of every step of a rollout, the action sampled or
     /// clipped to [-1, 1] as `action_input` says.
-    fn inputs(&self, ro: &Rollout) -> Vec<f32> {
-        let (od, ad) = (self.obs_dim, self.act_dim);
+    fn inputs(&self, ro: &Rollout) -> Array2<f32> {
         let clip = self.config.action_input == ActionInput::Clipped;
-        let mut x = Vec::with_capacity(ro.dones.len() * (od + ad));
-        for t in 0..ro.dones.len() {
-            x.extend_from_slice(&ro.obs[t * od..(t + 1) * od]);
-            x.extend(
-                ro.actions[t * ad..(t + 1) * ad].iter().map(|&a| if clip { a.clamp(-1.0, 1.0) } else { a }),
-            );
-        }
-        x
+        let actions = if clip { ro.actions.mapv(|a| a.clamp(-1.0, 1.0)) } else { ro.actions.clone() };
+        ndarray::concatenate(Axis(1), &[ro.obs.view(), actions.view()]).expect("obs and actions have n rows")
     }
 
     /// The per-step rewards the teacher labels from (`label_reward`).
@@ -246,7 +240,7 @@ impl RewardModel {
     pub fn predict(&self, ro: &Rollout) -> Vec<f64> {
         let x = self.inputs(ro);
         let mut c = Cache::default();
-        self.net.forward(&x, ro.dones.len(), &mut c);
+        self.net.forward(x.view(), &mut c);
         c.output().iter().map(|&r| r as f64).collect()
     }
 
@@ -314,22 +308,18 @@ impl RewardModel {
     /// Forward pass over the steps of `segments` (rows of `x`, the rollout's inputs): each
     /// segment's learned return (sum over its steps) and the number of rows; the activations
     /// stay in `cache` for the backward pass.
-    fn segment_sums(&self, x: &[f32], segments: &[Segment], cache: &mut Cache) -> (Vec<f64>, usize) {
-        let width = self.obs_dim + self.act_dim;
-        let rows: Vec<f32> = segments
-            .iter()
-            .flat_map(|s| x[s.start * width..(s.start + s.len) * width].iter().copied())
-            .collect();
-        let steps = segments.iter().map(|s| s.len).sum::<usize>();
-        self.net.forward(&rows, steps, cache);
+    fn segment_sums(&self, x: &Array2<f32>, segments: &[Segment], cache: &mut Cache) -> (Vec<f64>, usize) {
+        let rows: Vec<usize> = segments.iter().flat_map(|s| s.start..s.start + s.len).collect();
+        self.net.forward(x.select(Axis(0), &rows).view(), cache);
         let out = cache.output();
+        let out = out.as_slice().expect("standard layout");
         let mut sums = Vec::with_capacity(segments.len());
         let mut k = 0;
         for s in segments {
             sums.push(out[k..k + s.len].iter().map(|&r| r as f64).sum::<f64>());
             k += s.len;
         }
-        (sums, steps)
+        (sums, rows.len())
     }
 
     /// One stage: split the rollout's segments 50/50, train `epochs` passes on the train half,
@@ -384,7 +374,11 @@ impl RewardModel {
                     dout.extend(std::iter::repeat_n(g as f32, s.len));
                 }
                 grad.iter_mut().for_each(|g| *g = 0.0);
-                self.net.backward(&cache, &dout, &mut grad);
+                self.net.backward(
+                    &cache,
+                    ArrayView2::from_shape((steps, 1), &dout).expect("steps × 1"),
+                    &mut grad,
+                );
                 self.adam.step(&mut self.net.params, &grad);
             }
         }
