@@ -2,7 +2,8 @@
 //! one preference step (a `[64, len]` forward of 32 pairs, the loss, backward, Adam) for DPO and
 //! Ada-DPO side by side, one SFT step of 32 sequences, and the frozen forward pass that gives
 //! the reference log-probabilities. Throughput is in tokens (rows × padded length).
-//! Run: `cargo bench --bench lm_step`.
+//! Run: `cargo bench --bench lm_step`; on burn's ndarray backend instead of flex:
+//! `ADAPREF_LM_DEVICE=ndarray cargo bench --bench lm_step --features burn-ndarray`.
 
 use adapref::dpo::{DpoConfig, DpoMethod};
 use adapref::lang::model::LmConfig;
@@ -21,14 +22,16 @@ fn bench(c: &mut Criterion) {
     let b = batch(&seqs);
     let tokens = (b.rows * b.len) as u64;
     eprintln!("batch: {} rows × {} tokens", b.rows, b.len);
-    let device = Device::flex().autodiff();
-    let plain = Device::flex();
+    let name = std::env::var("ADAPREF_LM_DEVICE").unwrap_or_else(|_| "flex".into());
+    let plain = adapref::lang::train::device(&name).unwrap();
+    let device = plain.clone().autodiff();
+    eprintln!("device: {name}");
     let reference = LmConfig::default().init_seeded(0, &device);
     let frozen = reference.valid();
     let lp = host_logprobs(&frozen, &seqs, 64, &plain);
     let (rc, rr) = lp.split_at(32);
 
-    let mut group = c.benchmark_group("lm_step");
+    let mut group = c.benchmark_group(format!("lm_step_{name}"));
     group.throughput(Throughput::Elements(tokens));
     group.sample_size(20);
     for method in [DpoMethod::Dpo, DpoMethod::AdaDpo] {

@@ -16,8 +16,10 @@ from stable_baselines3 import PPO
 
 torch.set_num_threads(1)
 steps = int(sys.argv[1]) if len(sys.argv) > 1 else 20480
-model = PPO("MlpPolicy", gym.make("HalfCheetah-v5"), device="cpu", seed=0, verbose=0)
+# HalfCheetah-v5 where gymnasium has it (1.x), else v4 (0.29): the same MuJoCo model and frame skip.
+name = "HalfCheetah-v5" if "HalfCheetah-v5" in gym.registry else "HalfCheetah-v4"
+model = PPO("MlpPolicy", gym.make(name), device="cpu", seed=0, verbose=0)
 t = time.perf_counter()
 model.learn(total_timesteps=steps)
 dt = time.perf_counter() - t
-print(f"SB3 PPO HalfCheetah-v5: {steps} timesteps in {dt:.1f} s = {steps / dt:.0f} timesteps/s")
+print(f"SB3 PPO {name}: {steps} timesteps in {dt:.1f} s = {steps / dt:.0f} timesteps/s")

@@ -79,7 +79,8 @@ pub struct DpoArgs {
     /// Run directory.
     #[arg(long, default_value = "runs/dpo")]
     pub out: PathBuf,
-    /// Compute device: flex (CPU) or gpu (needs `--features wgpu` or `cuda` at build time).
+    /// Compute device: flex (CPU), ndarray (burn's ndarray CPU backend; needs `--features
+    /// burn-ndarray`) or gpu (needs `--features wgpu` or `cuda` at build time).
     #[arg(long, default_value = "flex")]
     pub device: String,
     /// Loss (overrides the config).

@@ -99,6 +99,7 @@ pub struct Snapshot {
 ///   inconsistency goes further — the link's angular velocity is √2 times the rate its pose
 ///   turns at, so loads from contacts also move the joint √2 times slower — which a consistent
 ///   simulator cannot copy; only the motor side is matched.
+///
 /// What is not: rapier detects contacts once per env step and solves them over the substeps
 /// (Bullet detects them every substep), and its soft constraints are not Bullet's.
 pub struct Locomotion {

@@ -7,6 +7,9 @@
 //! keeps the `top` directions by `max(r+, r-)` and steps
 //! `M += α / (top · σ_R) Σ (r+ - r-) δ`, σ_R the standard deviation of the kept returns.
 
+use ndarray::{Array1, Array2, ArrayView1};
+use ndarray_rand::RandomExt;
+use ndarray_rand::rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
 use super::{Env, EnvName, Locomotion, make};
@@ -69,13 +72,13 @@ pub struct LearnabilityReport {
 #[derive(Clone, Debug)]
 struct ObsStats {
     n: f64,
-    mean: Vec<f64>,
-    m2: Vec<f64>,
+    mean: Array1<f64>,
+    m2: Array1<f64>,
 }
 
 impl ObsStats {
     fn new(dim: usize) -> Self {
-        ObsStats { n: 0.0, mean: vec![0.0; dim], m2: vec![0.0; dim] }
+        ObsStats { n: 0.0, mean: Array1::zeros(dim), m2: Array1::zeros(dim) }
     }
 
     fn push(&mut self, x: &[f64]) {
@@ -92,39 +95,31 @@ impl ObsStats {
             return;
         }
         let n = self.n + o.n;
-        for i in 0..self.mean.len() {
-            let d = o.mean[i] - self.mean[i];
-            self.mean[i] += d * o.n / n;
-            self.m2[i] += o.m2[i] + d * d * self.n * o.n / n;
-        }
+        let d = &o.mean - &self.mean;
+        self.m2 += &(&o.m2 + &(&d * &d * (self.n * o.n / n)));
+        self.mean.scaled_add(o.n / n, &d);
         self.n = n;
     }
 
-    fn std(&self) -> Vec<f64> {
-        self.m2.iter().map(|&s| if self.n > 1.0 { (s / self.n).sqrt().max(1e-2) } else { 1.0 }).collect()
+    fn std(&self) -> Array1<f64> {
+        self.m2.mapv(|s| if self.n > 1.0 { (s / self.n).sqrt().max(1e-2) } else { 1.0 })
     }
 }
 
-/// A linear policy with frozen normalisation.
+/// A linear policy `clip(M (o - μ) / σ, -1, 1)` with frozen normalisation; `M` is
+/// `act_dim × obs_dim`.
 #[derive(Clone, Debug)]
 struct Linear<'a> {
-    m: &'a [f64],
-    mean: &'a [f64],
-    std: &'a [f64],
+    m: &'a Array2<f64>,
+    mean: &'a Array1<f64>,
+    std: &'a Array1<f64>,
 }
 
 impl Linear<'_> {
     fn act(&self, obs: &[f64], out: &mut [f64]) {
-        let d = obs.len();
-        for (i, a) in out.iter_mut().enumerate() {
-            let row = &self.m[i * d..(i + 1) * d];
-            let z: f64 = row
-                .iter()
-                .zip(obs)
-                .zip(self.mean.iter().zip(self.std))
-                .map(|((w, o), (mu, s))| w * (o - mu) / s)
-                .sum();
-            *a = z.clamp(-1.0, 1.0);
+        let z = (&ArrayView1::from(obs) - self.mean) / self.std;
+        for (a, v) in out.iter_mut().zip(self.m.dot(&z)) {
+            *a = v.clamp(-1.0, 1.0);
         }
     }
 }
@@ -178,15 +173,16 @@ pub fn learnability(
     let probe = make(name);
     let (obs_dim, act_dim) = (probe.spec().obs_dim, probe.spec().act_dim);
     let mut rng = Rng::new(config.seed);
-    let mut m = vec![0.0; obs_dim * act_dim];
+    let mut m = Array2::<f64>::zeros((act_dim, obs_dim));
     let mut stats = ObsStats::new(obs_dim);
     let mut curve = vec![];
     let mut env_steps = 0;
     let mut envs: Vec<Locomotion> = (0..2).map(|_| make(name)).collect();
     for it in 0..config.iterations {
         let (mean, std) = (stats.mean.clone(), stats.std());
-        let deltas: Vec<Vec<f64>> =
-            (0..config.directions).map(|_| (0..m.len()).map(|_| rng.normal()).collect()).collect();
+        // The perturbations δ, standard Gaussian matrices drawn by ndarray-rand from `rng`.
+        let deltas: Vec<Array2<f64>> =
+            (0..config.directions).map(|_| Array2::random_using(m.dim(), StandardNormal, &mut rng)).collect();
         let episode_seed = rng.next_u64();
         // Job k: direction k/2, sign + (even) or - (odd); all on the same reset seed.
         let jobs: Vec<(usize, f64)> =
@@ -197,8 +193,7 @@ pub fn learnability(
             chunk
                 .iter()
                 .map(|&(k, sign)| {
-                    let w: Vec<f64> =
-                        m.iter().zip(&deltas[k]).map(|(a, d)| a + sign * config.noise * d).collect();
+                    let w = &m + &(&deltas[k] * (sign * config.noise));
                     episode(env, &Linear { m: &w, mean: &mean, std: &std }, episode_seed)
                 })
                 .collect::<Vec<_>>()
@@ -223,9 +218,7 @@ pub fn learnability(
         let sd = (all.iter().map(|r| (r - mu).powi(2)).sum::<f64>() / all.len() as f64).sqrt().max(1e-8);
         for &(rp, rm, k) in kept {
             let c = config.step_size / (kept.len() as f64 * sd) * (rp - rm);
-            for (w, d) in m.iter_mut().zip(&deltas[k]) {
-                *w += c * d;
-            }
+            m.scaled_add(c, &deltas[k]);
         }
         let (mean, std) = (stats.mean.clone(), stats.std());
         let (r, steps, _) = episode(&mut envs[0], &Linear { m: &m, mean: &mean, std: &std }, episode_seed);

@@ -200,7 +200,9 @@ pub fn diagnostics_table(runs: &[RunMeta]) -> Result<(DataFrame, String), Result
 /// The PPO runs of `offset/`: per constant `c`, both kinds of return statistics against
 /// `c = 0`, and how the episodes went.
 pub fn offset_table(root: &Path) -> Result<(DataFrame, String), ResultsError> {
-    let mut by_c: BTreeMap<u64, Vec<(Vec<(f64, f64)>, RunDiagnostics)>> = BTreeMap::new();
+    // Per offset: each run's evaluation curve (timesteps, return) and its diagnostics.
+    type Runs = Vec<(Vec<(f64, f64)>, RunDiagnostics)>;
+    let mut by_c: BTreeMap<u64, Runs> = BTreeMap::new();
     for dir in run_dirs(root, "evals.parquet")? {
         let path = dir.join("config.toml");
         let text = std::fs::read_to_string(&path)

@@ -294,21 +294,35 @@ pub fn load_dataset(config: &LangConfig) -> Result<Dataset, LangError> {
     Ok(Dataset { records, train, test, skipped })
 }
 
-/// The compute device: `"flex"` (CPU, the default) or `"gpu"` (the first GPU backend compiled in
-/// with the `wgpu` or `cuda` cargo feature).
+/// The compute device: `"flex"` (CPU, the default), `"ndarray"` (burn's ndarray CPU backend,
+/// with the `burn-ndarray` cargo feature; measured against flex in BENCHMARKS.md) or `"gpu"`
+/// (the first GPU backend compiled in with the `wgpu` or `cuda` cargo feature).
 ///
 /// # Errors
-/// An unknown name, or `"gpu"` without a GPU feature.
+/// An unknown name, or a backend that was not compiled in.
 pub fn device(name: &str) -> Result<Device, LangError> {
     match name {
         "flex" | "cpu" => Ok(Device::flex()),
+        #[cfg(feature = "burn-ndarray")]
+        #[allow(deprecated)] // burn 0.22 marks its ndarray backend deprecated; kept to measure it.
+        "ndarray" => Ok(Device::ndarray()),
+        #[cfg(not(feature = "burn-ndarray"))]
+        "ndarray" => Err(LangError::Config {
+            key: "device",
+            value: name.into(),
+            expected: "burn's ndarray backend: build with `--features burn-ndarray`",
+        }),
         "gpu" if cfg!(any(feature = "wgpu", feature = "cuda")) => Ok(Device::default()),
         "gpu" => Err(LangError::Config {
             key: "device",
             value: name.into(),
             expected: "a GPU backend: build with `--features wgpu` or `--features cuda`",
         }),
-        _ => Err(LangError::Config { key: "device", value: name.into(), expected: "one of flex, gpu" }),
+        _ => Err(LangError::Config {
+            key: "device",
+            value: name.into(),
+            expected: "one of flex, ndarray, gpu",
+        }),
     }
 }
 

@@ -27,26 +27,45 @@ impl Adam {
 
     /// One step: `p ← p - lr · m̂ / (√v̂ + ε)`.
     pub fn step(&mut self, params: &mut [f32], grad: &[f32]) {
-        assert_eq!(params.len(), self.m.len());
+        self.step_parts(&mut [params], grad);
+    }
+
+    /// [`Adam::step`] on parameters held in several buffers (e.g. actor, log-std, critic),
+    /// laid end to end in the order given; `grad` is their concatenation. The same numbers as
+    /// one flat buffer, without copying the parameters in and out.
+    pub fn step_parts(&mut self, parts: &mut [&mut [f32]], grad: &[f32]) {
+        let n: usize = parts.iter().map(|p| p.len()).sum();
+        assert!(
+            n == self.m.len() && grad.len() == n,
+            "Adam holds {} parameters, got {n} (grad {})",
+            self.m.len(),
+            grad.len()
+        );
         self.t += 1;
         let (b1, b2) = (self.beta1, self.beta2);
         let bc1 = 1.0 - b1.powi(self.t as i32);
         let bc2 = 1.0 - b2.powi(self.t as i32);
         let k = Coefficients { b1, b2, step: self.lr / bc1, bc2_sqrt: bc2.sqrt(), eps: self.eps };
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                // SAFETY: the CPU supports AVX-512F (checked just above).
-                unsafe { update_avx512(k, params, grad, &mut self.m, &mut self.v) };
-                return;
+        let mut at = 0;
+        for params in parts.iter_mut() {
+            let r = at..at + params.len();
+            at = r.end;
+            let (g, m, v) = (&grad[r.clone()], &mut self.m[r.clone()], &mut self.v[r]);
+            #[cfg(target_arch = "x86_64")]
+            {
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    // SAFETY: the CPU supports AVX-512F (checked just above).
+                    unsafe { update_avx512(k, params, g, m, v) };
+                    continue;
+                }
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU supports AVX2 (checked just above).
+                    unsafe { update_avx2(k, params, g, m, v) };
+                    continue;
+                }
             }
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU supports AVX2 (checked just above).
-                unsafe { update_avx2(k, params, grad, &mut self.m, &mut self.v) };
-                return;
-            }
+            update(k, params, g, m, v);
         }
-        update(k, params, grad, &mut self.m, &mut self.v);
     }
 }
 
@@ -85,9 +104,28 @@ fn update_avx2(k: Coefficients, params: &mut [f32], grad: &[f32], m: &mut [f32],
 
 /// Scales `grads` (all parameter groups together) so their global L2 norm is at most
 /// `max_norm`; returns the norm before clipping.
+///
+/// The sum of squares runs in f64 over 8 interleaved partial sums (element `j` of each group
+/// into lane `j mod 8`), combined in a fixed tree: a fixed order, so the same bits on every
+/// CPU, and 8 independent chains instead of one (the sequential sum was latency-bound: ~4
+/// cycles per element over PPO's 12k parameters, every minibatch).
 pub fn clip_grad_norm(grads: &mut [&mut [f32]], max_norm: f32) -> f32 {
-    let total =
-        grads.iter().flat_map(|g| g.iter()).map(|&x| (x as f64) * (x as f64)).sum::<f64>().sqrt() as f32;
+    let mut lanes = [0.0f64; 8];
+    for g in grads.iter() {
+        let chunks = g.chunks_exact(8);
+        let rest = chunks.remainder();
+        for c in chunks {
+            for (l, &x) in lanes.iter_mut().zip(c) {
+                *l += (x as f64) * (x as f64);
+            }
+        }
+        for (l, &x) in lanes.iter_mut().zip(rest) {
+            *l += (x as f64) * (x as f64);
+        }
+    }
+    let total = (((lanes[0] + lanes[4]) + (lanes[2] + lanes[6]))
+        + ((lanes[1] + lanes[5]) + (lanes[3] + lanes[7])))
+        .sqrt() as f32;
     let coef = max_norm / (total + 1e-6);
     if coef < 1.0 {
         for g in grads.iter_mut() {
@@ -151,7 +189,8 @@ mod tests {
         let g: Vec<f32> = (0..n).map(|_| r.normal() as f32).collect();
         let p0: Vec<f32> = (0..n).map(|_| r.normal() as f32).collect();
         let k = Coefficients { b1: 0.9, b2: 0.999, step: 3e-4 / 0.1, bc2_sqrt: 0.001f32.sqrt(), eps: 1e-5 };
-        let run = |f: &dyn Fn(&mut [f32], &mut [f32], &mut [f32])| {
+        type Update<'a> = &'a dyn Fn(&mut [f32], &mut [f32], &mut [f32]);
+        let run = |f: Update| {
             let (mut p, mut m, mut v) = (p0.clone(), vec![0.1f32; n], vec![0.2f32; n]);
             f(&mut p, &mut m, &mut v);
             (p, m, v)

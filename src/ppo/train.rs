@@ -355,8 +355,7 @@ pub fn train_resumable(
     for job in pending_on_resume {
         evals.extend(evaluator.submit(job.timesteps, &job.policy));
     }
-    let mut params = policy.flat();
-    let mut grad = vec![0.0f32; params.len()];
+    let mut grad = vec![0.0f32; policy.num_params()];
     let (na, nl) = (policy.actor.params.len(), policy.log_std.len());
     let (mut ac, mut cc) = (Cache::default(), Cache::default());
     let coefficients = LossCoefficients {
@@ -467,8 +466,10 @@ pub fn train_resumable(
                     policy.critic.backward(&cc, g.value.view(), gc);
                     clip_grad_norm(&mut [ga, gl, gc], config.max_grad_norm);
                 }
-                adam.step(&mut params, &grad);
-                policy.set_flat(&params);
+                adam.step_parts(
+                    &mut [&mut policy.actor.params, &mut policy.log_std, &mut policy.critic.params],
+                    &grad,
+                );
                 if first_kl.is_nan() {
                     first_kl = terms.approx_kl;
                 }

@@ -39,7 +39,7 @@ pub fn welch_t_test(x: &[f64], y: &[f64]) -> Welch {
 
 /// `P(|T| ≥ |t|)` for Student's t with `df` degrees of freedom.
 pub fn student_t_two_sided(t: f64, df: f64) -> f64 {
-    if !t.is_finite() || !(df > 0.0) {
+    if !t.is_finite() || df.is_nan() || df <= 0.0 {
         return f64::NAN;
     }
     incomplete_beta(df / (df + t * t), df / 2.0, 0.5)
