@@ -190,3 +190,27 @@ fn resuming_with_queued_evaluations_loses_none() {
     let resumed = train_resumable(&full, &mut TrueReward, Some(ckpt), EvalMode::Thread, |_| {}, |_, _| {});
     assert_eq!(frames_without_clocks(&resumed), frames_without_clocks(&straight));
 }
+
+/// A bad PPO setting is named with its value and range, before any training starts (a
+/// `batch_size` of 0 used to panic inside `chunks`).
+#[test]
+fn ppo_config_validation_names_the_bad_setting() {
+    assert!(PpoConfig::default().validate().is_ok());
+    let cases: [(PpoConfig, &str); 5] = [
+        (PpoConfig { batch_size: 0, ..PpoConfig::default() }, "ppo.batch_size = 0"),
+        (PpoConfig { gamma: 1.5, ..PpoConfig::default() }, "ppo.gamma = 1.5"),
+        (PpoConfig { learning_rate: f32::NAN, ..PpoConfig::default() }, "ppo.learning_rate = NaN"),
+        (PpoConfig { clip_range: 0.0, ..PpoConfig::default() }, "ppo.clip_range = 0"),
+        (PpoConfig { reward_offset: f64::INFINITY, ..PpoConfig::default() }, "ppo.reward_offset = inf"),
+    ];
+    for (config, want) in cases {
+        let e = config.validate().unwrap_err().to_string();
+        assert!(e.starts_with(want), "{e:?} should start with {want:?}");
+    }
+    let panic = std::panic::catch_unwind(|| {
+        train(&PpoConfig { batch_size: 0, ..tiny(1) }, &mut TrueReward, |_, _| {});
+    })
+    .unwrap_err();
+    let text = panic.downcast_ref::<String>().cloned().unwrap_or_default();
+    assert!(text.contains("ppo.batch_size = 0"), "{text}");
+}

@@ -122,9 +122,7 @@ pub fn run_ppo(args: &PpoArgs) -> Result<(), String> {
         fixed_horizon: args.fixed_horizon,
         ..Default::default()
     };
-    if !args.reward_offset.is_finite() {
-        return Err(format!("--reward-offset {}: expected a finite number", args.reward_offset));
-    }
+    config.validate().map_err(|e| format!("invalid PPO configuration: {e}"))?;
     let total = args.steps;
     let resume = if args.checkpoint.resume { Some(load_checkpoint(&args.out, &config)?) } else { None };
     let mut writer = CheckpointWriter::new(&args.out, args.checkpoint.checkpoint_every);
@@ -342,6 +340,7 @@ pub fn run_rlhf(args: &RlhfArgs) -> Result<(), String> {
         return Ok(());
     }
     let out = args.out.as_ref().ok_or("--out is required")?;
+    config.ppo.validate().map_err(|e| format!("invalid PPO configuration: {e}"))?;
     config.reward_model.validate().map_err(|e| format!("invalid reward-model configuration: {e}"))?;
     let total = config.ppo.total_timesteps;
     let resume = if args.checkpoint.resume { Some(load_checkpoint(out, &config.ppo)?) } else { None };

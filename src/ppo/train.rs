@@ -90,6 +90,67 @@ impl Default for PpoConfig {
     }
 }
 
+impl PpoConfig {
+    /// Checks every setting, naming the first bad one (a `batch_size` of 0, say, instead of a
+    /// panic deep inside the update).
+    ///
+    /// # Errors
+    /// The offending key, its value and what was expected.
+    pub fn validate(&self) -> Result<(), crate::loss::ConfigError> {
+        use crate::loss::ConfigError::{NonFinite, OutOfRange};
+        let at_least_one = |name, v: usize| {
+            if v == 0 { Err(OutOfRange { name, value: 0.0, expected: "an integer >= 1" }) } else { Ok(()) }
+        };
+        at_least_one("ppo.n_steps", self.n_steps)?;
+        at_least_one("ppo.batch_size", self.batch_size)?;
+        at_least_one("ppo.n_epochs", self.n_epochs)?;
+        at_least_one("ppo.hidden", self.hidden)?;
+        if self.eval_every > 0 {
+            at_least_one("ppo.eval_episodes", self.eval_episodes)?;
+        }
+        let floats: [(&'static str, f64); 9] = [
+            ("ppo.learning_rate", self.learning_rate as f64),
+            ("ppo.adam_eps", self.adam_eps as f64),
+            ("ppo.gamma", self.gamma),
+            ("ppo.gae_lambda", self.gae_lambda),
+            ("ppo.clip_range", self.clip_range as f64),
+            ("ppo.ent_coef", self.ent_coef as f64),
+            ("ppo.vf_coef", self.vf_coef as f64),
+            ("ppo.max_grad_norm", self.max_grad_norm as f64),
+            ("ppo.reward_offset", self.reward_offset),
+        ];
+        for (name, value) in floats {
+            if !value.is_finite() {
+                return Err(NonFinite { name, value });
+            }
+        }
+        let positive = [
+            ("ppo.learning_rate", self.learning_rate as f64),
+            ("ppo.adam_eps", self.adam_eps as f64),
+            ("ppo.clip_range", self.clip_range as f64),
+            ("ppo.max_grad_norm", self.max_grad_norm as f64),
+        ];
+        for (name, value) in positive {
+            if value <= 0.0 {
+                return Err(OutOfRange { name, value, expected: "a number > 0" });
+            }
+        }
+        for (name, value) in [("ppo.gamma", self.gamma), ("ppo.gae_lambda", self.gae_lambda)] {
+            if !(0.0..=1.0).contains(&value) {
+                return Err(OutOfRange { name, value, expected: "a number in [0, 1]" });
+            }
+        }
+        if self.vf_coef < 0.0 {
+            return Err(OutOfRange {
+                name: "ppo.vf_coef",
+                value: self.vf_coef as f64,
+                expected: "a number >= 0",
+            });
+        }
+        Ok(())
+    }
+}
+
 /// One rollout, as collected (rewards are the env's true ones until relabelled).
 #[derive(Clone, Debug, Default)]
 pub struct Rollout {
@@ -305,6 +366,9 @@ pub fn train(
 /// [`train`], starting from `resume` when given (its config must equal `config` but for
 /// `total_timesteps`), evaluating as `eval_mode` says (the numbers do not depend on it), and
 /// handing a [`Checkpoint`] to `checkpoint` after every update.
+///
+/// # Panics
+/// On a config that [`PpoConfig::validate`] rejects (callers with user input validate first).
 pub fn train_resumable(
     config: &PpoConfig,
     reward: &mut dyn RewardSource,
@@ -313,6 +377,7 @@ pub fn train_resumable(
     mut checkpoint: impl FnMut(&Checkpoint),
     mut on_update: impl FnMut(&UpdateMetrics, Option<&EvalMetrics>),
 ) -> TrainResult {
+    config.validate().unwrap_or_else(|e| panic!("invalid PPO configuration: {e}"));
     let mut env = training_env(config);
     let (obs_dim, act_dim) = (env.spec().obs_dim, env.spec().act_dim);
     let eval_seed = config.seed.wrapping_mul(0x9E37_79B9).wrapping_add(1_000_003);
