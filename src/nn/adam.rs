@@ -51,20 +51,15 @@ impl Adam {
             let r = at..at + params.len();
             at = r.end;
             let (g, m, v) = (&grad[r.clone()], &mut self.m[r.clone()], &mut self.v[r]);
-            #[cfg(target_arch = "x86_64")]
-            {
-                if std::arch::is_x86_feature_detected!("avx512f") {
-                    // SAFETY: the CPU supports AVX-512F (checked just above).
-                    unsafe { update_avx512(k, params, g, m, v) };
-                    continue;
-                }
-                if std::arch::is_x86_feature_detected!("avx2") {
-                    // SAFETY: the CPU supports AVX2 (checked just above).
-                    unsafe { update_avx2(k, params, g, m, v) };
-                    continue;
-                }
+            match super::kernels::Simd::detect() {
+                // SAFETY: the CPU supports AVX-512F (detected).
+                #[cfg(target_arch = "x86_64")]
+                super::kernels::Simd::Avx512 => unsafe { update_avx512(k, params, g, m, v) },
+                // SAFETY: the CPU supports AVX2 (detected with FMA, which this path does not use).
+                #[cfg(target_arch = "x86_64")]
+                super::kernels::Simd::Avx2Fma => unsafe { update_avx2(k, params, g, m, v) },
+                _ => update(k, params, g, m, v),
             }
-            update(k, params, g, m, v);
         }
     }
 }

@@ -16,6 +16,35 @@
 /// Rows of `C` held in registers at once.
 const MR: usize = 4;
 
+/// The SIMD level the `nn` kernels are compiled for and dispatched to at run time (the same
+/// bits on every level).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Simd {
+    /// AVX-512F (which implies FMA).
+    Avx512,
+    /// AVX2 with FMA.
+    Avx2Fma,
+    /// Baseline x86-64 or another architecture.
+    Portable,
+}
+
+impl Simd {
+    /// This CPU's level (`is_x86_feature_detected!` caches its answer).
+    #[inline]
+    pub(crate) fn detect() -> Simd {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                return Simd::Avx512;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+                return Simd::Avx2Fma;
+            }
+        }
+        Simd::Portable
+    }
+}
+
 /// `c[m × n] += a[m × k] · b[k × n]`, all row-major and contiguous; every `c[i, j]` is
 /// `c[i, j] + a[i, 0] b[0, j] + a[i, 1] b[1, j] + …` evaluated left to right.
 pub fn gemm_acc(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
@@ -59,20 +88,15 @@ fn padded<const TA: bool>(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c:
 }
 
 fn gemm_dispatch<const TA: bool>(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU supports AVX-512F (checked just above).
-            unsafe { gemm_avx512::<TA>(m, k, n, a, b, c) };
-            return;
-        }
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-            // SAFETY: the CPU supports AVX2 and FMA (checked just above).
-            unsafe { gemm_avx2::<TA>(m, k, n, a, b, c) };
-            return;
-        }
+    match Simd::detect() {
+        // SAFETY: the CPU supports AVX-512F (detected).
+        #[cfg(target_arch = "x86_64")]
+        Simd::Avx512 => unsafe { gemm_avx512::<TA>(m, k, n, a, b, c) },
+        // SAFETY: the CPU supports AVX2 and FMA (detected).
+        #[cfg(target_arch = "x86_64")]
+        Simd::Avx2Fma => unsafe { gemm_avx2::<TA>(m, k, n, a, b, c) },
+        _ => gemm_body::<16, TA>(m, k, n, a, b, c),
     }
-    gemm_body::<16, TA>(m, k, n, a, b, c);
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -211,20 +235,15 @@ pub fn transpose(rows: usize, cols: usize, src: &[f32], dst: &mut Vec<f32>) {
 /// arithmetic, so a loop over a layer's activations compiles to 16-lane SIMD, unlike libm's
 /// `tanhf`, which was a third of PPO's time before this kernel. Same bits on every path.
 pub fn tanh_in_place(v: &mut [f32]) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU supports AVX-512F (checked just above).
-            unsafe { tanh_avx512(v) };
-            return;
-        }
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-            // SAFETY: the CPU supports AVX2 and FMA (checked just above).
-            unsafe { tanh_avx2(v) };
-            return;
-        }
+    match Simd::detect() {
+        // SAFETY: the CPU supports AVX-512F (detected).
+        #[cfg(target_arch = "x86_64")]
+        Simd::Avx512 => unsafe { tanh_avx512(v) },
+        // SAFETY: the CPU supports AVX2 and FMA (detected).
+        #[cfg(target_arch = "x86_64")]
+        Simd::Avx2Fma => unsafe { tanh_avx2(v) },
+        _ => v.iter_mut().for_each(|x| *x = tanh1(*x)),
     }
-    v.iter_mut().for_each(|x| *x = tanh1(*x));
 }
 
 /// The largest distance of [`tanh_in_place`] from libm's `tanhf`, in units in the last place,

@@ -102,12 +102,12 @@ struct Setting {
     seed: u64,
 }
 
-fn run_one(s: Setting, job: &PendingEval) -> EvalMetrics {
+fn run_one(s: Setting, timesteps: usize, policy: &ActorCritic) -> EvalMetrics {
     let t0 = Instant::now();
-    let (r, l) = evaluate(&job.policy, s.env, s.episodes, s.seed);
+    let (r, l) = evaluate(policy, s.env, s.episodes, s.seed);
     let (mean_return, std_return) = mean_std(&r);
     EvalMetrics {
-        timesteps: job.timesteps,
+        timesteps,
         mean_return,
         std_return,
         mean_length: l.iter().sum::<usize>() as f64 / l.len().max(1) as f64,
@@ -140,7 +140,7 @@ impl Evaluator {
                 .name("adapref-eval".into())
                 .spawn(move || {
                     for job in inbox {
-                        if outbox.send(run_one(setting, &job)).is_err() {
+                        if outbox.send(run_one(setting, job.timesteps, &job.policy)).is_err() {
                             break;
                         }
                     }
@@ -154,15 +154,14 @@ impl Evaluator {
     /// Evaluates `policy` as it stands at `timesteps`: now (inline; the metrics are returned)
     /// or on the evaluation thread (collect them with [`Evaluator::finished`]).
     pub fn submit(&mut self, timesteps: usize, policy: &ActorCritic) -> Option<EvalMetrics> {
+        let w = match &self.worker {
+            None => return Some(run_one(self.setting, timesteps, policy)),
+            Some(w) => w,
+        };
         let job = PendingEval { timesteps, policy: policy.clone() };
-        match &self.worker {
-            None => Some(run_one(self.setting, &job)),
-            Some(w) => {
-                w.jobs.as_ref().expect("open").send(job.clone()).expect("the evaluation thread is alive");
-                self.pending.push_back(job);
-                None
-            }
-        }
+        w.jobs.as_ref().expect("open").send(job.clone()).expect("the evaluation thread is alive");
+        self.pending.push_back(job);
+        None
     }
 
     /// Evaluations finished since the last call, in submission order (`wait`: block until

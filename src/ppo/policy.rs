@@ -62,15 +62,6 @@ impl ActorCritic {
         v
     }
 
-    /// Sets all parameters from a flat vector laid out as [`ActorCritic::flat`].
-    pub fn set_flat(&mut self, v: &[f32]) {
-        let (a, rest) = v.split_at(self.actor.params.len());
-        let (l, c) = rest.split_at(self.log_std.len());
-        self.actor.params.copy_from_slice(a);
-        self.log_std.copy_from_slice(l);
-        self.critic.params.copy_from_slice(c);
-    }
-
     /// The deterministic action (the mean, clipped to [-1, 1]) for one observation, as in
     /// evaluation.
     pub fn act_deterministic(&self, obs: &[f64]) -> Vec<f64> {

@@ -223,9 +223,15 @@ impl RewardModel {
     /// Model inputs `concat(obs, action)` of every step of a rollout, the action sampled or
     /// clipped to [-1, 1] as `action_input` says.
     fn inputs(&self, ro: &Rollout) -> Array2<f32> {
-        let clip = self.config.action_input == ActionInput::Clipped;
-        let actions = if clip { ro.actions.mapv(|a| a.clamp(-1.0, 1.0)) } else { ro.actions.clone() };
-        ndarray::concatenate(Axis(1), &[ro.obs.view(), actions.view()]).expect("obs and actions have n rows")
+        let clipped;
+        let actions = match self.config.action_input {
+            ActionInput::Clipped => {
+                clipped = ro.actions.mapv(|a| a.clamp(-1.0, 1.0));
+                clipped.view()
+            }
+            ActionInput::Sampled => ro.actions.view(),
+        };
+        ndarray::concatenate(Axis(1), &[ro.obs.view(), actions]).expect("obs and actions have n rows")
     }
 
     /// The per-step rewards the teacher labels from (`label_reward`).
