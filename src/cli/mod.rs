@@ -41,8 +41,8 @@ pub enum Command {
     /// Regenerate every paper figure and table from data/ into figures/ (the main job);
     /// figures whose data is missing are listed, never drawn from placeholders.
     Figures(FiguresArgs),
-    /// Render the HTML report: the figures into <out>/figures and <out>/index.html linking them,
-    /// the tables and the executed notebooks (<out>/*.html, from `jupyter nbconvert --to html`).
+    /// Render the HTML report: the figures into `<out>/figures` and `<out>/index.html` linking them,
+    /// the tables and the executed notebooks (`<out>/*.html`, from `jupyter nbconvert --to html`).
     Report(ReportArgs),
     /// Print τ, the loss and its gradient in d for each reward difference.
     ///

@@ -19,7 +19,7 @@ pub type SensitivityPoints = (Vec<(f64, f64, f64, usize)>, Option<(f64, f64, usi
 /// (mean ± 1 s.e. over seeds), with the baseline's mean as a horizontal line. Runs of every
 /// set in `sets` are pooled, so the ρ0 of the main set joins the sensitivity set's.
 pub struct SensitivityPlot<'a> {
-    /// A [`rlhf_curves_frame`].
+    /// A [`super::rlhf::rlhf_curves_frame`].
     pub curves: &'a DataFrame,
     /// Sets pooled.
     pub sets: &'a [&'a str],

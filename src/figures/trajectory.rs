@@ -13,7 +13,7 @@ pub const GIF_STEPS: usize = 300;
 /// Every how many steps a frame is drawn.
 pub const GIF_EVERY: usize = 3;
 
-/// Draws the first [`GIF_STEPS`] steps of the deterministic policy saved at `policy` (JSON of
+/// Draws the first `GIF_STEPS` steps of the deterministic policy saved at `policy` (JSON of
 /// an [`ActorCritic`]) on `env` from reset seed 0 as an animated GIF at `gif`.
 pub fn trajectory_gif(env: EnvName, policy: &Path, gif: &Path) -> Result<usize, ResultsError> {
     let text =

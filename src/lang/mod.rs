@@ -1,13 +1,16 @@
 //! The language study (Section 5.2, Appendix C.2) at a scale a CPU runs: preference data in
 //! the TRL / HH-RLHF layout ([`data`]), a synthetic summarisation task with a known gold reward
 //! and true preference probability ([`synthetic`]), byte-level encoding with the response-only
-//! loss mask ([`tokenize`]), a small causal transformer in burn ([`model`]), SFT and the
-//! DPO-family training with held-out accuracy, win rate against SFT and per-pair τ ([`train`]),
+//! loss mask ([`tokenize`]), a small causal transformer in burn ([`model`]), the study's
+//! settings ([`config`]), SFT and the DPO-family training with held-out accuracy and per-pair τ
+//! ([`train`]), sampling and the gold reward's judgement of responses ([`sample`]),
 //! and the runs behind the figures ([`plan`]).
 
+pub mod config;
 pub mod data;
 pub mod model;
 pub mod plan;
+pub mod sample;
 pub mod synthetic;
 pub mod tokenize;
 pub mod train;
