@@ -1,10 +1,10 @@
 //! Summarises PPO run directories: `cargo run --release --example ppo_summary -- RUNS_DIR`.
 //! Per run: final evaluation return, mean of the last 5 evaluations, training and evaluation
 //! wall-clock seconds.
-use adapref::results::{f64_column, read_parquet};
+use adapref::store::{f64_column, read_parquet};
 fn main() {
     let runs = std::path::PathBuf::from(std::env::args().nth(1).expect("RUNS_DIR"));
-    let dirs = adapref::results::run_dirs(&runs, "evals.parquet").unwrap();
+    let dirs = adapref::store::run_dirs(&runs, "evals.parquet").unwrap();
     println!("run,final_eval,mean_last5_eval,train_seconds,eval_seconds,final_sps");
     for d in dirs {
         let (ev, _) = read_parquet(&d.join("evals.parquet")).unwrap();

@@ -1,11 +1,11 @@
 //! τ and the learned reward gap against preference strength (5 equal-count bins of the true
 //! return difference) for the last stage of each RLHF run: the data of the paper's Figure 4
 //! (middle and right). `cargo run --release --example rlhf_strength -- RUNS_DIR`.
-use adapref::results::read_parquet;
 use adapref::rlhf::{PairRecord, strength_bins};
+use adapref::store::read_parquet;
 fn main() {
     let runs = std::path::PathBuf::from(std::env::args().nth(1).expect("RUNS_DIR"));
-    let dirs = adapref::results::run_dirs(&runs, "pairs.parquet").unwrap();
+    let dirs = adapref::store::run_dirs(&runs, "pairs.parquet").unwrap();
     for d in dirs {
         let (df, _) = read_parquet(&d.join("pairs.parquet")).unwrap();
         let col = |n: &str| -> Vec<f64> {

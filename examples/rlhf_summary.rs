@@ -1,10 +1,10 @@
 //! Summarises RLHF run directories: `cargo run --release --example rlhf_summary -- RUNS_DIR`.
 //! Per run: final and best evaluation return, mean reward-model test accuracy and ECE over the
 //! run, mean τ and the shares at τ0 / τmax at the last stage.
-use adapref::results::{f64_column, read_parquet};
+use adapref::store::{f64_column, read_parquet};
 fn main() {
     let runs = std::path::PathBuf::from(std::env::args().nth(1).expect("RUNS_DIR"));
-    let dirs = adapref::results::run_dirs(&runs, "stages.parquet").unwrap();
+    let dirs = adapref::store::run_dirs(&runs, "stages.parquet").unwrap();
     println!(
         "run,final_eval,best_eval,mean_accuracy,mean_ece,last_tau_mean,last_at_tau0,last_at_taumax,final_sps"
     );

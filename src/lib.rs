@@ -15,7 +15,7 @@
 //! |---|---|---|
 //! | [`loss`] | Bradley–Terry, the adaptive loss (linear, quadratic), τ solvers, batch and tensor forms | §3.2–3.4, §3.6, App. A |
 //! | [`dpo`] | DPO, cDPO, robust DPO, IPO, SLiC-HF, Ada-DPO, Ada-DPO-Quad on log-probabilities | §3.5 |
-//! | [`envs`] | HalfCheetah, Ant, Hopper on rapier3d to PyBullet's definitions; vector env; ARS check | §5.1, App. C.1 |
+//! | [`envs`] | HalfCheetah, Ant, Hopper on rapier3d to PyBullet's definitions; ARS check | §5.1, App. C.1 |
 //! | [`nn`] | hand-written MLP (forward, backward, orthogonal init), Adam, grad clipping | — |
 //! | [`ppo`] | PPO with SB3 defaults: GAE, actor-critic, training loop, run directory, resume | §5.1, Table 7 |
 //! | [`rlhf`] | teachers (perfect, B-Pref noisy), reward model, the online loop, presets, sweeps, tables, figure runs | §5.1, App. C.1, D |
@@ -24,7 +24,7 @@
 //! | [`figures`] | one function per paper figure (plotters), frames in parquet, inline notebook display | Figures 1–8 |
 //! | [`lang`] | preference data (TRL / HH-RLHF layout, JSON lines, parquet), a synthetic task with known strength, a burn transformer, SFT, the DPO family's training, win rate and τ analysis, the study's runs | §5.2, App. C.2 |
 //! | [`report`] | the HTML report CI renders from the notebooks, figures and tables | — |
-//! | [`results`] | polars frames written atomically with their provenance | — |
+//! | [`store`] | the on-disk format, owned once: file and column names, atomic writes, parquet with provenance, the completion marker, checkpoints | — |
 //! | [`cli`] | the `adapref` command (`figures`, `report`, `tau`, `env`, `learnability`, `ppo`, `rlhf`, `sweep`, `table`, `dpo`, `dpo-study`, …) | — |
 
 pub mod cli;
@@ -36,10 +36,10 @@ pub mod loss;
 pub mod nn;
 pub mod ppo;
 pub mod report;
-pub mod results;
 pub mod rlhf;
 pub mod rng;
 pub mod stats;
+pub mod store;
 
 /// The polars this crate's frames are made with, for notebooks and downstream code that name
 /// frame types (`adapref::polars::prelude::DataFrame`).

@@ -4,10 +4,10 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::results::{ResultsError, write_atomic};
+use crate::store::{StoreError, write_atomic};
 
-fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ResultsError + '_ {
-    move |source| ResultsError::Io { path: path.to_path_buf(), source }
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> StoreError + '_ {
+    move |source| StoreError::Io { path: path.to_path_buf(), source }
 }
 
 /// Escapes text for HTML.
@@ -78,7 +78,7 @@ pub fn markdown_to_html(md: &str) -> String {
     html
 }
 
-fn sorted_files(dir: &Path, ext: &str) -> Result<Vec<PathBuf>, ResultsError> {
+fn sorted_files(dir: &Path, ext: &str) -> Result<Vec<PathBuf>, StoreError> {
     if !dir.is_dir() {
         return Ok(vec![]);
     }
@@ -100,7 +100,7 @@ td:first-child,th:first-child,td:nth-child(2){text-align:left}.missing{color:#a3
 /// Writes `<out>/index.html`: the notebooks found as `<out>/*.html` (other than the index),
 /// the figures of `<out>/figures/` (PNG and GIF, each linking its SVG) and its markdown
 /// tables; `missing` lists figures not drawn. Returns the index's path.
-pub fn write_index(out: &Path, missing: &[String]) -> Result<PathBuf, ResultsError> {
+pub fn write_index(out: &Path, missing: &[String]) -> Result<PathBuf, StoreError> {
     let figure_dir = out.join("figures");
     std::fs::create_dir_all(&figure_dir).map_err(io(&figure_dir))?;
     let mut html = format!(
@@ -177,7 +177,8 @@ mod tests {
         std::fs::write(out.join("01_loss.html"), "<html></html>").unwrap();
         std::fs::write(figs.join("fig1.png"), b"png").unwrap();
         std::fs::write(figs.join("fig1.svg"), "<svg/>").unwrap();
-        std::fs::write(figs.join("table.md"), "| m | r |\n|---|---|\n| Pref | 1 |\n").unwrap();
+        std::fs::write(figs.join(crate::store::file::TABLE_MD), "| m | r |\n|---|---|\n| Pref | 1 |\n")
+            .unwrap();
         let index = write_index(&out, &["Figure 3: needs issue 7".into()]).unwrap();
         let html = std::fs::read_to_string(index).unwrap();
         for want in [

@@ -1,7 +1,7 @@
 //! `adapref figures` writes every figure's frame (with its config) and PNG+SVG files.
 
 use adapref::figures::{LossShapeConfig, Outputs, figure1, loss_shape_frame};
-use adapref::results::{f64_column, read_parquet};
+use adapref::store::{f64_column, read_parquet};
 
 #[test]
 fn figure1_frame_matches_the_losses_and_carries_its_config() {

@@ -2,7 +2,7 @@
 //! physical sanity, the reward terms, time-limit truncation, and loud errors on bad actions.
 
 use adapref::envs::{
-    CheckPolicy, Env, EnvError, EnvName, Locomotion, MAX_EPISODE_STEPS, Physics, VecEnv, make, run_policy,
+    CheckPolicy, Env, EnvError, EnvName, Locomotion, MAX_EPISODE_STEPS, Physics, make, run_policy,
 };
 use adapref::rng::Rng;
 
@@ -216,29 +216,6 @@ fn wrong_length_or_nan_action_is_an_error_not_a_clamp() {
     // Large finite actions are PyBullet's: clipped for the torque.
     a[3] = 7.0;
     assert!(env.step(&a).is_ok());
-}
-
-#[test]
-fn vec_env_auto_resets_and_keeps_the_terminal_observation() {
-    let mut venv = VecEnv::new(EnvName::Hopper, 3);
-    let first = venv.reset(11);
-    assert_eq!(first.len(), 3);
-    assert_ne!(first[0], first[1], "envs get distinct seeds");
-    let mut ended = 0;
-    for _ in 0..200 {
-        let s = venv.step(&vec![vec![0.0; 3]; 3]).unwrap();
-        for i in 0..3 {
-            let done = s.terminated[i] || s.truncated[i];
-            assert_eq!(done, s.terminal_obs[i].is_some());
-            if done {
-                ended += 1;
-                assert_ne!(s.terminal_obs[i].as_ref().unwrap(), &s.obs[i], "new episode's obs is returned");
-                assert_eq!(s.obs[i][0], 0.0, "z - z0 is 0 at a reset");
-            }
-        }
-    }
-    assert!(ended >= 3);
-    assert!(venv.step(&vec![vec![0.0; 3]; 2]).is_err());
 }
 
 /// PyBullet ends an episode whose state is not finite; so do we, with a flag, and the values

@@ -5,8 +5,8 @@ use adapref::envs::EnvName;
 use adapref::ppo::{
     ActorCritic, PpoConfig, TrueReward, gaussian_entropy, gaussian_log_prob, train, write_run,
 };
-use adapref::results::read_parquet;
 use adapref::rng::Rng;
+use adapref::store::read_parquet;
 
 fn tiny(seed: u64) -> PpoConfig {
     PpoConfig {
@@ -115,9 +115,11 @@ fn resuming_from_a_checkpoint_equals_training_straight_through() {
     let straight = train(&full, &mut TrueReward, |_, _| {});
     let half = PpoConfig { total_timesteps: 512, ..full.clone() };
     let mut last: Option<Checkpoint> = None;
-    train_resumable(&half, &mut TrueReward, None, EvalMode::Inline, |c| last = Some(c.clone()), |_, _| {});
+    train_resumable(&half, &mut TrueReward, None, EvalMode::Inline, |c| last = Some(c.clone()), |_, _| {})
+        .unwrap();
     let ckpt: Checkpoint = serde_json::from_str(&serde_json::to_string(&last.unwrap()).unwrap()).unwrap();
-    let resumed = train_resumable(&full, &mut TrueReward, Some(ckpt), EvalMode::Inline, |_| {}, |_, _| {});
+    let resumed =
+        train_resumable(&full, &mut TrueReward, Some(ckpt), EvalMode::Inline, |_| {}, |_, _| {}).unwrap();
     assert_eq!(resumed.policy, straight.policy);
     let key = |r: &adapref::ppo::TrainResult| {
         r.updates
@@ -153,8 +155,10 @@ fn frames_without_clocks(r: &adapref::ppo::TrainResult) -> Vec<(String, Vec<Opti
 fn overlapped_evaluation_gives_the_same_frames_as_inline() {
     use adapref::ppo::{EvalMode, train_resumable};
     let config = PpoConfig { total_timesteps: 2048, eval_every: 256, ..tiny(9) };
-    let inline = train_resumable(&config, &mut TrueReward, None, EvalMode::Inline, |_| {}, |_, _| {});
-    let thread = train_resumable(&config, &mut TrueReward, None, EvalMode::Thread, |_| {}, |_, _| {});
+    let inline =
+        train_resumable(&config, &mut TrueReward, None, EvalMode::Inline, |_| {}, |_, _| {}).unwrap();
+    let thread =
+        train_resumable(&config, &mut TrueReward, None, EvalMode::Thread, |_| {}, |_, _| {}).unwrap();
     assert_eq!(inline.evals.len(), 8);
     assert_eq!(
         thread.evals.iter().map(|e| e.timesteps).collect::<Vec<_>>(),
@@ -183,11 +187,13 @@ fn resuming_with_queued_evaluations_loses_none() {
             first.get_or_insert_with(|| c.clone());
         },
         |_, _| {},
-    );
+    )
+    .unwrap();
     let ckpt = first.unwrap();
     assert_eq!(ckpt.evals.len() + ckpt.pending_evals.len(), 1, "one evaluation by 256 timesteps");
     let ckpt: Checkpoint = serde_json::from_str(&serde_json::to_string(&ckpt).unwrap()).unwrap();
-    let resumed = train_resumable(&full, &mut TrueReward, Some(ckpt), EvalMode::Thread, |_| {}, |_, _| {});
+    let resumed =
+        train_resumable(&full, &mut TrueReward, Some(ckpt), EvalMode::Thread, |_| {}, |_, _| {}).unwrap();
     assert_eq!(frames_without_clocks(&resumed), frames_without_clocks(&straight));
 }
 
@@ -213,4 +219,26 @@ fn ppo_config_validation_names_the_bad_setting() {
     .unwrap_err();
     let text = panic.downcast_ref::<String>().cloned().unwrap_or_default();
     assert!(text.contains("ppo.batch_size = 0"), "{text}");
+}
+
+/// A library caller that resumes from a checkpoint of another run gets an error naming the
+/// checkpoint's settings, not a silently different run; a larger budget is allowed.
+#[test]
+fn resuming_from_a_checkpoint_of_other_settings_is_refused() {
+    use adapref::ppo::{Checkpoint, EvalMode, ResumeError, train_resumable};
+    let config = PpoConfig { total_timesteps: 256, eval_every: 0, ..tiny(11) };
+    let mut last: Option<Checkpoint> = None;
+    train_resumable(&config, &mut TrueReward, None, EvalMode::Inline, |c| last = Some(c.clone()), |_, _| {})
+        .unwrap();
+    let ckpt = last.unwrap();
+    let other = PpoConfig { learning_rate: 1e-3, total_timesteps: 512, ..config.clone() };
+    let err =
+        train_resumable(&other, &mut TrueReward, Some(ckpt.clone()), EvalMode::Inline, |_| {}, |_, _| {})
+            .unwrap_err();
+    assert!(matches!(&err, ResumeError::Settings { saved } if saved.learning_rate == config.learning_rate));
+    assert!(err.to_string().contains("other PPO settings"), "{err}");
+    let longer = PpoConfig { total_timesteps: 512, ..config };
+    let resumed =
+        train_resumable(&longer, &mut TrueReward, Some(ckpt), EvalMode::Inline, |_| {}, |_, _| {}).unwrap();
+    assert_eq!(resumed.updates.last().unwrap().timesteps, 512);
 }

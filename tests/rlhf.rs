@@ -151,11 +151,11 @@ fn rlhf_run_writes_stage_metrics_beside_ppos_frames() {
     let r = run(&config, |_, _| {}).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let files = write_run(dir.path(), &config, &r).unwrap();
-    let (stages, prov) = adapref::results::read_parquet(&files[3]).unwrap();
+    let (stages, prov) = adapref::store::read_parquet(&files[3]).unwrap();
     assert_eq!(stages.height(), 2);
     assert!(stages.column("rm/test_accuracy").is_ok() && stages.column("rm/tau_at_max").is_ok());
     assert_eq!(prov["config"]["reward_model"]["method"], "ada-pref");
-    let (pairs, _) = adapref::results::read_parquet(&files[4]).unwrap();
+    let (pairs, _) = adapref::store::read_parquet(&files[4]).unwrap();
     assert!(pairs.height() > 0, "the last stage's test pairs are stored");
     let policy: adapref::ppo::ActorCritic =
         serde_json::from_str(&std::fs::read_to_string(&files[5]).unwrap()).unwrap();
@@ -205,7 +205,8 @@ fn rlhf_resume_equals_an_uninterrupted_run() {
     let mut last: Option<Checkpoint> = None;
     run_resumable(&half, None, adapref::ppo::EvalMode::Inline, |c| last = Some(c.clone()), |_, _| {})
         .unwrap();
-    let ckpt: Checkpoint = serde_json::from_str(&serde_json::to_string(&last.unwrap()).unwrap()).unwrap();
+    let last_ckpt = last.unwrap();
+    let ckpt: Checkpoint = serde_json::from_str(&serde_json::to_string(&last_ckpt).unwrap()).unwrap();
     let resumed =
         run_resumable(&config, Some(ckpt), adapref::ppo::EvalMode::Thread, |_| {}, |_, _| {}).unwrap();
     assert_eq!(resumed.ppo.policy, straight.ppo.policy);
@@ -219,6 +220,15 @@ fn rlhf_resume_equals_an_uninterrupted_run() {
         r.ppo.evals.iter().map(|e| e.mean_return.to_bits()).collect::<Vec<_>>()
     };
     assert_eq!(evals(&resumed), evals(&straight));
+    // The reward source checks its own state: a checkpoint of another reward model is refused
+    // by the library, naming the checkpoint's settings.
+    let mut other = config.clone();
+    other.reward_model.lr *= 2.0;
+    let ckpt: Checkpoint = serde_json::from_str(&serde_json::to_string(&last_ckpt).unwrap()).unwrap();
+    let err = run_resumable(&other, Some(ckpt), adapref::ppo::EvalMode::Inline, |_| {}, |_, _| {})
+        .err()
+        .expect("another reward model's checkpoint is refused");
+    assert!(err.to_string().contains("reward model was made with other settings"), "{err}");
 }
 
 #[test]

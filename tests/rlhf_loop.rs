@@ -26,9 +26,6 @@ struct Spy {
 }
 
 impl RewardSource for Spy {
-    fn name(&self) -> &str {
-        "spy"
-    }
     fn relabel(&mut self, r: &mut Rollout) {
         self.before.push(self.inner.model.clone());
         self.inner.relabel(r);

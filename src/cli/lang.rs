@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use clap::ValueEnum;
 
 use super::run_pool_of;
+use crate::store::file;
 
 /// Options of `adapref dpo-study`.
 #[derive(Debug, Clone, clap::Args)]
@@ -44,11 +45,11 @@ pub(super) fn dpo_study(
             println!("{}", dir.display());
             continue;
         }
-        if dir.join("evals.parquet").exists() {
+        if crate::store::is_done(&dir) {
             continue;
         }
         let text = toml::to_string(&r.config).expect("config serialises");
-        crate::results::write_atomic(&dir.join("config.toml"), text.as_bytes()).map_err(|e| e.to_string())?;
+        crate::store::write_atomic(&dir.join(file::CONFIG), text.as_bytes()).map_err(|e| e.to_string())?;
         pending.push((r.name.clone(), dir, r.config.seed));
     }
     if plan {
@@ -257,8 +258,8 @@ pub fn run_synthetic_prefs(a: &SyntheticPrefsArgs) -> Result<(), String> {
     };
     let records = crate::lang::synthetic::generate(&config);
     crate::lang::data::write_jsonl(&a.out, &records).map_err(|e| e.to_string())?;
-    let cfg = a.out.with_extension("config.toml");
-    crate::results::write_atomic(&cfg, toml::to_string(&config).expect("config serialises").as_bytes())
+    let cfg = a.out.with_extension(file::CONFIG);
+    crate::store::write_atomic(&cfg, toml::to_string(&config).expect("config serialises").as_bytes())
         .map_err(|e| e.to_string())?;
     eprintln!(
         "wrote {} pairs to {} and the generator config to {}",

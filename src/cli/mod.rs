@@ -11,6 +11,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand, ValueEnum};
 
 use crate::figures::{Outputs, regenerate};
+use crate::store::file;
 
 mod lang;
 mod tau;
@@ -167,7 +168,7 @@ pub fn run_sweep(args: &SweepArgs) -> Result<(), String> {
             println!(
                 "{} rlhf --config {} --out {}",
                 exe.display(),
-                run.join("config.toml").display(),
+                run.join(file::CONFIG).display(),
                 run.display()
             );
         }
@@ -207,10 +208,10 @@ fn run_pool_of(
     loop {
         while running.len() < jobs.max(1) {
             let Some((id, run)) = queue.next() else { break };
-            let log = std::fs::File::create(run.join("log.txt")).map_err(|e| e.to_string())?;
+            let log = std::fs::File::create(run.join(file::LOG)).map_err(|e| e.to_string())?;
             let mut cmd = std::process::Command::new(exe);
-            cmd.args([sub, "--config"]).arg(run.join("config.toml")).arg("--out").arg(&run);
-            if run.join("checkpoint.json").exists() {
+            cmd.args([sub, "--config"]).arg(run.join(file::CONFIG)).arg("--out").arg(&run);
+            if run.join(file::CHECKPOINT).exists() {
                 cmd.arg("--resume");
             }
             let child =
@@ -374,7 +375,7 @@ pub fn run_learnability(args: &LearnabilityArgs) -> Result<(), String> {
     );
     if let Some(path) = &args.out {
         let text = serde_json::to_string_pretty(&r).expect("report serialises");
-        crate::results::write_atomic(path, text.as_bytes()).map_err(|e| e.to_string())?;
+        crate::store::write_atomic(path, text.as_bytes()).map_err(|e| e.to_string())?;
     }
     Ok(())
 }
@@ -595,11 +596,11 @@ pub fn run_figures(args: &FiguresArgs) -> Result<(), String> {
         let planned = figure_runs(scale);
         for r in &planned {
             let dir = out.data_dir.join("rlhf").join(r.set).join(&r.name);
-            if crate::rlhf::sweep::is_done(&dir) {
+            if crate::store::is_done(&dir) {
                 continue;
             }
             let text = toml::to_string(&r.config).expect("config serialises");
-            crate::results::write_atomic(&dir.join("config.toml"), text.as_bytes())
+            crate::store::write_atomic(&dir.join(file::CONFIG), text.as_bytes())
                 .map_err(|e| e.to_string())?;
             pending.push((format!("{}/{}", r.set, r.name), dir));
         }

@@ -3,6 +3,7 @@
 
 use std::path::PathBuf;
 
+use crate::store::file;
 use clap::ValueEnum;
 
 /// Options of `adapref ppo`.
@@ -58,53 +59,11 @@ fn eval_mode(args: &CheckpointArgs) -> crate::ppo::EvalMode {
     if args.eval_thread { crate::ppo::EvalMode::Thread } else { crate::ppo::EvalMode::Inline }
 }
 
-/// Reads `<dir>/checkpoint.json` and checks it was made with `config` (but for the budget).
-fn load_checkpoint(
-    dir: &std::path::Path,
-    config: &crate::ppo::PpoConfig,
-) -> Result<crate::ppo::Checkpoint, String> {
-    let path = dir.join("checkpoint.json");
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let c: crate::ppo::Checkpoint =
-        serde_json::from_str(&text).map_err(|e| format!("{}: not a checkpoint: {e}", path.display()))?;
-    let same = crate::ppo::PpoConfig { total_timesteps: config.total_timesteps, ..c.config.clone() };
-    if &same != config {
-        return Err(format!(
-            "{}: the checkpoint was made with other settings: {:?}",
-            path.display(),
-            c.config
-        ));
-    }
+/// Reads the checkpoint of `dir` (it is checked against the run's settings when training starts).
+fn read_checkpoint(dir: &std::path::Path) -> Result<crate::ppo::Checkpoint, String> {
+    let c = crate::ppo::Checkpoint::read(dir).map_err(|e| e.to_string())?;
     eprintln!("resuming at {} timesteps", c.timesteps);
     Ok(c)
-}
-
-/// Writes `<dir>/checkpoint.json` atomically every `every` updates; the first error is kept.
-struct CheckpointWriter {
-    path: PathBuf,
-    every: usize,
-    updates: usize,
-    error: Option<String>,
-}
-
-impl CheckpointWriter {
-    fn new(dir: &std::path::Path, every: usize) -> Self {
-        CheckpointWriter { path: dir.join("checkpoint.json"), every, updates: 0, error: None }
-    }
-
-    fn save(&mut self, c: &crate::ppo::Checkpoint) {
-        self.updates += 1;
-        if self.every > 0 && self.updates.is_multiple_of(self.every) && self.error.is_none() {
-            let text = serde_json::to_string(c).expect("checkpoint serialises");
-            if let Err(e) = crate::results::write_atomic(&self.path, text.as_bytes()) {
-                self.error = Some(e.to_string());
-            }
-        }
-    }
-
-    fn finish(self) -> Result<(), String> {
-        self.error.map_or(Ok(()), |e| Err(format!("checkpoint failed: {e}")))
-    }
 }
 
 /// Runs `adapref ppo`.
@@ -124,16 +83,17 @@ pub fn run_ppo(args: &PpoArgs) -> Result<(), String> {
     };
     config.validate().map_err(|e| format!("invalid PPO configuration: {e}"))?;
     let total = args.steps;
-    let resume = if args.checkpoint.resume { Some(load_checkpoint(&args.out, &config)?) } else { None };
-    let mut writer = CheckpointWriter::new(&args.out, args.checkpoint.checkpoint_every);
+    let resume = if args.checkpoint.resume { Some(read_checkpoint(&args.out)?) } else { None };
+    let mut writer = crate::store::CheckpointWriter::new(&args.out, args.checkpoint.checkpoint_every);
     let save = |c: &crate::ppo::Checkpoint| writer.save(c);
     let mode = eval_mode(&args.checkpoint);
     let result =
         crate::ppo::train_resumable(&config, &mut crate::ppo::TrueReward, resume, mode, save, |m, e| {
             progress_line(m, e, total)
-        });
+        })
+        .map_err(|e| format!("{}: {e}", args.out.join(file::CHECKPOINT).display()))?;
     eprintln!();
-    writer.finish()?;
+    writer.finish().map_err(|e| format!("checkpoint failed: {e}"))?;
     report_written(crate::ppo::write_run(&args.out, &config, &result).map_err(|e| e.to_string())?);
     Ok(())
 }
@@ -343,25 +303,17 @@ pub fn run_rlhf(args: &RlhfArgs) -> Result<(), String> {
     config.ppo.validate().map_err(|e| format!("invalid PPO configuration: {e}"))?;
     config.reward_model.validate().map_err(|e| format!("invalid reward-model configuration: {e}"))?;
     let total = config.ppo.total_timesteps;
-    let resume = if args.checkpoint.resume { Some(load_checkpoint(out, &config.ppo)?) } else { None };
-    if let Some(c) = &resume {
-        let saved = c.reward_source.get("model").and_then(|m| m.get("config"));
-        let current = serde_json::to_value(&config.reward_model).expect("config serialises");
-        if saved != Some(&current) {
-            return Err(format!(
-                "{}: the checkpoint's reward model was made with other settings: {}",
-                out.join("checkpoint.json").display(),
-                saved.map_or("none".into(), |v| v.to_string())
-            ));
-        }
-    }
-    let mut writer = CheckpointWriter::new(out, args.checkpoint.checkpoint_every);
+    let resume = if args.checkpoint.resume { Some(read_checkpoint(out)?) } else { None };
+    let mut writer = crate::store::CheckpointWriter::new(out, args.checkpoint.checkpoint_every);
     let save = |c: &crate::ppo::Checkpoint| writer.save(c);
     let mode = eval_mode(&args.checkpoint);
     let result = crate::rlhf::run_resumable(&config, resume, mode, save, |m, e| progress_line(m, e, total))
-        .map_err(|e| format!("invalid reward-model configuration: {e}"))?;
+        .map_err(|e| match e {
+        crate::rlhf::RlhfError::Resume(e) => format!("{}: {e}", out.join(file::CHECKPOINT).display()),
+        e => e.to_string(),
+    })?;
     eprintln!();
-    writer.finish()?;
+    writer.finish().map_err(|e| format!("checkpoint failed: {e}"))?;
     report_written(crate::rlhf::write_run(out, &config, &result).map_err(|e| e.to_string())?);
     Ok(())
 }

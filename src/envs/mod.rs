@@ -18,7 +18,6 @@ mod random_search;
 pub mod robots;
 mod runner;
 mod server;
-mod vec_env;
 
 use serde::{Deserialize, Serialize};
 
@@ -26,7 +25,6 @@ pub use locomotion::{BULLET_DAMPING, Locomotion, Physics, Snapshot};
 pub use random_search::{ArsConfig, LearnabilityReport, learnability};
 pub use runner::{ActionsError, CheckPolicy, RunReport, parse_actions, run_actions, run_policy};
 pub use server::{ServeError, serve};
-pub use vec_env::{VecEnv, VecStep};
 
 /// Environment step length, s: 4 PyBullet substeps of 0.0165/4.
 pub const DT: f64 = 0.0165;

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::style::{ADAPTIVE, BASELINE, FAMILY, Plot};
 use crate::loss::{AdaptiveConfig, ConfigError, PreferenceLoss, TauSolver};
-use crate::results::f64_column;
+use crate::store::f64_column;
 
 /// What Figure 1 shows.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

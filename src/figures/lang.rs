@@ -17,7 +17,9 @@ use super::rlhf::{e, legend, mean_se, mesh, range, with_footer};
 use super::style::{FAMILY, Plot, method_colour, method_label};
 use crate::lang::plan::method_name;
 use crate::lang::train::LangConfig;
-use crate::results::{ResultsError, num_column, num_columns, read_parquet, run_dirs, str_column};
+use crate::store::col::lang as L;
+use crate::store::file;
+use crate::store::{StoreError, finished_runs, num_column, num_columns, read_parquet, str_column};
 
 /// One finished language run.
 #[derive(Clone, Debug)]
@@ -36,17 +38,17 @@ impl LangRunMeta {
 
 /// Every finished run (`config.toml` and `evals.parquet`) under `root`, sorted by name; a
 /// missing root is no runs.
-pub fn lang_runs(root: &Path) -> Result<Vec<LangRunMeta>, ResultsError> {
+pub fn lang_runs(root: &Path) -> Result<Vec<LangRunMeta>, StoreError> {
     if !root.exists() {
         return Ok(vec![]);
     }
     let mut v = vec![];
-    for dir in run_dirs(root, "evals.parquet")? {
-        let path = dir.join("config.toml");
-        let text = std::fs::read_to_string(&path)
-            .map_err(|source| ResultsError::Io { path: path.clone(), source })?;
+    for dir in finished_runs(root)? {
+        let path = dir.join(file::CONFIG);
+        let text =
+            std::fs::read_to_string(&path).map_err(|source| StoreError::Io { path: path.clone(), source })?;
         let config = toml::from_str(&text)
-            .map_err(|err| ResultsError::Invalid { path: path.clone(), message: err.to_string() })?;
+            .map_err(|err| StoreError::Invalid { path: path.clone(), message: err.to_string() })?;
         v.push(LangRunMeta { dir, config });
     }
     Ok(v)
@@ -63,11 +65,11 @@ fn tags(run: &LangRunMeta, rows: usize) -> Vec<Column> {
     ]
 }
 
-fn stack(runs: &[LangRunMeta], file: &str, keep: Option<&[&str]>) -> Result<DataFrame, ResultsError> {
+fn stack(runs: &[LangRunMeta], file: &str, keep: Option<&[&str]>) -> Result<DataFrame, StoreError> {
     let mut out: Option<DataFrame> = None;
     for run in runs {
         let path = run.dir.join(file);
-        let pol = |source| ResultsError::Polars { path: path.clone(), source };
+        let pol = |source| StoreError::Polars { path: path.clone(), source };
         let (df, _) = read_parquet(&path)?;
         let df = match keep {
             Some(cols) => df.select(cols.iter().copied()).map_err(pol)?,
@@ -88,13 +90,13 @@ fn stack(runs: &[LangRunMeta], file: &str, keep: Option<&[&str]>) -> Result<Data
 }
 
 /// Every evaluation of every run, tagged `run, method, seed, beta, rho0`.
-pub fn lang_evals_frame(runs: &[LangRunMeta]) -> Result<DataFrame, ResultsError> {
-    stack(runs, "evals.parquet", None)
+pub fn lang_evals_frame(runs: &[LangRunMeta]) -> Result<DataFrame, StoreError> {
+    stack(runs, file::EVALS, None)
 }
 
 /// Every pair of every run (numbers only): `index, test, confidence, p_true, margin, tau`.
-pub fn lang_pairs_frame(runs: &[LangRunMeta]) -> Result<DataFrame, ResultsError> {
-    stack(runs, "pairs.parquet", Some(&["index", "test", "confidence", "p_true", "margin", "tau"]))
+pub fn lang_pairs_frame(runs: &[LangRunMeta]) -> Result<DataFrame, StoreError> {
+    stack(runs, file::PAIRS, Some(&[L::INDEX, L::TEST, L::CONFIDENCE, L::P_TRUE, L::MARGIN, L::TAU]))
 }
 
 /// One row per run: the last evaluation (held-out accuracy, win rate, wins, ties, losses) and
@@ -507,10 +509,10 @@ impl Plot for Rho0WinPlot<'_> {
 /// run `ada` (a run directory), with their margins there and in the DPO run `dpo` of the same
 /// seed (same split and pairs). Columns: `rank, tau, confidence, p_true, margin_ada,
 /// margin_dpo, prompt, chosen, rejected`.
-pub fn lang_cases_frame(ada: &Path, dpo: &Path, k: usize) -> Result<DataFrame, ResultsError> {
-    let (a, _) = read_parquet(&ada.join("pairs.parquet"))?;
-    let (d, _) = read_parquet(&dpo.join("pairs.parquet"))?;
-    let pol = |source| ResultsError::Polars { path: ada.join("pairs.parquet"), source };
+pub fn lang_cases_frame(ada: &Path, dpo: &Path, k: usize) -> Result<DataFrame, StoreError> {
+    let (a, _) = read_parquet(&ada.join(file::PAIRS))?;
+    let (d, _) = read_parquet(&dpo.join(file::PAIRS))?;
+    let pol = |source| StoreError::Polars { path: ada.join(file::PAIRS), source };
     let (ai, at, am) = (
         num_column(&a, "index").map_err(pol)?,
         num_column(&a, "tau").map_err(pol)?,

@@ -17,8 +17,9 @@ use polars::prelude::*;
 
 use super::rlhf::{RunMeta, loop_label, rlhf_curves_frame, rlhf_runs, rlhf_stages_frame, runs_table_frame};
 use super::{FigureError, Outcome, Outputs, provenance, write_table};
-use crate::results::{ResultsError, num_column, read_parquet, run_dirs};
 use crate::stats::{Curve, FINAL_EVALS, summarise};
+use crate::store::{StoreError, finished_runs, num_column, read_parquet};
+use crate::store::{col, file};
 
 /// Updates (and stages) averaged as "late": the last 10 (20,480 timesteps); training lengths
 /// are also averaged over the first 10.
@@ -41,11 +42,11 @@ pub fn ending(final_length: f64) -> &'static str {
     }
 }
 
-fn read_cols(dir: &Path, file: &str, cols: &[&str]) -> Result<Vec<Vec<f64>>, ResultsError> {
+fn read_cols(dir: &Path, file: &str, cols: &[&str]) -> Result<Vec<Vec<f64>>, StoreError> {
     let path = dir.join(file);
     let (df, _) = read_parquet(&path)?;
     cols.iter()
-        .map(|c| num_column(&df, c).map_err(|source| ResultsError::Polars { path: path.clone(), source }))
+        .map(|c| num_column(&df, c).map_err(|source| StoreError::Polars { path: path.clone(), source }))
         .collect()
 }
 
@@ -84,13 +85,13 @@ fn median(v: impl Iterator<Item = f64>) -> f64 {
 
 /// Reads a run directory's diagnostics (`updates.parquet`, `evals.parquet`, and
 /// `stages.parquet` when present).
-pub fn run_diagnostics(dir: &Path) -> Result<RunDiagnostics, ResultsError> {
-    let [len] = <[Vec<f64>; 1]>::try_from(read_cols(dir, "updates.parquet", &["charts/episodic_length"])?)
+pub fn run_diagnostics(dir: &Path) -> Result<RunDiagnostics, StoreError> {
+    let [len] = <[Vec<f64>; 1]>::try_from(read_cols(dir, file::UPDATES, &[col::update::EPISODIC_LENGTH])?)
         .expect("one column");
     let [ev_len, ev_ret] = <[Vec<f64>; 2]>::try_from(read_cols(
         dir,
-        "evals.parquet",
-        &["eval/mean_length", "eval/mean_return"],
+        file::EVALS,
+        &[col::eval::MEAN_LENGTH, col::eval::MEAN_RETURN],
     )?)
     .expect("two columns");
     let k = EARLY_UPDATES;
@@ -103,11 +104,14 @@ pub fn run_diagnostics(dir: &Path) -> Result<RunDiagnostics, ResultsError> {
     };
     let nan = (f64::NAN, f64::NAN);
     let (mut live, mut term, mut off) = (nan, nan, nan);
-    if dir.join("stages.parquet").exists() {
-        let (df, _) = read_parquet(&dir.join("stages.parquet"))?;
-        if df.column("rhat/live_mean").is_ok() {
-            let c =
-                read_cols(dir, "stages.parquet", &["rhat/live_mean", "rhat/terminal_mean", "rhat/offset"])?;
+    if dir.join(file::STAGES).exists() {
+        let (df, _) = read_parquet(&dir.join(file::STAGES))?;
+        if df.column(col::stage::LIVE_MEAN).is_ok() {
+            let c = read_cols(
+                dir,
+                file::STAGES,
+                &[col::stage::LIVE_MEAN, col::stage::TERMINAL_MEAN, col::stage::OFFSET],
+            )?;
             (live, term, off) = (stage_ends(&c[0]), stage_ends(&c[1]), stage_ends(&c[2]));
         }
     }
@@ -135,7 +139,7 @@ fn method_name(r: &RunMeta) -> String {
 /// One row per RLHF run (task, loop, method, seed): how its Hopper episodes end, its final
 /// return, the training episode length early and late, and the r̂ fit early and late, as a
 /// frame and markdown. Per run, not per group: seeds of one group can go opposite ways.
-pub fn diagnostics_table(runs: &[RunMeta]) -> Result<(DataFrame, String), ResultsError> {
+pub fn diagnostics_table(runs: &[RunMeta]) -> Result<(DataFrame, String), StoreError> {
     let method = method_name;
     let mut rows: Vec<((String, String, String, u64), RunDiagnostics)> = vec![];
     for r in runs {
@@ -193,23 +197,23 @@ pub fn diagnostics_table(runs: &[RunMeta]) -> Result<(DataFrame, String), Result
     ];
     columns.extend(cols.into_iter().map(|(n, v)| Column::new(n.into(), v)));
     let df = DataFrame::new_infer_height(columns)
-        .map_err(|source| ResultsError::Polars { path: "diagnostics".into(), source })?;
+        .map_err(|source| StoreError::Polars { path: "diagnostics".into(), source })?;
     Ok((df, md))
 }
 
 /// The PPO runs of `offset/`: per constant `c`, both kinds of return statistics against
 /// `c = 0`, and how the episodes went.
-pub fn offset_table(root: &Path) -> Result<(DataFrame, String), ResultsError> {
+pub fn offset_table(root: &Path) -> Result<(DataFrame, String), StoreError> {
     // Per offset: each run's evaluation curve (timesteps, return) and its diagnostics.
     type Runs = Vec<(Vec<(f64, f64)>, RunDiagnostics)>;
     let mut by_c: BTreeMap<u64, Runs> = BTreeMap::new();
-    for dir in run_dirs(root, "evals.parquet")? {
-        let path = dir.join("config.toml");
-        let text = std::fs::read_to_string(&path)
-            .map_err(|source| ResultsError::Io { path: path.clone(), source })?;
+    for dir in finished_runs(root)? {
+        let path = dir.join(file::CONFIG);
+        let text =
+            std::fs::read_to_string(&path).map_err(|source| StoreError::Io { path: path.clone(), source })?;
         let config: crate::ppo::PpoConfig = toml::from_str(&text)
-            .map_err(|e| ResultsError::Invalid { path: path.clone(), message: e.to_string() })?;
-        let c = read_cols(&dir, "evals.parquet", &["timesteps", "eval/mean_return"])?;
+            .map_err(|e| StoreError::Invalid { path: path.clone(), message: e.to_string() })?;
+        let c = read_cols(&dir, file::EVALS, &["timesteps", col::eval::MEAN_RETURN])?;
         let curve: Vec<(f64, f64)> = c[0].iter().copied().zip(c[1].iter().copied()).collect();
         by_c.entry(config.reward_offset.to_bits()).or_default().push((curve, run_diagnostics(&dir)?));
     }
@@ -254,7 +258,7 @@ pub fn offset_table(root: &Path) -> Result<(DataFrame, String), ResultsError> {
         "c" => c_col, "seeds" => seeds, "paper_return" => paper, "final_return" => fin, "final_ci_lo" => lo,
         "final_ci_hi" => hi, "train_length_early" => len0, "train_length_late" => len1, "final_eval_length" => evl,
     )
-    .map_err(|source| ResultsError::Polars { path: root.into(), source })?;
+    .map_err(|source| StoreError::Polars { path: root.into(), source })?;
     Ok((df, md))
 }
 
@@ -291,7 +295,7 @@ pub fn loop_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
         }]);
     }
     let (curves, stages) = (rlhf_curves_frame(&runs)?, rlhf_stages_frame(&runs)?);
-    let pol = |source| FigureError::from(ResultsError::Polars { path: root.clone(), source });
+    let pol = |source| FigureError::from(StoreError::Polars { path: root.clone(), source });
     for (set, with, about) in [
         (
             "order",
@@ -360,7 +364,7 @@ pub fn loop_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
                 }));
             }
         }
-        crate::results::write_parquet(
+        crate::store::write_derived(
             &mut diag,
             &out.data_dir.join(format!("table_loop_{set}_diagnostics.parquet")),
             &provenance("loop diagnostics", &set),
@@ -405,11 +409,11 @@ pub struct OffsetCurves {
 }
 
 /// The Hopper runs of `runs` as [`OffsetCurves`].
-pub fn offset_curves(runs: &[RunMeta]) -> Result<Vec<OffsetCurves>, ResultsError> {
+pub fn offset_curves(runs: &[RunMeta]) -> Result<Vec<OffsetCurves>, StoreError> {
     let mut out = vec![];
     for r in runs.iter().filter(|r| r.config.ppo.env == crate::envs::EnvName::Hopper) {
-        let st = read_cols(&r.dir, "stages.parquet", &["timesteps", "rhat/offset"])?;
-        let up = read_cols(&r.dir, "updates.parquet", &["timesteps", "charts/episodic_length"])?;
+        let st = read_cols(&r.dir, file::STAGES, &["timesteps", col::stage::OFFSET])?;
+        let up = read_cols(&r.dir, file::UPDATES, &["timesteps", col::update::EPISODIC_LENGTH])?;
         let d = run_diagnostics(&r.dir)?;
         let lp = loop_label(&r.config);
         out.push(OffsetCurves {

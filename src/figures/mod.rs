@@ -20,7 +20,7 @@ use std::path::PathBuf;
 
 use polars::prelude::DataFrame;
 
-pub use crate::results::{commit, provenance};
+pub use crate::store::{commit, provenance};
 pub use render::{render_gif, render_png};
 
 pub use fig1_loss_shape::{LossShapeConfig, LossShapePlot, loss_shape_frame, tau_frame};
@@ -32,7 +32,8 @@ pub use style::{
 };
 pub use trajectory::{Inline, inline_svg, trajectory_gif};
 
-use crate::results::{ResultsError, write_parquet};
+use crate::store::file;
+use crate::store::{StoreError, write_derived};
 
 /// Where the figures and their frames go.
 #[derive(Clone, Debug)]
@@ -66,7 +67,7 @@ pub enum FigureError {
     Config(#[from] crate::loss::ConfigError),
     /// Writing a result or image failed.
     #[error(transparent)]
-    Results(#[from] ResultsError),
+    Results(#[from] StoreError),
     /// A frame lacks a column or has the wrong type.
     #[error(transparent)]
     Polars(#[from] polars::prelude::PolarsError),
@@ -91,7 +92,7 @@ pub fn figure1(out: &Outputs, config: &LossShapeConfig) -> Result<FigureReport, 
     let mut df = loss_shape_frame(config)?;
     let parquet = out.data_dir.join("fig1_loss_shape.parquet");
     let provenance = provenance("figure1", config);
-    write_parquet(&mut df, &parquet, &provenance)?;
+    write_derived(&mut df, &parquet, &provenance)?;
     let mut files = vec![parquet];
     files.extend(render_png_svg(&out.figure_dir.join("fig1_loss_shape"), (1200, 480), &LossShapePlot(&df))?);
     Ok(FigureReport { name: "Figure 1: loss and gradient vs reward difference", files })
@@ -107,10 +108,10 @@ pub fn ppo_curves(
     let df = match runs {
         Some(dir) => {
             let mut df = ppo_curves_frame(dir)?;
-            write_parquet(&mut df, &parquet, &provenance("ppo_learning_curves", &dir.display().to_string()))?;
+            write_derived(&mut df, &parquet, &provenance("ppo_learning_curves", &dir.display().to_string()))?;
             df
         }
-        None if parquet.exists() => crate::results::read_parquet(&parquet)?.0,
+        None if parquet.exists() => crate::store::read_parquet(&parquet)?.0,
         None => return Ok(None),
     };
     let mut files = vec![parquet];
@@ -139,7 +140,7 @@ const RLHF_FRAMES: [&str; 3] = ["rlhf_curves", "rlhf_stages", "rlhf_pairs"];
 /// `<data_dir>/<name>.parquet`, or an empty frame when it was never saved.
 fn read_frame(data_dir: &std::path::Path, name: &str) -> Result<DataFrame, FigureError> {
     let p = data_dir.join(format!("{name}.parquet"));
-    Ok(if p.exists() { crate::results::read_parquet(&p)?.0 } else { DataFrame::empty() })
+    Ok(if p.exists() { crate::store::read_parquet(&p)?.0 } else { DataFrame::empty() })
 }
 
 /// Saves each non-empty frame as `<data_dir>/<name>.parquet` with `prov`; `files` gets them.
@@ -152,7 +153,7 @@ fn save_frames<'a>(
     for (df, name) in frames {
         if df.height() > 0 {
             let p = data_dir.join(format!("{name}.parquet"));
-            write_parquet(df, &p, prov)?;
+            write_derived(df, &p, prov)?;
             files.push(p);
         }
     }
@@ -215,10 +216,10 @@ fn table_files(
     md: &str,
     frame: Option<(&mut DataFrame, PathBuf, serde_json::Value)>,
 ) -> Result<Vec<PathBuf>, FigureError> {
-    crate::results::write_atomic(&md_path, md.as_bytes())?;
+    crate::store::write_atomic(&md_path, md.as_bytes())?;
     let mut files = vec![md_path];
     if let Some((df, path, prov)) = frame {
-        write_parquet(df, &path, &prov)?;
+        write_derived(df, &path, &prov)?;
         files.push(path);
     }
     Ok(files)
@@ -348,7 +349,7 @@ pub fn figure8(out: &Outputs, f: &RlhfFrames, env: &str) -> Result<Outcome, Figu
 /// Per-set runs tables (final return, accuracy, τ per task and method): markdown in
 /// `figures/table_runs_<set>.md`, the frame in `data/table_runs_<set>.parquet`.
 pub fn runs_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, FigureError> {
-    let mut sets = if f.curves.height() > 0 { crate::results::str_column(&f.curves, "set")? } else { vec![] };
+    let mut sets = if f.curves.height() > 0 { crate::store::str_column(&f.curves, "set")? } else { vec![] };
     sets.sort();
     sets.dedup();
     let mut v = vec![];
@@ -379,7 +380,7 @@ pub fn runs_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, Figure
 /// Tables 1–2 (the two tuning criteria) of every sweep under `<data>/sweeps/`.
 pub fn sweep_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     let root = out.data_dir.join("sweeps");
-    let dirs = if root.is_dir() { crate::results::run_dirs(&root, "grid.json")? } else { vec![] };
+    let dirs = if root.is_dir() { crate::store::run_dirs(&root, file::GRID)? } else { vec![] };
     if dirs.is_empty() {
         return Ok(vec![Outcome::Missing {
             name: "Tables 1–2: the two tuning criteria",
@@ -446,7 +447,7 @@ impl LangFrames {
         let evals = lang::lang_evals_frame(&runs)?;
         let pairs = lang::lang_pairs_frame(&runs)?;
         let (ada, dpo) = (root.join("ada-dpo-s0"), root.join("dpo-s0"));
-        let cases = if ada.join("pairs.parquet").exists() && dpo.join("pairs.parquet").exists() {
+        let cases = if ada.join(file::PAIRS).exists() && dpo.join(file::PAIRS).exists() {
             lang::lang_cases_frame(&ada, &dpo, 4)?
         } else {
             DataFrame::empty()
@@ -483,8 +484,7 @@ fn lang_missing(name: &'static str, what: &str) -> Outcome {
 }
 
 fn has_method(runs: &DataFrame, method: &str) -> bool {
-    runs.height() > 0
-        && crate::results::str_column(runs, "method").is_ok_and(|m| m.iter().any(|x| x == method))
+    runs.height() > 0 && crate::store::str_column(runs, "method").is_ok_and(|m| m.iter().any(|x| x == method))
 }
 
 /// Figure 3: DPO and Ada-DPO under the two selection criteria (also as a table).

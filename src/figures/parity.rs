@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 
 use super::style::{ADAPTIVE, BASELINE, FAMILY, Plot, QUADRATIC, render_png_svg, return_curves_chart};
 use crate::envs::parity::Parity;
-use crate::results::{ResultsError, write_atomic, write_parquet};
+use crate::store::{StoreError, write_atomic, write_derived};
 
 /// Colour of PyBullet (the reference) in the parity figure.
 const PYBULLET: RGBColor = BASELINE;
@@ -175,8 +175,8 @@ impl Plot for ParityPlot<'_> {
 /// `figures/table_parity_pybullet.md`.
 ///
 /// # Errors
-/// [`ResultsError`] when a file cannot be written.
-pub fn write_parity(out: &super::Outputs, parity: &[Parity]) -> Result<super::FigureReport, ResultsError> {
+/// [`StoreError`] when a file cannot be written.
+pub fn write_parity(out: &super::Outputs, parity: &[Parity]) -> Result<super::FigureReport, StoreError> {
     let mut df = parity_frame(parity);
     let envs: Vec<&str> = parity.iter().map(|p| p.env.as_str()).collect();
     let prov = crate::figures::provenance(
@@ -184,7 +184,7 @@ pub fn write_parity(out: &super::Outputs, parity: &[Parity]) -> Result<super::Fi
         &serde_json::json!({ "envs": envs, "pybullet": "3.2.7" }),
     );
     let frame = out.data_dir.join("parity_pybullet.parquet");
-    write_parquet(&mut df, &frame, &prov)?;
+    write_derived(&mut df, &frame, &prov)?;
     let mut files = vec![frame];
     let height = 300 * parity.len().max(1) as u32;
     files.extend(render_png_svg(
@@ -210,8 +210,8 @@ pub fn write_parity(out: &super::Outputs, parity: &[Parity]) -> Result<super::Fi
 /// as one long frame `stack, env, seed, timesteps, mean_return`.
 ///
 /// # Errors
-/// [`ResultsError`] when a file cannot be read or parsed.
-pub fn learning_frame(dir: &std::path::Path) -> Result<DataFrame, ResultsError> {
+/// [`StoreError`] when a file cannot be read or parsed.
+pub fn learning_frame(dir: &std::path::Path) -> Result<DataFrame, StoreError> {
     let (mut stack, mut env, mut seed, mut t, mut r) = (vec![], vec![], vec![], vec![], vec![]);
     let mut push = |s: &str, e: &str, k: u64, ts: f64, ret: f64| {
         stack.push(s.to_string());
@@ -226,19 +226,19 @@ pub fn learning_frame(dir: &std::path::Path) -> Result<DataFrame, ResultsError> 
         Some((e.to_string(), s.parse().ok()?))
     };
     let ours = super::ppo_curves_frame(dir)?;
-    let pol = |source| ResultsError::Polars { path: dir.to_path_buf(), source };
-    let envs = crate::results::str_column(&ours, "env").map_err(pol)?;
+    let pol = |source| StoreError::Polars { path: dir.to_path_buf(), source };
+    let envs = crate::store::str_column(&ours, "env").map_err(pol)?;
     let seeds: Vec<u64> =
         ours.column("seed").and_then(|c| Ok(c.u64()?.into_no_null_iter().collect())).map_err(pol)?;
-    let ts = crate::results::f64_column(&ours, "timesteps").map_err(pol)?;
-    let rs = crate::results::f64_column(&ours, "mean_return").map_err(pol)?;
+    let ts = crate::store::f64_column(&ours, "timesteps").map_err(pol)?;
+    let rs = crate::store::f64_column(&ours, "mean_return").map_err(pol)?;
     for i in 0..ts.len() {
         if let Some(e) = envs[i].strip_prefix("adapref-") {
             push("adapref", e, seeds[i], ts[i], rs[i]);
         }
     }
     let mut files: Vec<_> = std::fs::read_dir(dir)
-        .map_err(|source| ResultsError::Io { path: dir.to_path_buf(), source })?
+        .map_err(|source| StoreError::Io { path: dir.to_path_buf(), source })?
         .filter_map(|x| x.ok().map(|x| x.path()))
         .collect();
     files.sort();
@@ -250,9 +250,9 @@ pub fn learning_frame(dir: &std::path::Path) -> Result<DataFrame, ResultsError> 
                 (None, None) => continue,
             };
         let text =
-            std::fs::read_to_string(&f).map_err(|source| ResultsError::Io { path: f.clone(), source })?;
+            std::fs::read_to_string(&f).map_err(|source| StoreError::Io { path: f.clone(), source })?;
         let v: serde_json::Value = serde_json::from_str(&text)
-            .map_err(|err| ResultsError::Io { path: f.clone(), source: std::io::Error::other(err) })?;
+            .map_err(|err| StoreError::Io { path: f.clone(), source: std::io::Error::other(err) })?;
         for row in v["evaluations"].as_array().into_iter().flatten() {
             if let (Some(a), Some(b)) = (row["timesteps"].as_f64(), row["mean_return"].as_f64()) {
                 push(label, &e, k, a, b);
@@ -267,10 +267,10 @@ pub fn learning_frame(dir: &std::path::Path) -> Result<DataFrame, ResultsError> 
 type Runs = BTreeMap<(String, String), BTreeMap<u64, Vec<(f64, f64)>>>;
 
 fn learning_runs(df: &DataFrame) -> PolarsResult<Runs> {
-    let (stack, env) = (crate::results::str_column(df, "stack")?, crate::results::str_column(df, "env")?);
+    let (stack, env) = (crate::store::str_column(df, "stack")?, crate::store::str_column(df, "env")?);
     let seed: Vec<u64> = df.column("seed")?.u64()?.into_no_null_iter().collect();
-    let t = crate::results::f64_column(df, "timesteps")?;
-    let r = crate::results::f64_column(df, "mean_return")?;
+    let t = crate::store::f64_column(df, "timesteps")?;
+    let r = crate::store::f64_column(df, "mean_return")?;
     let mut runs = Runs::new();
     for i in 0..t.len() {
         runs.entry((env[i].clone(), stack[i].clone()))
@@ -373,15 +373,15 @@ impl Plot for LearningPlot<'_> {
 /// `figures/table_parity_learning.md` from the runs under `dir`.
 ///
 /// # Errors
-/// [`ResultsError`] when a run cannot be read or a file cannot be written.
+/// [`StoreError`] when a run cannot be read or a file cannot be written.
 pub fn write_learning(
     out: &super::Outputs,
     dir: &std::path::Path,
-) -> Result<super::FigureReport, ResultsError> {
+) -> Result<super::FigureReport, StoreError> {
     let mut df = learning_frame(dir)?;
     let prov = crate::figures::provenance("parity_learning", &serde_json::json!({ "runs": dir }));
     let frame = out.data_dir.join("parity_learning.parquet");
-    write_parquet(&mut df, &frame, &prov)?;
+    write_derived(&mut df, &frame, &prov)?;
     let mut files = vec![frame];
     files.extend(render_png_svg(&out.figure_dir.join("parity_learning"), (1300, 420), &LearningPlot(&df))?);
     let table = out.figure_dir.join("table_parity_learning.md");

@@ -9,19 +9,20 @@ use plotters::prelude::*;
 use polars::prelude::*;
 
 use super::style::{BASELINE, FAMILY, Plot, return_curves_chart};
-use crate::results::{ResultsError, f64_column, read_parquet, run_dirs};
+use crate::store::{StoreError, f64_column, finished_runs, read_parquet};
+use crate::store::{col, file};
 
 /// Builds the long frame `env, seed, timesteps, mean_return` from run directories named
 /// `<env>-s<seed>` under `runs`, each holding an `evals.parquet`.
-pub fn ppo_curves_frame(runs: &Path) -> Result<DataFrame, ResultsError> {
-    let dirs = run_dirs(runs, "evals.parquet")?;
+pub fn ppo_curves_frame(runs: &Path) -> Result<DataFrame, StoreError> {
+    let dirs = finished_runs(runs)?;
     let (mut env, mut seed, mut t, mut r) = (vec![], vec![], vec![], vec![]);
     for dir in dirs {
         let Some(name) = dir.file_name().and_then(|n| n.to_str()).map(str::to_string) else { continue };
         let Some((e, s)) = name.rsplit_once("-s") else { continue };
         let Ok(s) = s.parse::<u64>() else { continue };
-        let (df, _) = read_parquet(&dir.join("evals.parquet"))?;
-        let pol = |source| ResultsError::Polars { path: dir.join("evals.parquet"), source };
+        let (df, _) = read_parquet(&dir.join(file::EVALS))?;
+        let pol = |source| StoreError::Polars { path: dir.join(file::EVALS), source };
         let ts: Vec<f64> = df
             .column("timesteps")
             .and_then(|c| c.cast(&DataType::Float64))
@@ -30,7 +31,7 @@ pub fn ppo_curves_frame(runs: &Path) -> Result<DataFrame, ResultsError> {
             .map_err(pol)?
             .into_no_null_iter()
             .collect();
-        let rs = f64_column(&df, "eval/mean_return").map_err(pol)?;
+        let rs = f64_column(&df, col::eval::MEAN_RETURN).map_err(pol)?;
         for (a, b) in ts.into_iter().zip(rs) {
             env.push(e.to_string());
             seed.push(s);

@@ -6,7 +6,7 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use crate::envs::{Env, Locomotion, Snapshot};
-use crate::results::{ResultsError, with_atomic_path};
+use crate::store::{StoreError, with_atomic_path};
 
 /// Frame size, pixels.
 const SIZE: (u32, u32) = (480, 320);
@@ -22,14 +22,14 @@ pub fn render_gif(
     every: usize,
     mut policy: impl FnMut(&[f64]) -> Vec<f64>,
     path: &Path,
-) -> Result<usize, ResultsError> {
+) -> Result<usize, StoreError> {
     let every = every.max(1);
     let mut obs = env.reset(Some(seed));
     let mut frames = vec![env.snapshot()];
     for t in 1..=steps {
         let s = env
             .step(&policy(&obs))
-            .map_err(|e| ResultsError::Plot { path: path.into(), message: e.to_string() })?;
+            .map_err(|e| StoreError::Plot { path: path.into(), message: e.to_string() })?;
         obs = s.obs;
         if t % every == 0 {
             frames.push(env.snapshot());
@@ -40,7 +40,7 @@ pub fn render_gif(
     }
     let delay = (1000.0 * crate::envs::DT * every as f64).round() as u32;
     super::register_fonts();
-    let plot_err = |e: String| ResultsError::Plot { path: path.into(), message: e };
+    let plot_err = |e: String| StoreError::Plot { path: path.into(), message: e };
     with_atomic_path(path, |tmp| {
         let root =
             BitMapBackend::gif(tmp, SIZE, delay).map_err(|e| plot_err(e.to_string()))?.into_drawing_area();
@@ -54,9 +54,9 @@ pub fn render_gif(
 }
 
 /// Draws the current state of `env` to a PNG (a still of [`render_gif`]'s view).
-pub fn render_png(env: &Locomotion, step: usize, path: &Path) -> Result<(), ResultsError> {
+pub fn render_png(env: &Locomotion, step: usize, path: &Path) -> Result<(), StoreError> {
     super::register_fonts();
-    let plot_err = |e: String| ResultsError::Plot { path: path.into(), message: e };
+    let plot_err = |e: String| StoreError::Plot { path: path.into(), message: e };
     with_atomic_path(path, |tmp| {
         let root = BitMapBackend::new(tmp, SIZE).into_drawing_area();
         draw_frame(&root, &env.snapshot(), step).map_err(plot_err)?;

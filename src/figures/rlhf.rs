@@ -15,8 +15,9 @@ use plotters::prelude::*;
 use polars::prelude::*;
 
 use super::style::{FAMILY, Plot, method_colour, method_label};
-use crate::results::{ResultsError, num_column, read_parquet, run_dirs, str_column};
 use crate::rlhf::RlhfConfig;
+use crate::store::{StoreError, finished_runs, num_column, read_parquet, str_column};
+use crate::store::{col, file};
 
 /// EMA weight of the newest point in the paper's smoothed curves.
 pub const EMA_ALPHA: f64 = 0.1;
@@ -48,12 +49,12 @@ impl RunMeta {
 
 /// Every finished run under `root/<set>/<run>/` (one with `evals.parquet` and
 /// `stages.parquet`), sorted by set and name. A missing root is no runs.
-pub fn rlhf_runs(root: &Path) -> Result<Vec<RunMeta>, ResultsError> {
+pub fn rlhf_runs(root: &Path) -> Result<Vec<RunMeta>, StoreError> {
     if !root.is_dir() {
         return Ok(vec![]);
     }
     let mut sets: Vec<PathBuf> = std::fs::read_dir(root)
-        .map_err(|source| ResultsError::Io { path: root.into(), source })?
+        .map_err(|source| StoreError::Io { path: root.into(), source })?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.is_dir())
         .collect();
@@ -61,15 +62,15 @@ pub fn rlhf_runs(root: &Path) -> Result<Vec<RunMeta>, ResultsError> {
     let mut out = vec![];
     for set_dir in sets {
         let set = set_dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        for dir in run_dirs(&set_dir, "stages.parquet")? {
-            if !crate::rlhf::sweep::is_done(&dir) {
+        for dir in finished_runs(&set_dir)? {
+            if !dir.join(file::STAGES).exists() {
                 continue;
             }
-            let path = dir.join("config.toml");
+            let path = dir.join(file::CONFIG);
             let text = std::fs::read_to_string(&path)
-                .map_err(|source| ResultsError::Io { path: path.clone(), source })?;
+                .map_err(|source| StoreError::Io { path: path.clone(), source })?;
             let config = toml::from_str::<RlhfConfig>(&text)
-                .map_err(|e| ResultsError::Invalid { path: path.clone(), message: e.to_string() })?;
+                .map_err(|e| StoreError::Invalid { path: path.clone(), message: e.to_string() })?;
             out.push(RunMeta { set: set.clone(), dir, config });
         }
     }
@@ -122,14 +123,14 @@ fn stack(
     runs: &[RunMeta],
     file: &str,
     mut pick: impl FnMut(&RunMeta, DataFrame) -> PolarsResult<DataFrame>,
-) -> Result<DataFrame, ResultsError> {
+) -> Result<DataFrame, StoreError> {
     let mut frames = vec![];
     for run in runs {
         let path = run.dir.join(file);
         if !path.exists() {
             continue;
         }
-        let pol = |source| ResultsError::Polars { path: path.clone(), source };
+        let pol = |source| StoreError::Polars { path: path.clone(), source };
         let (df, _) = read_parquet(&path)?;
         let body = pick(run, df).map_err(pol)?;
         let mut cols = tags(run, body.height());
@@ -141,18 +142,17 @@ fn stack(
         return Ok(DataFrame::empty());
     };
     for f in iter {
-        all.vstack_mut_owned(f)
-            .map_err(|source| ResultsError::Polars { path: PathBuf::from(file), source })?;
+        all.vstack_mut_owned(f).map_err(|source| StoreError::Polars { path: PathBuf::from(file), source })?;
     }
     Ok(all)
 }
 
 /// `set, env, method, seed, segment_len, rho0, tau0, tau_max, budget, timesteps, mean_return`:
 /// every evaluation (on the true reward) of every run.
-pub fn rlhf_curves_frame(runs: &[RunMeta]) -> Result<DataFrame, ResultsError> {
-    stack(runs, "evals.parquet", |_, df| {
+pub fn rlhf_curves_frame(runs: &[RunMeta]) -> Result<DataFrame, StoreError> {
+    stack(runs, file::EVALS, |_, df| {
         let t = df.column("timesteps")?.cast(&DataType::Float64)?;
-        let r = df.column("eval/mean_return")?.clone();
+        let r = df.column(col::eval::MEAN_RETURN)?.clone();
         DataFrame::new_infer_height(vec![t.with_name("timesteps".into()), r.with_name("mean_return".into())])
     })
 }
@@ -161,14 +161,14 @@ pub fn rlhf_curves_frame(runs: &[RunMeta]) -> Result<DataFrame, ResultsError> {
 /// test_pairs` and the offset fit `rhat_slope, rhat_intercept, rhat_offset, rhat_live_mean,
 /// rhat_terminal_mean, rhat_live_true_mean` (NaN in older runs) of every reward-model stage of
 /// every run.
-pub fn rlhf_stages_frame(runs: &[RunMeta]) -> Result<DataFrame, ResultsError> {
-    stack(runs, "stages.parquet", |_, df| {
+pub fn rlhf_stages_frame(runs: &[RunMeta]) -> Result<DataFrame, StoreError> {
+    stack(runs, file::STAGES, |_, df| {
         let mut cols = vec![df.column("timesteps")?.cast(&DataType::Float64)?];
         for name in ["test_accuracy", "test_ece", "tau_mean", "tau_at_min", "tau_at_max"] {
             cols.push(df.column(&format!("rm/{name}"))?.clone().with_name(name.into()));
         }
         // Older runs do not record the number of test pairs per stage.
-        let pairs = match df.column("rm/test_pairs") {
+        let pairs = match df.column(col::stage::TEST_PAIRS) {
             Ok(c) => c.cast(&DataType::Float64)?,
             Err(_) => Column::new("p".into(), vec![f64::NAN; df.height()]),
         };
@@ -187,8 +187,8 @@ pub fn rlhf_stages_frame(runs: &[RunMeta]) -> Result<DataFrame, ResultsError> {
 
 /// The tags and `stage, true_diff, learned_diff, tau` of the last recorded stage of every run
 /// that stored pairs: the data of Figures 4 and 7.
-pub fn rlhf_pairs_frame(runs: &[RunMeta]) -> Result<DataFrame, ResultsError> {
-    stack(runs, "pairs.parquet", |_, df| {
+pub fn rlhf_pairs_frame(runs: &[RunMeta]) -> Result<DataFrame, StoreError> {
+    stack(runs, file::PAIRS, |_, df| {
         let stage = df.column("stage")?.clone();
         let last = stage.u32()?.max().unwrap_or(0);
         let df = df.filter(&stage.u32()?.equal(last))?;

@@ -7,7 +7,7 @@ use polars::prelude::*;
 
 use super::rlhf::{distinct, env_order, mean_se, select, summarise_curves};
 use super::style::method_label;
-use crate::results::{num_column, num_columns, str_column};
+use crate::store::{num_column, num_columns, str_column};
 
 /// Per set, task, method, ρ0 and loop ([`super::rlhf::loop_label`]): both kinds of statistics
 /// ([`crate::stats::summarise`]: the paper's headline, and the final return with its bootstrap

@@ -9,7 +9,7 @@ use polars::prelude::*;
 
 use super::rlhf::{FINAL_EVALS, e, legend, mean_se, mesh, range, select, summarise_curves, with_footer};
 use super::style::{FAMILY, Plot, method_colour};
-use crate::results::num_column;
+use crate::store::num_column;
 
 /// Figure 8's points: per ρ0 `(ρ0, mean final return, s.e., seeds)` of the adaptive method,
 /// and `(mean, s.e., seeds)` of the baseline.

@@ -7,7 +7,7 @@ use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
-use crate::results::{ResultsError, with_atomic_path, write_atomic};
+use crate::store::{StoreError, with_atomic_path, write_atomic};
 
 /// DejaVu Sans, shipped in the crate so text renders with no system font libraries.
 static FONT: &[u8] = include_bytes!("DejaVuSans.ttf");
@@ -38,11 +38,11 @@ pub trait Plot {
 }
 
 /// Renders `plot` to `<stem>.png` and `<stem>.svg`, atomically, and returns both paths.
-pub fn render_png_svg(stem: &Path, size: (u32, u32), plot: &impl Plot) -> Result<Vec<PathBuf>, ResultsError> {
+pub fn render_png_svg(stem: &Path, size: (u32, u32), plot: &impl Plot) -> Result<Vec<PathBuf>, StoreError> {
     register_fonts();
     let png = stem.with_extension("png");
     let svg = stem.with_extension("svg");
-    let plot_err = |path: &Path, message: String| ResultsError::Plot { path: path.to_path_buf(), message };
+    let plot_err = |path: &Path, message: String| StoreError::Plot { path: path.to_path_buf(), message };
     with_atomic_path(&png, |tmp| {
         let root = BitMapBackend::new(tmp, size).into_drawing_area();
         plot.draw(&root).map_err(|m| plot_err(&png, m))?;

@@ -6,7 +6,7 @@ use std::path::Path;
 use super::style::{Plot, register_fonts};
 use crate::envs::{EnvName, make};
 use crate::ppo::ActorCritic;
-use crate::results::ResultsError;
+use crate::store::StoreError;
 
 /// Steps of a trajectory GIF (of the 1000-step episode) and the frame stride.
 pub const GIF_STEPS: usize = 300;
@@ -15,15 +15,15 @@ pub const GIF_EVERY: usize = 3;
 
 /// Draws the first `GIF_STEPS` steps of the deterministic policy saved at `policy` (JSON of
 /// an [`ActorCritic`]) on `env` from reset seed 0 as an animated GIF at `gif`.
-pub fn trajectory_gif(env: EnvName, policy: &Path, gif: &Path) -> Result<usize, ResultsError> {
+pub fn trajectory_gif(env: EnvName, policy: &Path, gif: &Path) -> Result<usize, StoreError> {
     let text =
-        std::fs::read_to_string(policy).map_err(|source| ResultsError::Io { path: policy.into(), source })?;
+        std::fs::read_to_string(policy).map_err(|source| StoreError::Io { path: policy.into(), source })?;
     let p: ActorCritic = serde_json::from_str(&text)
-        .map_err(|e| ResultsError::Invalid { path: policy.into(), message: format!("not a policy: {e}") })?;
+        .map_err(|e| StoreError::Invalid { path: policy.into(), message: format!("not a policy: {e}") })?;
     let mut e = make(env);
     let spec = crate::envs::Env::spec(&e);
     if p.log_std.len() != spec.act_dim {
-        return Err(ResultsError::Invalid {
+        return Err(StoreError::Invalid {
             path: policy.into(),
             message: format!(
                 "a policy for {} actions, but {} has {}",

@@ -12,7 +12,7 @@ use super::model::LmConfig;
 use super::synthetic::SyntheticConfig;
 use super::tokenize::TooLong;
 use crate::dpo::{DpoConfig, DpoConfigError, DpoLoss};
-use crate::results::ResultsError;
+use crate::store::StoreError;
 
 /// Where the preference pairs come from.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -140,7 +140,7 @@ pub enum LangError {
     TooLong { index: usize, side: &'static str, source: TooLong },
     /// Writing or reading results.
     #[error(transparent)]
-    Results(#[from] ResultsError),
+    Results(#[from] StoreError),
     /// A checkpoint or model file.
     #[error("{path}: {message}")]
     Record { path: PathBuf, message: String },

@@ -11,7 +11,7 @@ use std::path::Path;
 use polars::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::results::{ResultsError, with_atomic_path};
+use crate::store::{StoreError, with_atomic_path};
 
 /// One preference pair.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -54,7 +54,7 @@ pub struct ReadReport {
 pub enum DataError {
     /// Filesystem or parquet failure.
     #[error(transparent)]
-    Results(#[from] ResultsError),
+    Results(#[from] StoreError),
     /// A malformed record (reading was strict).
     #[error("{path}: {error}")]
     Record { path: String, error: RecordError },
@@ -134,7 +134,7 @@ fn json_record(line: usize, text: &str) -> Result<PreferenceRecord, RecordError>
 /// Reads JSON lines (blank lines ignored). A malformed line is an error naming the line and the
 /// field, unless `skip_bad`, which skips it and reports it in [`ReadReport::skipped`].
 pub fn read_jsonl(path: &Path, skip_bad: bool) -> Result<ReadReport, DataError> {
-    let io = |source| ResultsError::Io { path: path.to_path_buf(), source };
+    let io = |source| StoreError::Io { path: path.to_path_buf(), source };
     let file = std::fs::File::open(path).map_err(io)?;
     let (mut records, mut skipped) = (vec![], vec![]);
     for (i, line) in std::io::BufReader::new(file).lines().enumerate() {
@@ -152,9 +152,9 @@ pub fn read_jsonl(path: &Path, skip_bad: bool) -> Result<ReadReport, DataError> 
 }
 
 /// Writes JSON lines, atomically.
-pub fn write_jsonl(path: &Path, records: &[PreferenceRecord]) -> Result<(), ResultsError> {
+pub fn write_jsonl(path: &Path, records: &[PreferenceRecord]) -> Result<(), StoreError> {
     with_atomic_path(path, |tmp| {
-        let io = |source| ResultsError::Io { path: tmp.to_path_buf(), source };
+        let io = |source| StoreError::Io { path: tmp.to_path_buf(), source };
         let mut w = std::io::BufWriter::new(std::fs::File::create(tmp).map_err(io)?);
         for r in records {
             serde_json::to_writer(&mut w, r).expect("a record serialises");
@@ -179,16 +179,16 @@ pub fn records_frame(records: &[PreferenceRecord]) -> DataFrame {
 /// Reads the parquet layout of [`records_frame`] (`prompt` may be absent: HH-RLHF dialogues;
 /// `confidence`, `p_true` optional), with the same errors and skipping as [`read_jsonl`].
 pub fn read_parquet_records(path: &Path, skip_bad: bool) -> Result<ReadReport, DataError> {
-    let (df, _) = crate::results::read_parquet(path)?;
-    let pol = |source| ResultsError::Polars { path: path.to_path_buf(), source };
-    let opt_str = |name: &str| -> Result<Option<Vec<Option<String>>>, ResultsError> {
+    let (df, _) = crate::store::read_parquet(path)?;
+    let pol = |source| StoreError::Polars { path: path.to_path_buf(), source };
+    let opt_str = |name: &str| -> Result<Option<Vec<Option<String>>>, StoreError> {
         if df.column(name).is_err() {
             return Ok(None);
         }
         let c = df.column(name).map_err(pol)?.str().map_err(pol)?.clone();
         Ok(Some(c.iter().map(|s| s.map(str::to_string)).collect()))
     };
-    let opt_num = |name: &str| -> Result<Option<Vec<Option<f64>>>, ResultsError> {
+    let opt_num = |name: &str| -> Result<Option<Vec<Option<f64>>>, StoreError> {
         if df.column(name).is_err() {
             return Ok(None);
         }
@@ -249,7 +249,7 @@ mod tests {
         assert_eq!(back.records, sample());
         assert!(back.skipped.is_empty());
         let pq = dir.path().join("d.parquet");
-        crate::results::write_parquet(&mut records_frame(&sample()), &pq, &serde_json::json!({})).unwrap();
+        crate::store::write_parquet(&mut records_frame(&sample()), &pq, &serde_json::json!({})).unwrap();
         assert_eq!(read_parquet_records(&pq, false).unwrap().records, sample());
     }
 

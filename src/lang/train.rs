@@ -26,8 +26,9 @@ use super::model::{Lm, LmConfig};
 use super::synthetic::{generate, gold_reward};
 use super::tokenize::{Encoded, batch, encode};
 use crate::dpo::{DpoLoss, DpoMetrics};
-use crate::results::{write_atomic, write_parquet};
 use crate::rng::Rng;
+use crate::store::{col, file};
+use crate::store::{write_atomic, write_parquet};
 
 pub use super::config::{DataConfig, EvalConfig, LangConfig, LangError, PrefConfig, SftConfig, device};
 pub use super::sample::{judge, sample};
@@ -176,7 +177,7 @@ pub struct PrefEval {
     /// Mean held-out margin `βh`.
     pub test_margin: f64,
     /// Win rate against SFT, `(wins + ties/2) / n` (NaN when not measured).
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub win_rate: f64,
     /// Wins (0 when not measured).
     pub wins: usize,
@@ -269,9 +270,9 @@ pub fn reference(
     let key = config.sft_key();
     let dir = cache.map(|c| c.join(format!("sft-{:016x}", fnv1a(key.as_bytes()))));
     if let Some(dir) = &dir {
-        let model_path = dir.join("model.bpk");
+        let model_path = dir.join(file::MODEL);
         if model_path.exists()
-            && std::fs::read_to_string(dir.join("config.toml")).ok().as_deref() == Some(&key)
+            && std::fs::read_to_string(dir.join(file::CONFIG)).ok().as_deref() == Some(&key)
         {
             return Ok((load_model(&config.model, &model_path, device)?, vec![]));
         }
@@ -279,10 +280,10 @@ pub fn reference(
     let of = config.sft.steps;
     let (model, log) = sft(config, data, device, |step, nll| progress(Progress::Sft { step, of, nll }));
     if let Some(dir) = &dir {
-        save_model(&model, &dir.join("model.bpk"))?;
-        write_atomic(&dir.join("config.toml"), key.as_bytes())?;
+        save_model(&model, &dir.join(file::MODEL))?;
+        write_atomic(&dir.join(file::CONFIG), key.as_bytes())?;
         let mut df = sft_frame(&log);
-        write_parquet(&mut df, &dir.join("sft.parquet"), &crate::results::provenance("sft", &key))?;
+        write_parquet(&mut df, &dir.join(file::SFT), &crate::store::provenance("sft", &key))?;
     }
     Ok((model, log))
 }
@@ -399,25 +400,25 @@ pub fn run(
     let sample_seed = config.seed ^ 0x5A3F1E;
     let sft_samples = sample(&reference, &prompts, &config.eval, config.model.max_len, sample_seed, &plain);
 
-    let ckpt = dir.map(|d| d.join("checkpoint"));
+    let ckpt = dir.map(|d| d.join(file::CHECKPOINT_DIR));
     let config_toml = toml::to_string(config).expect("config serialises");
     let mut policy = sft_model;
     let mut optim = AdamConfig::new().init();
     let mut state = State { train_tau: vec![None; n], ..State::default() };
     if let Some(c) = &ckpt
-        && c.join("state.json").exists()
-        && std::fs::read_to_string(c.join("config.toml")).ok().as_deref() == Some(&config_toml)
+        && c.join(file::STATE).exists()
+        && std::fs::read_to_string(c.join(file::CONFIG)).ok().as_deref() == Some(&config_toml)
     {
         let read = |f: &str| {
             std::fs::read(c.join(f))
                 .map_err(|e| LangError::Record { path: c.join(f), message: e.to_string() })
         };
-        state = serde_json::from_slice(&read("state.json")?)
-            .map_err(|e| LangError::Record { path: c.join("state.json"), message: e.to_string() })?;
-        policy = load_model(&config.model, &c.join("model.bpk"), device)?;
+        state = serde_json::from_slice(&read(file::STATE)?)
+            .map_err(|e| LangError::Record { path: c.join(file::STATE), message: e.to_string() })?;
+        policy = load_model(&config.model, &c.join(file::MODEL), device)?;
         optim = optim
-            .from_bytes(burn::tensor::Bytes::from_bytes_vec(read("optim.bpk")?))
-            .map_err(record_err(&c.join("optim.bpk")))?;
+            .from_bytes(burn::tensor::Bytes::from_bytes_vec(read(file::OPTIM)?))
+            .map_err(record_err(&c.join(file::OPTIM)))?;
     }
 
     let evaluate = |policy: &Lm,
@@ -477,14 +478,14 @@ pub fn run(
             && state.step.is_multiple_of(config.checkpoint_every)
             && state.step < total
         {
-            save_model(&policy, &c.join("model.bpk"))?;
+            save_model(&policy, &c.join(file::MODEL))?;
             write_atomic(
-                &c.join("optim.bpk"),
-                &optim.into_bytes().map_err(record_err(&c.join("optim.bpk")))?,
+                &c.join(file::OPTIM),
+                &optim.into_bytes().map_err(record_err(&c.join(file::OPTIM)))?,
             )?;
-            write_atomic(&c.join("config.toml"), config_toml.as_bytes())?;
+            write_atomic(&c.join(file::CONFIG), config_toml.as_bytes())?;
             write_atomic(
-                &c.join("state.json"),
+                &c.join(file::STATE),
                 serde_json::to_string(&state).expect("state serialises").as_bytes(),
             )?;
         }
@@ -493,7 +494,7 @@ pub fn run(
     progress(Progress::Eval(&e));
     state.evals.push(e);
     if let Some(d) = dir {
-        save_model(&policy, &d.join("model.bpk"))?;
+        save_model(&policy, &d.join(file::MODEL))?;
     }
     // Train pairs: margins under the final policy, τ at their last step.
     let (_, _, train_margins) =
@@ -526,8 +527,8 @@ pub fn run(
 /// SFT log as a frame: `step, nll`.
 pub fn sft_frame(log: &[SftStep]) -> DataFrame {
     df!(
-        "step" => log.iter().map(|s| s.step as u64).collect::<Vec<_>>(),
-        "nll" => log.iter().map(|s| s.nll).collect::<Vec<_>>(),
+        col::lang::STEP => log.iter().map(|s| s.step as u64).collect::<Vec<_>>(),
+        col::lang::NLL => log.iter().map(|s| s.nll).collect::<Vec<_>>(),
     )
     .expect("equal lengths")
 }
@@ -536,13 +537,13 @@ pub fn sft_frame(log: &[SftStep]) -> DataFrame {
 pub fn steps_frame(steps: &[PrefStep]) -> DataFrame {
     let col = |f: fn(&PrefStep) -> f64| steps.iter().map(f).collect::<Vec<f64>>();
     df!(
-        "step" => steps.iter().map(|s| s.step as u64).collect::<Vec<_>>(),
-        "epoch" => steps.iter().map(|s| s.epoch as u64).collect::<Vec<_>>(),
-        "loss" => col(|s| s.loss),
-        "rewards/chosen" => col(|s| s.rewards_chosen),
-        "rewards/rejected" => col(|s| s.rewards_rejected),
-        "rewards/accuracies" => col(|s| s.rewards_accuracies),
-        "tau_mean" => col(|s| s.tau_mean),
+        col::lang::STEP => steps.iter().map(|s| s.step as u64).collect::<Vec<_>>(),
+        col::lang::EPOCH => steps.iter().map(|s| s.epoch as u64).collect::<Vec<_>>(),
+        col::lang::LOSS => col(|s| s.loss),
+        col::lang::REWARDS_CHOSEN => col(|s| s.rewards_chosen),
+        col::lang::REWARDS_REJECTED => col(|s| s.rewards_rejected),
+        col::lang::REWARDS_ACCURACIES => col(|s| s.rewards_accuracies),
+        col::lang::TAU_MEAN => col(|s| s.tau_mean),
     )
     .expect("equal lengths")
 }
@@ -551,13 +552,13 @@ pub fn steps_frame(steps: &[PrefStep]) -> DataFrame {
 pub fn evals_frame(evals: &[PrefEval]) -> DataFrame {
     let u = |f: fn(&PrefEval) -> usize| evals.iter().map(|e| f(e) as u64).collect::<Vec<_>>();
     df!(
-        "step" => u(|e| e.step),
-        "test_accuracy" => evals.iter().map(|e| e.test_accuracy).collect::<Vec<_>>(),
-        "test_margin" => evals.iter().map(|e| e.test_margin).collect::<Vec<_>>(),
-        "win_rate" => evals.iter().map(|e| e.win_rate).collect::<Vec<_>>(),
-        "wins" => u(|e| e.wins),
-        "ties" => u(|e| e.ties),
-        "losses" => u(|e| e.losses),
+        col::lang::STEP => u(|e| e.step),
+        col::lang::TEST_ACCURACY => evals.iter().map(|e| e.test_accuracy).collect::<Vec<_>>(),
+        col::lang::TEST_MARGIN => evals.iter().map(|e| e.test_margin).collect::<Vec<_>>(),
+        col::lang::WIN_RATE => evals.iter().map(|e| e.win_rate).collect::<Vec<_>>(),
+        col::lang::WINS => u(|e| e.wins),
+        col::lang::TIES => u(|e| e.ties),
+        col::lang::LOSSES => u(|e| e.losses),
     )
     .expect("equal lengths")
 }
@@ -568,15 +569,15 @@ pub fn pairs_frame(result: &LangResult) -> DataFrame {
     let p = &result.pairs;
     let rec = |o: &PairOutcome| &result.records[o.index];
     df!(
-        "index" => p.iter().map(|o| o.index as u64).collect::<Vec<_>>(),
-        "test" => p.iter().map(|o| o.test).collect::<Vec<_>>(),
-        "confidence" => p.iter().map(|o| u32::from(rec(o).confidence.unwrap_or(0))).collect::<Vec<_>>(),
-        "p_true" => p.iter().map(|o| rec(o).p_true.unwrap_or(f64::NAN)).collect::<Vec<_>>(),
-        "margin" => p.iter().map(|o| o.margin).collect::<Vec<_>>(),
-        "tau" => p.iter().map(|o| o.tau).collect::<Vec<_>>(),
-        "prompt" => p.iter().map(|o| rec(o).prompt.clone()).collect::<Vec<_>>(),
-        "chosen" => p.iter().map(|o| rec(o).chosen.clone()).collect::<Vec<_>>(),
-        "rejected" => p.iter().map(|o| rec(o).rejected.clone()).collect::<Vec<_>>(),
+        col::lang::INDEX => p.iter().map(|o| o.index as u64).collect::<Vec<_>>(),
+        col::lang::TEST => p.iter().map(|o| o.test).collect::<Vec<_>>(),
+        col::lang::CONFIDENCE => p.iter().map(|o| u32::from(rec(o).confidence.unwrap_or(0))).collect::<Vec<_>>(),
+        col::lang::P_TRUE => p.iter().map(|o| rec(o).p_true.unwrap_or(f64::NAN)).collect::<Vec<_>>(),
+        col::lang::MARGIN => p.iter().map(|o| o.margin).collect::<Vec<_>>(),
+        col::lang::TAU => p.iter().map(|o| o.tau).collect::<Vec<_>>(),
+        col::lang::PROMPT => p.iter().map(|o| rec(o).prompt.clone()).collect::<Vec<_>>(),
+        col::lang::CHOSEN => p.iter().map(|o| rec(o).chosen.clone()).collect::<Vec<_>>(),
+        col::lang::REJECTED => p.iter().map(|o| rec(o).rejected.clone()).collect::<Vec<_>>(),
     )
     .expect("equal lengths")
 }
@@ -585,39 +586,41 @@ pub fn pairs_frame(result: &LangResult) -> DataFrame {
 pub fn samples_frame(result: &LangResult) -> DataFrame {
     let s = &result.samples;
     df!(
-        "prompt" => s.iter().map(|x| x.0.clone()).collect::<Vec<_>>(),
-        "policy" => s.iter().map(|x| x.1.clone()).collect::<Vec<_>>(),
-        "sft" => s.iter().map(|x| x.2.clone()).collect::<Vec<_>>(),
-        "policy_gold" => s.iter().map(|x| gold_reward(&x.0, &x.1)).collect::<Vec<_>>(),
-        "sft_gold" => s.iter().map(|x| gold_reward(&x.0, &x.2)).collect::<Vec<_>>(),
+        col::lang::PROMPT => s.iter().map(|x| x.0.clone()).collect::<Vec<_>>(),
+        col::lang::POLICY => s.iter().map(|x| x.1.clone()).collect::<Vec<_>>(),
+        col::lang::SFT => s.iter().map(|x| x.2.clone()).collect::<Vec<_>>(),
+        col::lang::POLICY_GOLD => s.iter().map(|x| gold_reward(&x.0, &x.1)).collect::<Vec<_>>(),
+        col::lang::SFT_GOLD => s.iter().map(|x| gold_reward(&x.0, &x.2)).collect::<Vec<_>>(),
     )
     .expect("equal lengths")
 }
 
 /// Writes `config.toml`, `steps.parquet`, `evals.parquet`, `pairs.parquet`, `samples.parquet`
-/// (and `sft.parquet` when SFT ran here); the checkpoint folder is removed.
+/// (and `sft.parquet` when SFT ran here), then the completion marker `done.json`; the checkpoint
+/// folder is removed.
 ///
 /// # Errors
 /// A failed write.
 pub fn write_run(dir: &Path, config: &LangConfig, result: &LangResult) -> Result<Vec<PathBuf>, LangError> {
-    let prov = crate::results::provenance("dpo", config);
-    let cfg = dir.join("config.toml");
+    let prov = crate::store::provenance("dpo", config);
+    let cfg = dir.join(file::CONFIG);
     write_atomic(&cfg, toml::to_string(config).expect("config serialises").as_bytes())?;
     let mut files = vec![cfg];
     let mut frames = vec![
-        ("steps.parquet", steps_frame(&result.steps)),
-        ("evals.parquet", evals_frame(&result.evals)),
-        ("pairs.parquet", pairs_frame(result)),
-        ("samples.parquet", samples_frame(result)),
+        (file::STEPS, steps_frame(&result.steps)),
+        (file::EVALS, evals_frame(&result.evals)),
+        (file::PAIRS, pairs_frame(result)),
+        (file::SAMPLES, samples_frame(result)),
     ];
     if !result.sft.is_empty() {
-        frames.push(("sft.parquet", sft_frame(&result.sft)));
+        frames.push((file::SFT, sft_frame(&result.sft)));
     }
     for (name, mut df) in frames {
         let path = dir.join(name);
         write_parquet(&mut df, &path, &prov)?;
         files.push(path);
     }
-    let _ = std::fs::remove_dir_all(dir.join("checkpoint"));
+    files.push(crate::store::mark_done(dir, &files)?);
+    let _ = std::fs::remove_dir_all(dir.join(file::CHECKPOINT_DIR));
     Ok(files)
 }

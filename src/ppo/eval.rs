@@ -23,16 +23,16 @@ pub struct EvalMetrics {
     /// Timesteps at evaluation.
     pub timesteps: usize,
     /// Mean true return over the episodes.
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub mean_return: f64,
     /// Its standard deviation.
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub std_return: f64,
     /// Mean episode length.
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub mean_length: f64,
     /// Wall-clock seconds the evaluation took.
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub seconds: f64,
 }
 

@@ -10,6 +10,7 @@
 //!   surrogate updates; deterministic evaluation every `eval_every` timesteps.
 
 mod buffer;
+mod checkpoint;
 mod eval;
 mod loss;
 mod policy;
@@ -17,11 +18,12 @@ mod run;
 mod train;
 
 pub use buffer::{bootstrap_truncation, gae};
+pub use checkpoint::{Checkpoint, ResumeError};
 pub use eval::{EvalMetrics, EvalMode, Evaluator, PendingEval, evaluate};
 pub use loss::{LossBatch, LossCoefficients, LossGradient, LossTerms, normalise_advantages, ppo_loss};
 pub use policy::{ActorCritic, gaussian_entropy, gaussian_log_prob};
 pub use run::{evals_frame, updates_frame, write_common, write_run};
 pub use train::{
-    Checkpoint, PpoConfig, RecordedTrueReward, RewardSource, Rollout, TrainResult, TrueReward, UpdateMetrics,
-    train, train_resumable, training_env,
+    PpoConfig, RecordedTrueReward, RewardSource, Rollout, TrainResult, TrueReward, UpdateMetrics, train,
+    train_resumable, training_env,
 };

@@ -1,29 +1,31 @@
 //! A run directory: `config.toml`, `updates.parquet` and `evals.parquet` (each frame carries
-//! the config in its metadata), and the final `policy.json`. All files are written atomically.
+//! the config in its metadata), the final `policy.json`, then the completion marker `done.json`
+//! ([`crate::store::is_done`]). All files are written atomically.
 
 use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
 
 use super::train::{PpoConfig, TrainResult};
-use crate::results::{ResultsError, write_atomic, write_parquet};
+use crate::store::{StoreError, write_atomic, write_parquet};
+use crate::store::{col, file};
 
 /// Per-update metrics as a frame (one row per update).
 pub fn updates_frame(result: &TrainResult) -> DataFrame {
     let u = &result.updates;
     let col = |f: fn(&super::UpdateMetrics) -> f64| u.iter().map(f).collect::<Vec<f64>>();
     df!(
-        "timesteps" => u.iter().map(|m| m.timesteps as u64).collect::<Vec<_>>(),
-        "charts/episodic_return" => col(|m| m.episodic_return),
-        "charts/episodic_length" => col(|m| m.episodic_length),
-        "losses/policy_loss" => col(|m| m.policy_loss),
-        "losses/value_loss" => col(|m| m.value_loss),
-        "losses/entropy" => col(|m| m.entropy),
-        "losses/approx_kl" => col(|m| m.approx_kl),
-        "losses/clipfrac" => col(|m| m.clip_fraction),
-        "losses/explained_variance" => col(|m| m.explained_variance),
-        "charts/learning_rate" => col(|m| m.learning_rate),
-        "charts/SPS" => col(|m| m.sps),
+        col::TIMESTEPS => u.iter().map(|m| m.timesteps as u64).collect::<Vec<_>>(),
+        col::update::EPISODIC_RETURN => col(|m| m.episodic_return),
+        col::update::EPISODIC_LENGTH => col(|m| m.episodic_length),
+        col::update::POLICY_LOSS => col(|m| m.policy_loss),
+        col::update::VALUE_LOSS => col(|m| m.value_loss),
+        col::update::ENTROPY => col(|m| m.entropy),
+        col::update::APPROX_KL => col(|m| m.approx_kl),
+        col::update::CLIPFRAC => col(|m| m.clip_fraction),
+        col::update::EXPLAINED_VARIANCE => col(|m| m.explained_variance),
+        col::update::LEARNING_RATE => col(|m| m.learning_rate),
+        col::update::SPS => col(|m| m.sps),
     )
     .expect("columns of equal length")
 }
@@ -32,11 +34,11 @@ pub fn updates_frame(result: &TrainResult) -> DataFrame {
 pub fn evals_frame(result: &TrainResult) -> DataFrame {
     let e = &result.evals;
     df!(
-        "timesteps" => e.iter().map(|m| m.timesteps as u64).collect::<Vec<_>>(),
-        "eval/mean_return" => e.iter().map(|m| m.mean_return).collect::<Vec<_>>(),
-        "eval/std_return" => e.iter().map(|m| m.std_return).collect::<Vec<_>>(),
-        "eval/mean_length" => e.iter().map(|m| m.mean_length).collect::<Vec<_>>(),
-        "eval/seconds" => e.iter().map(|m| m.seconds).collect::<Vec<_>>(),
+        col::TIMESTEPS => e.iter().map(|m| m.timesteps as u64).collect::<Vec<_>>(),
+        col::eval::MEAN_RETURN => e.iter().map(|m| m.mean_return).collect::<Vec<_>>(),
+        col::eval::STD_RETURN => e.iter().map(|m| m.std_return).collect::<Vec<_>>(),
+        col::eval::MEAN_LENGTH => e.iter().map(|m| m.mean_length).collect::<Vec<_>>(),
+        col::eval::SECONDS => e.iter().map(|m| m.seconds).collect::<Vec<_>>(),
     )
     .expect("columns of equal length")
 }
@@ -48,19 +50,21 @@ pub fn write_common(
     config: &impl serde::Serialize,
     provenance: &serde_json::Value,
     result: &TrainResult,
-) -> Result<Vec<PathBuf>, ResultsError> {
-    let files = vec![dir.join("config.toml"), dir.join("updates.parquet"), dir.join("evals.parquet")];
+) -> Result<Vec<PathBuf>, StoreError> {
+    let files = vec![dir.join(file::CONFIG), dir.join(file::UPDATES), dir.join(file::EVALS)];
     write_atomic(&files[0], toml::to_string(config).expect("the config serialises to TOML").as_bytes())?;
     write_parquet(&mut updates_frame(result), &files[1], provenance)?;
     write_parquet(&mut evals_frame(result), &files[2], provenance)?;
     Ok(files)
 }
 
-/// Writes a finished run to `dir` (the common files and `policy.json`); returns the files.
-pub fn write_run(dir: &Path, config: &PpoConfig, result: &TrainResult) -> Result<Vec<PathBuf>, ResultsError> {
-    let mut files = write_common(dir, config, &crate::results::provenance("ppo", config), result)?;
-    let policy = dir.join("policy.json");
-    write_atomic(&policy, serde_json::to_string(&result.policy).expect("policy serialises").as_bytes())?;
+/// Writes a finished run to `dir` (the common files, `policy.json`, the completion marker);
+/// returns the files.
+pub fn write_run(dir: &Path, config: &PpoConfig, result: &TrainResult) -> Result<Vec<PathBuf>, StoreError> {
+    let mut files = write_common(dir, config, &crate::store::provenance("ppo", config), result)?;
+    let policy = dir.join(file::POLICY);
+    crate::store::write_json(&policy, &result.policy)?;
     files.push(policy);
+    files.push(crate::store::mark_done(dir, &files)?);
     Ok(files)
 }

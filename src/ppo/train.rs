@@ -9,7 +9,8 @@ use ndarray::{Array1, Array2, ArrayView1, ArrayView2, Axis};
 use serde::{Deserialize, Serialize};
 
 use super::buffer::gae;
-use super::eval::{EvalMetrics, EvalMode, Evaluator, PendingEval, mean_std};
+use super::checkpoint::{Checkpoint, ResumeError};
+use super::eval::{EvalMetrics, EvalMode, Evaluator, mean_std};
 use super::loss::{LossBatch, LossCoefficients, ppo_loss};
 use super::policy::{ActorCritic, gaussian_entropy, gaussian_log_prob};
 use crate::envs::{Env, EnvName, Locomotion};
@@ -195,18 +196,18 @@ impl Rollout {
 
 /// Where PPO's learning reward comes from: the env's true reward, or (RLHF) a learned model.
 pub trait RewardSource {
-    /// A short name for logs.
-    fn name(&self) -> &str;
     /// Writes `rollout.rewards` (it may first learn from the rollout).
     fn relabel(&mut self, rollout: &mut Rollout);
     /// The source's state for a [`Checkpoint`] (a stateless source returns `Null`).
     fn save_state(&self) -> serde_json::Value {
         serde_json::Value::Null
     }
-    /// Restores what [`RewardSource::save_state`] returned.
+    /// Restores what [`RewardSource::save_state`] returned, after checking that it was made
+    /// by a source with this one's settings.
     ///
     /// # Errors
-    /// A description of why the state does not fit this source.
+    /// A description of why the state does not fit this source (other settings, another
+    /// kind of source).
     fn load_state(&mut self, _state: &serde_json::Value) -> Result<(), String> {
         Ok(())
     }
@@ -216,9 +217,6 @@ pub trait RewardSource {
 pub struct TrueReward;
 
 impl RewardSource for TrueReward {
-    fn name(&self) -> &str {
-        "true"
-    }
     fn relabel(&mut self, rollout: &mut Rollout) {
         rollout.rewards.clone_from(&rollout.true_rewards);
     }
@@ -233,9 +231,6 @@ pub struct RecordedTrueReward {
 }
 
 impl RewardSource for RecordedTrueReward {
-    fn name(&self) -> &str {
-        "true (recorded)"
-    }
     fn relabel(&mut self, rollout: &mut Rollout) {
         TrueReward.relabel(rollout);
         self.last = Some(rollout.clone());
@@ -248,80 +243,39 @@ pub struct UpdateMetrics {
     /// Timesteps so far.
     pub timesteps: usize,
     /// `charts/episodic_return`: mean true return of episodes finished in this rollout (NaN if none).
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub episodic_return: f64,
     /// `charts/episodic_length`.
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub episodic_length: f64,
     /// `losses/policy_loss` (mean over minibatches).
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub policy_loss: f64,
     /// `losses/value_loss`.
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub value_loss: f64,
     /// `losses/entropy`.
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub entropy: f64,
     /// `losses/approx_kl`: mean `(r - 1) - log r` over the minibatches of the update's last
     /// epoch (SB3's `train/approx_kl`).
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub approx_kl: f64,
     /// `losses/clipfrac`: share of samples with `|r - 1| > ε` (all epochs).
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub clip_fraction: f64,
     /// `losses/explained_variance` of the rollout's values.
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub explained_variance: f64,
     /// `charts/learning_rate`.
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub learning_rate: f64,
     /// `charts/SPS`: training timesteps per second (evaluation excluded).
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub sps: f64,
     /// `losses/approx_kl` of the first minibatch of the first epoch (0: ratio exactly 1).
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub first_minibatch_kl: f64,
-}
-
-/// Everything needed to continue a run exactly where it stopped, taken after an update.
-///
-/// The environment is restored by replaying: its episode's reset seed and the actions taken
-/// since, which reproduce its state bit for bit (the simulation is deterministic).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Checkpoint {
-    /// The run's configuration.
-    pub config: PpoConfig,
-    /// Timesteps done.
-    pub timesteps: usize,
-    /// Next evaluation's timestep.
-    pub next_eval: usize,
-    /// Training wall-clock seconds so far (for SPS).
-    pub train_seconds: f64,
-    /// Policy weights.
-    pub policy: ActorCritic,
-    /// Optimiser state.
-    pub adam: Adam,
-    /// The trainer's random stream.
-    pub rng: Rng,
-    /// Reset seed of the current episode.
-    pub episode_seed: u64,
-    /// Actions (clipped, as given to the env) since that reset.
-    pub episode_actions: Vec<Vec<f64>>,
-    /// Return and length of the current episode so far.
-    pub episode_return: f64,
-    /// Length of the current episode so far.
-    pub episode_length: usize,
-    /// Metrics so far.
-    pub updates: Vec<UpdateMetrics>,
-    /// Evaluations so far.
-    pub evals: Vec<EvalMetrics>,
-    /// The reward source's state ([`RewardSource::save_state`]).
-    #[serde(default)]
-    pub reward_source: serde_json::Value,
-    /// Evaluations submitted to the evaluation thread and not finished at the checkpoint;
-    /// a resumed run evaluates them first.
-    #[serde(default)]
-    pub pending_evals: Vec<PendingEval>,
 }
 
 /// A finished (or partial) training run.
@@ -361,11 +315,16 @@ pub fn train(
     on_update: impl FnMut(&UpdateMetrics, Option<&EvalMetrics>),
 ) -> TrainResult {
     train_resumable(config, reward, None, EvalMode::Inline, |_| {}, on_update)
+        .expect("a run without a checkpoint has nothing to resume")
 }
 
-/// [`train`], starting from `resume` when given (its config must equal `config` but for
-/// `total_timesteps`), evaluating as `eval_mode` says (the numbers do not depend on it), and
-/// handing a [`Checkpoint`] to `checkpoint` after every update.
+/// [`train`], starting from `resume` when given, evaluating as `eval_mode` says (the numbers
+/// do not depend on it), and handing a [`Checkpoint`] to `checkpoint` after every update.
+///
+/// # Errors
+/// `resume` was made with other settings than `config` (but for `total_timesteps`, which may
+/// grow), or its reward-source state does not fit `reward` ([`Checkpoint::verify`],
+/// [`RewardSource::load_state`]).
 ///
 /// # Panics
 /// On a config that [`PpoConfig::validate`] rejects (callers with user input validate first).
@@ -376,8 +335,11 @@ pub fn train_resumable(
     eval_mode: EvalMode,
     mut checkpoint: impl FnMut(&Checkpoint),
     mut on_update: impl FnMut(&UpdateMetrics, Option<&EvalMetrics>),
-) -> TrainResult {
+) -> Result<TrainResult, ResumeError> {
     config.validate().unwrap_or_else(|e| panic!("invalid PPO configuration: {e}"));
+    if let Some(c) = &resume {
+        c.verify(config)?;
+    }
     let mut env = training_env(config);
     let (obs_dim, act_dim) = (env.spec().obs_dim, env.spec().act_dim);
     let eval_seed = config.seed.wrapping_mul(0x9E37_79B9).wrapping_add(1_000_003);
@@ -388,9 +350,7 @@ pub fn train_resumable(
     let mut obs;
     match resume {
         Some(c) => {
-            reward
-                .load_state(&c.reward_source)
-                .unwrap_or_else(|e| panic!("checkpoint does not fit the reward source: {e}"));
+            reward.load_state(&c.reward_source).map_err(ResumeError::RewardSource)?;
             rng = c.rng;
             policy = c.policy;
             adam = c.adam;
@@ -599,5 +559,5 @@ pub fn train_resumable(
         });
     }
     evals.extend(evaluator.finished(true));
-    TrainResult { policy, updates, evals }
+    Ok(TrainResult { policy, updates, evals })
 }

@@ -25,8 +25,9 @@ pub use reward_model::{
 };
 
 use crate::ppo::{PpoConfig, TrainResult};
-use crate::results::{ResultsError, write_parquet};
 use crate::rng::Rng;
+use crate::store::{StoreError, write_parquet};
+use crate::store::{col, file};
 
 /// One RLHF run: PPO's settings and the reward model's.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -67,6 +68,17 @@ pub struct RlhfResult {
     pub pairs: Vec<(usize, PairRecord)>,
 }
 
+/// Why an RLHF run could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum RlhfError {
+    /// The reward model's configuration is invalid.
+    #[error("invalid reward-model configuration: {0}")]
+    Config(#[from] crate::loss::ConfigError),
+    /// The checkpoint does not belong to this run.
+    #[error(transparent)]
+    Resume(#[from] crate::ppo::ResumeError),
+}
+
 /// Runs the online loop: rollout → reward-model stage → PPO update on predicted rewards.
 ///
 /// # Errors
@@ -74,7 +86,7 @@ pub struct RlhfResult {
 pub fn run(
     config: &RlhfConfig,
     progress: impl FnMut(&crate::ppo::UpdateMetrics, Option<&crate::ppo::EvalMetrics>),
-) -> Result<RlhfResult, crate::loss::ConfigError> {
+) -> Result<RlhfResult, RlhfError> {
     run_resumable(config, None, crate::ppo::EvalMode::Inline, |_| {}, progress)
 }
 
@@ -83,21 +95,22 @@ pub fn run(
 /// metrics inside) to `checkpoint` after every update.
 ///
 /// # Errors
-/// An invalid reward-model configuration.
+/// An invalid reward-model configuration; a checkpoint made with other PPO or reward-model
+/// settings.
 pub fn run_resumable(
     config: &RlhfConfig,
     resume: Option<crate::ppo::Checkpoint>,
     eval_mode: crate::ppo::EvalMode,
     checkpoint: impl FnMut(&crate::ppo::Checkpoint),
     progress: impl FnMut(&crate::ppo::UpdateMetrics, Option<&crate::ppo::EvalMetrics>),
-) -> Result<RlhfResult, crate::loss::ConfigError> {
+) -> Result<RlhfResult, RlhfError> {
     let spec = crate::ppo::training_env(&config.ppo);
     let (obs, act) = (crate::envs::Env::spec(&spec).obs_dim, crate::envs::Env::spec(&spec).act_dim);
     let mut rng = Rng::new(config.ppo.seed ^ 0x005E_ED0F_4E3A);
     let model = RewardModel::new(config.reward_model.clone(), obs, act, &mut rng)?;
     let mut source = LearnedReward::new(model, rng.fork());
     source.record_stages = config.recorded_stages();
-    let ppo = crate::ppo::train_resumable(&config.ppo, &mut source, resume, eval_mode, checkpoint, progress);
+    let ppo = crate::ppo::train_resumable(&config.ppo, &mut source, resume, eval_mode, checkpoint, progress)?;
     Ok(RlhfResult { ppo, stages: source.stages, pairs: source.pairs })
 }
 
@@ -107,21 +120,21 @@ pub fn stages_frame(result: &RlhfResult) -> DataFrame {
     let t: Vec<u64> = result.ppo.updates.iter().map(|u| u.timesteps as u64).collect();
     let col = |f: fn(&StageMetrics) -> f64| s.iter().map(f).collect::<Vec<f64>>();
     df!(
-        "timesteps" => t,
-        "rm/train_loss" => col(|m| m.train_loss),
-        "rm/test_accuracy" => col(|m| m.test_accuracy),
-        "rm/test_ece" => col(|m| m.test_ece),
-        "rm/tau_mean" => col(|m| m.tau_mean),
-        "rm/tau_at_min" => col(|m| m.tau_at_min),
-        "rm/tau_at_max" => col(|m| m.tau_at_max),
-        "rm/test_pairs" => s.iter().map(|m| m.test_pairs as u64).collect::<Vec<_>>(),
-        "rhat/slope" => col(|m| m.offset.slope),
-        "rhat/intercept" => col(|m| m.offset.intercept),
-        "rhat/offset" => col(|m| m.offset.offset),
-        "rhat/live_mean" => col(|m| m.offset.live_mean),
-        "rhat/terminal_mean" => col(|m| m.offset.terminal_mean),
-        "rhat/live_true_mean" => col(|m| m.offset.live_true_mean),
-        "rhat/terminal_steps" => s.iter().map(|m| m.offset.terminal_steps as u64).collect::<Vec<_>>(),
+        col::TIMESTEPS => t,
+        col::stage::TRAIN_LOSS => col(|m| m.train_loss),
+        col::stage::TEST_ACCURACY => col(|m| m.test_accuracy),
+        col::stage::TEST_ECE => col(|m| m.test_ece),
+        col::stage::TAU_MEAN => col(|m| m.tau_mean),
+        col::stage::TAU_AT_MIN => col(|m| m.tau_at_min),
+        col::stage::TAU_AT_MAX => col(|m| m.tau_at_max),
+        col::stage::TEST_PAIRS => s.iter().map(|m| m.test_pairs as u64).collect::<Vec<_>>(),
+        col::stage::SLOPE => col(|m| m.offset.slope),
+        col::stage::INTERCEPT => col(|m| m.offset.intercept),
+        col::stage::OFFSET => col(|m| m.offset.offset),
+        col::stage::LIVE_MEAN => col(|m| m.offset.live_mean),
+        col::stage::TERMINAL_MEAN => col(|m| m.offset.terminal_mean),
+        col::stage::LIVE_TRUE_MEAN => col(|m| m.offset.live_true_mean),
+        col::stage::TERMINAL_STEPS => s.iter().map(|m| m.offset.terminal_steps as u64).collect::<Vec<_>>(),
     )
     .expect("one stage per update")
 }
@@ -130,10 +143,10 @@ pub fn stages_frame(result: &RlhfResult) -> DataFrame {
 pub fn pairs_frame(result: &RlhfResult) -> DataFrame {
     let p = &result.pairs;
     df!(
-        "stage" => p.iter().map(|(s, _)| *s as u32).collect::<Vec<_>>(),
-        "true_diff" => p.iter().map(|(_, r)| r.true_diff).collect::<Vec<_>>(),
-        "learned_diff" => p.iter().map(|(_, r)| r.learned_diff).collect::<Vec<_>>(),
-        "tau" => p.iter().map(|(_, r)| r.tau).collect::<Vec<_>>(),
+        col::rlhf_pair::STAGE => p.iter().map(|(s, _)| *s as u32).collect::<Vec<_>>(),
+        col::rlhf_pair::TRUE_DIFF => p.iter().map(|(_, r)| r.true_diff).collect::<Vec<_>>(),
+        col::rlhf_pair::LEARNED_DIFF => p.iter().map(|(_, r)| r.learned_diff).collect::<Vec<_>>(),
+        col::rlhf_pair::TAU => p.iter().map(|(_, r)| r.tau).collect::<Vec<_>>(),
     )
     .expect("equal lengths")
 }
@@ -158,18 +171,16 @@ pub fn strength_bins(pairs: &[PairRecord], bins: usize) -> Vec<(f64, f64, f64)> 
 }
 
 /// Writes `config.toml`, `updates.parquet`, `evals.parquet`, `stages.parquet`, `pairs.parquet`
-/// and `policy.json` (the final policy).
-pub fn write_run(dir: &Path, config: &RlhfConfig, result: &RlhfResult) -> Result<Vec<PathBuf>, ResultsError> {
-    let prov = crate::results::provenance("rlhf", config);
+/// and `policy.json` (the final policy), then the completion marker `done.json`.
+pub fn write_run(dir: &Path, config: &RlhfConfig, result: &RlhfResult) -> Result<Vec<PathBuf>, StoreError> {
+    let prov = crate::store::provenance("rlhf", config);
     let mut files = crate::ppo::write_common(dir, config, &prov, &result.ppo)?;
-    files.extend([dir.join("stages.parquet"), dir.join("pairs.parquet")]);
+    files.extend([dir.join(file::STAGES), dir.join(file::PAIRS)]);
     write_parquet(&mut stages_frame(result), &files[3], &prov)?;
     write_parquet(&mut pairs_frame(result), &files[4], &prov)?;
-    let policy = dir.join("policy.json");
-    crate::results::write_atomic(
-        &policy,
-        serde_json::to_string(&result.ppo.policy).expect("policy serialises").as_bytes(),
-    )?;
+    let policy = dir.join(file::POLICY);
+    crate::store::write_json(&policy, &result.ppo.policy)?;
     files.push(policy);
+    files.push(crate::store::mark_done(dir, &files)?);
     Ok(files)
 }

@@ -96,22 +96,22 @@ impl RewardTransform {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct OffsetFit {
     /// Slope `a` (NaN with fewer than two distinct live true rewards).
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub slope: f64,
     /// Intercept `b`.
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub intercept: f64,
     /// `b / a`.
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub offset: f64,
     /// Mean `r̂` over live steps (NaN if none).
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub live_mean: f64,
     /// Mean `r̂` over terminal steps (NaN if none).
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub terminal_mean: f64,
     /// Mean true reward over live steps.
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub live_true_mean: f64,
     /// Terminal steps in the rollout.
     pub terminal_steps: usize,

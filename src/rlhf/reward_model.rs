@@ -125,22 +125,22 @@ impl Default for RewardModelConfig {
 pub struct StageMetrics {
     /// Mean training loss over the last epoch's pairs. Every metric is NaN for a stage that had
     /// no pairs (episodes shorter than a segment).
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub train_loss: f64,
     /// Share of test pairs whose learned difference (winner - loser) is ≥ 0.
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub test_accuracy: f64,
     /// Expected calibration error (15 bins) of `σ(d/τ)` on the test pairs.
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub test_ece: f64,
     /// Mean τ over the last epoch's training pairs (1 for Pref).
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub tau_mean: f64,
     /// Share of those τ at τ0 (0 for Pref).
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub tau_at_min: f64,
     /// Share at τmax.
-    #[serde(with = "crate::results::nan_as_null")]
+    #[serde(with = "crate::store::nan_as_null")]
     pub tau_at_max: f64,
     /// Test pairs evaluated.
     pub test_pairs: usize,
@@ -456,18 +456,23 @@ impl LearnedReward {
 }
 
 impl RewardSource for LearnedReward {
-    fn name(&self) -> &str {
-        "learned"
-    }
-
     fn save_state(&self) -> serde_json::Value {
         serde_json::to_value(self).expect("the learned reward serialises")
     }
 
+    /// Checks that the state's reward model has this one's settings, then restores it.
     fn load_state(&mut self, state: &serde_json::Value) -> Result<(), String> {
-        let record_stages = std::mem::take(&mut self.record_stages);
-        *self =
+        let restored: LearnedReward =
             serde_json::from_value(state.clone()).map_err(|e| format!("not a learned-reward state: {e}"))?;
+        let config = |m: &RewardModel| serde_json::to_value(&m.config).expect("config serialises");
+        if config(&restored.model) != config(&self.model) {
+            return Err(format!(
+                "its reward model was made with other settings: {}",
+                config(&restored.model)
+            ));
+        }
+        let record_stages = std::mem::take(&mut self.record_stages);
+        *self = restored;
         // Which stages to record follows the current run's budget, not the checkpoint's.
         self.pairs.retain(|(stage, _)| record_stages.contains(stage));
         self.record_stages = record_stages;

@@ -11,7 +11,8 @@ use polars::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::{Method, RlhfConfig};
-use crate::results::{ResultsError, f64_column, read_parquet, write_atomic, write_parquet};
+use crate::store::{StoreError, f64_column, read_parquet, write_atomic, write_derived};
+use crate::store::{col, file};
 
 /// The grid.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -90,26 +91,21 @@ impl SweepGrid {
     }
 }
 
-/// Whether a job's run directory holds its results.
-pub fn is_done(run_dir: &Path) -> bool {
-    run_dir.join("evals.parquet").exists() && run_dir.join("stages.parquet").exists()
-}
-
 /// Writes every job's `config.toml` under `<dir>/jobs/<id>/` (existing ones are kept) and
 /// returns `(job, run dir, done)`.
-pub fn prepare(dir: &Path, grid: &SweepGrid) -> Result<Vec<(Job, PathBuf, bool)>, ResultsError> {
+pub fn prepare(dir: &Path, grid: &SweepGrid) -> Result<Vec<(Job, PathBuf, bool)>, StoreError> {
     write_atomic(
-        &dir.join("grid.json"),
+        &dir.join(file::GRID),
         serde_json::to_string_pretty(grid).expect("grid serialises").as_bytes(),
     )?;
     let mut out = vec![];
     for job in grid.jobs() {
         let run = dir.join("jobs").join(&job.id);
-        let cfg = run.join("config.toml");
+        let cfg = run.join(file::CONFIG);
         if !cfg.exists() {
             write_atomic(&cfg, toml::to_string(&job.config).expect("config serialises").as_bytes())?;
         }
-        let done = is_done(&run);
+        let done = crate::store::is_done(&run);
         out.push((job, run, done));
     }
     Ok(out)
@@ -119,28 +115,22 @@ pub fn prepare(dir: &Path, grid: &SweepGrid) -> Result<Vec<(Job, PathBuf, bool)>
 /// curve, `return`), the final return (mean of each seed's last 5 evaluations, its mean,
 /// bootstrap interval and IQM), and the mean reward-model test accuracy over the first
 /// `accuracy_fraction` of the budget (the paper averages over the first 1M of 3M steps).
-pub fn summarise(dir: &Path, accuracy_fraction: f64) -> Result<DataFrame, ResultsError> {
-    let grid: SweepGrid = {
-        let p = dir.join("grid.json");
-        let text =
-            std::fs::read_to_string(&p).map_err(|source| ResultsError::Io { path: p.clone(), source })?;
-        serde_json::from_str(&text)
-            .map_err(|e| ResultsError::Plot { path: p, message: format!("not a sweep grid: {e}") })?
-    };
+pub fn summarise(dir: &Path, accuracy_fraction: f64) -> Result<DataFrame, StoreError> {
+    let grid: SweepGrid = crate::store::read_json(&dir.join(file::GRID), "a sweep grid")?;
     type Curves = Vec<Vec<(f64, f64)>>;
     let mut rows: std::collections::BTreeMap<String, (String, Curves, Vec<f64>)> = Default::default();
     for job in grid.jobs() {
         let run = dir.join("jobs").join(&job.id);
-        if !is_done(&run) {
+        if !crate::store::is_done(&run) {
             continue;
         }
-        let pol = |path: PathBuf| move |source| ResultsError::Polars { path: path.clone(), source };
-        let (ev, _) = read_parquet(&run.join("evals.parquet"))?;
-        let (st, _) = read_parquet(&run.join("stages.parquet"))?;
-        let ret = f64_column(&ev, "eval/mean_return").map_err(pol(run.clone()))?;
-        let ev_t = crate::results::num_column(&ev, "timesteps").map_err(pol(run.clone()))?;
-        let acc = f64_column(&st, "rm/test_accuracy").map_err(pol(run.clone()))?;
-        let ts = crate::results::num_column(&st, "timesteps").map_err(pol(run.clone()))?;
+        let pol = |path: PathBuf| move |source| StoreError::Polars { path: path.clone(), source };
+        let (ev, _) = read_parquet(&run.join(file::EVALS))?;
+        let (st, _) = read_parquet(&run.join(file::STAGES))?;
+        let ret = f64_column(&ev, col::eval::MEAN_RETURN).map_err(pol(run.clone()))?;
+        let ev_t = crate::store::num_column(&ev, col::TIMESTEPS).map_err(pol(run.clone()))?;
+        let acc = f64_column(&st, col::stage::TEST_ACCURACY).map_err(pol(run.clone()))?;
+        let ts = crate::store::num_column(&st, col::TIMESTEPS).map_err(pol(run.clone()))?;
         let limit = accuracy_fraction * job.config.ppo.total_timesteps as f64;
         // Stages without test pairs (NaN accuracy) carry no information.
         let early: Vec<f64> =
@@ -245,15 +235,11 @@ pub fn criteria(summary: &DataFrame) -> Result<Vec<CriterionRow>, PolarsError> {
 }
 
 /// Writes `table.md` and `table.parquet` for a sweep; returns the markdown.
-pub fn write_table(dir: &Path, accuracy_fraction: f64) -> Result<String, ResultsError> {
+pub fn write_table(dir: &Path, accuracy_fraction: f64) -> Result<String, StoreError> {
     let summary = summarise(dir, accuracy_fraction)?;
-    let pol = |source| ResultsError::Polars { path: dir.to_path_buf(), source };
+    let pol = |source| StoreError::Polars { path: dir.to_path_buf(), source };
     let rows = criteria(&summary).map_err(pol)?;
-    let grid: SweepGrid = serde_json::from_str(
-        &std::fs::read_to_string(dir.join("grid.json"))
-            .map_err(|source| ResultsError::Io { path: dir.join("grid.json"), source })?,
-    )
-    .map_err(|e| ResultsError::Plot { path: dir.join("grid.json"), message: e.to_string() })?;
+    let grid: SweepGrid = crate::store::read_json(&dir.join(file::GRID), "a sweep grid")?;
     let mut md = format!(
         "{} — {} timesteps per run. Return (the paper's, which criterion 1 maximises): the maximum over evaluation times of the seed-mean curve. Final: each seed's mean of its last 5 evaluations; mean over seeds [95% bootstrap interval] and IQM. Accuracy: reward-model test accuracy over the first {:.0}% of the budget.\n\n| method | criterion | setting | seeds | return (paper) | final [95% CI] | final IQM | accuracy |\n|---|---|---|---:|---:|---:|---:|---:|\n",
         grid.base.ppo.env.as_str(),
@@ -275,7 +261,7 @@ pub fn write_table(dir: &Path, accuracy_fraction: f64) -> Result<String, Results
             100.0 * r.accuracy
         ));
     }
-    write_atomic(&dir.join("table.md"), md.as_bytes())?;
+    write_atomic(&dir.join(file::TABLE_MD), md.as_bytes())?;
     let mut df = df!(
         "method" => rows.iter().map(|r| r.method.clone()).collect::<Vec<_>>(),
         "criterion" => rows.iter().map(|r| r.criterion as u32).collect::<Vec<_>>(),
@@ -289,6 +275,6 @@ pub fn write_table(dir: &Path, accuracy_fraction: f64) -> Result<String, Results
         "seeds" => rows.iter().map(|r| r.seeds).collect::<Vec<_>>(),
     )
     .expect("equal lengths");
-    write_parquet(&mut df, &dir.join("table.parquet"), &crate::results::provenance("sweep table", &grid))?;
+    write_derived(&mut df, &dir.join(file::TABLE_PARQUET), &crate::store::provenance("sweep table", &grid))?;
     Ok(md)
 }

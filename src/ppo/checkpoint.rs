@@ -1,0 +1,95 @@
+//! A training run's checkpoint: everything needed to continue exactly where it stopped, and
+//! the check that it belongs to the run being resumed.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::eval::{EvalMetrics, PendingEval};
+use super::policy::ActorCritic;
+use super::train::{PpoConfig, UpdateMetrics};
+use crate::nn::Adam;
+use crate::rng::Rng;
+use crate::store::{StoreError, file, read_json};
+
+/// Everything needed to continue a run exactly where it stopped, taken after an update.
+///
+/// The environment is restored by replaying: its episode's reset seed and the actions taken
+/// since, which reproduce its state bit for bit (the simulation is deterministic).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// The run's configuration.
+    pub config: PpoConfig,
+    /// Timesteps done.
+    pub timesteps: usize,
+    /// Next evaluation's timestep.
+    pub next_eval: usize,
+    /// Training wall-clock seconds so far (for SPS).
+    pub train_seconds: f64,
+    /// Policy weights.
+    pub policy: ActorCritic,
+    /// Optimiser state.
+    pub adam: Adam,
+    /// The trainer's random stream.
+    pub rng: Rng,
+    /// Reset seed of the current episode.
+    pub episode_seed: u64,
+    /// Actions (clipped, as given to the env) since that reset.
+    pub episode_actions: Vec<Vec<f64>>,
+    /// Return and length of the current episode so far.
+    pub episode_return: f64,
+    /// Length of the current episode so far.
+    pub episode_length: usize,
+    /// Metrics so far.
+    pub updates: Vec<UpdateMetrics>,
+    /// Evaluations so far.
+    pub evals: Vec<EvalMetrics>,
+    /// The reward source's state ([`RewardSource::save_state`]).
+    #[serde(default)]
+    pub reward_source: serde_json::Value,
+    /// Evaluations submitted to the evaluation thread and not finished at the checkpoint;
+    /// a resumed run evaluates them first.
+    #[serde(default)]
+    pub pending_evals: Vec<PendingEval>,
+}
+
+impl Checkpoint {
+    /// Reads the checkpoint of the run directory `dir` ([`file::CHECKPOINT`]).
+    ///
+    /// # Errors
+    /// The file is missing or does not hold a checkpoint.
+    pub fn read(dir: &Path) -> Result<Self, ResumeError> {
+        Ok(read_json(&dir.join(file::CHECKPOINT), "a checkpoint")?)
+    }
+
+    /// Checks that this checkpoint was made with `config`, but for `total_timesteps` (a
+    /// resumed run may go further than the one that saved it).
+    ///
+    /// # Errors
+    /// [`ResumeError::Settings`], carrying the checkpoint's settings.
+    pub fn verify(&self, config: &PpoConfig) -> Result<(), ResumeError> {
+        let same = PpoConfig { total_timesteps: config.total_timesteps, ..self.config.clone() };
+        if &same == config {
+            Ok(())
+        } else {
+            Err(ResumeError::Settings { saved: Box::new(self.config.clone()) })
+        }
+    }
+}
+
+/// Why a run cannot continue from a checkpoint.
+#[derive(Debug, thiserror::Error)]
+pub enum ResumeError {
+    /// The checkpoint cannot be read.
+    #[error(transparent)]
+    Store(#[from] StoreError),
+    /// The checkpoint was made with other PPO settings (`saved`).
+    #[error("the checkpoint was made with other PPO settings: {saved:?}")]
+    Settings {
+        /// The checkpoint's settings.
+        saved: Box<PpoConfig>,
+    },
+    /// The reward source's saved state does not fit the current reward source.
+    #[error("the checkpoint's reward source does not fit this run: {0}")]
+    RewardSource(String),
+}

@@ -1,0 +1,200 @@
+//! The layout of a run directory: every file name ([`file`]) and column name ([`col`]), and
+//! when a run is finished.
+//!
+//! A training run writes its files (each atomically) and then, last, the completion marker
+//! [`file::DONE`] ([`mark_done`]); a run is finished exactly when the marker exists
+//! ([`is_done`]). A job killed between two writes therefore never counts as finished, and a
+//! rerun completes it.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use super::atomic::{StoreError, io_err, write_atomic};
+
+/// File names inside a run directory (and a sweep's folder).
+pub mod file {
+    /// The run's whole configuration (TOML; it round-trips through `--config`).
+    pub const CONFIG: &str = "config.toml";
+    /// The completion marker, written last: the list of the run's files.
+    pub const DONE: &str = "done.json";
+    /// PPO's per-update metrics (CleanRL's names: [`super::col::update`]).
+    pub const UPDATES: &str = "updates.parquet";
+    /// Evaluations: PPO's deterministic episodes, or the language model's held-out metrics.
+    pub const EVALS: &str = "evals.parquet";
+    /// The reward model's per-stage metrics ([`super::col::stage`]).
+    pub const STAGES: &str = "stages.parquet";
+    /// Test pairs with their τ: the RLHF reward model's recorded stages or the language run's.
+    pub const PAIRS: &str = "pairs.parquet";
+    /// The final policy (JSON weights of the actor-critic).
+    pub const POLICY: &str = "policy.json";
+    /// PPO's (and RLHF's) checkpoint, rewritten every few updates.
+    pub const CHECKPOINT: &str = "checkpoint.json";
+    /// The language run's checkpoint folder (`model.bpk`, `optim.bpk`, [`STATE`], [`CONFIG`]).
+    pub const CHECKPOINT_DIR: &str = "checkpoint";
+    /// The language run's training state inside [`CHECKPOINT_DIR`].
+    pub const STATE: &str = "state.json";
+    /// A model's weights (burnpack) inside a checkpoint or the SFT cache.
+    pub const MODEL: &str = "model.bpk";
+    /// An optimiser's state (burnpack) inside a checkpoint.
+    pub const OPTIM: &str = "optim.bpk";
+    /// The language run's per-step training metrics (TRL's names).
+    pub const STEPS: &str = "steps.parquet";
+    /// The language run's policy and SFT samples on held-out prompts, with gold rewards.
+    pub const SAMPLES: &str = "samples.parquet";
+    /// The SFT reference's training log.
+    pub const SFT: &str = "sft.parquet";
+    /// A sweep's grid (JSON), in the sweep's folder.
+    pub const GRID: &str = "grid.json";
+    /// A sweep's table as markdown and parquet, in the sweep's folder.
+    pub const TABLE_MD: &str = "table.md";
+    /// See [`TABLE_MD`].
+    pub const TABLE_PARQUET: &str = "table.parquet";
+    /// A pooled job's log (its standard error).
+    pub const LOG: &str = "log.txt";
+}
+
+/// Column names of the run directory's frames, by file.
+pub mod col {
+    /// The environment timesteps done when the row was recorded (updates, evals, stages).
+    pub const TIMESTEPS: &str = "timesteps";
+
+    /// `updates.parquet` (CleanRL's metric names).
+    pub mod update {
+        pub const EPISODIC_RETURN: &str = "charts/episodic_return";
+        pub const EPISODIC_LENGTH: &str = "charts/episodic_length";
+        pub const POLICY_LOSS: &str = "losses/policy_loss";
+        pub const VALUE_LOSS: &str = "losses/value_loss";
+        pub const ENTROPY: &str = "losses/entropy";
+        pub const APPROX_KL: &str = "losses/approx_kl";
+        pub const CLIPFRAC: &str = "losses/clipfrac";
+        pub const EXPLAINED_VARIANCE: &str = "losses/explained_variance";
+        pub const LEARNING_RATE: &str = "charts/learning_rate";
+        pub const SPS: &str = "charts/SPS";
+    }
+
+    /// PPO's `evals.parquet`: deterministic episodes on the true reward.
+    pub mod eval {
+        pub const MEAN_RETURN: &str = "eval/mean_return";
+        pub const STD_RETURN: &str = "eval/std_return";
+        pub const MEAN_LENGTH: &str = "eval/mean_length";
+        pub const SECONDS: &str = "eval/seconds";
+    }
+
+    /// `stages.parquet`: one row per reward-model stage.
+    pub mod stage {
+        pub const TRAIN_LOSS: &str = "rm/train_loss";
+        pub const TEST_ACCURACY: &str = "rm/test_accuracy";
+        pub const TEST_ECE: &str = "rm/test_ece";
+        pub const TAU_MEAN: &str = "rm/tau_mean";
+        pub const TAU_AT_MIN: &str = "rm/tau_at_min";
+        pub const TAU_AT_MAX: &str = "rm/tau_at_max";
+        pub const TEST_PAIRS: &str = "rm/test_pairs";
+        pub const SLOPE: &str = "rhat/slope";
+        pub const INTERCEPT: &str = "rhat/intercept";
+        pub const OFFSET: &str = "rhat/offset";
+        pub const LIVE_MEAN: &str = "rhat/live_mean";
+        pub const TERMINAL_MEAN: &str = "rhat/terminal_mean";
+        pub const LIVE_TRUE_MEAN: &str = "rhat/live_true_mean";
+        pub const TERMINAL_STEPS: &str = "rhat/terminal_steps";
+    }
+
+    /// The RLHF run's `pairs.parquet`: test pairs of the recorded stages.
+    pub mod rlhf_pair {
+        pub const STAGE: &str = "stage";
+        pub const TRUE_DIFF: &str = "true_diff";
+        pub const LEARNED_DIFF: &str = "learned_diff";
+        pub const TAU: &str = "tau";
+    }
+
+    /// The language run's frames: `steps.parquet`, `evals.parquet`, `pairs.parquet`,
+    /// `samples.parquet`, `sft.parquet`.
+    pub mod lang {
+        pub const STEP: &str = "step";
+        pub const EPOCH: &str = "epoch";
+        pub const LOSS: &str = "loss";
+        pub const NLL: &str = "nll";
+        pub const REWARDS_CHOSEN: &str = "rewards/chosen";
+        pub const REWARDS_REJECTED: &str = "rewards/rejected";
+        pub const REWARDS_ACCURACIES: &str = "rewards/accuracies";
+        pub const TAU_MEAN: &str = "tau_mean";
+        pub const TEST_ACCURACY: &str = "test_accuracy";
+        pub const TEST_MARGIN: &str = "test_margin";
+        pub const WIN_RATE: &str = "win_rate";
+        pub const WINS: &str = "wins";
+        pub const TIES: &str = "ties";
+        pub const LOSSES: &str = "losses";
+        pub const INDEX: &str = "index";
+        pub const TEST: &str = "test";
+        pub const CONFIDENCE: &str = "confidence";
+        pub const P_TRUE: &str = "p_true";
+        pub const MARGIN: &str = "margin";
+        pub const TAU: &str = "tau";
+        pub const PROMPT: &str = "prompt";
+        pub const CHOSEN: &str = "chosen";
+        pub const REJECTED: &str = "rejected";
+        pub const POLICY: &str = "policy";
+        pub const SFT: &str = "sft";
+        pub const POLICY_GOLD: &str = "policy_gold";
+        pub const SFT_GOLD: &str = "sft_gold";
+    }
+}
+
+/// Whether the run in `dir` is finished: its completion marker exists.
+pub fn is_done(dir: &Path) -> bool {
+    dir.join(file::DONE).is_file()
+}
+
+/// Writes the completion marker of the run in `dir`, listing `files` (written before it);
+/// call it after the run's last file. Returns the marker's path.
+///
+/// # Errors
+/// A failed write.
+pub fn mark_done(dir: &Path, files: &[PathBuf]) -> Result<PathBuf, StoreError> {
+    let names: Vec<String> =
+        files.iter().filter_map(|f| f.file_name()).map(|n| n.to_string_lossy().into_owned()).collect();
+    let path = dir.join(file::DONE);
+    let text = serde_json::to_string_pretty(&serde_json::json!({ "files": names })).expect("names serialise");
+    write_atomic(&path, format!("{text}\n").as_bytes())?;
+    Ok(path)
+}
+
+/// The subfolders of `root` that contain `file`, sorted by name.
+///
+/// # Errors
+/// `root` cannot be listed.
+pub fn run_dirs(root: &Path, file: &str) -> Result<Vec<PathBuf>, StoreError> {
+    let entries = fs::read_dir(root).map_err(io_err(root))?;
+    let mut dirs: Vec<PathBuf> =
+        entries.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.join(file).exists()).collect();
+    dirs.sort();
+    Ok(dirs)
+}
+
+/// The finished runs under `root` ([`is_done`]), sorted by name.
+///
+/// # Errors
+/// `root` cannot be listed.
+pub fn finished_runs(root: &Path) -> Result<Vec<PathBuf>, StoreError> {
+    run_dirs(root, file::DONE)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_run_is_done_only_once_its_marker_is_written() {
+        let dir = tempfile::tempdir().unwrap();
+        let run = dir.path().join("r");
+        let evals = run.join(file::EVALS);
+        write_atomic(&evals, b"x").unwrap();
+        assert!(!is_done(&run), "files without the marker: not finished");
+        assert!(finished_runs(dir.path()).unwrap().is_empty());
+        mark_done(&run, &[evals]).unwrap();
+        assert!(is_done(&run));
+        assert_eq!(finished_runs(dir.path()).unwrap(), vec![run.clone()]);
+        let listed: serde_json::Value =
+            serde_json::from_str(&fs::read_to_string(run.join(file::DONE)).unwrap()).unwrap();
+        assert_eq!(listed["files"], serde_json::json!([file::EVALS]));
+    }
+}
