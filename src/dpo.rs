@@ -13,28 +13,29 @@
 //! The paper merges β into τ and ρ (`d = h`); the authors' trainer keeps β = 0.1 and applies
 //! the adaptive loss to `d = βh`, which is what `beta` does here (set `beta = 1` for `d = h`).
 
+use crate::ident::identity;
 use burn::tensor::Tensor;
 use burn::tensor::activation::{log_sigmoid, relu};
 use serde::{Deserialize, Serialize};
 
 use crate::loss::{AdaptiveConfig, AdaptiveLoss, ConfigError, Regularizer, TauSolver, to_host};
 
-/// Which member of the DPO family.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum DpoMethod {
-    /// DPO (Rafailov et al., 2023); conservative cDPO when `label_smoothing > 0`.
-    Dpo,
-    /// Robust DPO (Chowdhury et al., 2024): unbiased under label flips of rate `label_smoothing`.
-    Robust,
-    /// IPO (Azar et al., 2023).
-    Ipo,
-    /// SLiC-HF hinge (Zhao et al., 2023).
-    Slic,
-    /// Ada-DPO: the linear adaptive loss on `βh`.
-    AdaDpo,
-    /// Ada-DPO-Quad: the quadratic adaptive loss on `βh`.
-    AdaDpoQuad,
+identity! {
+    /// Which member of the DPO family.
+    pub enum DpoMethod: "DPO loss" {
+        /// DPO (Rafailov et al., 2023); conservative cDPO when `label_smoothing > 0`.
+        Dpo = "dpo",
+        /// Robust DPO (Chowdhury et al., 2024): unbiased under label flips of rate `label_smoothing`.
+        Robust = "robust",
+        /// IPO (Azar et al., 2023).
+        Ipo = "ipo",
+        /// SLiC-HF hinge (Zhao et al., 2023).
+        Slic = "slic",
+        /// Ada-DPO: the linear adaptive loss on `βh`.
+        AdaDpo = "ada-dpo",
+        /// Ada-DPO-Quad: the quadratic adaptive loss on `βh`.
+        AdaDpoQuad = "ada-dpo-quad",
+    }
 }
 
 /// Hyperparameters of a DPO-family loss.

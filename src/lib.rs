@@ -30,7 +30,9 @@
 pub mod cli;
 pub mod dpo;
 pub mod envs;
+pub mod experiments;
 pub mod figures;
+pub mod ident;
 pub mod lang;
 pub mod loss;
 pub mod nn;

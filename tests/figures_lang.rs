@@ -3,10 +3,10 @@
 //! and with no runs each figure is reported missing rather than drawn.
 
 use adapref::dpo::DpoMethod;
+use adapref::experiments::tiny;
 use adapref::figures::{
     LangFrames, Outcome, Outputs, figure3, figure5, figure6, figure8_language, lang_methods_table,
 };
-use adapref::lang::plan::tiny;
 use adapref::lang::train::{run, write_run};
 use burn::prelude::Device;
 

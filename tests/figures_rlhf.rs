@@ -171,7 +171,7 @@ fn main_command_reports_missing_data_and_fails_only_when_strict() {
     assert!(dir.path().join("figures/fig1_loss_shape.png").exists(), "what has data is drawn");
     assert!(!dir.path().join("figures/fig2_learning_curves_seg1.png").exists(), "nothing drawn without data");
     let e = run_figures(&FiguresArgs { strict: true, ..args }).unwrap_err();
-    assert!(e.contains("missing"), "{e}");
+    assert!(e.to_string().contains("missing"), "{e}");
 }
 
 #[test]
@@ -192,7 +192,7 @@ fn trajectory_gif_draws_a_saved_policy_and_rejects_a_mismatched_one() {
 
 #[test]
 fn figure_plans_name_each_run_once_with_valid_configs() {
-    use adapref::rlhf::plan::{Scale, figure_runs};
+    use adapref::experiments::{Scale, figure_runs};
     for scale in [Scale::Quick, Scale::Reduced, Scale::Paper] {
         let runs = figure_runs(scale);
         let mut names: Vec<String> = runs.iter().map(|r| format!("{}/{}", r.set, r.name)).collect();

@@ -5,7 +5,7 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use adapref::dpo::DpoMethod;
-use adapref::lang::plan::{METHODS, tiny};
+use adapref::experiments::{METHODS, tiny};
 use adapref::lang::train::{LangError, LangResult, Progress, device, run, write_run};
 use burn::prelude::Device;
 

@@ -10,6 +10,7 @@ use std::path::Path;
 const FLOORS: &[(&str, u32)] = &[
     ("rng", 0),
     ("store", 0),
+    ("ident", 0),
     ("loss", 1),
     ("stats", 1),
     ("dpo", 2),

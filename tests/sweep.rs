@@ -2,7 +2,7 @@
 //! right settings; a tiny real sweep goes from jobs to a table.
 
 use adapref::envs::EnvName;
-use adapref::rlhf::sweep::{SweepGrid, criteria, prepare, write_table};
+use adapref::experiments::sweep::{SweepGrid, criteria, prepare, write_table};
 use adapref::rlhf::{Method, presets, run, write_run};
 use polars::prelude::*;
 

@@ -3,70 +3,8 @@
 
 use std::path::PathBuf;
 
-use clap::ValueEnum;
-
-use super::run_pool_of;
+use super::CliError;
 use crate::store::file;
-
-/// Options of `adapref dpo-study`.
-#[derive(Debug, Clone, clap::Args)]
-pub struct DpoStudyArgs {
-    /// quick (tiny model, minutes), reduced (the committed runs) or paper (10 seeds).
-    #[arg(long, value_enum, default_value = "reduced")]
-    pub scale: crate::rlhf::plan::Scale,
-    /// Runs folder.
-    #[arg(long, default_value = "data/lang/runs")]
-    pub out: PathBuf,
-    /// Runs at a time.
-    #[arg(long, default_value_t = 2)]
-    pub jobs: usize,
-    /// Print the runs and exit.
-    #[arg(long)]
-    pub plan: bool,
-}
-
-/// Runs `adapref dpo-study`.
-pub fn run_dpo_study(a: &DpoStudyArgs) -> Result<(), String> {
-    dpo_study(a.scale, &a.out, a.jobs, a.plan)
-}
-
-/// The language study's runs at `scale` under `out`, `jobs` at a time (or only listed, `plan`).
-pub(super) fn dpo_study(
-    scale: crate::rlhf::plan::Scale,
-    out: &std::path::Path,
-    jobs: usize,
-    plan: bool,
-) -> Result<(), String> {
-    let runs = crate::lang::plan::study_runs(scale);
-    let mut pending = vec![];
-    for r in &runs {
-        let dir = out.join(&r.name);
-        if plan {
-            println!("{}", dir.display());
-            continue;
-        }
-        if crate::store::is_done(&dir) {
-            continue;
-        }
-        let text = toml::to_string(&r.config).expect("config serialises");
-        crate::store::write_atomic(&dir.join(file::CONFIG), text.as_bytes()).map_err(|e| e.to_string())?;
-        pending.push((r.name.clone(), dir, r.config.seed));
-    }
-    if plan {
-        return Ok(());
-    }
-    eprintln!("language study: {} of {} runs to do under {}", pending.len(), runs.len(), out.display());
-    // Runs of one seed share the SFT reference: train those first, one per seed, so that the
-    // rest load it instead of training it again in parallel.
-    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
-    let mut seeds = std::collections::HashSet::new();
-    let (mut first, mut rest) = (vec![], vec![]);
-    for (name, dir, seed) in pending {
-        if seeds.insert(seed) { first.push((name, dir)) } else { rest.push((name, dir)) }
-    }
-    run_pool_of(&exe, "dpo", first, jobs)?;
-    run_pool_of(&exe, "dpo", rest, jobs)
-}
 
 /// Options of `adapref dpo`.
 #[derive(Debug, Clone, clap::Args)]
@@ -85,8 +23,8 @@ pub struct DpoArgs {
     #[arg(long, default_value = "flex")]
     pub device: String,
     /// Loss (overrides the config).
-    #[arg(long, value_enum)]
-    pub method: Option<DpoMethodArg>,
+    #[arg(long, value_parser = super::ident::<crate::dpo::DpoMethod>())]
+    pub method: Option<crate::dpo::DpoMethod>,
     /// Seed (overrides the config).
     #[arg(long)]
     pub seed: Option<u64>,
@@ -108,74 +46,6 @@ pub struct DpoArgs {
     /// A preference file instead of the synthetic task (JSON lines or parquet).
     #[arg(long)]
     pub data: Option<PathBuf>,
-}
-
-/// The DPO family on the command line.
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum DpoMethodArg {
-    /// DPO.
-    Dpo,
-    /// IPO.
-    Ipo,
-    /// SLiC-HF.
-    Slic,
-    /// Robust DPO.
-    Robust,
-    /// Ada-DPO.
-    AdaDpo,
-    /// Ada-DPO-Quad.
-    AdaDpoQuad,
-}
-
-impl From<DpoMethodArg> for crate::dpo::DpoMethod {
-    fn from(m: DpoMethodArg) -> Self {
-        use crate::dpo::DpoMethod as M;
-        match m {
-            DpoMethodArg::Dpo => M::Dpo,
-            DpoMethodArg::Ipo => M::Ipo,
-            DpoMethodArg::Slic => M::Slic,
-            DpoMethodArg::Robust => M::Robust,
-            DpoMethodArg::AdaDpo => M::AdaDpo,
-            DpoMethodArg::AdaDpoQuad => M::AdaDpoQuad,
-        }
-    }
-}
-
-/// The effective config of `adapref dpo`: the file (or defaults) with the flags applied.
-pub fn dpo_config(a: &DpoArgs) -> Result<crate::lang::train::LangConfig, String> {
-    let mut c = match &a.config {
-        Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
-            toml::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))?
-        }
-        None => crate::lang::train::LangConfig::default(),
-    };
-    if let Some(m) = a.method {
-        c.loss.method = m.into();
-    }
-    if let Some(s) = a.seed {
-        c.seed = s;
-    }
-    if let Some(b) = a.beta {
-        c.loss.beta = b;
-    }
-    if let Some(r) = a.rho0 {
-        c.loss.adaptive.rho0 = r;
-    }
-    if let Some(t) = a.tau_max {
-        c.loss.adaptive.tau_max = t;
-    }
-    if let Some(lr) = a.lr {
-        c.train.lr = lr;
-    }
-    if let Some(e) = a.epochs {
-        c.train.epochs = e;
-    }
-    if let Some(d) = &a.data {
-        c.data.path = Some(d.clone());
-    }
-    c.validate().map_err(|e| e.to_string())?;
-    Ok(c)
 }
 
 /// A one-line progress display for the language study.
@@ -208,18 +78,55 @@ pub fn dpo_progress(p: crate::lang::train::Progress) {
     }
 }
 
+/// The effective config of `adapref dpo`: the file (or defaults) with the flags applied.
+pub fn dpo_config(a: &DpoArgs) -> Result<crate::lang::train::LangConfig, CliError> {
+    let mut c = match &a.config {
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| CliError::Input { path: p.clone(), message: e.to_string() })?;
+            toml::from_str(&text).map_err(|e| CliError::Input { path: p.clone(), message: e.to_string() })?
+        }
+        None => crate::lang::train::LangConfig::default(),
+    };
+    if let Some(m) = a.method {
+        c.loss.method = m;
+    }
+    if let Some(s) = a.seed {
+        c.seed = s;
+    }
+    if let Some(b) = a.beta {
+        c.loss.beta = b;
+    }
+    if let Some(r) = a.rho0 {
+        c.loss.adaptive.rho0 = r;
+    }
+    if let Some(t) = a.tau_max {
+        c.loss.adaptive.tau_max = t;
+    }
+    if let Some(lr) = a.lr {
+        c.train.lr = lr;
+    }
+    if let Some(e) = a.epochs {
+        c.train.epochs = e;
+    }
+    if let Some(d) = &a.data {
+        c.data.path = Some(d.clone());
+    }
+    c.validate()?;
+    Ok(c)
+}
+
 /// Runs `adapref dpo`.
-pub fn run_dpo(a: &DpoArgs) -> Result<(), String> {
+pub fn run_dpo(a: &DpoArgs) -> Result<(), CliError> {
     let config = dpo_config(a)?;
     if a.print_config {
         print!("{}", toml::to_string(&config).expect("config serialises"));
         return Ok(());
     }
-    let device = crate::lang::train::device(&a.device).map_err(|e| e.to_string())?.autodiff();
+    let device = crate::lang::train::device(&a.device)?.autodiff();
     eprintln!("dpo: {:?} → {}", config.loss.method, a.out.display());
-    let result =
-        crate::lang::train::run(&config, Some(&a.out), &device, dpo_progress).map_err(|e| e.to_string())?;
-    for f in crate::lang::train::write_run(&a.out, &config, &result).map_err(|e| e.to_string())? {
+    let result = crate::lang::train::run(&config, Some(&a.out), &device, dpo_progress)?;
+    for f in crate::lang::train::write_run(&a.out, &config, &result)? {
         eprintln!("wrote {}", f.display());
     }
     Ok(())
@@ -246,9 +153,9 @@ pub struct SyntheticPrefsArgs {
 }
 
 /// Runs `adapref synthetic-prefs`.
-pub fn run_synthetic_prefs(a: &SyntheticPrefsArgs) -> Result<(), String> {
+pub fn run_synthetic_prefs(a: &SyntheticPrefsArgs) -> Result<(), CliError> {
     if !(a.beta > 0.0 && a.beta.is_finite()) {
-        return Err(format!("--beta = {} must be a finite number > 0", a.beta));
+        return Err(format!("--beta = {} must be a finite number > 0", a.beta).into());
     }
     let config = crate::lang::synthetic::SyntheticConfig {
         seed: a.seed,
@@ -257,10 +164,9 @@ pub fn run_synthetic_prefs(a: &SyntheticPrefsArgs) -> Result<(), String> {
         beta: a.beta,
     };
     let records = crate::lang::synthetic::generate(&config);
-    crate::lang::data::write_jsonl(&a.out, &records).map_err(|e| e.to_string())?;
+    crate::lang::data::write_jsonl(&a.out, &records)?;
     let cfg = a.out.with_extension(file::CONFIG);
-    crate::store::write_atomic(&cfg, toml::to_string(&config).expect("config serialises").as_bytes())
-        .map_err(|e| e.to_string())?;
+    crate::store::write_atomic(&cfg, toml::to_string(&config).expect("config serialises").as_bytes())?;
     eprintln!(
         "wrote {} pairs to {} and the generator config to {}",
         records.len(),
@@ -281,14 +187,13 @@ pub struct CheckPrefsArgs {
 }
 
 /// Runs `adapref check-prefs`.
-pub fn run_check_prefs(a: &CheckPrefsArgs) -> Result<(), String> {
+pub fn run_check_prefs(a: &CheckPrefsArgs) -> Result<(), CliError> {
     let parquet = a.file.extension().is_some_and(|e| e == "parquet");
     let r = if parquet {
         crate::lang::data::read_parquet_records(&a.file, a.skip_bad)
     } else {
         crate::lang::data::read_jsonl(&a.file, a.skip_bad)
-    }
-    .map_err(|e| e.to_string())?;
+    }?;
     let mut by_conf = [0usize; 5];
     for rec in &r.records {
         by_conf[rec.confidence.map_or(0, usize::from)] += 1;

@@ -1,6 +1,7 @@
 //! `adapref tau`: the τ explorer. Reward differences in, τ, the loss and its gradient out
 //! (eq. 6 and 12), as a table or CSV.
 
+use super::CliError;
 use std::io::{BufRead, Write};
 
 use clap::ValueEnum;
@@ -86,19 +87,20 @@ impl TauArgs {
 }
 
 /// Parses one reward difference, naming the token and where it came from on failure.
-pub fn parse_reward_diff(token: &str, origin: &str) -> Result<f64, String> {
+pub fn parse_reward_diff(token: &str, origin: &str) -> Result<f64, CliError> {
     let t = token.trim();
     match t.parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(v),
-        Ok(v) => Err(format!("{origin}: reward difference '{t}' is {v}; expected a finite number")),
+        Ok(v) => Err(format!("{origin}: reward difference '{t}' is {v}; expected a finite number").into()),
         Err(_) => {
-            Err(format!("{origin}: invalid reward difference '{t}'; expected a number such as 0.5 or -2"))
+            Err(format!("{origin}: invalid reward difference '{t}'; expected a number such as 0.5 or -2")
+                .into())
         }
     }
 }
 
 /// Reads reward differences, one per line; blank lines and lines starting with `#` are skipped.
-pub fn read_reward_diffs(input: impl BufRead) -> Result<Vec<f64>, String> {
+pub fn read_reward_diffs(input: impl BufRead) -> Result<Vec<f64>, CliError> {
     let mut out = Vec::new();
     for (i, line) in input.lines().enumerate() {
         let line = line.map_err(|e| format!("stdin line {}: {e}", i + 1))?;
@@ -142,7 +144,7 @@ fn significant(x: f64) -> String {
 }
 
 /// Runs `adapref tau`, writing to `out`.
-pub fn run_tau(args: &TauArgs, stdin: impl BufRead, out: &mut impl Write) -> Result<(), String> {
+pub fn run_tau(args: &TauArgs, stdin: impl BufRead, out: &mut impl Write) -> Result<(), CliError> {
     let config = args.config();
     let loss = config.build().map_err(|e| format!("invalid configuration: {e}"))?;
     let ds = if args.reward_diffs.is_empty() {
@@ -159,5 +161,5 @@ pub fn run_tau(args: &TauArgs, stdin: impl BufRead, out: &mut impl Write) -> Res
         Format::Csv => format_csv(&rows),
         Format::Table => format_table(&config, &rows),
     };
-    out.write_all(text.as_bytes()).map_err(|e| format!("writing output: {e}"))
+    out.write_all(text.as_bytes()).map_err(CliError::Io)
 }

@@ -1,6 +1,7 @@
 //! The training commands: `adapref ppo` and `adapref rlhf` (with the reward-model overrides
 //! and presets), their checkpointing and progress display.
 
+use super::CliError;
 use std::path::PathBuf;
 
 use crate::store::file;
@@ -10,7 +11,7 @@ use clap::ValueEnum;
 #[derive(Debug, Clone, clap::Args)]
 pub struct PpoArgs {
     /// Task.
-    #[arg(long, value_enum, default_value = "hopper")]
+    #[arg(long, value_parser = super::ident::<crate::envs::EnvName>(), default_value = "hopper")]
     pub env: crate::envs::EnvName,
     /// Training timesteps.
     #[arg(long, default_value_t = 1_000_000)]
@@ -60,14 +61,14 @@ fn eval_mode(args: &CheckpointArgs) -> crate::ppo::EvalMode {
 }
 
 /// Reads the checkpoint of `dir` (it is checked against the run's settings when training starts).
-fn read_checkpoint(dir: &std::path::Path) -> Result<crate::ppo::Checkpoint, String> {
-    let c = crate::ppo::Checkpoint::read(dir).map_err(|e| e.to_string())?;
+fn read_checkpoint(dir: &std::path::Path) -> Result<crate::ppo::Checkpoint, CliError> {
+    let c = crate::ppo::Checkpoint::read(dir)?;
     eprintln!("resuming at {} timesteps", c.timesteps);
     Ok(c)
 }
 
 /// Runs `adapref ppo`.
-pub fn run_ppo(args: &PpoArgs) -> Result<(), String> {
+pub fn run_ppo(args: &PpoArgs) -> Result<(), CliError> {
     if args.steps == 0 {
         return Err("--steps must be > 0".into());
     }
@@ -94,7 +95,7 @@ pub fn run_ppo(args: &PpoArgs) -> Result<(), String> {
         .map_err(|e| format!("{}: {e}", args.out.join(file::CHECKPOINT).display()))?;
     eprintln!();
     writer.finish().map_err(|e| format!("checkpoint failed: {e}"))?;
-    report_written(crate::ppo::write_run(&args.out, &config, &result).map_err(|e| e.to_string())?);
+    report_written(crate::ppo::write_run(&args.out, &config, &result)?);
     Ok(())
 }
 
@@ -132,10 +133,10 @@ pub struct RlhfArgs {
     #[arg(long, value_enum)]
     pub preset: Option<Preset>,
     /// Task.
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = super::ident::<crate::envs::EnvName>())]
     pub env: Option<crate::envs::EnvName>,
     /// Reward-learning loss.
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = super::ident::<crate::rlhf::Method>())]
     pub method: Option<crate::rlhf::Method>,
     /// Training timesteps.
     #[arg(long)]
@@ -198,16 +199,16 @@ pub struct RmOverrides {
     pub record_pairs_every: Option<usize>,
     /// When PPO's rewards are predicted: `lagged` (the authors' loop, the default: by the
     /// model before this rollout's stage) or `fresh` (after training on this rollout).
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = super::ident::<crate::rlhf::Relabel>())]
     pub relabel: Option<crate::rlhf::Relabel>,
     /// The reward model's action input: `sampled` (the authors', unclipped) or `clipped`.
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = super::ident::<crate::rlhf::ActionInput>())]
     pub action_input: Option<crate::rlhf::ActionInput>,
     /// The labels' per-step reward: `buffer` (the authors': + γ·V(s_T) on truncations) or `env`.
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = super::ident::<crate::rlhf::LabelReward>())]
     pub label_reward: Option<crate::rlhf::LabelReward>,
     /// Beyond the paper: transform r̂ before PPO (`standardize`, `shift-live-nonnegative`).
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = super::ident::<crate::rlhf::RewardTransform>())]
     pub transform: Option<crate::rlhf::RewardTransform>,
     /// Beyond the paper: train without early termination (a fixed 1000-step horizon).
     #[arg(long)]
@@ -260,7 +261,7 @@ pub enum Preset {
 }
 
 /// Runs `adapref rlhf`.
-pub fn run_rlhf(args: &RlhfArgs) -> Result<(), String> {
+pub fn run_rlhf(args: &RlhfArgs) -> Result<(), CliError> {
     let mut config = match &args.config {
         Some(p) => {
             let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
@@ -314,6 +315,6 @@ pub fn run_rlhf(args: &RlhfArgs) -> Result<(), String> {
     })?;
     eprintln!();
     writer.finish().map_err(|e| format!("checkpoint failed: {e}"))?;
-    report_written(crate::rlhf::write_run(out, &config, &result).map_err(|e| e.to_string())?);
+    report_written(crate::rlhf::write_run(out, &config, &result)?);
     Ok(())
 }

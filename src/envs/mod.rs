@@ -19,6 +19,7 @@ pub mod robots;
 mod runner;
 mod server;
 
+use crate::ident::identity;
 use serde::{Deserialize, Serialize};
 
 pub use locomotion::{BULLET_DAMPING, Locomotion, Physics, Snapshot};
@@ -33,37 +34,25 @@ pub const MAX_EPISODE_STEPS: usize = 1000;
 /// Bound of every observation entry (PyBullet clips to ±5).
 pub const OBS_CLIP: f64 = 5.0;
 
-/// The three tasks.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "kebab-case")]
-pub enum EnvName {
-    /// PyBullet HalfCheetahBulletEnv: obs 26, act 6, never terminates.
-    HalfCheetah,
-    /// PyBullet AntBulletEnv: obs 28, act 8.
-    Ant,
-    /// PyBullet HopperBulletEnv: obs 15, act 3.
-    Hopper,
+identity! {
+    /// The three tasks.
+    pub enum EnvName: "task" {
+        /// PyBullet HalfCheetahBulletEnv: obs 26, act 6, never terminates.
+        HalfCheetah = "half-cheetah",
+        /// PyBullet AntBulletEnv: obs 28, act 8.
+        Ant = "ant",
+        /// PyBullet HopperBulletEnv: obs 15, act 3.
+        Hopper = "hopper",
+    }
 }
 
 impl EnvName {
-    /// All tasks, in the paper's order.
-    pub const ALL: [EnvName; 3] = [EnvName::HalfCheetah, EnvName::Ant, EnvName::Hopper];
-
     /// The robot definition.
     pub fn robot(self) -> robots::Robot {
         match self {
             EnvName::HalfCheetah => robots::half_cheetah(),
             EnvName::Ant => robots::ant(),
             EnvName::Hopper => robots::hopper(),
-        }
-    }
-
-    /// The kebab-case name used on the command line and in results.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            EnvName::HalfCheetah => "half-cheetah",
-            EnvName::Ant => "ant",
-            EnvName::Hopper => "hopper",
         }
     }
 }

@@ -1,6 +1,7 @@
 //! Running an environment under a fixed policy and summarising what happened
 //! (`adapref env`).
 
+use crate::ident::identity;
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
@@ -8,14 +9,14 @@ use serde::{Deserialize, Serialize};
 use super::{Env, EnvName, RewardTerms, make};
 use crate::rng::Rng;
 
-/// The policy of a check run.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "kebab-case")]
-pub enum CheckPolicy {
-    /// Actions uniform in [-1, 1].
-    Random,
-    /// All-zero actions (no torque).
-    Zero,
+identity! {
+    /// The policy of a check run.
+    pub enum CheckPolicy: "policy" {
+        /// Actions uniform in [-1, 1].
+        Random = "random",
+        /// All-zero actions (no torque).
+        Zero = "zero",
+    }
 }
 
 /// What a run did.

@@ -1,5 +1,5 @@
 //! Figures 3, 5, 6 and 8 (right) and the methods table of the language study, from the run
-//! directories of `adapref dpo` under one folder (see [`crate::lang::plan`]).
+//! directories of `adapref dpo` under one folder (see [`crate::experiments::study_runs`]).
 //!
 //! Frames: [`lang_runs_frame`] (one row per run: its loss and hyperparameters, final held-out
 //! accuracy and win rate against SFT), [`lang_evals_frame`] (every evaluation) and
@@ -15,7 +15,7 @@ use polars::prelude::*;
 
 use super::rlhf::{e, legend, mean_se, mesh, range, with_footer};
 use super::style::{FAMILY, Plot, method_colour, method_label};
-use crate::lang::plan::method_name;
+use crate::dpo::DpoMethod;
 use crate::lang::train::LangConfig;
 use crate::store::col::lang as L;
 use crate::store::file;
@@ -58,7 +58,7 @@ fn tags(run: &LangRunMeta, rows: usize) -> Vec<Column> {
     let c = &run.config;
     vec![
         Column::new("run".into(), vec![run.name(); rows]),
-        Column::new("method".into(), vec![method_name(c.loss.method).to_string(); rows]),
+        Column::new("method".into(), vec![c.loss.method.as_str().to_string(); rows]),
         Column::new("seed".into(), vec![c.seed; rows]),
         Column::new("beta".into(), vec![c.loss.beta; rows]),
         Column::new("rho0".into(), vec![c.loss.adaptive.rho0; rows]),
@@ -150,7 +150,7 @@ pub fn lang_methods_table_frame(runs: &DataFrame) -> PolarsResult<DataFrame> {
         num_columns(runs, &["test_accuracy", "win_rate", "wins", "ties", "losses", "train_tau_mean"])?;
     let (mut name, mut seeds, mut acc, mut acc_se, mut win, mut win_se, mut w, mut t, mut l, mut tau) =
         (vec![], vec![], vec![], vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
-    for method in crate::lang::plan::METHODS.map(method_name) {
+    for method in crate::experiments::METHODS.map(crate::dpo::DpoMethod::as_str) {
         let r: Vec<usize> = rows.iter().copied().filter(|&i| m[i] == method).collect();
         if r.is_empty() {
             continue;
@@ -221,9 +221,11 @@ pub fn lang_criteria_frame(runs: &DataFrame) -> PolarsResult<DataFrame> {
     let (name, seed) = (str_column(runs, "run")?, num_column(runs, "seed")?);
     let (win, acc) = (num_column(runs, "win_rate")?, num_column(runs, "test_accuracy")?);
     let (mut m_c, mut crit_c, mut run_c, mut win_c, mut acc_c) = (vec![], vec![], vec![], vec![], vec![]);
-    for method in ["dpo", "ada-dpo"] {
+    for method in [DpoMethod::Dpo.as_str(), DpoMethod::AdaDpo.as_str()] {
         let r: Vec<usize> = select_run(runs, |m, b, _| {
-            m == method && (method == "dpo" || (b - crate::dpo::DpoConfig::default().beta).abs() < 1e-12)
+            m == method
+                && (method == DpoMethod::Dpo.as_str()
+                    || (b - crate::dpo::DpoConfig::default().beta).abs() < 1e-12)
         })?
         .into_iter()
         .filter(|&i| seed[i] == 0.0)
@@ -314,7 +316,7 @@ impl Plot for CriteriaPlot<'_> {
                 .axis_desc_style((FAMILY, 14))
                 .draw()
                 .map_err(e)?;
-            for (k, method) in ["dpo", "ada-dpo"].iter().enumerate() {
+            for (k, method) in [DpoMethod::Dpo.as_str(), DpoMethod::AdaDpo.as_str()].iter().enumerate() {
                 let Some(i) = (0..f.height()).find(|&i| m[i] == *method && c[i] == *criterion) else {
                     continue;
                 };
@@ -448,11 +450,12 @@ impl Rho0WinPlot<'_> {
             num_column(self.runs, "test_accuracy")?,
             num_column(self.runs, "rho0")?,
         );
-        let ada = select_run(self.runs, |m, b, _| m == "ada-dpo" && (b - beta).abs() < 1e-12)?;
+        let ada =
+            select_run(self.runs, |m, b, _| m == DpoMethod::AdaDpo.as_str() && (b - beta).abs() < 1e-12)?;
         let mut pts: Vec<(f64, f64, f64)> =
             ada.into_iter().filter(|&i| seed[i] == 0.0).map(|i| (r[i], w[i], a[i])).collect();
         pts.sort_by(|x, y| x.0.total_cmp(&y.0));
-        let dpo = select_run(self.runs, |m, b, _| m == "dpo" && (b - beta).abs() < 1e-12)?
+        let dpo = select_run(self.runs, |m, b, _| m == DpoMethod::Dpo.as_str() && (b - beta).abs() < 1e-12)?
             .into_iter()
             .find(|&i| seed[i] == 0.0)
             .map(|i| (w[i], a[i]));
@@ -483,7 +486,7 @@ impl Plot for Rho0WinPlot<'_> {
                 .build_cartesian_2d(x0..x1, y0..y1)
                 .map_err(e)?;
             mesh(&mut chart, "ρ0", label)?;
-            let c = method_colour("ada-dpo");
+            let c = method_colour(DpoMethod::AdaDpo.as_str());
             chart
                 .draw_series(LineSeries::new(pts.iter().map(|q| (q.0, val(q))), c.stroke_width(2)))
                 .map_err(e)?
@@ -491,7 +494,7 @@ impl Plot for Rho0WinPlot<'_> {
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 22, y)], c.stroke_width(2)));
             chart.draw_series(pts.iter().map(|q| Circle::new((q.0, val(q)), 5, c.filled()))).map_err(e)?;
             if let Some(b) = base {
-                let d = method_colour("dpo");
+                let d = method_colour(DpoMethod::Dpo.as_str());
                 chart
                     .draw_series(DashedLineSeries::new([(x0, b), (x1, b)], 6, 4, d.stroke_width(2)))
                     .map_err(e)?

@@ -32,6 +32,9 @@ pub use style::{
 };
 pub use trajectory::{Inline, inline_svg, trajectory_gif};
 
+use crate::dpo::DpoMethod;
+use crate::experiments::ExperimentSet;
+use crate::rlhf::Method;
 use crate::store::file;
 use crate::store::{StoreError, write_derived};
 
@@ -233,19 +236,19 @@ fn missing_runs(set: &str, what: &str) -> String {
 
 /// Figure 2 for one set (`seg1`: the main tables' segment length 1; `seg25`: Appendix D).
 pub fn figure2(out: &Outputs, f: &RlhfFrames, set: &str) -> Result<Outcome, FigureError> {
-    let name = if set == "seg25" {
+    let name = if set == ExperimentSet::Seg25.as_str() {
         "Figure 2 (segment length 25): learning curves and percentile plots"
     } else {
         "Figure 2: learning curves and percentile plots, Pref vs Ada-Pref"
     };
-    if !has_all(&f.curves, set, "", &["pref", "ada-pref"]) {
+    if !has_all(&f.curves, set, "", &[Method::Pref.as_str(), Method::AdaPref.as_str()]) {
         return Ok(Outcome::Missing { name, needs: missing_runs(set, "pref and ada-pref") });
     }
     let title = format!("Pref vs Ada-Pref, online RLHF ({set})");
     let plot = LearningCurvesPlot {
         curves: &f.curves,
         set,
-        methods: &["pref", "ada-pref"],
+        methods: &[Method::Pref.as_str(), Method::AdaPref.as_str()],
         envs: &[],
         title: &title,
     };
@@ -264,7 +267,7 @@ pub fn figure4(out: &Outputs, f: &RlhfFrames, env: &str) -> Result<Outcome, Figu
         out,
         f,
         env,
-        "ada-pref",
+        Method::AdaPref.as_str(),
         "Figure 4: τ analysis (histogram, strength vs τ, strength vs gap)",
         "fig4_tau_analysis",
     )
@@ -278,19 +281,28 @@ fn tau_figure(
     name: &'static str,
     stem: &str,
 ) -> Result<Outcome, FigureError> {
-    if !has_all(&f.pairs, "seg1", env, &["pref", adaptive]) {
+    if !has_all(&f.pairs, ExperimentSet::Seg1.as_str(), env, &[Method::Pref.as_str(), adaptive]) {
         return Ok(Outcome::Missing {
             name,
-            needs: missing_runs("seg1", &format!("pref and {adaptive} on {env}, with pairs.parquet")),
+            needs: missing_runs(
+                ExperimentSet::Seg1.as_str(),
+                &format!("pref and {adaptive} on {env}, with pairs.parquet"),
+            ),
         });
     }
     let title = format!(
         "{env}: learned τ and preference strength, {} vs {}",
-        method_label("pref"),
+        method_label(Method::Pref.as_str()),
         method_label(adaptive)
     );
-    let plot =
-        TauAnalysisPlot { pairs: &f.pairs, set: "seg1", env, adaptive, baseline: "pref", title: &title };
+    let plot = TauAnalysisPlot {
+        pairs: &f.pairs,
+        set: ExperimentSet::Seg1.as_str(),
+        env,
+        adaptive,
+        baseline: Method::Pref.as_str(),
+        title: &title,
+    };
     let files = render_png_svg(&out.figure_dir.join(format!("{stem}_{env}")), (1260, 440), &plot)?;
     Ok(Outcome::Wrote(FigureReport { name, files }))
 }
@@ -298,13 +310,18 @@ fn tau_figure(
 /// Figure 7: the quadratic variant on Ant, learning curves and τ analysis.
 pub fn figure7(out: &Outputs, f: &RlhfFrames, env: &str) -> Result<Vec<Outcome>, FigureError> {
     let name = "Figure 7 (left): Ada-Pref-Quad learning curve and percentile plot";
-    let curves = if has_all(&f.curves, "seg1", env, &["pref", "ada-pref-quad"]) {
+    let curves = if has_all(
+        &f.curves,
+        ExperimentSet::Seg1.as_str(),
+        env,
+        &[Method::Pref.as_str(), Method::AdaPrefQuad.as_str()],
+    ) {
         let title = format!("{env}: Pref vs Ada-Pref-Quad");
         let envs = [env];
         let plot = LearningCurvesPlot {
             curves: &f.curves,
-            set: "seg1",
-            methods: &["pref", "ada-pref-quad"],
+            set: ExperimentSet::Seg1.as_str(),
+            methods: &[Method::Pref.as_str(), Method::AdaPrefQuad.as_str()],
             envs: &envs,
             title: &title,
         };
@@ -312,13 +329,16 @@ pub fn figure7(out: &Outputs, f: &RlhfFrames, env: &str) -> Result<Vec<Outcome>,
             render_png_svg(&out.figure_dir.join(format!("fig7_quadratic_curves_{env}")), (620, 700), &plot)?;
         Outcome::Wrote(FigureReport { name, files })
     } else {
-        Outcome::Missing { name, needs: missing_runs("seg1", &format!("pref and ada-pref-quad on {env}")) }
+        Outcome::Missing {
+            name,
+            needs: missing_runs(ExperimentSet::Seg1.as_str(), &format!("pref and ada-pref-quad on {env}")),
+        }
     };
     let tau = tau_figure(
         out,
         f,
         env,
-        "ada-pref-quad",
+        Method::AdaPrefQuad.as_str(),
         "Figure 7 (right): Ada-Pref-Quad τ analysis",
         "fig7_quadratic_tau",
     )?;
@@ -330,7 +350,7 @@ pub fn figure8(out: &Outputs, f: &RlhfFrames, env: &str) -> Result<Outcome, Figu
     let name = "Figure 8 (left): sensitivity to ρ0";
     let plot = SensitivityPlot {
         curves: &f.curves,
-        sets: &["seg1", "rho0"],
+        sets: &[ExperimentSet::Seg1.as_str(), ExperimentSet::Rho0.as_str()],
         env,
         title: "Ada-Pref: sensitivity to ρ0",
     };
@@ -338,7 +358,10 @@ pub fn figure8(out: &Outputs, f: &RlhfFrames, env: &str) -> Result<Outcome, Figu
     if ada.len() < 2 {
         return Ok(Outcome::Missing {
             name,
-            needs: missing_runs("rho0", &format!("ada-pref on {env} at two or more ρ0")),
+            needs: missing_runs(
+                ExperimentSet::Rho0.as_str(),
+                &format!("ada-pref on {env} at two or more ρ0"),
+            ),
         });
     }
     let files =
@@ -359,7 +382,11 @@ pub fn runs_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, Figure
             "Online RLHF runs in `data/rlhf/{set}/` (the paper's Table 5 hyperparameters{}). {} Loop: `authors` \
              (lagged relabelling, sampled action input, buffer labels: the paper's), `port` (fresh, clipped, env: \
              this port's original loop). Test accuracy: mean over all stages.\n\n{}",
-            if set == "seg25" { ", chosen for segment length 1, with segments of 25 steps" } else { "" },
+            if set == ExperimentSet::Seg25.as_str() {
+                ", chosen for segment length 1, with segments of 25 steps"
+            } else {
+                ""
+            },
             crate::stats::CAPTION,
             rlhf::runs_table_markdown(&frame)?
         );
@@ -389,7 +416,7 @@ pub fn sweep_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     }
     let mut v = vec![];
     for dir in dirs {
-        let md = crate::rlhf::sweep::write_table(&dir, 1.0 / 3.0)?;
+        let md = crate::experiments::sweep::write_table(&dir, 1.0 / 3.0)?;
         let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
         // Its frame is the sweep's own `table.parquet`, written by `sweep::write_table` above.
         let path = out.figure_dir.join(format!("table1_2_{name}.md"));
@@ -490,7 +517,7 @@ fn has_method(runs: &DataFrame, method: &str) -> bool {
 /// Figure 3: DPO and Ada-DPO under the two selection criteria (also as a table).
 pub fn figure3(out: &Outputs, l: &LangFrames) -> Result<Outcome, FigureError> {
     let name = "Figure 3: DPO vs Ada-DPO, win rate and accuracy under both criteria";
-    if !(has_method(&l.runs, "dpo") && has_method(&l.runs, "ada-dpo")) {
+    if !(has_method(&l.runs, DpoMethod::Dpo.as_str()) && has_method(&l.runs, DpoMethod::AdaDpo.as_str())) {
         return Ok(lang_missing(name, "DPO and Ada-DPO runs"));
     }
     let mut frame = lang::lang_criteria_frame(&l.runs)?;
@@ -520,12 +547,12 @@ pub fn figure3(out: &Outputs, l: &LangFrames) -> Result<Outcome, FigureError> {
 /// Figure 5: Ada-DPO's τ histogram and mean τ per confidence level.
 pub fn figure5(out: &Outputs, l: &LangFrames) -> Result<Outcome, FigureError> {
     let name = "Figure 5: summarization τ histogram and confidence vs τ";
-    if !has_method(&l.runs, "ada-dpo") {
+    if !has_method(&l.runs, DpoMethod::AdaDpo.as_str()) {
         return Ok(lang_missing(name, "Ada-DPO runs"));
     }
     let plot = ConfidencePlot {
         pairs: &l.pairs,
-        method: "ada-dpo",
+        method: DpoMethod::AdaDpo.as_str(),
         title: "Ada-DPO: τ and the labellers' confidence",
     };
     let files = render_png_svg(&out.figure_dir.join("fig5_tau_confidence_language"), (980, 440), &plot)?;
@@ -551,7 +578,8 @@ pub fn figure6(out: &Outputs, l: &LangFrames) -> Result<Outcome, FigureError> {
 pub fn figure8_language(out: &Outputs, l: &LangFrames) -> Result<Outcome, FigureError> {
     let name = "Figure 8 (right): summarization win rate against ρ0";
     let plot = Rho0WinPlot { runs: &l.runs, title: "Ada-DPO: sensitivity to ρ0 (language)" };
-    let (pts, _) = if has_method(&l.runs, "ada-dpo") { plot.points()? } else { (vec![], None) };
+    let (pts, _) =
+        if has_method(&l.runs, DpoMethod::AdaDpo.as_str()) { plot.points()? } else { (vec![], None) };
     if pts.len() < 2 {
         return Ok(lang_missing(name, "seed-0 Ada-DPO runs at two or more ρ0"));
     }
@@ -597,8 +625,8 @@ pub fn regenerate(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
             files: frame_files,
         }));
     }
-    v.push(figure2(out, &f, "seg1")?);
-    v.push(figure2(out, &f, "seg25")?);
+    v.push(figure2(out, &f, ExperimentSet::Seg1.as_str())?);
+    v.push(figure2(out, &f, ExperimentSet::Seg25.as_str())?);
     let mut lang_files = vec![];
     let l = LangFrames::load(out, &mut lang_files)?;
     if !lang_files.is_empty() {

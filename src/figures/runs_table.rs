@@ -7,6 +7,7 @@ use polars::prelude::*;
 
 use super::rlhf::{distinct, env_order, mean_se, select, summarise_curves};
 use super::style::method_label;
+use crate::rlhf::Method;
 use crate::store::{num_column, num_columns, str_column};
 
 /// Per set, task, method, ρ0 and loop ([`super::rlhf::loop_label`]): both kinds of statistics
@@ -27,8 +28,8 @@ pub fn runs_table_frame(curves: &DataFrame, stages: &DataFrame, set: &str) -> Po
                 d.filter(&mask)
             };
             let (cl, sl) = (by_loop(curves)?, by_loop(stages)?);
-            let pref = summarise_curves(&cl, set, &env, "pref")?;
-            for m in ["pref", "ada-pref", "ada-pref-quad"] {
+            let pref = summarise_curves(&cl, set, &env, Method::Pref.as_str())?;
+            for m in [Method::Pref.as_str(), Method::AdaPref.as_str(), Method::AdaPrefQuad.as_str()] {
                 let dm = select(&cl, set, &env, m)?;
                 let mut rhos = if dm.height() > 0 { num_column(&dm, "rho0")? } else { vec![] };
                 rhos.sort_by(f64::total_cmp);
@@ -41,7 +42,7 @@ pub fn runs_table_frame(curves: &DataFrame, stages: &DataFrame, set: &str) -> Po
                     };
                     let Some(s) = summarise_curves(&by_rho(&cl)?, set, &env, m)? else { continue };
                     let st = by_rho(&sl)?;
-                    let ada = m != "pref";
+                    let ada = m != Method::Pref.as_str();
                     let base: Option<Vec<&[(f64, f64)]>> =
                         pref.as_ref().filter(|_| ada).map(|p| p.curves.iter().map(Vec::as_slice).collect());
                     let own: Vec<&[(f64, f64)]> = s.curves.iter().map(Vec::as_slice).collect();
@@ -118,9 +119,9 @@ impl TableColumns {
             v.map_or(nan, |v| v.welch.t),
             v.map_or(nan, |v| v.welch.p),
             mean_se(&acc).0,
-            if method != "pref" { at_last("tau_mean")? } else { nan },
+            if method != Method::Pref.as_str() { at_last("tau_mean")? } else { nan },
             // The quadratic form has no τmax (τ ≥ τ0 only).
-            if method == "ada-pref" { at_last("tau_at_max")? } else { nan },
+            if method == Method::AdaPref.as_str() { at_last("tau_at_max")? } else { nan },
         ];
         for (name, x) in RUNS_NUMERIC.iter().zip(values) {
             self.num.entry(name).or_default().push(x);

@@ -9,6 +9,7 @@ use polars::prelude::*;
 
 use super::rlhf::{FINAL_EVALS, e, legend, mean_se, mesh, range, select, summarise_curves, with_footer};
 use super::style::{FAMILY, Plot, method_colour};
+use crate::rlhf::Method;
 use crate::store::num_column;
 
 /// Figure 8's points: per ρ0 `(ρ0, mean final return, s.e., seeds)` of the adaptive method,
@@ -40,7 +41,7 @@ impl SensitivityPlot<'_> {
             budget = num_column(&d, "budget")?.into_iter().fold(budget, f64::max);
         }
         for set in self.sets {
-            for m in ["pref", "ada-pref"] {
+            for m in [Method::Pref.as_str(), Method::AdaPref.as_str()] {
                 let d = select(self.curves, set, self.env, m)?;
                 if d.height() == 0 {
                     continue;
@@ -55,7 +56,10 @@ impl SensitivityPlot<'_> {
                     let mask = d.column("rho0")?.f64()?.equal(r);
                     let dr = d.filter(&mask)?;
                     if let Some(s) = summarise_curves(&dr, set, self.env, m)? {
-                        let key = (m.to_string(), if m == "pref" { 0 } else { (r * 1e6).round() as u64 });
+                        let key = (
+                            m.to_string(),
+                            if m == Method::Pref.as_str() { 0 } else { (r * 1e6).round() as u64 },
+                        );
                         finals.entry(key).or_default().extend(s.finals);
                     }
                 }
@@ -65,7 +69,7 @@ impl SensitivityPlot<'_> {
         let mut pref = None;
         for ((m, r), v) in finals {
             let (mean, se) = mean_se(&v);
-            if m == "pref" {
+            if m == Method::Pref.as_str() {
                 pref = Some((mean, se, v.len()));
             } else {
                 ada.push((r as f64 / 1e6, mean, se, v.len()));
@@ -99,7 +103,7 @@ impl Plot for SensitivityPlot<'_> {
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(e)?;
         mesh(&mut chart, "ρ0", "final return")?;
-        let c = method_colour("ada-pref");
+        let c = method_colour(Method::AdaPref.as_str());
         chart
             .draw_series(
                 ada.iter().map(|p| PathElement::new([(p.0, p.1 - p.2), (p.0, p.1 + p.2)], c.stroke_width(2))),
@@ -112,7 +116,7 @@ impl Plot for SensitivityPlot<'_> {
             .label("Ada-Pref")
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 22, y)], c.stroke_width(2)));
         if let Some((m, _, _)) = pref {
-            let b = method_colour("pref");
+            let b = method_colour(Method::Pref.as_str());
             chart
                 .draw_series(LineSeries::new([(x0, m), (x1, m)], b.stroke_width(2)))
                 .map_err(e)?

@@ -7,6 +7,8 @@ use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
+use crate::dpo::DpoMethod;
+use crate::rlhf::Method;
 use crate::store::{StoreError, with_atomic_path, write_atomic};
 
 /// DejaVu Sans, shipped in the crate so text renders with no system font libraries.
@@ -61,29 +63,67 @@ pub fn render_png_svg(stem: &Path, size: (u32, u32), plot: &impl Plot) -> Result
 /// Colour of the quadratic variant (Ada-Pref-Quad, Ada-DPO-Quad) in every figure.
 pub const QUADRATIC: RGBColor = RGBColor(0x2c, 0xa0, 0x2c);
 
-/// The colour of a method by its kebab-case name: baselines blue, the adaptive loss red, its
-/// quadratic variant green, anything else grey.
-pub fn method_colour(method: &str) -> RGBColor {
-    match method {
-        "pref" | "dpo" | "cross-entropy" => BASELINE,
-        "ada-pref" | "ada-dpo" => ADAPTIVE,
-        "ada-pref-quad" | "ada-dpo-quad" => QUADRATIC,
-        _ => RGBColor(0x7f, 0x7f, 0x7f),
+/// A compared method, by its name in the frames: a reward-learning loss or a DPO-family loss.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AnyMethod {
+    /// Robotic control's reward-learning loss.
+    Reward(Method),
+    /// The language study's loss.
+    Dpo(DpoMethod),
+}
+
+impl AnyMethod {
+    /// The method named `name` ([`Method::as_str`] or [`DpoMethod::as_str`]), if any.
+    pub fn parse(name: &str) -> Option<Self> {
+        name.parse().map(AnyMethod::Reward).or_else(|_| name.parse().map(AnyMethod::Dpo)).ok()
+    }
+
+    /// The paper's name of the method.
+    pub fn label(self) -> &'static str {
+        match self {
+            AnyMethod::Reward(Method::Pref) => "Pref",
+            AnyMethod::Reward(Method::AdaPref) => "Ada-Pref",
+            AnyMethod::Reward(Method::AdaPrefQuad) => "Ada-Pref-Quad",
+            AnyMethod::Dpo(DpoMethod::Dpo) => "DPO",
+            AnyMethod::Dpo(DpoMethod::Robust) => "Robust DPO",
+            AnyMethod::Dpo(DpoMethod::Ipo) => "IPO",
+            AnyMethod::Dpo(DpoMethod::Slic) => "SLiC-HF",
+            AnyMethod::Dpo(DpoMethod::AdaDpo) => "Ada-DPO",
+            AnyMethod::Dpo(DpoMethod::AdaDpoQuad) => "Ada-DPO-Quad",
+        }
+    }
+
+    /// Its colour: baselines blue, the adaptive loss red, its quadratic variant green, the
+    /// other DPO-family losses grey.
+    pub fn colour(self) -> RGBColor {
+        match self {
+            AnyMethod::Reward(Method::Pref) | AnyMethod::Dpo(DpoMethod::Dpo) => BASELINE,
+            AnyMethod::Reward(Method::AdaPref) | AnyMethod::Dpo(DpoMethod::AdaDpo) => ADAPTIVE,
+            AnyMethod::Reward(Method::AdaPrefQuad) | AnyMethod::Dpo(DpoMethod::AdaDpoQuad) => QUADRATIC,
+            AnyMethod::Dpo(DpoMethod::Robust | DpoMethod::Ipo | DpoMethod::Slic) => OTHER,
+        }
     }
 }
 
-/// The paper's name of a method given by its kebab-case name.
+/// Colour of anything that is not one of the compared methods.
+pub const OTHER: RGBColor = RGBColor(0x7f, 0x7f, 0x7f);
+
+/// The colour of a method by its name in the frames ([`AnyMethod::colour`]); Figure 1's
+/// `cross-entropy` curve is the baseline's; anything else grey.
+pub fn method_colour(method: &str) -> RGBColor {
+    match AnyMethod::parse(method) {
+        Some(m) => m.colour(),
+        None if method == "cross-entropy" => BASELINE,
+        None => OTHER,
+    }
+}
+
+/// The paper's name of a method given by its name in the frames ([`AnyMethod::label`]);
+/// anything else as it is.
 pub fn method_label(method: &str) -> &str {
-    match method {
-        "pref" => "Pref",
-        "ada-pref" => "Ada-Pref",
-        "ada-pref-quad" => "Ada-Pref-Quad",
-        "dpo" => "DPO",
-        "ada-dpo" => "Ada-DPO",
-        "ada-dpo-quad" => "Ada-DPO-Quad",
-        "ipo" => "IPO",
-        "slic" => "SLiC-HF",
-        other => other,
+    match AnyMethod::parse(method) {
+        Some(m) => m.label(),
+        None => method,
     }
 }
 

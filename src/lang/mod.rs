@@ -3,13 +3,12 @@
 //! and true preference probability ([`synthetic`]), byte-level encoding with the response-only
 //! loss mask ([`tokenize`]), a small causal transformer in burn ([`model`]), the study's
 //! settings ([`config`]), SFT and the DPO-family training with held-out accuracy and per-pair τ
-//! ([`train`]), sampling and the gold reward's judgement of responses ([`sample`]),
-//! and the runs behind the figures ([`plan`]).
+//! ([`train`]), and sampling and the gold reward's judgement of responses ([`sample`]). The
+//! study's runs are planned a floor above, in [`crate::experiments`].
 
 pub mod config;
 pub mod data;
 pub mod model;
-pub mod plan;
 pub mod sample;
 pub mod synthetic;
 pub mod tokenize;

@@ -4,14 +4,12 @@
 //!
 //! [`teacher`] labels pairs (perfect, or noisy as in B-Pref); [`RewardModel`] learns from them
 //! and reports [`StageMetrics`]; [`LearnedReward`] plugs it into [`crate::ppo::train`]; [`run`]
-//! and [`write_run`] make a run directory; [`presets`], [`sweep`] and its tables reproduce the
-//! paper's protocol.
+//! and [`write_run`] make a run directory; [`presets`] hold the paper's settings. Sweeps and
+//! the figures' runs are planned a floor above, in [`crate::experiments`].
 
-pub mod plan;
 pub mod presets;
 pub mod protocol;
 mod reward_model;
-pub mod sweep;
 pub mod teacher;
 
 use std::path::{Path, PathBuf};

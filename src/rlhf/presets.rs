@@ -2,21 +2,21 @@
 //! (Tables 5 and 6, segment length 1; 3M timesteps, τ0 0.1, Newton K = 3), and `quick`, a
 //! budget small enough for CI and a first look.
 
-use serde::{Deserialize, Serialize};
+use crate::ident::identity;
 
 use super::{Method, RewardModelConfig, RlhfConfig};
 use crate::envs::EnvName;
 use crate::loss::{AdaptiveConfig, TauSolver};
 use crate::ppo::PpoConfig;
 
-/// Which of the paper's two tuning criteria chose the hyperparameters.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "kebab-case")]
-pub enum Criterion {
-    /// Table 5: the run with the best return.
-    BestReturn,
-    /// Table 6: the run with the best reward-model accuracy.
-    BestAccuracy,
+identity! {
+    /// Which of the paper's two tuning criteria chose the hyperparameters.
+    pub enum Criterion: "criterion" {
+        /// Table 5: the run with the best return.
+        BestReturn = "best-return",
+        /// Table 6: the run with the best reward-model accuracy.
+        BestAccuracy = "best-accuracy",
+    }
 }
 
 /// `(epochs, lr, τmax, ρ0)` of Tables 5–6 (`τmax`, `ρ0` unused by Pref).

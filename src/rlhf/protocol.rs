@@ -9,56 +9,61 @@
 //! rollout's train half, labelled by the buffer's rewards, which carry `γ·V(s_T)` on time-limit
 //! truncations ([`LabelReward::Buffer`]).
 
+use crate::ident::identity;
 use serde::{Deserialize, Serialize};
 
-/// When the rollout's rewards are predicted, relative to this rollout's reward-model stage.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "kebab-case")]
-pub enum Relabel {
-    /// The authors' order: by the model as it stood before this rollout (trained on earlier
-    /// rollouts only), as at collection time; the model then trains on this rollout.
-    #[default]
-    Lagged,
-    /// Train on this rollout first, then predict its rewards with the fresh model (PPO sees
-    /// rewards fitted to half of the transitions it learns from).
-    Fresh,
+identity! {
+    /// When the rollout's rewards are predicted, relative to this rollout's reward-model stage.
+    #[derive(Default)]
+    pub enum Relabel: "relabel order" {
+        /// The authors' order: by the model as it stood before this rollout (trained on earlier
+        /// rollouts only), as at collection time; the model then trains on this rollout.
+        #[default]
+        Lagged = "lagged",
+        /// Train on this rollout first, then predict its rewards with the fresh model (PPO sees
+        /// rewards fitted to half of the transitions it learns from).
+        Fresh = "fresh",
+    }
 }
 
-/// Which action the reward model reads beside the observation.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "kebab-case")]
-pub enum ActionInput {
-    /// The authors': the Gaussian sample, unclipped (`rm_input = cat(obs, actions)`).
-    #[default]
-    Sampled,
-    /// The action the env received, clipped to [-1, 1].
-    Clipped,
+identity! {
+    /// Which action the reward model reads beside the observation.
+    #[derive(Default)]
+    pub enum ActionInput: "action input" {
+        /// The authors': the Gaussian sample, unclipped (`rm_input = cat(obs, actions)`).
+        #[default]
+        Sampled = "sampled",
+        /// The action the env received, clipped to [-1, 1].
+        Clipped = "clipped",
+    }
 }
 
-/// Which per-step reward the teacher's labels (and the test accuracy) are computed from.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "kebab-case")]
-pub enum LabelReward {
-    /// The authors': the rollout buffer's reward, `r_t + γ·V(s_T)` on a time-limit truncation.
-    #[default]
-    Buffer,
-    /// The env's reward `r_t`.
-    Env,
+identity! {
+    /// Which per-step reward the teacher's labels (and the test accuracy) are computed from.
+    #[derive(Default)]
+    pub enum LabelReward: "label reward" {
+        /// The authors': the rollout buffer's reward, `r_t + γ·V(s_T)` on a time-limit truncation.
+        #[default]
+        Buffer = "buffer",
+        /// The env's reward `r_t`.
+        Env = "env",
+    }
 }
 
-/// A transform of the predicted rewards before PPO sees them. Beyond the paper (its default is
-/// [`RewardTransform::None`]): remedies for a learned reward's free additive constant.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "kebab-case")]
-pub enum RewardTransform {
-    /// The model's predictions as they are (the paper).
-    #[default]
-    None,
-    /// `(r̂ − mean) / std` over the rollout's steps (std floored at 1e-8).
-    Standardize,
-    /// `r̂ − min(0, min over live steps of r̂)`: every live step's reward becomes ≥ 0, so dying
-    /// early never pays.
-    ShiftLiveNonnegative,
+identity! {
+    /// A transform of the predicted rewards before PPO sees them. Beyond the paper (its default is
+    /// [`RewardTransform::None`]): remedies for a learned reward's free additive constant.
+    #[derive(Default)]
+    pub enum RewardTransform: "reward transform" {
+        /// The model's predictions as they are (the paper).
+        #[default]
+        None = "none",
+        /// `(r̂ − mean) / std` over the rollout's steps (std floored at 1e-8).
+        Standardize = "standardize",
+        /// `r̂ − min(0, min over live steps of r̂)`: every live step's reward becomes ≥ 0, so dying
+        /// early never pays.
+        ShiftLiveNonnegative = "shift-live-nonnegative",
+    }
 }
 
 impl RewardTransform {

@@ -2,6 +2,7 @@
 //! two hidden layers of 64 with ReLU, Adam, trained once per PPO rollout on preferences over
 //! segments with the Bradley–Terry or the adaptive loss (τ detached, solved per pair).
 
+use crate::ident::identity;
 use ndarray::{Array2, ArrayView2, Axis};
 use serde::{Deserialize, Serialize};
 
@@ -15,16 +16,16 @@ use crate::nn::{Activation, Adam, Cache, Mlp};
 use crate::ppo::{RewardSource, Rollout};
 use crate::rng::Rng;
 
-/// The reward-learning loss.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "kebab-case")]
-pub enum Method {
-    /// Bradley–Terry cross-entropy (eq. 2).
-    Pref,
-    /// The adaptive loss, linear regulariser (eq. 6).
-    AdaPref,
-    /// The adaptive loss, quadratic regulariser (eq. 12).
-    AdaPrefQuad,
+identity! {
+    /// The reward-learning loss.
+    pub enum Method: "method" {
+        /// Bradley–Terry cross-entropy (eq. 2).
+        Pref = "pref",
+        /// The adaptive loss, linear regulariser (eq. 6).
+        AdaPref = "ada-pref",
+        /// The adaptive loss, quadratic regulariser (eq. 12).
+        AdaPrefQuad = "ada-pref-quad",
+    }
 }
 
 /// Reward-model hyperparameters (Tables 5–6 tune `epochs`, `lr`, `tau_max`, `rho0`).

@@ -2,7 +2,7 @@
 //! the paper's two tuning criteria over their results (Section 5.1, Tables 1–2).
 //!
 //! A sweep directory holds `jobs/<id>/config.toml` for every job; a job is done when its run
-//! directory has `evals.parquet` and `stages.parquet`, and a rerun skips it. Jobs are plain
+//! directory has its completion marker ([`crate::store::is_done`]), and a rerun skips it. Runs are plain
 //! `adapref rlhf --config … --out …` commands, so they can run on a local pool or anywhere.
 
 use std::path::{Path, PathBuf};
@@ -10,7 +10,8 @@ use std::path::{Path, PathBuf};
 use polars::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::{Method, RlhfConfig};
+use super::jobs::{Job, JobKind};
+use crate::rlhf::{Method, RlhfConfig};
 use crate::store::{StoreError, f64_column, read_parquet, write_atomic, write_derived};
 use crate::store::{col, file};
 
@@ -33,9 +34,9 @@ pub struct SweepGrid {
     pub seeds: Vec<u64>,
 }
 
-/// One job: its id (the run directory's name), hyperparameter label and config.
+/// One run of the grid: its id (the run directory's name), hyperparameter label and config.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Job {
+pub struct SweepRun {
     /// `<method>-e<epochs>-lr<lr>[-tm<τmax>-r<ρ0>]-s<seed>`.
     pub id: String,
     /// The same without the seed: the group whose seeds are averaged.
@@ -46,7 +47,7 @@ pub struct Job {
 
 impl SweepGrid {
     /// Every job of the grid (Pref ignores τmax and ρ0, so it is not repeated over them).
-    pub fn jobs(&self) -> Vec<Job> {
+    pub fn jobs(&self) -> Vec<SweepRun> {
         let mut out = vec![];
         for &method in &self.methods {
             let ada = method != Method::Pref;
@@ -76,7 +77,7 @@ impl SweepGrid {
                                     rm.adaptive.tau_max = tm;
                                     rm.adaptive.rho0 = r;
                                 }
-                                out.push(Job {
+                                out.push(SweepRun {
                                     id: format!("{setting}-s{seed}"),
                                     setting: setting.clone(),
                                     config,
@@ -93,7 +94,7 @@ impl SweepGrid {
 
 /// Writes every job's `config.toml` under `<dir>/jobs/<id>/` (existing ones are kept) and
 /// returns `(job, run dir, done)`.
-pub fn prepare(dir: &Path, grid: &SweepGrid) -> Result<Vec<(Job, PathBuf, bool)>, StoreError> {
+pub fn prepare(dir: &Path, grid: &SweepGrid) -> Result<Vec<(SweepRun, PathBuf, bool)>, StoreError> {
     write_atomic(
         &dir.join(file::GRID),
         serde_json::to_string_pretty(grid).expect("grid serialises").as_bytes(),
@@ -109,6 +110,21 @@ pub fn prepare(dir: &Path, grid: &SweepGrid) -> Result<Vec<(Job, PathBuf, bool)>
         out.push((job, run, done));
     }
     Ok(out)
+}
+
+/// [`prepare`], keeping the unfinished runs as [`Job`]s of the pool; and the grid's size.
+///
+/// # Errors
+/// A failed write.
+pub fn pending_jobs(dir: &Path, grid: &SweepGrid) -> Result<(Vec<Job>, usize), StoreError> {
+    let all = prepare(dir, grid)?;
+    let total = all.len();
+    let jobs = all
+        .into_iter()
+        .filter(|(_, _, done)| !done)
+        .map(|(run, dir, _)| Job { id: run.id, kind: JobKind::Rlhf, dir })
+        .collect();
+    Ok((jobs, total))
 }
 
 /// Per setting, over its seeds: the paper's return (the maximum of the seed-mean evaluation

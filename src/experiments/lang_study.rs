@@ -8,9 +8,9 @@
 //!
 //! Names are `<method>[-b<β>][-r<ρ0>]-s<seed>`.
 
-use super::train::LangConfig;
+use super::Scale;
 use crate::dpo::DpoMethod;
-use crate::rlhf::plan::Scale;
+use crate::lang::train::LangConfig;
 
 /// One planned run.
 #[derive(Clone, Debug, PartialEq)]
@@ -19,18 +19,6 @@ pub struct LangRun {
     pub name: String,
     /// Its configuration.
     pub config: LangConfig,
-}
-
-/// The kebab-case name of a loss.
-pub fn method_name(m: DpoMethod) -> &'static str {
-    match m {
-        DpoMethod::Dpo => "dpo",
-        DpoMethod::Robust => "robust-dpo",
-        DpoMethod::Ipo => "ipo",
-        DpoMethod::Slic => "slic",
-        DpoMethod::AdaDpo => "ada-dpo",
-        DpoMethod::AdaDpoQuad => "ada-dpo-quad",
-    }
 }
 
 /// The compared losses, baseline first.
@@ -48,7 +36,7 @@ pub const RHO0S: [f64; 3] = [0.05, 0.2, 0.4];
 pub fn tiny(method: DpoMethod, seed: u64) -> LangConfig {
     let mut c = LangConfig { seed, checkpoint_every: 10, ..LangConfig::default() };
     c.data.synthetic.pairs = 300;
-    c.model = super::model::LmConfig { d_model: 32, n_heads: 2, n_layers: 1, d_ff: 64, max_len: 128 };
+    c.model = crate::lang::model::LmConfig { d_model: 32, n_heads: 2, n_layers: 1, d_ff: 64, max_len: 128 };
     c.sft.steps = 30;
     c.sft.batch_size = 16;
     c.train.epochs = 1;
@@ -81,13 +69,13 @@ pub fn study_runs(scale: Scale) -> Vec<LangRun> {
     let mut v = vec![];
     for &seed in &seeds {
         for m in METHODS {
-            v.push(LangRun { name: format!("{}-s{seed}", method_name(m)), config: base(m, seed) });
+            v.push(LangRun { name: format!("{}-s{seed}", m.as_str()), config: base(m, seed) });
         }
     }
     if scale == Scale::Reduced {
         for seed in seeds.len() as u64..HEADLINE_SEEDS {
             for m in [DpoMethod::Dpo, DpoMethod::AdaDpo] {
-                v.push(LangRun { name: format!("{}-s{seed}", method_name(m)), config: base(m, seed) });
+                v.push(LangRun { name: format!("{}-s{seed}", m.as_str()), config: base(m, seed) });
             }
         }
     }

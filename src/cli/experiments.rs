@@ -1,0 +1,171 @@
+//! The study commands: `adapref sweep` (a grid × seeds on a local pool, or printed as one
+//! command per job), `adapref table` and `adapref dpo-study`; the pool's progress display.
+
+use super::CliError;
+use std::path::PathBuf;
+
+use super::parse_list;
+use crate::experiments::jobs::Finished;
+use crate::experiments::{Job, run_pool};
+
+/// Options of `adapref sweep`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SweepArgs {
+    /// Task.
+    #[arg(long, value_parser = super::ident::<crate::envs::EnvName>())]
+    pub env: crate::envs::EnvName,
+    /// Timesteps per run.
+    #[arg(long, default_value_t = 3_000_000)]
+    pub steps: usize,
+    /// Losses, comma-separated (pref, ada-pref, ada-pref-quad).
+    #[arg(long, default_value = "pref,ada-pref")]
+    pub methods: String,
+    /// Reward-model epochs, comma-separated (the paper: 1,3,5).
+    #[arg(long, default_value = "1,3,5")]
+    pub epochs: String,
+    /// Learning rates, comma-separated (the paper: 5e-3,1e-3,5e-4,1e-4; Hopper 1e-2).
+    #[arg(long, default_value = "5e-3,1e-3,5e-4,1e-4")]
+    pub lrs: String,
+    /// τmax values, comma-separated (the paper: 1,3).
+    #[arg(long, default_value = "1,3")]
+    pub tau_max: String,
+    /// ρ0 values, comma-separated (the paper: 0.1,0.3,0.5).
+    #[arg(long, default_value = "0.1,0.3,0.5")]
+    pub rho0: String,
+    /// Seeds, comma-separated.
+    #[arg(long, default_value = "0,1,2,3,4,5,6,7,8,9")]
+    pub seeds: String,
+    /// Sweep directory.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Print the pending jobs, one `adapref rlhf` command per line, instead of running them.
+    #[arg(long)]
+    pub plan: bool,
+    /// Jobs run at once on this machine.
+    #[arg(long, default_value_t = 2)]
+    pub jobs: usize,
+}
+
+/// Runs `adapref sweep`.
+pub fn run_sweep(args: &SweepArgs) -> Result<(), CliError> {
+    let methods: Vec<crate::rlhf::Method> = args
+        .methods
+        .split(',')
+        .map(|m| {
+            m.trim().parse::<crate::rlhf::Method>().map_err(|_| {
+                CliError::Usage(format!("--methods: '{m}' is not pref, ada-pref or ada-pref-quad"))
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    let mut base = crate::rlhf::presets::paper(
+        args.env,
+        crate::rlhf::Method::Pref,
+        crate::rlhf::presets::Criterion::BestReturn,
+        0,
+    );
+    base.ppo.total_timesteps = args.steps;
+    let grid = crate::experiments::sweep::SweepGrid {
+        base,
+        methods,
+        epochs: parse_list(&args.epochs, "epochs")?,
+        lrs: parse_list(&args.lrs, "lrs")?,
+        tau_maxes: parse_list(&args.tau_max, "tau-max")?,
+        rho0s: parse_list(&args.rho0, "rho0")?,
+        seeds: parse_list(&args.seeds, "seeds")?,
+    };
+    let (jobs, total) = crate::experiments::sweep::pending_jobs(&args.out, &grid)?;
+    let exe = std::env::current_exe()?;
+    if args.plan {
+        for job in &jobs {
+            println!("{}", job.shell_line(&exe));
+        }
+        return Ok(());
+    }
+    eprintln!(
+        "{total} jobs, {} done, {} to run, {} at a time",
+        total - jobs.len(),
+        jobs.len(),
+        args.jobs.max(1)
+    );
+    pool(&exe, &jobs, args.jobs)
+}
+
+/// Runs `jobs` on the local pool, `parallel` at a time, with a progress line per finished job.
+pub(super) fn pool(exe: &std::path::Path, jobs: &[Job], parallel: usize) -> Result<(), CliError> {
+    Ok(run_pool(exe, jobs, parallel, progress)?)
+}
+
+fn progress(f: Finished<'_>) {
+    let done = 30 * f.finished / f.total.max(1);
+    eprintln!(
+        "[{}{}] {}/{} runs, {:.0} s  {}: {}",
+        "#".repeat(done),
+        " ".repeat(30 - done),
+        f.finished,
+        f.total,
+        f.seconds,
+        f.job.id,
+        if f.ok { "done" } else { "FAILED (see its log.txt)" }
+    );
+}
+
+/// Options of `adapref table`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct TableArgs {
+    /// Sweep directory.
+    pub sweep: PathBuf,
+    /// Share of the budget over which accuracy is averaged (the paper: 1M of 3M).
+    #[arg(long, default_value_t = 1.0 / 3.0)]
+    pub accuracy_fraction: f64,
+}
+
+/// Runs `adapref table`: writes the sweep's `table.md` and `table.parquet`, prints the markdown.
+pub fn run_table(args: &TableArgs) -> Result<(), CliError> {
+    print!("{}", crate::experiments::sweep::write_table(&args.sweep, args.accuracy_fraction)?);
+    Ok(())
+}
+
+/// Options of `adapref dpo-study`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct DpoStudyArgs {
+    /// quick (tiny model, minutes), reduced (the committed runs) or paper (10 seeds).
+    #[arg(long, value_parser = super::ident::<crate::experiments::Scale>(), default_value = "reduced")]
+    pub scale: crate::experiments::Scale,
+    /// Runs folder.
+    #[arg(long, default_value = "data/lang/runs")]
+    pub out: PathBuf,
+    /// Runs at a time.
+    #[arg(long, default_value_t = 2)]
+    pub jobs: usize,
+    /// Write the unfinished runs' configs and print one `adapref dpo` command per run instead
+    /// of running them (the first run of each seed trains the SFT reference the others load:
+    /// run those first).
+    #[arg(long)]
+    pub plan: bool,
+}
+
+/// Runs `adapref dpo-study`.
+pub fn run_dpo_study(a: &DpoStudyArgs) -> Result<(), CliError> {
+    dpo_study(a.scale, &a.out, a.jobs, a.plan)
+}
+
+/// The language study's unfinished runs at `scale` under `out`, `jobs` at a time (or printed
+/// as commands, `plan`): the first run of every seed, then the rest.
+pub(super) fn dpo_study(
+    scale: crate::experiments::Scale,
+    out: &std::path::Path,
+    jobs: usize,
+    plan: bool,
+) -> Result<(), CliError> {
+    let ([first, rest], total) = crate::experiments::lang_study_jobs(scale, out)?;
+    let exe = std::env::current_exe()?;
+    if plan {
+        for job in first.iter().chain(&rest) {
+            println!("{}", job.shell_line(&exe));
+        }
+        return Ok(());
+    }
+    eprintln!("language study: {} of {total} runs to do under {}", first.len() + rest.len(), out.display());
+    pool(&exe, &first, jobs)?;
+    pool(&exe, &rest, jobs)
+}

@@ -1,0 +1,238 @@
+//! Jobs: one run directory with its `config.toml` written, run by one of the crate's own
+//! training commands (`adapref rlhf`, `adapref dpo`) in a child process, and a local pool that
+//! runs them a few at a time. A finished job has its completion marker
+//! ([`crate::store::is_done`]) and is never planned again; an interrupted RLHF job resumes
+//! from its checkpoint, a language job from its checkpoint folder.
+//!
+//! The same jobs print as shell lines ([`Job::shell_line`]) for a cluster or GNU parallel.
+
+use crate::ident::identity;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::Instant;
+
+use serde::Serialize;
+
+use super::Scale;
+use crate::store::{StoreError, file, is_done, write_atomic};
+
+identity! {
+    /// Which training command runs a job.
+    pub enum JobKind: "job kind" {
+        /// `adapref rlhf --config <dir>/config.toml --out <dir>` (`--resume` when a checkpoint exists).
+        Rlhf = "rlhf",
+        /// `adapref dpo --config <dir>/config.toml --out <dir>` (it resumes from `<dir>/checkpoint/`).
+        Dpo = "dpo",
+    }
+}
+
+/// One job: a run directory holding the config it runs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Job {
+    /// A name for progress lines (`seg1/hopper-pref-s0`).
+    pub id: String,
+    /// The command that runs it.
+    pub kind: JobKind,
+    /// Its run directory.
+    pub dir: PathBuf,
+}
+
+impl Job {
+    /// Writes `config` to `<dir>/config.toml` (replacing one there) and returns the job.
+    ///
+    /// # Errors
+    /// A failed write.
+    pub fn prepare(
+        id: impl Into<String>,
+        kind: JobKind,
+        dir: &Path,
+        config: &impl Serialize,
+    ) -> Result<Self, StoreError> {
+        let text = toml::to_string(config).expect("a run's config serialises to TOML");
+        write_atomic(&dir.join(file::CONFIG), text.as_bytes())?;
+        Ok(Job { id: id.into(), kind, dir: dir.to_path_buf() })
+    }
+
+    /// The arguments after the executable.
+    pub fn args(&self) -> Vec<String> {
+        let mut a = vec![
+            self.kind.as_str().to_string(),
+            "--config".into(),
+            self.dir.join(file::CONFIG).display().to_string(),
+            "--out".into(),
+            self.dir.display().to_string(),
+        ];
+        if self.kind == JobKind::Rlhf && self.dir.join(file::CHECKPOINT).exists() {
+            a.push("--resume".into());
+        }
+        a
+    }
+
+    /// The job as one shell line (for `--plan`, GNU parallel or a job array).
+    pub fn shell_line(&self, exe: &Path) -> String {
+        std::iter::once(exe.display().to_string()).chain(self.args()).collect::<Vec<_>>().join(" ")
+    }
+
+    fn spawn(&self, exe: &Path) -> Result<Child, JobsError> {
+        let log_path = self.dir.join(file::LOG);
+        let log = std::fs::File::create(&log_path)
+            .map_err(|source| JobsError::Store(StoreError::Io { path: log_path, source }))?;
+        Command::new(exe)
+            .args(self.args())
+            .stdout(Stdio::null())
+            .stderr(log)
+            .spawn()
+            .map_err(|source| JobsError::Spawn { id: self.id.clone(), source })
+    }
+}
+
+/// A job pool's failure.
+#[derive(Debug, thiserror::Error)]
+pub enum JobsError {
+    /// A job's directory could not be written.
+    #[error(transparent)]
+    Store(#[from] StoreError),
+    /// A child process could not be started.
+    #[error("{id}: cannot start the job: {source}")]
+    Spawn {
+        /// The job.
+        id: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// Jobs that exited with an error (each one's `log.txt` says why).
+    #[error("{} jobs failed: {}", .0.len(), .0.join(", "))]
+    Failed(Vec<String>),
+}
+
+/// One finished job, for a progress display.
+#[derive(Clone, Debug)]
+pub struct Finished<'a> {
+    /// The job.
+    pub job: &'a Job,
+    /// Whether it exited successfully.
+    pub ok: bool,
+    /// Jobs finished so far, this one included.
+    pub finished: usize,
+    /// Jobs in the pool.
+    pub total: usize,
+    /// Seconds since the pool started.
+    pub seconds: f64,
+}
+
+/// Runs `jobs` with `exe` (the `adapref` binary), `parallel` at a time, each logging to its
+/// `log.txt`; `on_finished` sees every job as it ends.
+///
+/// # Errors
+/// A job that cannot start; after all have run, the ids of those that failed.
+pub fn run_pool(
+    exe: &Path,
+    jobs: &[Job],
+    parallel: usize,
+    mut on_finished: impl FnMut(Finished<'_>),
+) -> Result<(), JobsError> {
+    let started = Instant::now();
+    let mut queue = jobs.iter();
+    let mut running: Vec<(Child, &Job)> = vec![];
+    let (mut finished, mut failed) = (0usize, vec![]);
+    loop {
+        while running.len() < parallel.max(1) {
+            let Some(job) = queue.next() else { break };
+            running.push((job.spawn(exe)?, job));
+        }
+        if running.is_empty() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(200));
+        let mut i = 0;
+        while i < running.len() {
+            let status = running[i]
+                .0
+                .try_wait()
+                .map_err(|source| JobsError::Spawn { id: running[i].1.id.clone(), source })?;
+            let Some(status) = status else {
+                i += 1;
+                continue;
+            };
+            let (_, job) = running.remove(i);
+            finished += 1;
+            if !status.success() {
+                failed.push(job.id.clone());
+            }
+            let seconds = started.elapsed().as_secs_f64();
+            on_finished(Finished { job, ok: status.success(), finished, total: jobs.len(), seconds });
+        }
+    }
+    if failed.is_empty() { Ok(()) } else { Err(JobsError::Failed(failed)) }
+}
+
+/// The unfinished runs of the robotic-control figures at `scale` under `<data>/rlhf/<set>/`,
+/// their configs written; and how many runs the plan holds.
+///
+/// # Errors
+/// A failed write.
+pub fn figure_jobs(scale: Scale, data: &Path) -> Result<(Vec<Job>, usize), StoreError> {
+    let planned = super::figure_runs(scale);
+    let mut jobs = vec![];
+    for r in &planned {
+        let dir = data.join("rlhf").join(r.set.as_str()).join(&r.name);
+        if !is_done(&dir) {
+            jobs.push(Job::prepare(format!("{}/{}", r.set, r.name), JobKind::Rlhf, &dir, &r.config)?);
+        }
+    }
+    Ok((jobs, planned.len()))
+}
+
+/// The unfinished runs of the language study at `scale` under `out`, their configs written,
+/// in two waves: the first run of every seed (it trains the seed's SFT reference), then the
+/// rest (which load it); and how many runs the plan holds.
+///
+/// # Errors
+/// A failed write.
+pub fn lang_study_jobs(scale: Scale, out: &Path) -> Result<([Vec<Job>; 2], usize), StoreError> {
+    let runs = super::study_runs(scale);
+    let mut seeds = std::collections::HashSet::new();
+    let (mut first, mut rest) = (vec![], vec![]);
+    for r in &runs {
+        let dir = out.join(&r.name);
+        if is_done(&dir) {
+            continue;
+        }
+        let job = Job::prepare(r.name.clone(), JobKind::Dpo, &dir, &r.config)?;
+        if seeds.insert(r.config.seed) { first.push(job) } else { rest.push(job) }
+    }
+    Ok(([first, rest], runs.len()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_rlhf_job_resumes_only_when_its_checkpoint_exists_and_a_dpo_job_never_gets_the_flag() {
+        let dir = tempfile::tempdir().unwrap();
+        let rlhf =
+            Job::prepare("a", JobKind::Rlhf, &dir.path().join("a"), &crate::rlhf::RlhfConfig::default())
+                .unwrap();
+        assert!(rlhf.dir.join(file::CONFIG).exists());
+        assert_eq!(rlhf.args()[0], "rlhf");
+        assert!(!rlhf.args().contains(&"--resume".to_string()));
+        write_atomic(&rlhf.dir.join(file::CHECKPOINT), b"{}").unwrap();
+        assert_eq!(rlhf.args().last().unwrap(), "--resume");
+        let dpo = Job { id: "b".into(), kind: JobKind::Dpo, dir: rlhf.dir.clone() };
+        assert!(!dpo.args().contains(&"--resume".to_string()), "`adapref dpo` has no --resume");
+        let line = dpo.shell_line(Path::new("/bin/adapref"));
+        assert!(line.starts_with("/bin/adapref dpo --config "), "{line}");
+    }
+
+    #[test]
+    fn finished_runs_are_not_planned_again() {
+        let dir = tempfile::tempdir().unwrap();
+        let (jobs, total) = figure_jobs(Scale::Quick, dir.path()).unwrap();
+        assert_eq!(jobs.len(), total);
+        crate::store::mark_done(&jobs[0].dir, &[]).unwrap();
+        let (again, _) = figure_jobs(Scale::Quick, dir.path()).unwrap();
+        assert_eq!(again.len(), total - 1);
+        assert!(!again.contains(&jobs[0]));
+    }
+}

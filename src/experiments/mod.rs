@@ -1,0 +1,20 @@
+//! Experiments: what to run for the paper's tables and figures, and running it. A floor above
+//! training ([`crate::rlhf`], [`crate::lang`]) and below the figures that read the results.
+//!
+//! - [`Scale`]: the same study at three budgets (quick, reduced, the paper's).
+//! - [`figure_runs`]: the robotic-control runs behind Figures 2, 4, 7, 8.
+//! - [`study_runs`]: the language study's runs (every loss × seeds, the β and ρ0 sweeps).
+//! - [`sweep`]: a grid of reward-model settings × seeds as idempotent jobs; the paper's two
+//!   tuning criteria and the sweep's table.
+//! - [`jobs`]: a typed [`Job`] (run directory + command), a local process pool, shell lines.
+
+mod figure_runs;
+pub mod jobs;
+mod lang_study;
+mod scale;
+pub mod sweep;
+
+pub use figure_runs::{PlannedRun, figure_runs};
+pub use jobs::{Job, JobKind, JobsError, figure_jobs, lang_study_jobs, run_pool};
+pub use lang_study::{BETAS, HEADLINE_SEEDS, LangRun, METHODS, RHO0S, study_runs, tiny};
+pub use scale::{ExperimentSet, Scale};
