@@ -64,3 +64,56 @@ fn language_figures_draw_from_runs_and_report_missing_without() {
     let cases = std::fs::read_to_string(out.figure_dir.join("fig6_case_study_language.md")).unwrap();
     assert!(cases.contains("largest τ #1") && cases.contains("smallest τ #4"), "{cases}");
 }
+
+/// The language statistics on hand-made frames: a run's row is its last evaluation and the
+/// mean τ of its training pairs only (held-out and NaN τ excluded); the criteria pick, among
+/// seed-0 runs, DPO over β and Ada-DPO over ρ0 at the default β.
+#[test]
+fn lang_runs_and_criteria_frames_follow_their_definitions() {
+    use adapref::figures::lang::{lang_criteria_frame, lang_runs_frame};
+    use adapref::store::{num_column, str_column};
+    use polars::prelude::*;
+    let evals = df!(
+        "run" => ["a", "a", "b"],
+        "step" => [0u64, 10, 10],
+        "test_accuracy" => [0.1, 0.7, 0.6],
+    )
+    .unwrap();
+    let pairs = df!(
+        "run" => ["a", "a", "a", "a", "b"],
+        "test" => [false, false, true, false, false],
+        "tau" => [0.2, 0.4, 9.0, f64::NAN, 1.5],
+    )
+    .unwrap();
+    let rows = lang_runs_frame(&evals, &pairs).unwrap();
+    assert_eq!(str_column(&rows, "run").unwrap(), ["a", "b"]);
+    assert_eq!(num_column(&rows, "step").unwrap(), [10.0, 10.0], "the last evaluation");
+    assert_eq!(num_column(&rows, "test_accuracy").unwrap(), [0.7, 0.6]);
+    let tau = num_column(&rows, "train_tau_mean").unwrap();
+    assert!((tau[0] - 0.3).abs() < 1e-12 && tau[1] == 1.5, "training pairs only: {tau:?}");
+
+    let runs = df!(
+        "run" => ["dpo-s0", "dpo-b0.2-s0", "dpo-s1", "ada-dpo-s0", "ada-dpo-r0.2-s0", "ada-dpo-b0.2-s0"],
+        "method" => ["dpo", "dpo", "dpo", "ada-dpo", "ada-dpo", "ada-dpo"],
+        "seed" => [0u64, 0, 1, 0, 0, 0],
+        "beta" => [0.1, 0.2, 0.1, 0.1, 0.1, 0.2],
+        "rho0" => [0.1, 0.1, 0.1, 0.1, 0.2, 0.1],
+        "win_rate" => [0.55, 0.60, 0.99, 0.58, 0.50, 0.99],
+        "test_accuracy" => [0.70, 0.68, 0.99, 0.72, 0.75, 0.99],
+    )
+    .unwrap();
+    let c = lang_criteria_frame(&runs).unwrap();
+    let picked: Vec<(String, String)> =
+        str_column(&c, "criterion").unwrap().into_iter().zip(str_column(&c, "run").unwrap()).collect();
+    let want = [
+        ("best win rate", "dpo-b0.2-s0"),
+        ("best accuracy", "dpo-s0"),
+        ("best win rate", "ada-dpo-s0"),
+        ("best accuracy", "ada-dpo-r0.2-s0"),
+    ];
+    assert_eq!(
+        picked,
+        want.map(|(a, b)| (a.to_string(), b.to_string())),
+        "seed 1 and Ada-DPO at β = 0.2 are not candidates"
+    );
+}

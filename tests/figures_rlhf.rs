@@ -228,3 +228,51 @@ fn the_same_frame_draws_the_same_bytes() {
         assert_eq!(std::fs::read(x).unwrap(), std::fs::read(y).unwrap(), "{}", x.display());
     }
 }
+
+/// Figure 8's points from a hand-made curves frame: each seed's final return is the mean of its
+/// last 5 evaluations; ρ0 values pool across sets; Pref's runs give the horizontal line; a
+/// run of a smaller budget is left out rather than mixed in.
+#[test]
+fn sensitivity_points_pool_seeds_by_rho0_at_the_largest_budget() {
+    use adapref::figures::SensitivityPlot;
+    use polars::prelude::*;
+    // (set, method, seed, rho0, budget, return at every one of 6 evaluations)
+    let runs = [
+        ("seg1", "pref", 0, 0.1, 1000, 100.0),
+        ("seg1", "pref", 1, 0.1, 1000, 200.0),
+        ("seg1", "ada-pref", 0, 0.1, 1000, 300.0),
+        ("seg1", "ada-pref", 1, 0.1, 1000, 500.0),
+        ("rho0", "ada-pref", 0, 0.3, 1000, 250.0),
+        ("rho0", "ada-pref", 0, 0.5, 500, 9999.0),
+    ];
+    let mut cols: (Vec<&str>, Vec<&str>, Vec<&str>, Vec<u64>, Vec<f64>, Vec<u64>, Vec<u64>, Vec<f64>) =
+        Default::default();
+    for (set, method, seed, rho0, budget, ret) in runs {
+        for k in 0..6u64 {
+            cols.0.push(set);
+            cols.1.push("ant");
+            cols.2.push(method);
+            cols.3.push(seed);
+            cols.4.push(rho0);
+            cols.5.push(budget);
+            cols.6.push(100 * (k + 1));
+            // An early evaluation far off: only the last 5 count.
+            cols.7.push(if k == 0 { -1e6 } else { ret });
+        }
+    }
+    let curves = df!(
+        "set" => cols.0, "env" => cols.1, "method" => cols.2, "seed" => cols.3, "rho0" => cols.4,
+        "budget" => cols.5, "timesteps" => cols.6, "mean_return" => cols.7,
+    )
+    .unwrap();
+    let plot = SensitivityPlot { curves: &curves, sets: &["seg1", "rho0"], env: "ant", title: "t" };
+    let (ada, pref) = plot.points().unwrap();
+    let se2 = |a: f64, b: f64| ((a - b).powi(2) / 2.0 / 2.0).sqrt(); // sample sd / √2 of two values
+    assert_eq!(ada.len(), 2, "ρ0 = 0.5 ran a smaller budget: left out ({ada:?})");
+    assert_eq!((ada[0].0, ada[0].1, ada[0].3), (0.1, 400.0, 2));
+    assert!((ada[0].2 - se2(300.0, 500.0)).abs() < 1e-9, "{ada:?}");
+    assert_eq!((ada[1].0, ada[1].1, ada[1].2, ada[1].3), (0.3, 250.0, 0.0, 1));
+    let (m, se, n) = pref.unwrap();
+    assert_eq!((m, n), (150.0, 2));
+    assert!((se - se2(100.0, 200.0)).abs() < 1e-9);
+}

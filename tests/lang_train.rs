@@ -24,8 +24,11 @@ fn numbers(r: &LangResult) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
 
 #[test]
 fn every_loss_trains_end_to_end_from_the_reference() {
-    for method in METHODS {
-        let c = tiny(method, 0);
+    for method in METHODS.into_iter().chain([DpoMethod::Robust]) {
+        let mut c = tiny(method, 0);
+        if method == DpoMethod::Robust {
+            c.loss.label_smoothing = 0.1;
+        }
         let r = run(&c, None, &dev(), |_| {}).unwrap_or_else(|e| panic!("{method:?}: {e}"));
         // 300 pairs, 10% held out, batches of 8: 34 steps; evaluations at 0, 10, 20, 30, end.
         assert_eq!(r.steps.len(), 34, "{method:?}");
@@ -39,7 +42,8 @@ fn every_loss_trains_end_to_end_from_the_reference() {
         assert_eq!((e0.wins, e0.ties, e0.losses), (0, 16, 0), "{method:?}");
         let last = r.evals.last().unwrap();
         assert_eq!(last.wins + last.ties + last.losses, 16);
-        assert!((0.0..=1.0).contains(&last.win_rate));
+        // The win rate is its definition: wins and half the ties over the judged prompts.
+        assert_eq!(last.win_rate, (last.wins as f64 + 0.5 * last.ties as f64) / 16.0, "{method:?}");
         let first = r.steps[0].loss;
         match method {
             DpoMethod::Dpo => assert!((first - std::f64::consts::LN_2).abs() < 1e-5, "{first}"),
@@ -48,10 +52,14 @@ fn every_loss_trains_end_to_end_from_the_reference() {
             DpoMethod::AdaDpo | DpoMethod::AdaDpoQuad => {
                 assert!((r.steps[0].tau_mean - 0.1).abs() < 1e-6, "τ = τ0 at d = 0: {}", r.steps[0].tau_mean)
             }
-            DpoMethod::Robust => {}
+            // Robust DPO's ((1-ε)·ℓ(d) − ε·ℓ(−d))/(1−2ε) is ln 2 at d = 0 for any ε.
+            DpoMethod::Robust => assert!((first - std::f64::consts::LN_2).abs() < 1e-5, "{first}"),
         }
-        // The policy moved away from the reference in the direction of the labels.
-        assert!(last.test_margin != 0.0, "{method:?}");
+        // The policy moved away from the reference in the direction of the labels: the
+        // training pairs' implicit reward margins (chosen minus rejected) are positive on average.
+        let train_margins: Vec<f64> = r.pairs.iter().filter(|p| !p.test).map(|p| p.margin).collect();
+        let mean_margin = train_margins.iter().sum::<f64>() / train_margins.len() as f64;
+        assert!(mean_margin > 0.0, "{method:?}: mean training margin {mean_margin}");
         let late: Vec<f64> = r.steps[24..].iter().map(|s| s.rewards_accuracies).collect();
         assert!(late.iter().sum::<f64>() / late.len() as f64 > 0.5, "{method:?}: {late:?}");
         let taus: Vec<f64> = r.pairs.iter().filter(|p| !p.test).map(|p| p.tau).collect();

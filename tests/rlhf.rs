@@ -78,10 +78,14 @@ fn reward_model_learns_the_teachers_preferences() {
             "{method:?}: {first:?} → {last:?}"
         );
         assert!(last.test_pairs > 10_000);
-        assert!((0.0..=1.0).contains(&last.test_ece));
+        // Better than chance and better calibrated than a model that says 0.5 for everything
+        // would be after learning nothing is not implied by accuracy alone: ECE stays small.
+        assert!(last.test_ece < 0.25, "{method:?}: ECE {}", last.test_ece);
         if method == Method::AdaPref {
-            assert!(last.tau_mean >= 0.1 && last.tau_mean <= 1.0);
-            assert!(last.tau_at_min + last.tau_at_max <= 1.0);
+            // Training τ of the last epoch: within [τ0, τmax] = [0.1, 1], and the learned
+            // differences are spread enough that both bounds are reached.
+            assert!(last.tau_mean > 0.1 && last.tau_mean < 1.0, "{}", last.tau_mean);
+            assert!(last.tau_at_min > 0.0 && last.tau_at_max > 0.0, "{last:?}");
         }
     }
 }
@@ -255,6 +259,33 @@ fn noisy_teacher_trains_on_noisy_labels_but_tests_on_the_truth() {
     let flipped = labels.iter().zip(&truth).filter(|(l, t)| (l.winner, l.loser) != **t).count();
     let rate = flipped as f64 / queries as f64;
     assert!((rate - 0.2).abs() < 0.03, "mistake rate {rate}");
+
+    // A stage trained by a teacher that flips 30% of its labels is still scored on the true
+    // order: every recorded test pair is oriented by the true returns (true_diff ≥ 0), and the
+    // test accuracy is exactly the share of those pairs the model orders the same way.
+    let ro = random_rollout();
+    let teacher = TeacherConfig { mistake: 0.3, ..TeacherConfig::default() };
+    let config = RewardModelConfig { teacher, ..RewardModelConfig::default() };
+    let mut m = RewardModel::new(config, ro.obs_dim, ro.act_dim, &mut Rng::new(1)).unwrap();
+    let mut rng = Rng::new(6);
+    let (stage, pairs) = m.train_stage_recording(&ro, &mut rng, true);
+    assert_eq!(pairs.len(), stage.test_pairs);
+    assert!(pairs.iter().all(|p| p.true_diff >= 0.0), "test pairs are ordered by the truth");
+    let agree = pairs.iter().filter(|p| p.learned_diff >= 0.0).count() as f64 / pairs.len() as f64;
+    assert!((stage.test_accuracy - agree).abs() < 1e-3, "{} vs {agree}", stage.test_accuracy);
+}
+
+/// Expected calibration error on a hand-worked case: two bins, |accuracy − confidence| of each
+/// weighted by its share of the predictions.
+#[test]
+fn ece_is_the_count_weighted_gap_between_accuracy_and_confidence() {
+    use adapref::rlhf::ece;
+    // Bin [0, 0.5): p = 0.1, 0.2, one hit: |1 − 0.3| / 4. Bin [0.5, 1]: p = 0.9, 0.95, two
+    // hits: |2 − 1.85| / 4.
+    let e = ece(&[0.1, 0.2, 0.9, 0.95], &[false, true, true, true], 2);
+    assert!((e - (0.7 + 0.15) / 4.0).abs() < 1e-12, "{e}");
+    // Perfectly calibrated: 0.25 confidence, one hit in four.
+    assert!(ece(&[0.25; 4], &[true, false, false, false], 10).abs() < 1e-12);
 }
 
 #[test]

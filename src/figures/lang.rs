@@ -13,8 +13,10 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use polars::prelude::*;
 
-use super::rlhf::{e, legend, mean_se, mesh, range, with_footer};
+use super::frames::{Tagged, stack};
+use super::stats::mean_se;
 use super::style::{FAMILY, Plot, method_colour, method_label};
+use super::style::{e, legend, mesh, range, tau_histogram, with_footer};
 use crate::dpo::DpoMethod;
 use crate::lang::train::LangConfig;
 use crate::store::col::lang as L;
@@ -54,49 +56,34 @@ pub fn lang_runs(root: &Path) -> Result<Vec<LangRunMeta>, StoreError> {
     Ok(v)
 }
 
-fn tags(run: &LangRunMeta, rows: usize) -> Vec<Column> {
-    let c = &run.config;
-    vec![
-        Column::new("run".into(), vec![run.name(); rows]),
-        Column::new("method".into(), vec![c.loss.method.as_str().to_string(); rows]),
-        Column::new("seed".into(), vec![c.seed; rows]),
-        Column::new("beta".into(), vec![c.loss.beta; rows]),
-        Column::new("rho0".into(), vec![c.loss.adaptive.rho0; rows]),
-    ]
-}
-
-fn stack(runs: &[LangRunMeta], file: &str, keep: Option<&[&str]>) -> Result<DataFrame, StoreError> {
-    let mut out: Option<DataFrame> = None;
-    for run in runs {
-        let path = run.dir.join(file);
-        let pol = |source| StoreError::Polars { path: path.clone(), source };
-        let (df, _) = read_parquet(&path)?;
-        let df = match keep {
-            Some(cols) => df.select(cols.iter().copied()).map_err(pol)?,
-            None => df,
-        };
-        let mut cols = tags(run, df.height());
-        cols.extend(df.columns().iter().cloned());
-        let df = DataFrame::new_infer_height(cols).map_err(pol)?;
-        out = Some(match out {
-            None => df,
-            Some(mut acc) => {
-                acc.vstack_mut(&df).map_err(pol)?;
-                acc
-            }
-        });
+impl Tagged for LangRunMeta {
+    fn dir(&self) -> &Path {
+        &self.dir
     }
-    Ok(out.unwrap_or_default())
+
+    /// `run, method, seed, beta, rho0`.
+    fn tags(&self, rows: usize) -> Vec<Column> {
+        let c = &self.config;
+        vec![
+            Column::new("run".into(), vec![self.name(); rows]),
+            Column::new("method".into(), vec![c.loss.method.as_str().to_string(); rows]),
+            Column::new("seed".into(), vec![c.seed; rows]),
+            Column::new("beta".into(), vec![c.loss.beta; rows]),
+            Column::new("rho0".into(), vec![c.loss.adaptive.rho0; rows]),
+        ]
+    }
 }
 
 /// Every evaluation of every run, tagged `run, method, seed, beta, rho0`.
 pub fn lang_evals_frame(runs: &[LangRunMeta]) -> Result<DataFrame, StoreError> {
-    stack(runs, file::EVALS, None)
+    stack(runs, file::EVALS, |_, df| Ok(df))
 }
 
 /// Every pair of every run (numbers only): `index, test, confidence, p_true, margin, tau`.
 pub fn lang_pairs_frame(runs: &[LangRunMeta]) -> Result<DataFrame, StoreError> {
-    stack(runs, file::PAIRS, Some(&[L::INDEX, L::TEST, L::CONFIDENCE, L::P_TRUE, L::MARGIN, L::TAU]))
+    stack(runs, file::PAIRS, |_, df| {
+        df.select([L::INDEX, L::TEST, L::CONFIDENCE, L::P_TRUE, L::MARGIN, L::TAU])
+    })
 }
 
 /// One row per run: the last evaluation (held-out accuracy, win rate, wins, ties, losses) and
@@ -385,29 +372,8 @@ impl Plot for ConfidencePlot<'_> {
         let body = with_footer(root, self.title, &footer)?;
         let panels = body.split_evenly((1, 2));
         let (t0, t1) = range(taus.iter().copied());
-        let nb = 30;
-        let w = (t1 - t0) / nb as f64;
-        let mut counts = vec![0usize; nb];
-        for &t in &taus {
-            counts[(((t - t0) / w) as usize).min(nb - 1)] += 1;
-        }
-        let share: Vec<f64> = counts.iter().map(|&c| c as f64 / taus.len().max(1) as f64).collect();
-        let ymax = share.iter().copied().fold(0.0, f64::max).max(1e-3) * 1.08;
+        tau_histogram(&panels[0], &taus, (t0, t1), (t0, t1), None, self.method)?;
         let col = method_colour(self.method);
-        let mut chart = ChartBuilder::on(&panels[0])
-            .caption(format!("τ of {}", method_label(self.method)), (FAMILY, 16))
-            .margin(10)
-            .x_label_area_size(36)
-            .y_label_area_size(56)
-            .build_cartesian_2d(t0..t1, 0.0..ymax)
-            .map_err(e)?;
-        mesh(&mut chart, "τ", "share of pairs")?;
-        chart
-            .draw_series(share.iter().enumerate().map(|(i, &s)| {
-                let x = t0 + i as f64 * w;
-                Rectangle::new([(x, 0.0), (x + w, s)], col.mix(0.7).filled())
-            }))
-            .map_err(e)?;
         let (y0, y1) = range(levels.iter().flat_map(|p| [p.1 - p.2, p.1 + p.2]));
         let mut chart = ChartBuilder::on(&panels[1])
             .caption("confidence vs τ", (FAMILY, 16))

@@ -443,7 +443,7 @@ impl super::Plot for OffsetPlot<'_> {
                       per stage (true-reward units); grey line at 0. Right: mean training episode length per \
                       rollout. Red: the final policy collapsed (< 20 steps); blue: it did not. Solid: authors' loop; \
                       dashed: port's.";
-        let body = super::rlhf::with_footer(root, "Why Hopper collapses under a learned reward", footer)?;
+        let body = super::style::with_footer(root, "Why Hopper collapses under a learned reward", footer)?;
         let panels = body.split_evenly((1, 2));
         let style =
             |c: &OffsetCurves| if c.collapsed { RGBColor(214, 39, 40) } else { RGBColor(31, 119, 180) };
@@ -453,14 +453,14 @@ impl super::Plot for OffsetPlot<'_> {
             .y_label_area_size(50)
             .build_cartesian_2d(0.0..300_000.0, -6.0..6.0)
             .map_err(|x| e(&x))?;
-        super::rlhf::mesh(&mut left, "timesteps", "offset b/a")?;
+        super::style::mesh(&mut left, "timesteps", "offset b/a")?;
         let mut right = ChartBuilder::on(&panels[1])
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(50)
             .build_cartesian_2d(0.0..1_000_000.0, 0.0..1000.0)
             .map_err(|x| e(&x))?;
-        super::rlhf::mesh(&mut right, "timesteps", "training episode length")?;
+        super::style::mesh(&mut right, "timesteps", "training episode length")?;
         for c in self.0 {
             let colour = style(c);
             let off: Vec<(f64, f64)> =

@@ -5,6 +5,7 @@
 //! `cargo run --release` calls it.
 
 mod fig1_loss_shape;
+pub mod frames;
 pub mod lang;
 pub mod loop_study;
 pub mod parity;
@@ -13,7 +14,10 @@ mod render;
 pub mod rlhf;
 mod runs_table;
 mod sensitivity;
+mod session;
+mod stats;
 mod style;
+pub mod summary;
 mod trajectory;
 
 use std::path::PathBuf;
@@ -27,6 +31,7 @@ pub use fig1_loss_shape::{LossShapeConfig, LossShapePlot, loss_shape_frame, tau_
 pub use lang::{ConfidencePlot, CriteriaPlot, Rho0WinPlot};
 pub use ppo_curves::{PpoCurvesPlot, ppo_curves_frame};
 pub use rlhf::{LearningCurvesPlot, SensitivityPlot, TauAnalysisPlot};
+pub use session::Session;
 pub use style::{
     ADAPTIVE, BASELINE, FAMILY, Plot, QUADRATIC, method_colour, method_label, register_fonts, render_png_svg,
 };

@@ -14,9 +14,12 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use polars::prelude::*;
 
-use super::style::{FAMILY, Plot, method_colour, method_label};
+use super::frames::{Tagged, stack};
+use super::style::{
+    FAMILY, Plot, e, legend, mesh, method_colour, method_label, range, tau_histogram, with_footer,
+};
 use crate::rlhf::RlhfConfig;
-use crate::store::{StoreError, finished_runs, num_column, read_parquet, str_column};
+use crate::store::{StoreError, finished_runs, num_column, str_column};
 use crate::store::{col, file};
 
 /// EMA weight of the newest point in the paper's smoothed curves.
@@ -77,21 +80,28 @@ pub fn rlhf_runs(root: &Path) -> Result<Vec<RunMeta>, StoreError> {
     Ok(out)
 }
 
-/// The tag columns of `rows` rows of one run.
-fn tags(run: &RunMeta, rows: usize) -> Vec<Column> {
-    let rm = &run.config.reward_model;
-    vec![
-        Column::new("set".into(), vec![run.set.clone(); rows]),
-        Column::new("env".into(), vec![run.env(); rows]),
-        Column::new("method".into(), vec![run.method(); rows]),
-        Column::new("seed".into(), vec![run.config.ppo.seed; rows]),
-        Column::new("segment_len".into(), vec![rm.segment_len as u32; rows]),
-        Column::new("rho0".into(), vec![rm.adaptive.rho0; rows]),
-        Column::new("tau0".into(), vec![rm.adaptive.tau0; rows]),
-        Column::new("tau_max".into(), vec![rm.adaptive.tau_max; rows]),
-        Column::new("budget".into(), vec![run.config.ppo.total_timesteps as u64; rows]),
-        Column::new("loop".into(), vec![loop_label(&run.config); rows]),
-    ]
+impl Tagged for RunMeta {
+    fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// `set, env, method, seed, segment_len, rho0, tau0, tau_max, budget, loop`.
+    fn tags(&self, rows: usize) -> Vec<Column> {
+        let run = self;
+        let rm = &run.config.reward_model;
+        vec![
+            Column::new("set".into(), vec![run.set.clone(); rows]),
+            Column::new("env".into(), vec![run.env(); rows]),
+            Column::new("method".into(), vec![run.method(); rows]),
+            Column::new("seed".into(), vec![run.config.ppo.seed; rows]),
+            Column::new("segment_len".into(), vec![rm.segment_len as u32; rows]),
+            Column::new("rho0".into(), vec![rm.adaptive.rho0; rows]),
+            Column::new("tau0".into(), vec![rm.adaptive.tau0; rows]),
+            Column::new("tau_max".into(), vec![rm.adaptive.tau_max; rows]),
+            Column::new("budget".into(), vec![run.config.ppo.total_timesteps as u64; rows]),
+            Column::new("loop".into(), vec![loop_label(&run.config); rows]),
+        ]
+    }
 }
 
 /// A short name for a run's loop: `authors` (lagged, sampled, buffer: the paper's), `port`
@@ -116,35 +126,6 @@ pub fn loop_label(config: &RlhfConfig) -> String {
         label.push_str(&name(&rm.transform));
     }
     label
-}
-
-/// Stacks one frame per run, each with its tag columns in front.
-fn stack(
-    runs: &[RunMeta],
-    file: &str,
-    mut pick: impl FnMut(&RunMeta, DataFrame) -> PolarsResult<DataFrame>,
-) -> Result<DataFrame, StoreError> {
-    let mut frames = vec![];
-    for run in runs {
-        let path = run.dir.join(file);
-        if !path.exists() {
-            continue;
-        }
-        let pol = |source| StoreError::Polars { path: path.clone(), source };
-        let (df, _) = read_parquet(&path)?;
-        let body = pick(run, df).map_err(pol)?;
-        let mut cols = tags(run, body.height());
-        cols.extend(body.columns().iter().cloned());
-        frames.push(DataFrame::new_infer_height(cols).map_err(pol)?);
-    }
-    let mut iter = frames.into_iter();
-    let Some(mut all) = iter.next() else {
-        return Ok(DataFrame::empty());
-    };
-    for f in iter {
-        all.vstack_mut_owned(f).map_err(|source| StoreError::Polars { path: PathBuf::from(file), source })?;
-    }
-    Ok(all)
 }
 
 /// `set, env, method, seed, segment_len, rho0, tau0, tau_max, budget, timesteps, mean_return`:
@@ -198,26 +179,7 @@ pub fn rlhf_pairs_frame(runs: &[RunMeta]) -> Result<DataFrame, StoreError> {
     })
 }
 
-/// Exponential moving average: `s_0 = x_0`, `s_t = α x_t + (1 − α) s_{t−1}`.
-pub fn ema(x: &[f64], alpha: f64) -> Vec<f64> {
-    let mut out = Vec::with_capacity(x.len());
-    for &v in x {
-        let s = out.last().map_or(v, |&p: &f64| alpha * v + (1.0 - alpha) * p);
-        out.push(s);
-    }
-    out
-}
-
-/// Mean and standard error of the mean (0 for one value).
-pub fn mean_se(v: &[f64]) -> (f64, f64) {
-    let n = v.len() as f64;
-    let m = v.iter().sum::<f64>() / n;
-    if v.len() < 2 {
-        return (m, 0.0);
-    }
-    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
-    (m, (var / n).sqrt())
-}
+pub use super::stats::{ema, mean_se};
 
 /// Rows of a frame matching `set`, `env` (either may be empty: any) and `method`.
 pub(super) fn select(df: &DataFrame, set: &str, env: &str, method: &str) -> PolarsResult<DataFrame> {
@@ -298,10 +260,6 @@ pub fn summarise_curves(
     }))
 }
 
-pub(super) fn e<T: std::fmt::Display>(x: T) -> String {
-    x.to_string()
-}
-
 pub(super) fn distinct(df: &DataFrame, col: &str) -> Vec<String> {
     let mut v = str_column(df, col).unwrap_or_default();
     v.sort();
@@ -314,107 +272,6 @@ pub(super) fn env_order(mut envs: Vec<String>) -> Vec<String> {
     let rank = |e: &String| ["half-cheetah", "ant", "hopper"].iter().position(|n| n == e).unwrap_or(9);
     envs.sort_by_key(|e| (rank(e), e.clone()));
     envs
-}
-
-pub(super) fn mesh<'a, DB: DrawingBackend, X, Y>(
-    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
-    x: &str,
-    y: &str,
-) -> Result<(), String>
-where
-    X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
-    Y: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
-{
-    chart
-        .configure_mesh()
-        .x_desc(x)
-        .y_desc(y)
-        .x_labels(6)
-        .y_labels(6)
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
-        .light_line_style(WHITE.mix(0.0))
-        .label_style((FAMILY, 13))
-        .axis_desc_style((FAMILY, 14))
-        .draw()
-        .map_err(e)
-}
-
-pub(super) fn legend<'a, DB: DrawingBackend + 'a>(
-    chart: &mut ChartContext<
-        'a,
-        DB,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
-    >,
-    pos: SeriesLabelPosition,
-) -> Result<(), String> {
-    chart
-        .configure_series_labels()
-        .label_font((FAMILY, 13))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.3))
-        .position(pos)
-        .draw()
-        .map_err(e)
-}
-
-/// A tick label with as many decimals as its magnitude needs.
-fn tick(v: &f64) -> String {
-    let a = v.abs();
-    let s = if a >= 100.0 || a == 0.0 {
-        format!("{v:.0}")
-    } else if a >= 10.0 {
-        format!("{v:.1}")
-    } else {
-        format!("{v:.2}")
-    };
-    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
-}
-
-/// Splits `text` into lines of at most `width` characters at spaces.
-fn wrap(text: &str, width: usize) -> Vec<String> {
-    let mut lines = vec![String::new()];
-    for word in text.split(' ') {
-        let last = lines.last_mut().expect("one line");
-        if !last.is_empty() && last.chars().count() + 1 + word.chars().count() > width {
-            lines.push(word.to_string());
-        } else {
-            if !last.is_empty() {
-                last.push(' ');
-            }
-            last.push_str(word);
-        }
-    }
-    lines
-}
-
-pub(super) fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values.fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
-    if lo > hi {
-        return (0.0, 1.0);
-    }
-    let pad = 0.06 * (hi - lo).max(1e-9);
-    (lo - pad, hi + pad)
-}
-
-/// Draws a caption line at the bottom of `root` and returns the area above it.
-pub(super) fn with_footer<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    title: &str,
-    footer: &str,
-) -> Result<DrawingArea<DB, Shift>, String> {
-    root.fill(&WHITE).map_err(e)?;
-    let (w, h) = root.dim_in_pixel();
-    let (top, rest) = root.split_vertically(34);
-    top.draw_text(title, &(FAMILY, 20).into_font().color(&BLACK), (12, 8)).map_err(e)?;
-    let lines = wrap(footer, (w as usize).saturating_sub(24) / 7);
-    let foot_h = 8 + 17 * lines.len() as u32;
-    let (body, foot) = rest.split_vertically(h.saturating_sub(34 + foot_h));
-    for (i, line) in lines.iter().enumerate() {
-        let y = 4 + 17 * i as i32;
-        foot.draw_text(line, &(FAMILY, 13).into_font().color(&BLACK.mix(0.75)), (12, y)).map_err(e)?;
-    }
-    Ok(body)
 }
 
 /// Figure 2 (and 7's left half): per task, learning curves (mean over seeds of EMA-smoothed
@@ -608,39 +465,16 @@ impl Plot for TauAnalysisPlot<'_> {
         );
         let body = with_footer(root, self.title, &footer)?;
         let panels = body.split_evenly((1, 3));
-        // Histogram.
-        let nb = 30;
-        let w = (tau_max - tau0) / nb as f64;
-        let mut counts = vec![0usize; nb];
-        for &t in &taus {
-            counts[(((t - tau0) / w) as usize).min(nb - 1)] += 1;
-        }
-        let share: Vec<f64> = counts.iter().map(|&c| c as f64 / taus.len().max(1) as f64).collect();
-        let ymax = share.iter().copied().fold(0.0, f64::max).max(1e-3) * 1.08;
         let pad = 0.04 * (tau_max - tau0);
-        let mut chart = ChartBuilder::on(&panels[0])
-            .caption(format!("τ of {}", method_label(self.adaptive)), (FAMILY, 16))
-            .margin(10)
-            .x_label_area_size(36)
-            .y_label_area_size(56)
-            .build_cartesian_2d((tau0 - pad)..(tau_max + pad), 0.0..ymax)
-            .map_err(e)?;
-        mesh(&mut chart, "τ", "share of pairs")?;
+        tau_histogram(
+            &panels[0],
+            &taus,
+            (tau0, tau_max),
+            (tau0 - pad, tau_max + pad),
+            Some((tau0, tau_max)),
+            self.adaptive,
+        )?;
         let c = method_colour(self.adaptive);
-        chart
-            .draw_series(share.iter().enumerate().map(|(i, &s)| {
-                let x = tau0 + i as f64 * w;
-                Rectangle::new([(x, 0.0), (x + w, s)], c.mix(0.7).filled())
-            }))
-            .map_err(e)?;
-        for (x, name) in [(tau0, "τ0"), (tau_max, "τmax")] {
-            chart
-                .draw_series(LineSeries::new([(x, 0.0), (x, ymax)], BLACK.mix(0.6).stroke_width(1)))
-                .map_err(e)?
-                .label(format!("{name} = {x}"))
-                .legend(|(x, y)| PathElement::new([(x, y), (x + 22, y)], BLACK.mix(0.6)));
-        }
-        legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
         // Strength vs τ.
         let bins = pair_bins(self.pairs, self.set, self.env, self.adaptive, STRENGTH_BINS).map_err(e)?;
         let (t0, t1) = range(bins.iter().map(|b| b.1));

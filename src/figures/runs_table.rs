@@ -5,7 +5,8 @@ use std::collections::BTreeMap;
 
 use polars::prelude::*;
 
-use super::rlhf::{distinct, env_order, mean_se, select, summarise_curves};
+use super::rlhf::{distinct, env_order, select, summarise_curves};
+use super::stats::mean_se;
 use super::style::method_label;
 use crate::rlhf::Method;
 use crate::store::{num_column, num_columns, str_column};

@@ -7,8 +7,10 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use polars::prelude::*;
 
-use super::rlhf::{FINAL_EVALS, e, legend, mean_se, mesh, range, select, summarise_curves, with_footer};
+use super::rlhf::{FINAL_EVALS, select, summarise_curves};
+use super::stats::mean_se;
 use super::style::{FAMILY, Plot, method_colour};
+use super::style::{e, legend, mesh, range, with_footer};
 use crate::rlhf::Method;
 use crate::store::num_column;
 

@@ -159,3 +159,159 @@ pub fn return_curves_chart<'a, DB: DrawingBackend>(
         .map_err(|x| e(&x))?;
     Ok(chart)
 }
+
+// Chart helpers shared by every figure.
+
+/// A plot backend error as text.
+pub(crate) fn e<T: std::fmt::Display>(x: T) -> String {
+    x.to_string()
+}
+
+pub(crate) fn mesh<'a, DB: DrawingBackend, X, Y>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    x: &str,
+    y: &str,
+) -> Result<(), String>
+where
+    X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+{
+    chart
+        .configure_mesh()
+        .x_desc(x)
+        .y_desc(y)
+        .x_labels(6)
+        .y_labels(6)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .light_line_style(WHITE.mix(0.0))
+        .label_style((FAMILY, 13))
+        .axis_desc_style((FAMILY, 14))
+        .draw()
+        .map_err(e)
+}
+
+pub(crate) fn legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<
+        'a,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    pos: SeriesLabelPosition,
+) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .label_font((FAMILY, 13))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.3))
+        .position(pos)
+        .draw()
+        .map_err(e)
+}
+
+/// A tick label with as many decimals as its magnitude needs.
+fn tick(v: &f64) -> String {
+    let a = v.abs();
+    let s = if a >= 100.0 || a == 0.0 {
+        format!("{v:.0}")
+    } else if a >= 10.0 {
+        format!("{v:.1}")
+    } else {
+        format!("{v:.2}")
+    };
+    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
+}
+
+/// Splits `text` into lines of at most `width` characters at spaces.
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = vec![String::new()];
+    for word in text.split(' ') {
+        let last = lines.last_mut().expect("one line");
+        if !last.is_empty() && last.chars().count() + 1 + word.chars().count() > width {
+            lines.push(word.to_string());
+        } else {
+            if !last.is_empty() {
+                last.push(' ');
+            }
+            last.push_str(word);
+        }
+    }
+    lines
+}
+
+pub(crate) fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values.fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
+    if lo > hi {
+        return (0.0, 1.0);
+    }
+    let pad = 0.06 * (hi - lo).max(1e-9);
+    (lo - pad, hi + pad)
+}
+
+/// Draws a caption line at the bottom of `root` and returns the area above it.
+pub(crate) fn with_footer<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    footer: &str,
+) -> Result<DrawingArea<DB, Shift>, String> {
+    root.fill(&WHITE).map_err(e)?;
+    let (w, h) = root.dim_in_pixel();
+    let (top, rest) = root.split_vertically(34);
+    top.draw_text(title, &(FAMILY, 20).into_font().color(&BLACK), (12, 8)).map_err(e)?;
+    let lines = wrap(footer, (w as usize).saturating_sub(24) / 7);
+    let foot_h = 8 + 17 * lines.len() as u32;
+    let (body, foot) = rest.split_vertically(h.saturating_sub(34 + foot_h));
+    for (i, line) in lines.iter().enumerate() {
+        let y = 4 + 17 * i as i32;
+        foot.draw_text(line, &(FAMILY, 13).into_font().color(&BLACK.mix(0.75)), (12, y)).map_err(e)?;
+    }
+    Ok(body)
+}
+
+/// The τ histogram of Figures 4, 5 and 7: the share of pairs in each of 30 equal bins of
+/// `bins_over`, drawn on the x range `x_range`, coloured as `method`, with vertical lines at
+/// `bounds` (τ0, τmax) and their legend when given.
+pub(crate) fn tau_histogram<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    taus: &[f64],
+    bins_over: (f64, f64),
+    x_range: (f64, f64),
+    bounds: Option<(f64, f64)>,
+    method: &str,
+) -> Result<(), String> {
+    let nb = 30;
+    let (lo, hi) = bins_over;
+    let w = (hi - lo) / nb as f64;
+    let mut counts = vec![0usize; nb];
+    for &t in taus {
+        counts[(((t - lo) / w) as usize).min(nb - 1)] += 1;
+    }
+    let share: Vec<f64> = counts.iter().map(|&c| c as f64 / taus.len().max(1) as f64).collect();
+    let ymax = share.iter().copied().fold(0.0, f64::max).max(1e-3) * 1.08;
+    let mut chart = ChartBuilder::on(area)
+        .caption(format!("τ of {}", method_label(method)), (FAMILY, 16))
+        .margin(10)
+        .x_label_area_size(36)
+        .y_label_area_size(56)
+        .build_cartesian_2d(x_range.0..x_range.1, 0.0..ymax)
+        .map_err(e)?;
+    mesh(&mut chart, "τ", "share of pairs")?;
+    let c = method_colour(method);
+    chart
+        .draw_series(share.iter().enumerate().map(|(i, &s)| {
+            let x = lo + i as f64 * w;
+            Rectangle::new([(x, 0.0), (x + w, s)], c.mix(0.7).filled())
+        }))
+        .map_err(e)?;
+    if let Some((tau0, tau_max)) = bounds {
+        for (x, name) in [(tau0, "τ0"), (tau_max, "τmax")] {
+            chart
+                .draw_series(LineSeries::new([(x, 0.0), (x, ymax)], BLACK.mix(0.6).stroke_width(1)))
+                .map_err(e)?
+                .label(format!("{name} = {x}"))
+                .legend(|(x, y)| PathElement::new([(x, y), (x + 22, y)], BLACK.mix(0.6)));
+        }
+        legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+    }
+    Ok(())
+}

@@ -1,15 +1,25 @@
-//! The language study (Section 5.2, Appendix C.2) at a scale a CPU runs: preference data in
-//! the TRL / HH-RLHF layout ([`data`]), a synthetic summarisation task with a known gold reward
-//! and true preference probability ([`synthetic`]), byte-level encoding with the response-only
-//! loss mask ([`tokenize`]), a small causal transformer in burn ([`model`]), the study's
-//! settings ([`config`]), SFT and the DPO-family training with held-out accuracy and per-pair τ
-//! ([`train`]), and sampling and the gold reward's judgement of responses ([`sample`]). The
-//! study's runs are planned a floor above, in [`crate::experiments`].
+//! The language study (Section 5.2, Appendix C.2) at a scale a CPU runs:
+//!
+//! - [`data`]: preference files in the TRL / HH-RLHF layout; [`synthetic`]: a summarisation task
+//!   with a known gold reward and true preference probability;
+//! - [`tokenize`]: byte-level encoding with the response-only loss mask; [`dataset`]: the
+//!   records encoded and split into training and held-out pairs;
+//! - [`model`]: a small causal transformer in burn and its sequence log-probabilities;
+//! - [`config`]: the study's settings; [`sft`]: the SFT reference and its cache;
+//! - [`train`]: the DPO family's resumable training loop from the reference;
+//! - [`eval`]: held-out accuracy from the implicit reward margins, sampling, and the gold
+//!   reward's judgement of responses; the run directory's frames (`run_dir`, re-exported by
+//!   [`train`]).
+//!
+//! The study's runs are planned a floor above, in [`crate::experiments`].
 
 pub mod config;
 pub mod data;
+pub mod dataset;
+pub mod eval;
 pub mod model;
-pub mod sample;
+mod run_dir;
+pub mod sft;
 pub mod synthetic;
 pub mod tokenize;
 pub mod train;

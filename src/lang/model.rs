@@ -10,7 +10,7 @@ use burn::prelude::*;
 use burn::tensor::activation::log_softmax;
 use serde::{Deserialize, Serialize};
 
-use super::tokenize::{Batch, VOCAB};
+use super::tokenize::{Batch, Encoded, VOCAB, batch};
 
 /// Model size.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -159,4 +159,16 @@ mod tests {
         // The sums ran over the response and EOS only: 3 + 1 and 1 + 1 targets.
         assert_eq!(b.mask.iter().filter(|&&m| m).count(), 4 + 2);
     }
+}
+
+/// Summed response log-probabilities of `seqs` on `device` (tracked when the model is).
+pub fn logprobs(model: &Lm, seqs: &[&Encoded], device: &Device) -> Tensor<1> {
+    model.sequence_logprob(&batch(seqs), device)
+}
+
+/// [`logprobs`] on the host in chunks of `chunk`, for a frozen model.
+pub fn host_logprobs(model: &Lm, seqs: &[&Encoded], chunk: usize, device: &Device) -> Vec<f64> {
+    seqs.chunks(chunk.max(1))
+        .flat_map(|c| crate::loss::to_host(&logprobs(model, c, device).cast(burn::tensor::FloatDType::F64)))
+        .collect()
 }

@@ -1,13 +1,17 @@
-//! Evaluation of a frozen language model against another: sampled responses (one per prompt,
-//! temperature sampling until EOS) and the gold reward's verdict on them (wins, ties, losses).
+//! Evaluation of a frozen language model: held-out preference accuracy from the implicit reward
+//! margins, sampled responses (one per prompt, temperature sampling until EOS) and the gold
+//! reward's verdict on them against another model's (wins, ties, losses).
 
 use burn::prelude::*;
 use burn::tensor::activation::log_softmax;
 
 use super::config::EvalConfig;
-use super::model::{Lm, tokens};
+use super::dataset::EncodedPair;
+use super::model::{Lm, host_logprobs, tokens};
 use super::synthetic::gold_reward;
+use super::tokenize::Encoded;
 use super::tokenize::{BOS, EOS, VOCAB};
+use crate::dpo::DpoLoss;
 use crate::rng::Rng;
 
 /// Samples one response per prompt from a frozen model: bytes drawn from
@@ -92,4 +96,41 @@ pub fn judge(prompts: &[String], policy: &[String], reference: &[String]) -> (us
         }
     }
     (w, t, l)
+}
+
+/// Summed response log-probabilities of every pair's chosen (or rejected) side, frozen model.
+pub(super) fn side_logprobs(model: &Lm, set: &[EncodedPair], chosen: bool, device: &Device) -> Vec<f64> {
+    let seqs: Vec<&Encoded> = set.iter().map(|p| if chosen { &p.chosen } else { &p.rejected }).collect();
+    host_logprobs(model, &seqs, 64, device)
+}
+
+/// The frozen `policy`'s log-probabilities of `set` (chosen, rejected) and its implicit reward
+/// margins `βh` against the reference's `ref_c`, `ref_r`.
+pub fn margins(
+    policy: &Lm,
+    set: &[EncodedPair],
+    ref_c: &[f64],
+    ref_r: &[f64],
+    beta: f64,
+    device: &Device,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let (pc, pr) = (side_logprobs(policy, set, true, device), side_logprobs(policy, set, false, device));
+    let m = (0..set.len()).map(|i| beta * ((pc[i] - ref_c[i]) - (pr[i] - ref_r[i]))).collect();
+    (pc, pr, m)
+}
+
+/// Held-out accuracy and mean margin of `policy` (frozen), and the per-pair margins and τ.
+pub fn held_out(
+    policy: &Lm,
+    loss: &DpoLoss,
+    test: &[EncodedPair],
+    ref_c: &[f64],
+    ref_r: &[f64],
+    device: &Device,
+) -> (f64, f64, Vec<f64>, Vec<f64>) {
+    let (pc, pr, margins) = margins(policy, test, ref_c, ref_r, loss.config().beta, device);
+    let (_, m) = loss.forward_host(&pc, &pr, ref_c, ref_r);
+    let n = margins.len().max(1) as f64;
+    let acc = margins.iter().filter(|&&x| x > 0.0).count() as f64 / n;
+    (acc, margins.iter().sum::<f64>() / n, margins, m.tau)
 }

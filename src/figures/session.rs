@@ -1,0 +1,44 @@
+//! What a notebook keeps from cell to cell.
+//!
+//! evcxr compiles every cell as its own library. A polars frame made in one cell and used in a
+//! later one keeps its cached schema, whose name index was hashed with the first cell's
+//! process-wide seed; the later cell hashes with its own, so a column lookup by name fails
+//! (`ColumnNotFound("set")`) even though `shape()` works. A [`Session`] therefore carries only
+//! plain Rust values across cells (where the data is) and hands each cell freshly read frames,
+//! which takes milliseconds.
+
+use std::path::PathBuf;
+
+use super::{FigureError, LangFrames, RlhfFrames};
+
+/// A notebook's session: declare it once with its type so that evcxr keeps it
+/// (`let session: adapref::figures::Session = Session::new("../data");`), then read frames in
+/// any later cell (`let f = session.rlhf()?;`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Session {
+    /// The folder the main command writes frames to (`data/`).
+    pub data_dir: PathBuf,
+}
+
+impl Session {
+    /// A session on the frames under `data_dir`.
+    pub fn new(data_dir: impl Into<PathBuf>) -> Self {
+        Session { data_dir: data_dir.into() }
+    }
+
+    /// The robotic-control frames (curves, stages, pairs), read now.
+    ///
+    /// # Errors
+    /// A frame that exists but cannot be read.
+    pub fn rlhf(&self) -> Result<RlhfFrames, FigureError> {
+        RlhfFrames::read(&self.data_dir)
+    }
+
+    /// The language frames (runs, evaluations, pairs, case study), read now.
+    ///
+    /// # Errors
+    /// A frame that exists but cannot be read.
+    pub fn lang(&self) -> Result<LangFrames, FigureError> {
+        LangFrames::read(&self.data_dir)
+    }
+}

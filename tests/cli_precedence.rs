@@ -1,0 +1,125 @@
+//! What `adapref rlhf` runs is the config file or the preset (never both), with every flag
+//! given on top; and a resume never silently continues another run.
+
+use std::process::Command;
+
+use adapref::rlhf::RlhfConfig;
+
+fn adapref(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_adapref")).args(args).output().expect("the adapref binary runs")
+}
+
+fn printed(args: &[&str]) -> RlhfConfig {
+    let o = adapref(args);
+    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    toml::from_str(&String::from_utf8(o.stdout).unwrap()).unwrap()
+}
+
+#[test]
+fn flags_override_the_config_file_which_overrides_the_defaults() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut file = RlhfConfig::default();
+    file.ppo.seed = 3;
+    file.ppo.total_timesteps = 40_960;
+    file.reward_model.epochs = 4;
+    file.reward_model.lr = 0.02;
+    let path = dir.path().join("c.toml");
+    std::fs::write(&path, toml::to_string(&file).unwrap()).unwrap();
+    let p = path.to_str().unwrap();
+    // The file alone: exactly the file.
+    assert_eq!(printed(&["rlhf", "--config", p, "--print-config"]), file);
+    // Flags win over the file; what no flag names stays the file's.
+    let c = printed(&["rlhf", "--config", p, "--seed", "7", "--lr", "0.5", "--env", "ant", "--print-config"]);
+    assert_eq!((c.ppo.seed, c.reward_model.lr, c.ppo.env.as_str()), (7, 0.5, "ant"));
+    assert_eq!((c.ppo.total_timesteps, c.reward_model.epochs), (40_960, 4));
+}
+
+#[test]
+fn flags_override_the_preset_which_overrides_the_defaults() {
+    let preset =
+        printed(&["rlhf", "--preset", "quick", "--env", "ant", "--method", "ada-pref", "--print-config"]);
+    assert_eq!(preset.ppo.total_timesteps, 20_480, "the quick preset's budget");
+    assert_ne!(preset, RlhfConfig::default());
+    let c = printed(&[
+        "rlhf",
+        "--preset",
+        "quick",
+        "--env",
+        "ant",
+        "--method",
+        "ada-pref",
+        "--rho0",
+        "0.3",
+        "--steps",
+        "4096",
+        "--print-config",
+    ]);
+    assert_eq!((c.reward_model.adaptive.rho0, c.ppo.total_timesteps), (0.3, 4096));
+    let mut back = c.clone();
+    back.reward_model.adaptive.rho0 = preset.reward_model.adaptive.rho0;
+    back.ppo.total_timesteps = preset.ppo.total_timesteps;
+    assert_eq!(back, preset, "nothing but the two flagged values changed");
+    // A config file and a preset together are refused rather than merged in some order.
+    let both = adapref(&["rlhf", "--preset", "quick", "--config", "x.toml", "--print-config"]);
+    assert!(!both.status.success());
+    assert!(String::from_utf8_lossy(&both.stderr).contains("cannot be used with"));
+}
+
+#[test]
+fn resume_without_a_checkpoint_or_from_another_run_is_an_error_naming_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let out_s = out.to_str().unwrap();
+    let missing = adapref(&["ppo", "--env", "hopper", "--steps", "2048", "--out", out_s, "--resume"]);
+    assert!(!missing.status.success());
+    let err = String::from_utf8_lossy(&missing.stderr);
+    assert!(err.contains("checkpoint.json"), "{err}");
+    // A checkpoint written by a 2048-step run of seed 0, resumed with seed 1: refused.
+    let first = adapref(&[
+        "ppo",
+        "--env",
+        "hopper",
+        "--steps",
+        "2048",
+        "--eval-every",
+        "0",
+        "--checkpoint-every",
+        "1",
+        "--out",
+        out_s,
+    ]);
+    assert!(first.status.success(), "{}", String::from_utf8_lossy(&first.stderr));
+    assert!(out.join("checkpoint.json").exists() && out.join("done.json").exists());
+    let other = adapref(&[
+        "ppo",
+        "--env",
+        "hopper",
+        "--steps",
+        "4096",
+        "--eval-every",
+        "0",
+        "--seed",
+        "1",
+        "--out",
+        out_s,
+        "--resume",
+    ]);
+    assert!(!other.status.success());
+    let err = String::from_utf8_lossy(&other.stderr);
+    assert!(err.contains("checkpoint.json") && err.contains("other PPO settings"), "{err}");
+    // The same settings with a larger budget continue.
+    let more = adapref(&[
+        "ppo",
+        "--env",
+        "hopper",
+        "--steps",
+        "4096",
+        "--eval-every",
+        "0",
+        "--out",
+        out_s,
+        "--resume",
+    ]);
+    assert!(more.status.success(), "{}", String::from_utf8_lossy(&more.stderr));
+    assert!(String::from_utf8_lossy(&more.stderr).contains("resuming at 2048 timesteps"));
+}
