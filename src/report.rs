@@ -1,5 +1,7 @@
 //! The static HTML report CI renders: `reports/index.html` linking each executed notebook's
-//! HTML, every figure and every table (rendered from markdown) drawn into `reports/figures/`.
+//! HTML, every figure and every table drawn into `reports/figures/` (each table embedded from the
+//! HTML fragment its [`crate::figures::table::TableDoc`] wrote beside its markdown). A floor above
+//! the figures: it presents what they drew.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -10,73 +12,7 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> StoreError + '_ {
     move |source| StoreError::Io { path: path.to_path_buf(), source }
 }
 
-/// Escapes text for HTML.
-pub fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
-}
-
-/// Inline markdown of table cells and paragraphs: `code` and **bold**, the rest escaped.
-fn inline(s: &str) -> String {
-    let mut out = String::new();
-    for (i, part) in escape(s).split('`').enumerate() {
-        if i % 2 == 1 {
-            let _ = write!(out, "<code>{part}</code>");
-        } else {
-            for (j, b) in part.split("**").enumerate() {
-                if j % 2 == 1 {
-                    let _ = write!(out, "<b>{b}</b>");
-                } else {
-                    out.push_str(b);
-                }
-            }
-        }
-    }
-    out
-}
-
-/// Renders the markdown our tables use (paragraphs and pipe tables) as HTML.
-pub fn markdown_to_html(md: &str) -> String {
-    let mut html = String::new();
-    let lines: Vec<&str> = md.lines().collect();
-    let mut i = 0;
-    while i < lines.len() {
-        let line = lines[i].trim();
-        if line.starts_with('|') {
-            let cells = |l: &str| -> Vec<String> {
-                l.trim().trim_matches('|').split('|').map(|c| inline(c.trim())).collect()
-            };
-            html.push_str("<table>\n<tr>");
-            for c in cells(line) {
-                let _ = write!(html, "<th>{c}</th>");
-            }
-            html.push_str("</tr>\n");
-            i += 1;
-            if lines.get(i).is_some_and(|l| l.trim().starts_with("|-") || l.trim().starts_with("|:")) {
-                i += 1;
-            }
-            while i < lines.len() && lines[i].trim().starts_with('|') {
-                html.push_str("<tr>");
-                for c in cells(lines[i]) {
-                    let _ = write!(html, "<td>{c}</td>");
-                }
-                html.push_str("</tr>\n");
-                i += 1;
-            }
-            html.push_str("</table>\n");
-        } else if line.is_empty() {
-            i += 1;
-        } else {
-            let mut para = vec![line];
-            i += 1;
-            while i < lines.len() && !lines[i].trim().is_empty() && !lines[i].trim().starts_with('|') {
-                para.push(lines[i].trim());
-                i += 1;
-            }
-            let _ = writeln!(html, "<p>{}</p>", inline(&para.join(" ")));
-        }
-    }
-    html
-}
+pub use crate::figures::table::{escape_html as escape, inline_html as inline};
 
 fn sorted_files(dir: &Path, ext: &str) -> Result<Vec<PathBuf>, StoreError> {
     if !dir.is_dir() {
@@ -136,10 +72,18 @@ pub fn write_index(out: &Path, missing: &[String]) -> Result<PathBuf, StoreError
         }
     }
     html.push_str("<h2>Tables</h2>\n");
+    // Every table is written twice by the figures, from one `TableDoc`: markdown (`.md`) and the
+    // HTML fragment beside it (`.html`), which is embedded here; nothing is parsed back.
     for t in sorted_files(&figure_dir, "md")? {
-        let text = std::fs::read_to_string(&t).map_err(io(&t))?;
         let name = t.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        let _ = writeln!(html, "<h3><code>{}</code></h3>\n{}", escape(&name), markdown_to_html(&text));
+        let fragment = t.with_extension("html");
+        let body = if fragment.exists() {
+            std::fs::read_to_string(&fragment).map_err(io(&fragment))?
+        } else {
+            let text = std::fs::read_to_string(&t).map_err(io(&t))?;
+            format!("<pre>{}</pre>\n", escape(&text))
+        };
+        let _ = writeln!(html, "<h3><code>{}</code></h3>\n{body}", escape(&name));
     }
     if !missing.is_empty() {
         html.push_str("<h2>Not drawn yet (data missing)</h2>\n<ul class=\"missing\">\n");
@@ -159,16 +103,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn markdown_tables_and_paragraphs_become_html() {
-        let md = "Caption with `code` & **bold**.\n\n| a | b |\n|---|---:|\n| x<y | 2 |\n";
-        let html = markdown_to_html(md);
-        assert!(html.contains("<p>Caption with <code>code</code> &amp; <b>bold</b>.</p>"), "{html}");
-        assert!(html.contains("<tr><th>a</th><th>b</th></tr>"), "{html}");
-        assert!(html.contains("<tr><td>x&lt;y</td><td>2</td></tr>"), "{html}");
-        assert!(!html.contains("---"), "the rule row is not a row: {html}");
-    }
-
-    #[test]
     fn index_links_notebooks_figures_and_tables() {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("reports");
@@ -177,8 +111,11 @@ mod tests {
         std::fs::write(out.join("01_loss.html"), "<html></html>").unwrap();
         std::fs::write(figs.join("fig1.png"), b"png").unwrap();
         std::fs::write(figs.join("fig1.svg"), "<svg/>").unwrap();
-        std::fs::write(figs.join(crate::store::file::TABLE_MD), "| m | r |\n|---|---|\n| Pref | 1 |\n")
-            .unwrap();
+        let mut t = crate::figures::table::Table::new(&[("m", crate::figures::table::Align::Left)]);
+        t.row(vec!["Pref".into()]);
+        let doc = crate::figures::table::TableDoc::captioned("A `caption`.", t);
+        crate::figures::table::write_doc(&doc, &figs.join("table_x.md")).unwrap();
+        std::fs::write(figs.join("table_old.md"), "| a<b |\n").unwrap();
         let index = write_index(&out, &["Figure 3: needs issue 7".into()]).unwrap();
         let html = std::fs::read_to_string(index).unwrap();
         for want in [
@@ -186,6 +123,8 @@ mod tests {
             "src=\"figures/fig1.png\"",
             "figures/fig1.svg",
             "<td>Pref</td>",
+            "<p>A <code>caption</code>.</p>",
+            "<pre>| a&lt;b |",
             "Figure 3",
         ] {
             assert!(html.contains(want), "{want} in {html}");

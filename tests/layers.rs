@@ -21,8 +21,8 @@ const FLOORS: &[(&str, u32)] = &[
     ("rlhf", 4),
     ("experiments", 5),
     ("figures", 6),
-    ("report", 6),
-    ("cli", 7),
+    ("report", 7),
+    ("cli", 8),
 ];
 
 fn floor(module: &str) -> Option<u32> {

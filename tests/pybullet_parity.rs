@@ -256,8 +256,8 @@ fn action_files_replay_and_bad_rows_are_named() {
     assert!(parse_actions("\n# nothing\n").is_err());
 }
 
-/// `adapref parity`'s outputs: the frame has a row per comparison, the table and both image
-/// formats are written.
+/// `adapref parity`'s outputs: the frame has a row per comparison, the table (markdown and its
+/// HTML) and both image formats are written.
 #[test]
 fn parity_frame_table_and_figure_are_written() {
     let dir = tempfile::tempdir().unwrap();
@@ -267,7 +267,9 @@ fn parity_frame_table_and_figure_are_written() {
     };
     let p = vec![parity(EnvName::Hopper).clone()];
     let report = adapref::figures::parity::write_parity(&out, &p).unwrap();
-    assert_eq!(report.files.len(), 4);
+    assert_eq!(report.files.len(), 5, "{:?}", report.files);
+    let html = std::fs::read_to_string(out.figure_dir.join("table_parity_pybullet.html")).unwrap();
+    assert!(html.contains("<td>hopper</td><td>random: mean length</td>"), "{html}");
     let df = adapref::figures::parity::parity_frame(&p);
     assert_eq!(df.height(), p[0].rows().len());
     let table = std::fs::read_to_string(out.figure_dir.join("table_parity_pybullet.md")).unwrap();

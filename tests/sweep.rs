@@ -2,7 +2,8 @@
 //! right settings; a tiny real sweep goes from jobs to a table.
 
 use adapref::envs::EnvName;
-use adapref::experiments::sweep::{SweepGrid, criteria, prepare, write_table};
+use adapref::experiments::sweep::{SweepGrid, criteria, prepare};
+use adapref::figures::sweep_table::write_sweep_table as write_table;
 use adapref::rlhf::{Method, presets, run, write_run};
 use polars::prelude::*;
 
@@ -82,7 +83,9 @@ fn tiny_sweep_runs_once_and_makes_a_table() {
         write_run(run_dir, &job.config, &r).unwrap();
     }
     assert!(prepare(dir.path(), &g).unwrap().iter().all(|j| j.2), "a rerun finds every job done");
-    let md = write_table(dir.path(), 1.0 / 3.0).unwrap();
+    let md = write_table(dir.path(), 1.0 / 3.0).unwrap().markdown();
+    assert_eq!(std::fs::read_to_string(dir.path().join("table.md")).unwrap(), md, "what was written");
+    assert!(dir.path().join("table.html").exists(), "and its HTML beside it");
     assert!(md.contains("| pref | 1: best return | pref-e1-lr0.01 | 2 |"), "{md}");
     assert!(md.contains("ada-pref-e1-lr0.01-tm1-r0.1"), "{md}");
     assert!(dir.path().join("table.parquet").exists());

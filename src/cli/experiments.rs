@@ -121,7 +121,10 @@ pub struct TableArgs {
 
 /// Runs `adapref table`: writes the sweep's `table.md` and `table.parquet`, prints the markdown.
 pub fn run_table(args: &TableArgs) -> Result<(), CliError> {
-    print!("{}", crate::experiments::sweep::write_table(&args.sweep, args.accuracy_fraction)?);
+    print!(
+        "{}",
+        crate::figures::sweep_table::write_sweep_table(&args.sweep, args.accuracy_fraction)?.markdown()
+    );
     Ok(())
 }
 

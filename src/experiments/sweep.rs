@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use super::jobs::{Job, JobKind};
 use crate::rlhf::{Method, RlhfConfig};
-use crate::store::{StoreError, f64_column, read_parquet, write_atomic, write_derived};
+use crate::store::{StoreError, f64_column, read_parquet, write_atomic};
 use crate::store::{col, file};
 
 /// The grid.
@@ -248,49 +248,4 @@ pub fn criteria(summary: &DataFrame) -> Result<Vec<CriterionRow>, PolarsError> {
         }
     }
     Ok(out)
-}
-
-/// Writes `table.md` and `table.parquet` for a sweep; returns the markdown.
-pub fn write_table(dir: &Path, accuracy_fraction: f64) -> Result<String, StoreError> {
-    let summary = summarise(dir, accuracy_fraction)?;
-    let pol = |source| StoreError::Polars { path: dir.to_path_buf(), source };
-    let rows = criteria(&summary).map_err(pol)?;
-    let grid: SweepGrid = crate::store::read_json(&dir.join(file::GRID), "a sweep grid")?;
-    let mut md = format!(
-        "{} — {} timesteps per run. Return (the paper's, which criterion 1 maximises): the maximum over evaluation times of the seed-mean curve. Final: each seed's mean of its last 5 evaluations; mean over seeds [95% bootstrap interval] and IQM. Accuracy: reward-model test accuracy over the first {:.0}% of the budget.\n\n| method | criterion | setting | seeds | return (paper) | final [95% CI] | final IQM | accuracy |\n|---|---|---|---:|---:|---:|---:|---:|\n",
-        grid.base.ppo.env.as_str(),
-        grid.base.ppo.total_timesteps,
-        100.0 * accuracy_fraction
-    );
-    for r in &rows {
-        let crit = if r.criterion == 1 { "1: best return" } else { "2: best accuracy" };
-        md.push_str(&format!(
-            "| {} | {crit} | {} | {} | {:.1} | {:.1} [{:.1}, {:.1}] | {:.1} | {:.2}% |\n",
-            r.method,
-            r.setting,
-            r.seeds,
-            r.ret,
-            r.final_return,
-            r.final_ci.lo,
-            r.final_ci.hi,
-            r.final_iqm,
-            100.0 * r.accuracy
-        ));
-    }
-    write_atomic(&dir.join(file::TABLE_MD), md.as_bytes())?;
-    let mut df = df!(
-        "method" => rows.iter().map(|r| r.method.clone()).collect::<Vec<_>>(),
-        "criterion" => rows.iter().map(|r| r.criterion as u32).collect::<Vec<_>>(),
-        "setting" => rows.iter().map(|r| r.setting.clone()).collect::<Vec<_>>(),
-        "return" => rows.iter().map(|r| r.ret).collect::<Vec<_>>(),
-        "final_return" => rows.iter().map(|r| r.final_return).collect::<Vec<_>>(),
-        "final_ci_lo" => rows.iter().map(|r| r.final_ci.lo).collect::<Vec<_>>(),
-        "final_ci_hi" => rows.iter().map(|r| r.final_ci.hi).collect::<Vec<_>>(),
-        "final_iqm" => rows.iter().map(|r| r.final_iqm).collect::<Vec<_>>(),
-        "accuracy" => rows.iter().map(|r| r.accuracy).collect::<Vec<_>>(),
-        "seeds" => rows.iter().map(|r| r.seeds).collect::<Vec<_>>(),
-    )
-    .expect("equal lengths");
-    write_derived(&mut df, &dir.join(file::TABLE_PARQUET), &crate::store::provenance("sweep table", &grid))?;
-    Ok(md)
 }

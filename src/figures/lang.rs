@@ -17,6 +17,7 @@ use super::frames::{Tagged, stack};
 use super::stats::mean_se;
 use super::style::{FAMILY, Plot, method_colour, method_label};
 use super::style::{e, legend, mesh, range, tau_histogram, with_footer};
+use super::table::{Align, Table};
 use crate::dpo::DpoMethod;
 use crate::lang::train::LangConfig;
 use crate::store::col::lang as L;
@@ -165,10 +166,20 @@ pub fn lang_methods_table_frame(runs: &DataFrame) -> PolarsResult<DataFrame> {
 
 /// [`lang_methods_table_frame`] as markdown.
 pub fn lang_methods_table_markdown(f: &DataFrame) -> PolarsResult<String> {
-    let mut out = String::from(
-        "| loss | seeds | held-out accuracy | win rate vs SFT | wins / ties / losses | mean τ (train) |\n\
-         |---|---:|---:|---:|---|---:|\n",
-    );
+    Ok(lang_methods_table(f)?.markdown() + "\n")
+}
+
+/// [`lang_methods_table_frame`] as a [`Table`].
+pub fn lang_methods_table(f: &DataFrame) -> PolarsResult<Table> {
+    use Align::{Left as L, Right as R};
+    let mut t = Table::new(&[
+        ("loss", L),
+        ("seeds", R),
+        ("held-out accuracy", R),
+        ("win rate vs SFT", R),
+        ("wins / ties / losses", L),
+        ("mean τ (train)", R),
+    ]);
     let m = str_column(f, "method")?;
     let c: Vec<Vec<f64>> = num_columns(
         f,
@@ -185,21 +196,16 @@ pub fn lang_methods_table_markdown(f: &DataFrame) -> PolarsResult<String> {
         ],
     )?;
     for i in 0..f.height() {
-        out.push_str(&format!(
-            "| {} | {} | {:.1}% ± {:.1} | {:.1}% ± {:.1} | {} / {} / {} | {} |\n",
-            method_label(&m[i]),
-            c[0][i],
-            100.0 * c[1][i],
-            100.0 * c[2][i],
-            100.0 * c[3][i],
-            100.0 * c[4][i],
-            c[5][i],
-            c[6][i],
-            c[7][i],
+        t.row(vec![
+            method_label(&m[i]).to_string(),
+            format!("{}", c[0][i]),
+            format!("{:.1}% ± {:.1}", 100.0 * c[1][i], 100.0 * c[2][i]),
+            format!("{:.1}% ± {:.1}", 100.0 * c[3][i], 100.0 * c[4][i]),
+            format!("{} / {} / {}", c[5][i], c[6][i], c[7][i]),
             if c[8][i].is_nan() { "–".into() } else { format!("{:.3}", c[8][i]) },
-        ));
+        ]);
     }
-    Ok(out)
+    Ok(t)
 }
 
 /// The paper's two selection criteria (Figs. 2–3) over seed-0 runs of a loss family: DPO over β,
@@ -231,22 +237,31 @@ pub fn lang_criteria_frame(runs: &DataFrame) -> PolarsResult<DataFrame> {
 
 /// [`lang_criteria_frame`] as markdown.
 pub fn lang_criteria_markdown(f: &DataFrame) -> PolarsResult<String> {
-    let mut out = String::from(
-        "| loss | criterion | chosen run | win rate vs SFT | held-out accuracy |\n|---|---|---|---:|---:|\n",
-    );
+    Ok(lang_criteria_table(f)?.markdown() + "\n")
+}
+
+/// [`lang_criteria_frame`] as a [`Table`].
+pub fn lang_criteria_table(f: &DataFrame) -> PolarsResult<Table> {
+    use Align::{Left as L, Right as R};
+    let mut t = Table::new(&[
+        ("loss", L),
+        ("criterion", L),
+        ("chosen run", L),
+        ("win rate vs SFT", R),
+        ("held-out accuracy", R),
+    ]);
     let (m, c, r) = (str_column(f, "method")?, str_column(f, "criterion")?, str_column(f, "run")?);
     let (w, a) = (num_column(f, "win_rate")?, num_column(f, "test_accuracy")?);
     for i in 0..f.height() {
-        out.push_str(&format!(
-            "| {} | {} | {} | {:.1}% | {:.1}% |\n",
-            method_label(&m[i]),
-            c[i],
-            r[i],
-            100.0 * w[i],
-            100.0 * a[i]
-        ));
+        t.row(vec![
+            method_label(&m[i]).to_string(),
+            c[i].clone(),
+            r[i].clone(),
+            format!("{:.1}%", 100.0 * w[i]),
+            format!("{:.1}%", 100.0 * a[i]),
+        ]);
     }
-    Ok(out)
+    Ok(t)
 }
 
 /// Figure 3: win rate and held-out accuracy of DPO and Ada-DPO under the two selection criteria.
@@ -525,10 +540,23 @@ pub fn lang_cases_frame(ada: &Path, dpo: &Path, k: usize) -> Result<DataFrame, S
 
 /// [`lang_cases_frame`] as markdown.
 pub fn lang_cases_markdown(f: &DataFrame) -> PolarsResult<String> {
-    let mut out = String::from(
-        "| pair | τ (Ada-DPO) | confidence | p(chosen ≻ rejected) | margin Ada-DPO | margin DPO | prompt | chosen | rejected |\n\
-         |---|---:|---:|---:|---:|---:|---|---|---|\n",
-    );
+    Ok(lang_cases_table(f)?.markdown() + "\n")
+}
+
+/// [`lang_cases_frame`] as a [`Table`].
+pub fn lang_cases_table(f: &DataFrame) -> PolarsResult<Table> {
+    use Align::{Left as L, Right as R};
+    let mut t = Table::new(&[
+        ("pair", L),
+        ("τ (Ada-DPO)", R),
+        ("confidence", R),
+        ("p(chosen ≻ rejected)", R),
+        ("margin Ada-DPO", R),
+        ("margin DPO", R),
+        ("prompt", L),
+        ("chosen", L),
+        ("rejected", L),
+    ]);
     let (rank, prompt, chosen, rejected) = (
         str_column(f, "rank")?,
         str_column(f, "prompt")?,
@@ -537,10 +565,17 @@ pub fn lang_cases_markdown(f: &DataFrame) -> PolarsResult<String> {
     );
     let c: Vec<Vec<f64>> = num_columns(f, &["tau", "confidence", "p_true", "margin_ada", "margin_dpo"])?;
     for i in 0..f.height() {
-        out.push_str(&format!(
-            "| {} | {:.3} | {} | {:.3} | {:+.3} | {:+.3} | {} | {} | {} |\n",
-            rank[i], c[0][i], c[1][i], c[2][i], c[3][i], c[4][i], prompt[i], chosen[i], rejected[i]
-        ));
+        t.row(vec![
+            rank[i].clone(),
+            format!("{:.3}", c[0][i]),
+            format!("{}", c[1][i]),
+            format!("{:.3}", c[2][i]),
+            format!("{:+.3}", c[3][i]),
+            format!("{:+.3}", c[4][i]),
+            prompt[i].clone(),
+            chosen[i].clone(),
+            rejected[i].clone(),
+        ]);
     }
-    Ok(out)
+    Ok(t)
 }

@@ -16,6 +16,7 @@ use std::path::Path;
 use polars::prelude::*;
 
 use super::rlhf::{RunMeta, loop_label, rlhf_curves_frame, rlhf_runs, rlhf_stages_frame, runs_table_frame};
+use super::table::{Align, Block, Table, TableDoc};
 use super::{FigureError, Outcome, Outputs, provenance, write_table};
 use crate::stats::{Curve, FINAL_EVALS, summarise};
 use crate::store::{StoreError, finished_runs, num_column, read_parquet};
@@ -138,8 +139,8 @@ fn method_name(r: &RunMeta) -> String {
 
 /// One row per RLHF run (task, loop, method, seed): how its Hopper episodes end, its final
 /// return, the training episode length early and late, and the r̂ fit early and late, as a
-/// frame and markdown. Per run, not per group: seeds of one group can go opposite ways.
-pub fn diagnostics_table(runs: &[RunMeta]) -> Result<(DataFrame, String), StoreError> {
+/// frame and a table. Per run, not per group: seeds of one group can go opposite ways.
+pub fn diagnostics_table(runs: &[RunMeta]) -> Result<(DataFrame, Table), StoreError> {
     let method = method_name;
     let mut rows: Vec<((String, String, String, u64), RunDiagnostics)> = vec![];
     for r in runs {
@@ -148,26 +149,37 @@ pub fn diagnostics_table(runs: &[RunMeta]) -> Result<(DataFrame, String), StoreE
         rows.push((key, run_diagnostics(&r.dir)?));
     }
     rows.sort_by(|a, b| a.0.cmp(&b.0));
-    let mut md = String::from(
-        "| task | loop | method | seed | ending | final return | train length: first 20k → last 20k | \
-         r̂ live: early → late | r̂ terminal: early → late | offset b/a: early → late |\n\
-         |---|---|---|---:|---|---:|---|---|---|---|\n",
-    );
+    use Align::{Left as L, Right as R};
+    let mut md = Table::new(&[
+        ("task", L),
+        ("loop", L),
+        ("method", L),
+        ("seed", R),
+        ("ending", L),
+        ("final return", R),
+        ("train length: first 20k → last 20k", L),
+        ("r̂ live: early → late", L),
+        ("r̂ terminal: early → late", L),
+        ("offset b/a: early → late", L),
+    ]);
     let mut cols: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
     let (mut env_c, mut loop_c, mut method_c, mut seed_c, mut end_c) =
         (vec![], vec![], vec![], vec![], vec![]);
     for ((env, lp, m, seed), d) in &rows {
         let end = if env == "hopper" { ending(d.final_eval_length) } else { "–" };
         let pair = |a: (f64, f64), k: usize| format!("{} → {}", fmt(a.0, k), fmt(a.1, k));
-        md.push_str(&format!(
-            "| {env} | {lp} | {} | {seed} | {end} | {:.0} | {} | {} | {} | {} |\n",
-            super::style::method_label(m),
-            d.final_return,
+        md.row(vec![
+            env.clone(),
+            lp.clone(),
+            super::style::method_label(m).to_string(),
+            seed.to_string(),
+            end.to_string(),
+            format!("{:.0}", d.final_return),
             pair(d.train_length, 0),
             pair(d.rhat_live, 2),
             pair(d.rhat_terminal, 2),
             pair(d.rhat_offset, 2),
-        ));
+        ]);
         for (name, x) in [
             ("final_return", d.final_return),
             ("final_eval_length", d.final_eval_length),
@@ -203,7 +215,7 @@ pub fn diagnostics_table(runs: &[RunMeta]) -> Result<(DataFrame, String), StoreE
 
 /// The PPO runs of `offset/`: per constant `c`, both kinds of return statistics against
 /// `c = 0`, and how the episodes went.
-pub fn offset_table(root: &Path) -> Result<(DataFrame, String), StoreError> {
+pub fn offset_table(root: &Path) -> Result<(DataFrame, Table), StoreError> {
     // Per offset: each run's evaluation curve (timesteps, return) and its diagnostics.
     type Runs = Vec<(Vec<(f64, f64)>, RunDiagnostics)>;
     let mut by_c: BTreeMap<u64, Runs> = BTreeMap::new();
@@ -221,11 +233,12 @@ pub fn offset_table(root: &Path) -> Result<(DataFrame, String), StoreError> {
     keys.sort_by(|a, b| f64::from_bits(*a).total_cmp(&f64::from_bits(*b)));
     let zero: Option<Vec<Vec<(f64, f64)>>> =
         by_c.get(&0f64.to_bits()).map(|v| v.iter().map(|(c, _)| c.clone()).collect());
-    let mut md = format!(
-        "| c | seeds | {} | train length: first 20k → last 20k | final eval length |\n\
-         |---:|---:|---:|---:|---:|---:|---:|---|---:|\n",
-        crate::stats::MARKDOWN_HEADER.replace("baseline", "c = 0")
-    );
+    use Align::{Left as L, Right as R};
+    let stats = crate::stats::summary_header("c = 0");
+    let mut columns: Vec<(&str, Align)> = vec![("c", R), ("seeds", R)];
+    columns.extend(stats.iter().map(|h| (h.as_str(), R)));
+    columns.extend([("train length: first 20k → last 20k", L), ("final eval length", R)]);
+    let mut md = Table::new(&columns);
     let (mut c_col, mut seeds, mut paper, mut fin, mut lo, mut hi, mut len0, mut len1, mut evl) =
         (vec![], vec![], vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
     for k in keys {
@@ -236,14 +249,11 @@ pub fn offset_table(root: &Path) -> Result<(DataFrame, String), StoreError> {
             zero.as_ref().filter(|_| c != 0.0).map(|z| z.iter().map(Vec::as_slice).collect());
         let s = summarise(&curves, base.as_deref());
         let d = |f: fn(&RunDiagnostics) -> f64| mean(runs.iter().map(|(_, d)| f(d)));
-        md.push_str(&format!(
-            "| {c} | {} | {} | {} → {} | {} |\n",
-            runs.len(),
-            crate::stats::markdown_cells(&s),
-            fmt(d(|d| d.train_length.0), 0),
-            fmt(d(|d| d.train_length.1), 0),
-            fmt(d(|d| d.final_eval_length), 0),
-        ));
+        let mut row = vec![format!("{c}"), runs.len().to_string()];
+        row.extend(crate::stats::summary_cells(&s));
+        row.push(format!("{} → {}", fmt(d(|d| d.train_length.0), 0), fmt(d(|d| d.train_length.1), 0)));
+        row.push(fmt(d(|d| d.final_eval_length), 0));
+        md.row(row);
         c_col.push(c);
         seeds.push(runs.len() as u32);
         paper.push(s.paper.map_or(f64::NAN, |p| p.best));
@@ -327,23 +337,29 @@ pub fn loop_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
             })
             .cloned()
             .collect();
-        let (mut diag, diag_md) = diagnostics_table(&members)?;
-        let md = format!(
-            "Loop study, `data/loop/{set}/`. {about} Loop: `authors` = lagged relabelling, sampled action \
-             input, buffer labels (the paper's code); `port` = fresh, clipped, env (this port before issue 13); \
-             `+…` = a remedy beyond the paper.\n\n{}\n\n{}\n\nHow each run went. Ending (Hopper), by the mean \
-             length of the last {FINAL_EVALS} evaluation episodes: collapsed < 20 steps, full = 1000, else short. \
-             r̂ fit `r̂ ≈ a·r + b` over live steps, on the rewards PPO learned from (before any transform): \
-             medians over the 11th–40th stage (early, ≈ 20k–82k steps) and the last 10 (late); the offset b/a is \
-             in true-reward units (Hopper's mean live true reward ≈ 1.7 under a random policy). \
-             The `authors` runs in `remedy` are listed over their full 1M.\n\n{diag_md}",
-            crate::stats::CAPTION,
-            super::rlhf::runs_table_markdown(&frame).map_err(pol)?,
-        );
+        let (mut diag, diag_table) = diagnostics_table(&members)?;
+        let doc = TableDoc(vec![
+            Block::Text(format!(
+                "Loop study, `data/loop/{set}/`. {about} Loop: `authors` = lagged relabelling, sampled action \
+                 input, buffer labels (the paper's code); `port` = fresh, clipped, env (this port before issue \
+                 13); `+…` = a remedy beyond the paper."
+            )),
+            Block::Text(crate::stats::CAPTION.to_string()),
+            Block::Table(super::rlhf::runs_table_table(&frame).map_err(pol)?),
+            Block::Text(format!(
+                "How each run went. Ending (Hopper), by the mean \
+                 length of the last {FINAL_EVALS} evaluation episodes: collapsed < 20 steps, full = 1000, else short. \
+                 r̂ fit `r̂ ≈ a·r + b` over live steps, on the rewards PPO learned from (before any transform): \
+                 medians over the 11th–40th stage (early, ≈ 20k–82k steps) and the last 10 (late); the offset b/a is \
+                 in true-reward units (Hopper's mean live true reward ≈ 1.7 under a random policy). \
+                 The `authors` runs in `remedy` are listed over their full 1M."
+            )),
+            Block::Table(diag_table),
+        ]);
         v.push(write_table(
             "Loop study table",
             out.figure_dir.join(format!("table_loop_{set}.md")),
-            &md,
+            &doc,
             Some((
                 &mut frame,
                 out.data_dir.join(format!("table_loop_{set}.parquet")),
@@ -372,16 +388,20 @@ pub fn loop_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     }
     if root.join("offset").is_dir() {
         let (mut frame, table) = offset_table(&root.join("offset"))?;
-        let md = format!(
-            "PPO (SB3 defaults) on Hopper's true reward minus a constant c per step, 300k timesteps, \
-             `data/loop/offset/`: how much of the learned reward's failure an offset alone explains. Hopper's \
-             live-step true reward is ≈ 1 (alive) + progress − costs, so c ≥ 1 makes living cost.\n\n{}\n\n{table}",
-            crate::stats::CAPTION
-        );
+        let doc = TableDoc(vec![
+            Block::Text(
+                "PPO (SB3 defaults) on Hopper's true reward minus a constant c per step, 300k timesteps, \
+                 `data/loop/offset/`: how much of the learned reward's failure an offset alone explains. Hopper's \
+                 live-step true reward is ≈ 1 (alive) + progress − costs, so c ≥ 1 makes living cost."
+                    .to_string(),
+            ),
+            Block::Text(crate::stats::CAPTION.to_string()),
+            Block::Table(table),
+        ]);
         v.push(write_table(
             "Loop study: the offset alone",
             out.figure_dir.join("table_loop_offset.md"),
-            &md,
+            &doc,
             Some((
                 &mut frame,
                 out.data_dir.join("table_loop_offset.parquet"),

@@ -18,6 +18,8 @@ mod session;
 mod stats;
 mod style;
 pub mod summary;
+pub mod sweep_table;
+pub mod table;
 mod trajectory;
 
 use std::path::PathBuf;
@@ -42,6 +44,7 @@ use crate::experiments::ExperimentSet;
 use crate::rlhf::Method;
 use crate::store::file;
 use crate::store::{StoreError, write_derived};
+use table::TableDoc;
 
 /// Where the figures and their frames go.
 #[derive(Clone, Debug)]
@@ -208,24 +211,24 @@ fn has_all(frame: &DataFrame, set: &str, env: &str, methods: &[&str]) -> bool {
     methods.iter().all(|m| rlhf::has_rows(frame, set, env, m).unwrap_or(false))
 }
 
-/// Writes a markdown table (and, when given, its frame as parquet) and reports them.
+/// Writes a table document as markdown and HTML (and, when given, its frame as parquet) and
+/// reports them.
 fn write_table(
     name: &'static str,
     md_path: PathBuf,
-    md: &str,
+    doc: &TableDoc,
     frame: Option<(&mut DataFrame, PathBuf, serde_json::Value)>,
 ) -> Result<Outcome, FigureError> {
-    Ok(Outcome::Wrote(FigureReport { name, files: table_files(md_path, md, frame)? }))
+    Ok(Outcome::Wrote(FigureReport { name, files: table_files(md_path, doc, frame)? }))
 }
 
-/// Writes a markdown table and, when given, its frame; returns the paths written.
+/// Writes a table document as markdown and HTML and, when given, its frame; returns the paths.
 fn table_files(
     md_path: PathBuf,
-    md: &str,
+    doc: &TableDoc,
     frame: Option<(&mut DataFrame, PathBuf, serde_json::Value)>,
 ) -> Result<Vec<PathBuf>, FigureError> {
-    crate::store::write_atomic(&md_path, md.as_bytes())?;
-    let mut files = vec![md_path];
+    let mut files = table::write_doc(doc, &md_path)?;
     if let Some((df, path, prov)) = frame {
         write_derived(df, &path, &prov)?;
         files.push(path);
@@ -383,22 +386,22 @@ pub fn runs_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, Figure
     let mut v = vec![];
     for set in sets {
         let mut frame = rlhf::runs_table_frame(&f.curves, &f.stages, &set)?;
-        let md = format!(
+        let caption = format!(
             "Online RLHF runs in `data/rlhf/{set}/` (the paper's Table 5 hyperparameters{}). {} Loop: `authors` \
              (lagged relabelling, sampled action input, buffer labels: the paper's), `port` (fresh, clipped, env: \
-             this port's original loop). Test accuracy: mean over all stages.\n\n{}",
+             this port's original loop). Test accuracy: mean over all stages.",
             if set == ExperimentSet::Seg25.as_str() {
                 ", chosen for segment length 1, with segments of 25 steps"
             } else {
                 ""
             },
             crate::stats::CAPTION,
-            rlhf::runs_table_markdown(&frame)?
         );
+        let doc = TableDoc::captioned(caption, rlhf::runs_table_table(&frame)?);
         v.push(write_table(
             "Runs table: return, accuracy and τ per task and method",
             out.figure_dir.join(format!("table_runs_{set}.md")),
-            &md,
+            &doc,
             Some((
                 &mut frame,
                 out.data_dir.join(format!("table_runs_{set}.parquet")),
@@ -421,24 +424,34 @@ pub fn sweep_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     }
     let mut v = vec![];
     for dir in dirs {
-        let md = crate::experiments::sweep::write_table(&dir, 1.0 / 3.0)?;
+        let doc = sweep_table::write_sweep_table(&dir, 1.0 / 3.0)?;
         let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        // Its frame is the sweep's own `table.parquet`, written by `sweep::write_table` above.
+        // Its frame is the sweep's own `table.parquet`, written by `write_sweep_table` above.
         let path = out.figure_dir.join(format!("table1_2_{name}.md"));
-        v.push(write_table("Tables 1–2: the two tuning criteria (sweep)", path, &md, None)?);
+        v.push(write_table("Tables 1–2: the two tuning criteria (sweep)", path, &doc, None)?);
     }
     Ok(v)
 }
 
 /// Trajectory GIFs of the policy saved as `<data>/policies/<env>.json`, or else of the final
-/// policy of the `seg1` Ada-Pref run of seed 0 (`<data>/rlhf/seg1/<env>-ada-pref-s0/policy.json`).
+/// policy of the `seg1` Ada-Pref run of seed 0 on the task (found by its config, not its name).
 pub fn trajectories(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     let mut v = vec![];
+    let root = out.data_dir.join("rlhf");
+    let runs = if root.is_dir() { rlhf::rlhf_runs(&root)? } else { vec![] };
     for env in crate::envs::EnvName::ALL {
         let name = "Trajectory of a trained policy (GIF)";
         let saved = out.data_dir.join("policies").join(format!("{}.json", env.as_str()));
-        let run = out.data_dir.join(format!("rlhf/seg1/{}-ada-pref-s0/policy.json", env.as_str()));
-        let Some(policy) = [saved.clone(), run].into_iter().find(|p| p.exists()) else {
+        let run = runs
+            .iter()
+            .find(|r| {
+                r.set == ExperimentSet::Seg1.as_str()
+                    && r.config.ppo.env == env
+                    && r.config.reward_model.method == Method::AdaPref
+                    && r.config.ppo.seed == 0
+            })
+            .map(|r| r.dir.join(file::POLICY));
+        let Some(policy) = std::iter::once(saved.clone()).chain(run).find(|p| p.exists()) else {
             v.push(Outcome::Missing {
                 name,
                 needs: format!("{} or an RLHF run's policy.json", saved.display()),
@@ -478,11 +491,24 @@ impl LangFrames {
         }
         let evals = lang::lang_evals_frame(&runs)?;
         let pairs = lang::lang_pairs_frame(&runs)?;
-        let (ada, dpo) = (root.join("ada-dpo-s0"), root.join("dpo-s0"));
-        let cases = if ada.join(file::PAIRS).exists() && dpo.join(file::PAIRS).exists() {
-            lang::lang_cases_frame(&ada, &dpo, 4)?
-        } else {
-            DataFrame::empty()
+        // The seed-0 runs of Ada-DPO and DPO at the default settings, found by their configs.
+        let default_run = |method: DpoMethod| {
+            let d = crate::dpo::DpoConfig::default();
+            runs.iter()
+                .find(|r| {
+                    let l = &r.config.loss;
+                    r.config.seed == 0
+                        && l.method == method
+                        && l.beta == d.beta
+                        && (method == DpoMethod::Dpo || l.adaptive.rho0 == d.adaptive.rho0)
+                })
+                .map(|r| r.dir.clone())
+        };
+        let cases = match (default_run(DpoMethod::AdaDpo), default_run(DpoMethod::Dpo)) {
+            (Some(ada), Some(dpo)) if ada.join(file::PAIRS).exists() && dpo.join(file::PAIRS).exists() => {
+                lang::lang_cases_frame(&ada, &dpo, 4)?
+            }
+            _ => DataFrame::empty(),
         };
         let mut frames = LangFrames { runs: lang::lang_runs_frame(&evals, &pairs)?, evals, pairs, cases };
         let names: Vec<String> = runs.iter().map(|r| r.dir.display().to_string()).collect();
@@ -531,15 +557,13 @@ pub fn figure3(out: &Outputs, l: &LangFrames) -> Result<Outcome, FigureError> {
         title: "Language: the two selection criteria (synthetic summarisation)",
     };
     let mut files = render_png_svg(&out.figure_dir.join("fig3_criteria_language"), (980, 460), &plot)?;
-    let md = format!(
-        "Selection criteria over the seed-0 runs of `data/lang/runs/` (DPO over β, Ada-DPO over ρ0 at \
+    let caption = "Selection criteria over the seed-0 runs of `data/lang/runs/` (DPO over β, Ada-DPO over ρ0 at \
          β = 0.1): the run with the best win rate against SFT and its accuracy, and the run with the best \
-         held-out accuracy and its win rate.\n\n{}",
-        lang::lang_criteria_markdown(&frame)?
-    );
+         held-out accuracy and its win rate.";
+    let doc = TableDoc::captioned(caption, lang::lang_criteria_table(&frame)?);
     files.extend(table_files(
         out.figure_dir.join("table_criteria_language.md"),
-        &md,
+        &doc,
         Some((
             &mut frame,
             out.data_dir.join("table_criteria_language.parquet"),
@@ -570,13 +594,11 @@ pub fn figure6(out: &Outputs, l: &LangFrames) -> Result<Outcome, FigureError> {
     if l.cases.height() == 0 {
         return Ok(lang_missing(name, "the seed-0 runs ada-dpo-s0 and dpo-s0"));
     }
-    let md = format!(
-        "Training pairs of `ada-dpo-s0` with the largest and smallest τ (at each pair's last step), with \
+    let caption = "Training pairs of `ada-dpo-s0` with the largest and smallest τ (at each pair's last step), with \
          the implicit reward margin βh of the final policy under Ada-DPO and under DPO (`dpo-s0`, same \
-         split).\n\n{}",
-        lang::lang_cases_markdown(&l.cases)?
-    );
-    write_table(name, out.figure_dir.join("fig6_case_study_language.md"), &md, None)
+         split).";
+    let doc = TableDoc::captioned(caption, lang::lang_cases_table(&l.cases)?);
+    write_table(name, out.figure_dir.join("fig6_case_study_language.md"), &doc, None)
 }
 
 /// Figure 8 (right): Ada-DPO's win rate against ρ0.
@@ -599,17 +621,15 @@ pub fn lang_methods_table(out: &Outputs, l: &LangFrames) -> Result<Outcome, Figu
         return Ok(lang_missing(name, "runs of the DPO family"));
     }
     let mut frame = lang::lang_methods_table_frame(&l.runs)?;
-    let md = format!(
-        "The DPO family on the synthetic summarisation task (`data/lang/runs/`, default config: β = 0.1, \
+    let caption = "The DPO family on the synthetic summarisation task (`data/lang/runs/`, default config: β = 0.1, \
          τ0 = 0.1, ρ0 = 0.1, 5 Newton steps). Held-out accuracy: share of the 400 held-out pairs with \
          implicit reward margin > 0; win rate: one sampled response per held-out prompt against the SFT \
-         model's, judged by the gold reward, ties as ½. Mean ± s.e. over seeds.\n\n{}",
-        lang::lang_methods_table_markdown(&frame)?
-    );
+         model's, judged by the gold reward, ties as ½. Mean ± s.e. over seeds.";
+    let doc = TableDoc::captioned(caption, lang::lang_methods_table(&frame)?);
     write_table(
         name,
         out.figure_dir.join("table_lang_methods.md"),
-        &md,
+        &doc,
         Some((
             &mut frame,
             out.data_dir.join("table_lang_methods.parquet"),

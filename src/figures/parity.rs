@@ -9,8 +9,9 @@ use polars::prelude::*;
 use std::collections::BTreeMap;
 
 use super::style::{ADAPTIVE, BASELINE, FAMILY, Plot, QUADRATIC, render_png_svg, return_curves_chart};
+use super::table::{Align, Table, TableDoc, write_doc};
 use crate::envs::parity::Parity;
-use crate::store::{StoreError, write_atomic, write_derived};
+use crate::store::{StoreError, write_derived};
 
 /// Colour of PyBullet (the reference) in the parity figure.
 const PYBULLET: RGBColor = BASELINE;
@@ -31,20 +32,28 @@ pub fn parity_frame(parity: &[Parity]) -> DataFrame {
 
 /// The parity table as markdown.
 pub fn parity_table(parity: &[Parity]) -> String {
-    let mut s = String::from(
-        "| env | quantity | PyBullet 3.2.7 | adapref | adapref / PyBullet |\n|---|---|---|---|---|\n",
-    );
+    parity_rows(parity).markdown() + "\n"
+}
+
+/// The parity table: per task and quantity, PyBullet's value, ours and their ratio.
+pub fn parity_rows(parity: &[Parity]) -> Table {
+    let mut t = Table::new(&[
+        ("env", Align::Left),
+        ("quantity", Align::Left),
+        ("PyBullet 3.2.7", Align::Left),
+        ("adapref", Align::Left),
+        ("adapref / PyBullet", Align::Left),
+    ]);
     for r in parity.iter().flat_map(|p| p.rows()) {
-        s += &format!(
-            "| {} | {} | {:.3} | {:.3} | {:.2} |\n",
-            r.env.as_str(),
-            r.quantity,
-            r.pybullet,
-            r.adapref,
-            r.adapref / r.pybullet
-        );
+        t.row(vec![
+            r.env.as_str().to_string(),
+            r.quantity.to_string(),
+            format!("{:.3}", r.pybullet),
+            format!("{:.3}", r.adapref),
+            format!("{:.2}", r.adapref / r.pybullet),
+        ]);
     }
-    s
+    t
 }
 
 /// The parity figure: one row per task.
@@ -192,15 +201,11 @@ pub fn write_parity(out: &super::Outputs, parity: &[Parity]) -> Result<super::Fi
         (1500, height),
         &ParityPlot(parity),
     )?);
-    let table = out.figure_dir.join("table_parity_pybullet.md");
-    let text = format!(
-        "PyBullet 3.2.7 beside adapref: zero torque (seeds 0-9, one episode each), uniform random actions \
+    let caption = "PyBullet 3.2.7 beside adapref: zero torque (seeds 0-9, one episode each), uniform random actions \
          (as many steps as PyBullet's >= 200 episodes), and the committed action file replayed from \
-         PyBullet's own reset angles. Regenerate with `adapref parity`.\n\n{}",
-        parity_table(parity)
-    );
-    write_atomic(&table, text.as_bytes())?;
-    files.push(table);
+         PyBullet's own reset angles. Regenerate with `adapref parity`.";
+    let doc = TableDoc::captioned(caption, parity_rows(parity));
+    files.extend(write_doc(&doc, &out.figure_dir.join("table_parity_pybullet.md"))?);
     Ok(super::FigureReport { name: "PyBullet parity", files })
 }
 
@@ -294,12 +299,14 @@ fn seed_mean(seeds: &BTreeMap<u64, Vec<(f64, f64)>>) -> Vec<(f64, f64, usize)> {
 
 /// Per stack and task: seeds, the paper's statistic (maximum over evaluation times of the
 /// seed-mean curve) and the final return (mean of each seed's last 5 evaluations, mean over
-/// seeds), as a markdown table.
-pub fn learning_table(df: &DataFrame) -> String {
-    let mut s = format!(
-        "| env | stack | seeds | timesteps | {} | final return per seed |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---|\n",
-        crate::stats::MARKDOWN_HEADER.replace("baseline", "SB3 on PyBullet")
-    );
+/// seeds), as a table.
+pub fn learning_table(df: &DataFrame) -> Table {
+    use Align::{Left as L, Right as R};
+    let stats = crate::stats::summary_header("SB3 on PyBullet");
+    let mut columns: Vec<(&str, Align)> = vec![("env", L), ("stack", L), ("seeds", R), ("timesteps", R)];
+    columns.extend(stats.iter().map(|h| (h.as_str(), R)));
+    columns.push(("final return per seed", L));
+    let mut t = Table::new(&columns);
     let runs = learning_runs(df).unwrap_or_default();
     for ((e, st), seeds) in &runs {
         let curves: Vec<&[(f64, f64)]> = seeds.values().map(Vec::as_slice).collect();
@@ -310,15 +317,12 @@ pub fn learning_table(df: &DataFrame) -> String {
         let sum = crate::stats::summarise(&curves, base.as_deref());
         let last_t = seeds.values().flatten().fold(0.0f64, |m, p| m.max(p.0));
         let per: Vec<String> = crate::stats::finals(&curves).iter().map(|f| format!("{f:.0}")).collect();
-        s += &format!(
-            "| {e} | {st} | {} | {:.0}k | {} | {} |\n",
-            seeds.len(),
-            last_t / 1e3,
-            crate::stats::markdown_cells(&sum),
-            per.join(" / "),
-        );
+        let mut row = vec![e.clone(), st.clone(), seeds.len().to_string(), format!("{:.0}k", last_t / 1e3)];
+        row.extend(crate::stats::summary_cells(&sum));
+        row.push(per.join(" / "));
+        t.row(row);
     }
-    s
+    t
 }
 
 /// The learning figure: one panel per task, mean evaluation return against timesteps for each
@@ -384,16 +388,14 @@ pub fn write_learning(
     write_derived(&mut df, &frame, &prov)?;
     let mut files = vec![frame];
     files.extend(render_png_svg(&out.figure_dir.join("parity_learning"), (1300, 420), &LearningPlot(&df))?);
-    let table = out.figure_dir.join("table_parity_learning.md");
-    let text = format!(
+    let caption = format!(
         "PPO with SB3 defaults on the true reward: adapref on its rapier env vs Stable-Baselines3 2.3.2 on \
          PyBullet 3.2.7 (the same protocol: 20 deterministic evaluation episodes every 10k timesteps). \
-         Runs in `{}`; regenerate with `adapref parity`. {}\n\n{}",
+         Runs in `{}`; regenerate with `adapref parity`. {}",
         dir.display(),
         crate::stats::CAPTION,
-        learning_table(&df)
     );
-    write_atomic(&table, text.as_bytes())?;
-    files.push(table);
+    let doc = TableDoc::captioned(caption, learning_table(&df));
+    files.extend(write_doc(&doc, &out.figure_dir.join("table_parity_learning.md"))?);
     Ok(super::FigureReport { name: "PyBullet parity: learning", files })
 }

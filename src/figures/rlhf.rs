@@ -43,10 +43,7 @@ impl RunMeta {
         self.config.ppo.env.as_str().to_string()
     }
     fn method(&self) -> String {
-        serde_json::to_value(self.config.reward_model.method)
-            .ok()
-            .and_then(|v| v.as_str().map(str::to_string))
-            .unwrap_or_default()
+        self.config.reward_model.method.as_str().to_string()
     }
 }
 
@@ -518,5 +515,5 @@ impl Plot for TauAnalysisPlot<'_> {
     }
 }
 
-pub use super::runs_table::{runs_table, runs_table_frame, runs_table_markdown};
+pub use super::runs_table::{runs_table, runs_table_frame, runs_table_markdown, runs_table_table};
 pub use super::sensitivity::{SensitivityPlot, SensitivityPoints};

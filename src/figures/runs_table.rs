@@ -8,6 +8,7 @@ use polars::prelude::*;
 use super::rlhf::{distinct, env_order, select, summarise_curves};
 use super::stats::mean_se;
 use super::style::method_label;
+use super::table::{Align, Table};
 use crate::rlhf::Method;
 use crate::store::{num_column, num_columns, str_column};
 
@@ -155,14 +156,21 @@ pub fn runs_table(curves: &DataFrame, stages: &DataFrame, set: &str) -> PolarsRe
     runs_table_markdown(&runs_table_frame(curves, stages, set)?)
 }
 
-/// A [`runs_table_frame`] rendered as a markdown table (both kinds of statistics; see
-/// [`crate::stats::CAPTION`]).
+/// [`runs_table_table`] as markdown.
 pub fn runs_table_markdown(f: &DataFrame) -> PolarsResult<String> {
-    let mut out = format!(
-        "| task | method | loop | ρ0 | seeds | {} | test accuracy | τ mean (last) | at τmax (last) |\n\
-         |---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
-        crate::stats::MARKDOWN_HEADER.replace("baseline", "Pref")
-    );
+    Ok(runs_table_table(f)?.markdown() + "\n")
+}
+
+/// A [`runs_table_frame`] as a [`Table`] (both kinds of statistics; see
+/// [`crate::stats::CAPTION`]).
+pub fn runs_table_table(f: &DataFrame) -> PolarsResult<Table> {
+    use Align::{Left as L, Right as R};
+    let stats = crate::stats::summary_header("Pref");
+    let mut columns: Vec<(&str, Align)> =
+        vec![("task", L), ("method", L), ("loop", L), ("ρ0", R), ("seeds", R)];
+    columns.extend(stats.iter().map(|h| (h.as_str(), R)));
+    columns.extend([("test accuracy", R), ("τ mean (last)", R), ("at τmax (last)", R)]);
+    let mut out = Table::new(&columns);
     let (env, method, lp) = (str_column(f, "env")?, str_column(f, "method")?, str_column(f, "loop")?);
     let (seeds, rho) = (num_column(f, "seeds")?, num_column(f, "rho0")?);
     let c: Vec<Vec<f64>> = num_columns(f, &RUNS_NUMERIC)?;
@@ -186,18 +194,20 @@ pub fn runs_table_markdown(f: &DataFrame) -> PolarsResult<String> {
             }),
         };
         let (tau, at_max) = (get("last_tau_mean"), get("last_tau_at_max"));
-        out.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} | {:.2}% | {} | {} |\n",
-            env[i],
-            method_label(&method[i]),
-            lp[i],
+        let mut row = vec![
+            env[i].clone(),
+            method_label(&method[i]).to_string(),
+            lp[i].clone(),
             if rho[i].is_nan() { "–".into() } else { format!("{}", rho[i]) },
-            seeds[i],
-            crate::stats::markdown_cells(&summary),
-            100.0 * get("test_accuracy"),
+            format!("{}", seeds[i]),
+        ];
+        row.extend(crate::stats::summary_cells(&summary));
+        row.extend([
+            format!("{:.2}%", 100.0 * get("test_accuracy")),
             if tau.is_nan() { "–".into() } else { format!("{tau:.3}") },
             if at_max.is_nan() { "–".into() } else { format!("{:.1}%", 100.0 * at_max) },
-        ));
+        ]);
+        out.row(row);
     }
     Ok(out)
 }

@@ -88,17 +88,36 @@ pub fn summarise(curves: &[&Curve], baseline: Option<&[&Curve]>) -> Summary {
     }
 }
 
-/// Markdown cells `paper | final [CI] | IQM | P(>base) [CI] | Welch p` of a [`Summary`]
+/// The cells `paper`, `final [CI]`, `IQM`, `P(>base) [CI]`, `Welch p` of a [`Summary`]
 /// (dashes where a statistic does not apply).
-pub fn markdown_cells(s: &Summary) -> String {
+pub fn summary_cells(s: &Summary) -> [String; 5] {
     let paper = s.paper.map_or("–".into(), |p| format!("{:.0} ± {:.0}", p.best, p.std));
-    let vs = s.versus.map_or("– | –".into(), |v| {
-        format!("{:.2} [{:.2}, {:.2}] | {}", v.poi, v.poi_ci.lo, v.poi_ci.hi, p_value(v.welch.p))
+    let (poi, p) = s.versus.map_or(("–".into(), "–".into()), |v| {
+        (format!("{:.2} [{:.2}, {:.2}]", v.poi, v.poi_ci.lo, v.poi_ci.hi), p_value(v.welch.p))
     });
-    format!(
-        "{paper} | {:.0} [{:.0}, {:.0}] | {:.0} | {vs}",
-        s.final_mean, s.final_ci.lo, s.final_ci.hi, s.final_iqm
-    )
+    [
+        paper,
+        format!("{:.0} [{:.0}, {:.0}]", s.final_mean, s.final_ci.lo, s.final_ci.hi),
+        format!("{:.0}", s.final_iqm),
+        poi,
+        p,
+    ]
+}
+
+/// [`summary_cells`] as one markdown fragment, `a | b | c | d | e`.
+pub fn markdown_cells(s: &Summary) -> String {
+    summary_cells(s).join(" | ")
+}
+
+/// The headers of [`summary_cells`]; `baseline` names the method compared against.
+pub fn summary_header(baseline: &str) -> [String; 5] {
+    [
+        "paper: max seed-mean ± std".into(),
+        "final [95% CI]".into(),
+        "final IQM".into(),
+        format!("P(> {baseline}) [95% CI]"),
+        "Welch p".into(),
+    ]
 }
 
 /// The header cells matching [`markdown_cells`].
