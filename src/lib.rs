@@ -13,19 +13,24 @@
 //!
 //! | module | what | paper |
 //! |---|---|---|
+//! | [`store`] | the on-disk format, owned once: file and column names, atomic writes, parquet with provenance, the completion marker, checkpoints | — |
+//! | [`rng`] | a reproducible random stream per seed | — |
+//! | [`ident`] | identities: enums whose every variant has one name (serde, `as_str`, `Display`, `FromStr`) | — |
 //! | [`loss`] | Bradley–Terry, the adaptive loss (linear, quadratic), τ solvers, batch and tensor forms | §3.2–3.4, §3.6, App. A |
+//! | [`stats`] | the paper's statistics (max of the seed-mean curve, best per seed) and robust ones (final return, IQM, stratified bootstrap, probability of improvement, Welch) | §5.1 |
 //! | [`dpo`] | DPO, cDPO, robust DPO, IPO, SLiC-HF, Ada-DPO, Ada-DPO-Quad on log-probabilities | §3.5 |
 //! | [`envs`] | HalfCheetah, Ant, Hopper on rapier3d to PyBullet's definitions; ARS check | §5.1, App. C.1 |
 //! | [`nn`] | hand-written MLP (forward, backward, orthogonal init), Adam, grad clipping | — |
-//! | [`ppo`] | PPO with SB3 defaults: GAE, actor-critic, training loop, run directory, resume | §5.1, Table 7 |
-//! | [`rlhf`] | teachers (perfect, B-Pref noisy), reward model, the online loop, presets, sweeps, tables, figure runs | §5.1, App. C.1, D |
-//! | [`rng`] | a reproducible random stream per seed | — |
-//! | [`stats`] | the paper's statistics (max of the seed-mean curve, best per seed) and robust ones (final return, IQM, stratified bootstrap, probability of improvement, Welch) | §5.1 |
-//! | [`figures`] | one function per paper figure (plotters), frames in parquet, inline notebook display | Figures 1–8 |
-//! | [`lang`] | preference data (TRL / HH-RLHF layout, JSON lines, parquet), a synthetic task with known strength, a burn transformer, SFT, the DPO family's training, win rate and τ analysis, the study's runs | §5.2, App. C.2 |
+//! | [`ppo`] | PPO with SB3 defaults: GAE, actor-critic, loss, training loop, evaluation, checkpoints, run directory | §5.1, Table 7 |
+//! | [`rlhf`] | teachers (perfect, B-Pref noisy), reward model, the online loop, presets | §5.1, App. C.1, D |
+//! | [`lang`] | preference data (TRL / HH-RLHF layout, JSON lines, parquet), a synthetic task with known strength, a burn transformer, SFT, the DPO family's training, held-out accuracy, win rate and τ | §5.2, App. C.2 |
+//! | [`experiments`] | the runs behind every table and figure at three scales, sweeps and the two criteria, a typed job and its process pool | §5.1–5.2 |
+//! | [`figures`] | one function per paper figure (plotters), frames in parquet, tables as markdown and HTML, inline notebook display | Figures 1–8 |
 //! | [`report`] | the HTML report CI renders from the notebooks, figures and tables | — |
-//! | [`store`] | the on-disk format, owned once: file and column names, atomic writes, parquet with provenance, the completion marker, checkpoints | — |
 //! | [`cli`] | the `adapref` command (`figures`, `report`, `tau`, `env`, `learnability`, `ppo`, `rlhf`, `sweep`, `table`, `dpo`, `dpo-study`, …) | — |
+//!
+//! Layers point down only (`tests/layers.rs`): store, rng, ident → loss, stats → dpo, envs,
+//! nn → ppo → rlhf, lang → experiments → figures → report → cli.
 
 pub mod cli;
 pub mod dpo;

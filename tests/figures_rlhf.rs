@@ -245,8 +245,9 @@ fn sensitivity_points_pool_seeds_by_rho0_at_the_largest_budget() {
         ("rho0", "ada-pref", 0, 0.3, 1000, 250.0),
         ("rho0", "ada-pref", 0, 0.5, 500, 9999.0),
     ];
-    let mut cols: (Vec<&str>, Vec<&str>, Vec<&str>, Vec<u64>, Vec<f64>, Vec<u64>, Vec<u64>, Vec<f64>) =
-        Default::default();
+    type Columns<'a> =
+        (Vec<&'a str>, Vec<&'a str>, Vec<&'a str>, Vec<u64>, Vec<f64>, Vec<u64>, Vec<u64>, Vec<f64>);
+    let mut cols: Columns = Default::default();
     for (set, method, seed, rho0, budget, ret) in runs {
         for k in 0..6u64 {
             cols.0.push(set);

@@ -37,18 +37,31 @@ fn violations(own: &str, text: &str) -> Vec<String> {
         let code = line.split("//").next().unwrap_or("");
         for (i, _) in code.match_indices("crate::") {
             let rest = &code[i + "crate::".len()..];
-            let target: String = rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
-            if target == own || target.is_empty() {
-                continue;
-            }
-            match floor(&target) {
-                Some(f) if f < own_floor => {}
-                Some(f) => {
-                    out.push(format!("{own} (floor {own_floor}) → {target} (floor {f}): {}", line.trim()))
+            // `crate::{a, b::c}` names several modules at once.
+            let targets: Vec<String> = match rest.strip_prefix('{') {
+                Some(group) => group
+                    .split('}')
+                    .next()
+                    .unwrap_or("")
+                    .split(',')
+                    .map(|t| t.trim().split("::").next().unwrap_or("").to_string())
+                    .filter(|t| !t.is_empty())
+                    .collect(),
+                None => vec![rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect()],
+            };
+            for target in targets {
+                if target == own || target.is_empty() {
+                    continue;
                 }
-                // `crate::polars`, `crate::burn` re-exports and the like are not modules of ours.
-                None if ["polars", "burn"].contains(&target.as_str()) => {}
-                None => out.push(format!("{own} → {target}: a module without a floor")),
+                match floor(&target) {
+                    Some(f) if f < own_floor => {}
+                    Some(f) => {
+                        out.push(format!("{own} (floor {own_floor}) → {target} (floor {f}): {}", line.trim()))
+                    }
+                    // `crate::polars`, `crate::burn` re-exports and the like are not modules of ours.
+                    None if ["polars", "burn"].contains(&target.as_str()) => {}
+                    None => out.push(format!("{own} → {target}: a module without a floor")),
+                }
             }
         }
     }
@@ -100,4 +113,5 @@ fn the_checker_catches_an_upward_a_sideways_and_an_unplaced_import() {
     assert_eq!(violations("rlhf", "let s = crate::lang::plan::Scale::Quick;").len(), 1, "sideways");
     assert_eq!(violations("envs", "crate::newthing::f()").len(), 1, "no floor");
     assert_eq!(violations("newthing", "").len(), 1, "a file of a module without a floor");
+    assert_eq!(violations("ppo", "use crate::{nn::Adam, figures::style};").len(), 1, "inside a group");
 }

@@ -74,7 +74,7 @@ pub fn run_sweep(args: &SweepArgs) -> Result<(), CliError> {
         seeds: parse_list(&args.seeds, "seeds")?,
     };
     let (jobs, total) = crate::experiments::sweep::pending_jobs(&args.out, &grid)?;
-    let exe = std::env::current_exe()?;
+    let exe = super::exe()?;
     if args.plan {
         for job in &jobs {
             println!("{}", job.shell_line(&exe));
@@ -119,7 +119,8 @@ pub struct TableArgs {
     pub accuracy_fraction: f64,
 }
 
-/// Runs `adapref table`: writes the sweep's `table.md` and `table.parquet`, prints the markdown.
+/// Runs `adapref table`: writes the sweep's `table.md`, `table.html` and `table.parquet`, prints
+/// the markdown.
 pub fn run_table(args: &TableArgs) -> Result<(), CliError> {
     print!(
         "{}",
@@ -161,7 +162,7 @@ pub(super) fn dpo_study(
     plan: bool,
 ) -> Result<(), CliError> {
     let ([first, rest], total) = crate::experiments::lang_study_jobs(scale, out)?;
-    let exe = std::env::current_exe()?;
+    let exe = super::exe()?;
     if plan {
         for job in first.iter().chain(&rest) {
             println!("{}", job.shell_line(&exe));

@@ -49,7 +49,7 @@ pub fn run_report(args: &ReportArgs) -> Result<(), CliError> {
 /// Options of `adapref ppo-curves`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct PpoCurvesArgs {
-    /// Folder of run directories (`<env>-s<seed>/evals.parquet`).
+    /// Folder of finished run directories (`<env>-s<seed>/`, each with its `done.json`).
     #[arg(long)]
     pub runs: PathBuf,
     /// Folder for the parquet frame.
@@ -109,7 +109,7 @@ pub fn run_figures(args: &FiguresArgs) -> Result<(), CliError> {
             jobs.len(),
             args.jobs.max(1)
         );
-        let exe = std::env::current_exe()?;
+        let exe = super::exe()?;
         super::experiments::pool(&exe, &jobs, args.jobs)?;
         super::experiments::dpo_study(scale, &out.data_dir.join("lang/runs"), args.jobs, false)?;
     }

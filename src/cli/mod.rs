@@ -84,7 +84,7 @@ pub enum Command {
     /// A grid of reward-model hyperparameters × seeds as idempotent RLHF jobs: run them on a
     /// local pool, or print them one command per line (`--plan`).
     Sweep(SweepArgs),
-    /// The paper's two criteria over a sweep: `table.md` and `table.parquet`.
+    /// The paper's two criteria over a sweep: `table.md`, `table.html` and `table.parquet`.
     Table(TableArgs),
     /// Write the synthetic summarisation preferences (known gold strength) as JSON lines, with
     /// the generator config beside them (`<out>.config.toml`).
@@ -119,6 +119,11 @@ fn ident<T: crate::ident::Identity + Clone>() -> impl clap::builder::TypedValueP
     use clap::builder::TypedValueParser;
     clap::builder::PossibleValuesParser::new(T::all().iter().map(|v| v.as_str()))
         .map(|s| crate::ident::parse::<T>(&s).expect("clap admits only the possible values"))
+}
+
+/// This `adapref` executable, which the job pool runs.
+fn exe() -> Result<std::path::PathBuf, CliError> {
+    std::env::current_exe().map_err(|e| CliError::Usage(format!("cannot locate the adapref executable: {e}")))
 }
 
 /// Prints `wrote <file>` for each file a command wrote.

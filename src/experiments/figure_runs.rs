@@ -1,5 +1,5 @@
 //! The runs behind the robotic-control figures (Figures 2, 4, 7, 8) at three scales, laid out
-//! as `<root>/<set>/<run>/` for the robotic-control figures (`figures::rlhf`):
+//! as `<root>/<set>/<run>/`, where the robotic-control figures read them:
 //!
 //! - `seg1`: Pref and Ada-Pref on every task, Ada-Pref-Quad on Ant (segment length 1);
 //! - `rho0`: Ada-Pref on Ant at ρ0 = 0.3 and 0.5 (ρ0 = 0.1 is in `seg1`), for Figure 8;

@@ -4,8 +4,8 @@
 //! - [`Scale`]: the same study at three budgets (quick, reduced, the paper's).
 //! - [`figure_runs`]: the robotic-control runs behind Figures 2, 4, 7, 8.
 //! - [`study_runs`]: the language study's runs (every loss × seeds, the β and ρ0 sweeps).
-//! - [`sweep`]: a grid of reward-model settings × seeds as idempotent jobs; the paper's two
-//!   tuning criteria and the sweep's table.
+//! - [`sweep`]: a grid of reward-model settings × seeds as idempotent jobs and the paper's two
+//!   tuning criteria over its results (the table is drawn a floor above, `figures::sweep_table`).
 //! - [`jobs`]: a typed [`Job`] (run directory + command), a local process pool, shell lines.
 
 mod figure_runs;

@@ -101,7 +101,7 @@ pub fn prepare(dir: &Path, grid: &SweepGrid) -> Result<Vec<(SweepRun, PathBuf, b
     )?;
     let mut out = vec![];
     for job in grid.jobs() {
-        let run = dir.join("jobs").join(&job.id);
+        let run = dir.join(file::JOBS_DIR).join(&job.id);
         let cfg = run.join(file::CONFIG);
         if !cfg.exists() {
             write_atomic(&cfg, toml::to_string(&job.config).expect("config serialises").as_bytes())?;
@@ -136,7 +136,7 @@ pub fn summarise(dir: &Path, accuracy_fraction: f64) -> Result<DataFrame, StoreE
     type Curves = Vec<Vec<(f64, f64)>>;
     let mut rows: std::collections::BTreeMap<String, (String, Curves, Vec<f64>)> = Default::default();
     for job in grid.jobs() {
-        let run = dir.join("jobs").join(&job.id);
+        let run = dir.join(file::JOBS_DIR).join(&job.id);
         if !crate::store::is_done(&run) {
             continue;
         }

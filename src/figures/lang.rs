@@ -39,8 +39,8 @@ impl LangRunMeta {
     }
 }
 
-/// Every finished run (`config.toml` and `evals.parquet`) under `root`, sorted by name; a
-/// missing root is no runs.
+/// Every finished run (its `done.json` written) under `root`, sorted by name; a missing root
+/// is no runs.
 pub fn lang_runs(root: &Path) -> Result<Vec<LangRunMeta>, StoreError> {
     if !root.exists() {
         return Ok(vec![]);
@@ -498,12 +498,12 @@ pub fn lang_cases_frame(ada: &Path, dpo: &Path, k: usize) -> Result<DataFrame, S
     let (d, _) = read_parquet(&dpo.join(file::PAIRS))?;
     let pol = |source| StoreError::Polars { path: ada.join(file::PAIRS), source };
     let (ai, at, am) = (
-        num_column(&a, "index").map_err(pol)?,
-        num_column(&a, "tau").map_err(pol)?,
-        num_column(&a, "margin").map_err(pol)?,
+        num_column(&a, L::INDEX).map_err(pol)?,
+        num_column(&a, L::TAU).map_err(pol)?,
+        num_column(&a, L::MARGIN).map_err(pol)?,
     );
-    let atest = a.column("test").map_err(pol)?.bool().map_err(pol)?.clone();
-    let (di, dm) = (num_column(&d, "index").map_err(pol)?, num_column(&d, "margin").map_err(pol)?);
+    let atest = a.column(L::TEST).map_err(pol)?.bool().map_err(pol)?.clone();
+    let (di, dm) = (num_column(&d, L::INDEX).map_err(pol)?, num_column(&d, L::MARGIN).map_err(pol)?);
     let dpo_margin: BTreeMap<u64, f64> = di.iter().zip(&dm).map(|(i, m)| (*i as u64, *m)).collect();
     let mut train: Vec<usize> =
         (0..a.height()).filter(|&i| atest.get(i) == Some(false) && !at[i].is_nan()).collect();
@@ -522,8 +522,8 @@ pub fn lang_cases_frame(ada: &Path, dpo: &Path, k: usize) -> Result<DataFrame, S
         )
         .collect();
     let text = |col: &str| str_column(&a, col).map_err(pol);
-    let (prompt, chosen, rejected) = (text("prompt")?, text("chosen")?, text("rejected")?);
-    let (conf, p) = (num_column(&a, "confidence").map_err(pol)?, num_column(&a, "p_true").map_err(pol)?);
+    let (prompt, chosen, rejected) = (text(L::PROMPT)?, text(L::CHOSEN)?, text(L::REJECTED)?);
+    let (conf, p) = (num_column(&a, L::CONFIDENCE).map_err(pol)?, num_column(&a, L::P_TRUE).map_err(pol)?);
     df!(
         "rank" => picked.iter().map(|x| x.0.clone()).collect::<Vec<_>>(),
         "tau" => picked.iter().map(|x| at[x.1]).collect::<Vec<_>>(),

@@ -225,7 +225,7 @@ pub fn offset_table(root: &Path) -> Result<(DataFrame, Table), StoreError> {
             std::fs::read_to_string(&path).map_err(|source| StoreError::Io { path: path.clone(), source })?;
         let config: crate::ppo::PpoConfig = toml::from_str(&text)
             .map_err(|e| StoreError::Invalid { path: path.clone(), message: e.to_string() })?;
-        let c = read_cols(&dir, file::EVALS, &["timesteps", col::eval::MEAN_RETURN])?;
+        let c = read_cols(&dir, file::EVALS, &[col::TIMESTEPS, col::eval::MEAN_RETURN])?;
         let curve: Vec<(f64, f64)> = c[0].iter().copied().zip(c[1].iter().copied()).collect();
         by_c.entry(config.reward_offset.to_bits()).or_default().push((curve, run_diagnostics(&dir)?));
     }
@@ -432,8 +432,8 @@ pub struct OffsetCurves {
 pub fn offset_curves(runs: &[RunMeta]) -> Result<Vec<OffsetCurves>, StoreError> {
     let mut out = vec![];
     for r in runs.iter().filter(|r| r.config.ppo.env == crate::envs::EnvName::Hopper) {
-        let st = read_cols(&r.dir, file::STAGES, &["timesteps", col::stage::OFFSET])?;
-        let up = read_cols(&r.dir, file::UPDATES, &["timesteps", col::update::EPISODIC_LENGTH])?;
+        let st = read_cols(&r.dir, file::STAGES, &[col::TIMESTEPS, col::stage::OFFSET])?;
+        let up = read_cols(&r.dir, file::UPDATES, &[col::TIMESTEPS, col::update::EPISODIC_LENGTH])?;
         let d = run_diagnostics(&r.dir)?;
         let lp = loop_label(&r.config);
         out.push(OffsetCurves {

@@ -209,8 +209,8 @@ pub fn write_parity(out: &super::Outputs, parity: &[Parity]) -> Result<super::Fi
     Ok(super::FigureReport { name: "PyBullet parity", files })
 }
 
-/// Learning on the true reward side by side (issue 12): `<dir>/adapref-<env>-s<seed>/evals.parquet`
-/// (`adapref ppo`), `<dir>/sb3-pybullet-<env>-s<seed>.json` (`benches/pybullet/sb3_pybullet.py`) and
+/// Learning on the true reward side by side (issue 12): the finished `<dir>/adapref-<env>-s<seed>/`
+/// runs (`adapref ppo`), `<dir>/sb3-pybullet-<env>-s<seed>.json` (`benches/pybullet/sb3_pybullet.py`) and
 /// `<dir>/sb3-adapref-<env>-s<seed>.json` (the same script with `ENGINE=adapref`: SB3 on our env)
 /// as one long frame `stack, env, seed, timesteps, mean_return`.
 ///

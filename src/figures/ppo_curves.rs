@@ -12,8 +12,8 @@ use super::style::{BASELINE, FAMILY, Plot, return_curves_chart};
 use crate::store::{StoreError, f64_column, finished_runs, read_parquet};
 use crate::store::{col, file};
 
-/// Builds the long frame `env, seed, timesteps, mean_return` from run directories named
-/// `<env>-s<seed>` under `runs`, each holding an `evals.parquet`.
+/// Builds the long frame `env, seed, timesteps, mean_return` from the finished run directories
+/// (`done.json` written; runs made before the marker existed need one) under `runs`.
 pub fn ppo_curves_frame(runs: &Path) -> Result<DataFrame, StoreError> {
     let dirs = finished_runs(runs)?;
     let (mut env, mut seed, mut t, mut r) = (vec![], vec![], vec![], vec![]);
@@ -24,7 +24,7 @@ pub fn ppo_curves_frame(runs: &Path) -> Result<DataFrame, StoreError> {
         let (df, _) = read_parquet(&dir.join(file::EVALS))?;
         let pol = |source| StoreError::Polars { path: dir.join(file::EVALS), source };
         let ts: Vec<f64> = df
-            .column("timesteps")
+            .column(col::TIMESTEPS)
             .and_then(|c| c.cast(&DataType::Float64))
             .map_err(pol)?
             .f64()

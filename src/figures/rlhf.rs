@@ -1,7 +1,7 @@
 //! Figures 2, 4, 7 and 8 and the runs table of the robotic-control study, from RLHF run
-//! directories laid out as `<root>/<set>/<run>/` (each with `config.toml`, `evals.parquet`,
-//! `stages.parquet` and optionally `pairs.parquet`), where a set is one experiment (`seg1`,
-//! `seg25`, `rho0`, …).
+//! directories laid out as `<root>/<set>/<run>/` (each finished, with `done.json`, and holding
+//! `config.toml`, `evals.parquet`, `stages.parquet` and optionally `pairs.parquet`), where a set
+//! is one experiment (`seg1`, `seg25`, `rho0`, …).
 //!
 //! The frames ([`rlhf_curves_frame`], [`rlhf_stages_frame`], [`rlhf_pairs_frame`]) are long
 //! tables with one row per evaluation, stage or pair, each tagged with its run's set, task,
@@ -47,7 +47,7 @@ impl RunMeta {
     }
 }
 
-/// Every finished run under `root/<set>/<run>/` (one with `evals.parquet` and
+/// Every finished RLHF run under `root/<set>/<run>/` (its `done.json` written, with
 /// `stages.parquet`), sorted by set and name. A missing root is no runs.
 pub fn rlhf_runs(root: &Path) -> Result<Vec<RunMeta>, StoreError> {
     if !root.is_dir() {
@@ -129,7 +129,7 @@ pub fn loop_label(config: &RlhfConfig) -> String {
 /// every evaluation (on the true reward) of every run.
 pub fn rlhf_curves_frame(runs: &[RunMeta]) -> Result<DataFrame, StoreError> {
     stack(runs, file::EVALS, |_, df| {
-        let t = df.column("timesteps")?.cast(&DataType::Float64)?;
+        let t = df.column(col::TIMESTEPS)?.cast(&DataType::Float64)?;
         let r = df.column(col::eval::MEAN_RETURN)?.clone();
         DataFrame::new_infer_height(vec![t.with_name("timesteps".into()), r.with_name("mean_return".into())])
     })
@@ -141,9 +141,16 @@ pub fn rlhf_curves_frame(runs: &[RunMeta]) -> Result<DataFrame, StoreError> {
 /// every run.
 pub fn rlhf_stages_frame(runs: &[RunMeta]) -> Result<DataFrame, StoreError> {
     stack(runs, file::STAGES, |_, df| {
-        let mut cols = vec![df.column("timesteps")?.cast(&DataType::Float64)?];
-        for name in ["test_accuracy", "test_ece", "tau_mean", "tau_at_min", "tau_at_max"] {
-            cols.push(df.column(&format!("rm/{name}"))?.clone().with_name(name.into()));
+        use col::stage as S;
+        let mut cols = vec![df.column(col::TIMESTEPS)?.cast(&DataType::Float64)?];
+        for (stored, name) in [
+            (S::TEST_ACCURACY, "test_accuracy"),
+            (S::TEST_ECE, "test_ece"),
+            (S::TAU_MEAN, "tau_mean"),
+            (S::TAU_AT_MIN, "tau_at_min"),
+            (S::TAU_AT_MAX, "tau_at_max"),
+        ] {
+            cols.push(df.column(stored)?.clone().with_name(name.into()));
         }
         // Older runs do not record the number of test pairs per stage.
         let pairs = match df.column(col::stage::TEST_PAIRS) {
@@ -152,12 +159,19 @@ pub fn rlhf_stages_frame(runs: &[RunMeta]) -> Result<DataFrame, StoreError> {
         };
         cols.push(pairs.with_name("test_pairs".into()));
         // Runs made before issue 13 have no offset fit.
-        for name in ["slope", "intercept", "offset", "live_mean", "terminal_mean", "live_true_mean"] {
-            let c = match df.column(&format!("rhat/{name}")) {
+        for (stored, name) in [
+            (S::SLOPE, "rhat_slope"),
+            (S::INTERCEPT, "rhat_intercept"),
+            (S::OFFSET, "rhat_offset"),
+            (S::LIVE_MEAN, "rhat_live_mean"),
+            (S::TERMINAL_MEAN, "rhat_terminal_mean"),
+            (S::LIVE_TRUE_MEAN, "rhat_live_true_mean"),
+        ] {
+            let c = match df.column(stored) {
                 Ok(c) => c.cast(&DataType::Float64)?,
                 Err(_) => Column::new("x".into(), vec![f64::NAN; df.height()]),
             };
-            cols.push(c.with_name(format!("rhat_{name}").into()));
+            cols.push(c.with_name(name.into()));
         }
         DataFrame::new_infer_height(cols)
     })
@@ -167,11 +181,12 @@ pub fn rlhf_stages_frame(runs: &[RunMeta]) -> Result<DataFrame, StoreError> {
 /// that stored pairs: the data of Figures 4 and 7.
 pub fn rlhf_pairs_frame(runs: &[RunMeta]) -> Result<DataFrame, StoreError> {
     stack(runs, file::PAIRS, |_, df| {
-        let stage = df.column("stage")?.clone();
+        use col::rlhf_pair as P;
+        let stage = df.column(P::STAGE)?.clone();
         let last = stage.u32()?.max().unwrap_or(0);
         let df = df.filter(&stage.u32()?.equal(last))?;
         // Kept as stored (stage u32, the rest f32): the frame is large.
-        let cols = ["stage", "true_diff", "learned_diff", "tau"].map(|name| df.column(name).cloned());
+        let cols = [P::STAGE, P::TRUE_DIFF, P::LEARNED_DIFF, P::TAU].map(|name| df.column(name).cloned());
         DataFrame::new_infer_height(cols.into_iter().collect::<PolarsResult<Vec<_>>>()?)
     })
 }

@@ -26,7 +26,8 @@ fn name(dir: &Path) -> String {
 /// # Errors
 /// A run's frames cannot be read or lack the columns.
 pub fn ppo_run_summary(root: &Path) -> Result<DataFrame, StoreError> {
-    let mut rows: (Vec<String>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) = Default::default();
+    let mut names: Vec<String> = vec![];
+    let mut cols: [Vec<f64>; 5] = Default::default();
     for d in finished_runs(root)? {
         let (ev, _) = read_parquet(&d.join(file::EVALS))?;
         let (up, _) = read_parquet(&d.join(file::UPDATES))?;
@@ -37,16 +38,17 @@ pub fn ppo_run_summary(root: &Path) -> Result<DataFrame, StoreError> {
         let (Some(&last_r), Some(&last_sps), Some(&last_t)) = (r.last(), sps.last(), ts.last()) else {
             continue;
         };
-        rows.0.push(name(&d));
-        rows.1.push(last_r);
-        rows.2.push(mean(&r[r.len().saturating_sub(5)..]));
-        rows.3.push(last_t / last_sps);
-        rows.4.push(es.iter().sum());
-        rows.5.push(last_sps);
+        names.push(name(&d));
+        let values =
+            [last_r, mean(&r[r.len().saturating_sub(5)..]), last_t / last_sps, es.iter().sum(), last_sps];
+        for (c, v) in cols.iter_mut().zip(values) {
+            c.push(v);
+        }
     }
+    let [a, b, c, d, e] = cols;
     df!(
-        "run" => rows.0, "final_eval" => rows.1, "mean_last5_eval" => rows.2, "train_seconds" => rows.3,
-        "eval_seconds" => rows.4, "final_sps" => rows.5,
+        "run" => names, "final_eval" => a, "mean_last5_eval" => b, "train_seconds" => c,
+        "eval_seconds" => d, "final_sps" => e,
     )
     .map_err(pol(root))
 }
@@ -100,7 +102,8 @@ pub fn rlhf_run_summary(root: &Path) -> Result<DataFrame, StoreError> {
 /// # Errors
 /// A run's pairs cannot be read or lack the columns.
 pub fn strength_summary(root: &Path, bins: usize) -> Result<DataFrame, StoreError> {
-    let mut rows: (Vec<String>, Vec<u64>, Vec<u32>, Vec<f64>, Vec<f64>, Vec<f64>) = Default::default();
+    let (mut runs, mut counts, mut bin_ids): (Vec<String>, Vec<u64>, Vec<u32>) = Default::default();
+    let mut cols: [Vec<f64>; 3] = Default::default();
     for d in finished_runs(root)?.into_iter().filter(|d| d.join(file::PAIRS).exists()) {
         let (df, _) = read_parquet(&d.join(file::PAIRS))?;
         let c = |n| num_column(&df, n).map_err(pol(&d));
@@ -116,17 +119,18 @@ pub fn strength_summary(root: &Path, bins: usize) -> Result<DataFrame, StoreErro
             .map(|i| PairRecord { true_diff: t[i] as f32, learned_diff: l[i] as f32, tau: tau[i] as f32 })
             .collect();
         for (k, (s, m, g)) in strength_bins(&pairs, bins).into_iter().enumerate() {
-            rows.0.push(name(&d));
-            rows.1.push(pairs.len() as u64);
-            rows.2.push(k as u32);
-            rows.3.push(s);
-            rows.4.push(m);
-            rows.5.push(g);
+            runs.push(name(&d));
+            counts.push(pairs.len() as u64);
+            bin_ids.push(k as u32);
+            for (c, v) in cols.iter_mut().zip([s, m, g]) {
+                c.push(v);
+            }
         }
     }
+    let [strength, tau, gap] = cols;
     df!(
-        "run" => rows.0, "pairs" => rows.1, "bin" => rows.2, "strength" => rows.3, "tau" => rows.4,
-        "learned_gap" => rows.5,
+        "run" => runs, "pairs" => counts, "bin" => bin_ids, "strength" => strength, "tau" => tau,
+        "learned_gap" => gap,
     )
     .map_err(pol(root))
 }

@@ -11,7 +11,7 @@
 //!   reward's judgement of responses; the run directory's frames (`run_dir`, re-exported by
 //!   [`train`]).
 //!
-//! The study's runs are planned a floor above, in [`crate::experiments`].
+//! The study's runs are planned a floor above, in `experiments`.
 
 pub mod config;
 pub mod data;

@@ -122,6 +122,18 @@ impl Lm {
     }
 }
 
+/// Summed response log-probabilities of `seqs` on `device` (tracked when the model is).
+pub fn logprobs(model: &Lm, seqs: &[&Encoded], device: &Device) -> Tensor<1> {
+    model.sequence_logprob(&batch(seqs), device)
+}
+
+/// [`logprobs`] on the host in chunks of `chunk`, for a frozen model.
+pub fn host_logprobs(model: &Lm, seqs: &[&Encoded], chunk: usize, device: &Device) -> Vec<f64> {
+    seqs.chunks(chunk.max(1))
+        .flat_map(|c| crate::loss::to_host(&logprobs(model, c, device).cast(burn::tensor::FloatDType::F64)))
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -159,16 +171,4 @@ mod tests {
         // The sums ran over the response and EOS only: 3 + 1 and 1 + 1 targets.
         assert_eq!(b.mask.iter().filter(|&&m| m).count(), 4 + 2);
     }
-}
-
-/// Summed response log-probabilities of `seqs` on `device` (tracked when the model is).
-pub fn logprobs(model: &Lm, seqs: &[&Encoded], device: &Device) -> Tensor<1> {
-    model.sequence_logprob(&batch(seqs), device)
-}
-
-/// [`logprobs`] on the host in chunks of `chunk`, for a frozen model.
-pub fn host_logprobs(model: &Lm, seqs: &[&Encoded], chunk: usize, device: &Device) -> Vec<f64> {
-    seqs.chunks(chunk.max(1))
-        .flat_map(|c| crate::loss::to_host(&logprobs(model, c, device).cast(burn::tensor::FloatDType::F64)))
-        .collect()
 }

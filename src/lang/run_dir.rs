@@ -80,6 +80,7 @@ pub fn samples_frame(result: &LangResult) -> DataFrame {
 /// # Errors
 /// A failed write.
 pub fn write_run(dir: &Path, config: &LangConfig, result: &LangResult) -> Result<Vec<PathBuf>, LangError> {
+    crate::store::clear_done(dir)?;
     let prov = crate::store::provenance("dpo", config);
     let cfg = dir.join(file::CONFIG);
     write_atomic(&cfg, toml::to_string(config).expect("config serialises").as_bytes())?;

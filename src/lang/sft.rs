@@ -85,7 +85,7 @@ pub fn reference(
     progress: impl FnMut(usize, f64),
 ) -> Result<(Lm, Vec<SftStep>), LangError> {
     let key = config.sft_key();
-    let dir = cache.map(|c| c.join(format!("sft-{:016x}", fnv1a(key.as_bytes()))));
+    let dir = cache.map(|c| c.join(format!("{}{:016x}", file::SFT_CACHE_PREFIX, fnv1a(key.as_bytes()))));
     if let Some(dir) = &dir {
         let model_path = dir.join(file::MODEL);
         if model_path.exists()

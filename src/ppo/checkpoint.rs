@@ -44,7 +44,7 @@ pub struct Checkpoint {
     pub updates: Vec<UpdateMetrics>,
     /// Evaluations so far.
     pub evals: Vec<EvalMetrics>,
-    /// The reward source's state ([`RewardSource::save_state`]).
+    /// The reward source's state ([`super::RewardSource::save_state`]).
     #[serde(default)]
     pub reward_source: serde_json::Value,
     /// Evaluations submitted to the evaluation thread and not finished at the checkpoint;

@@ -51,6 +51,7 @@ pub fn write_common(
     provenance: &serde_json::Value,
     result: &TrainResult,
 ) -> Result<Vec<PathBuf>, StoreError> {
+    crate::store::clear_done(dir)?;
     let files = vec![dir.join(file::CONFIG), dir.join(file::UPDATES), dir.join(file::EVALS)];
     write_atomic(&files[0], toml::to_string(config).expect("the config serialises to TOML").as_bytes())?;
     write_parquet(&mut updates_frame(result), &files[1], provenance)?;

@@ -205,11 +205,19 @@ pub trait RewardSource {
     /// Restores what [`RewardSource::save_state`] returned, after checking that it was made
     /// by a source with this one's settings.
     ///
+    /// The default, for a stateless source, accepts only a checkpoint without state, so that
+    /// a PPO run cannot resume from an RLHF run's checkpoint.
+    ///
     /// # Errors
     /// A description of why the state does not fit this source (other settings, another
     /// kind of source).
-    fn load_state(&mut self, _state: &serde_json::Value) -> Result<(), String> {
-        Ok(())
+    fn load_state(&mut self, state: &serde_json::Value) -> Result<(), String> {
+        if state.is_null() {
+            Ok(())
+        } else {
+            Err("this reward source keeps no state, but the checkpoint holds one (another kind of run's?)"
+                .into())
+        }
     }
 }
 

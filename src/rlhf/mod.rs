@@ -5,7 +5,7 @@
 //! [`teacher`] labels pairs (perfect, or noisy as in B-Pref); [`RewardModel`] learns from them
 //! and reports [`StageMetrics`]; [`LearnedReward`] plugs it into [`crate::ppo::train`]; [`run`]
 //! and [`write_run`] make a run directory; [`presets`] hold the paper's settings. Sweeps and
-//! the figures' runs are planned a floor above, in [`crate::experiments`].
+//! the figures' runs are planned a floor above, in `experiments`.
 
 pub mod presets;
 pub mod protocol;

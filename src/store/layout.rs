@@ -45,10 +45,16 @@ pub mod file {
     pub const SFT: &str = "sft.parquet";
     /// A sweep's grid (JSON), in the sweep's folder.
     pub const GRID: &str = "grid.json";
-    /// A sweep's table as markdown and parquet, in the sweep's folder.
+    /// A sweep's table as markdown, HTML ([`TABLE_HTML`]) and parquet, in the sweep's folder.
     pub const TABLE_MD: &str = "table.md";
     /// See [`TABLE_MD`].
     pub const TABLE_PARQUET: &str = "table.parquet";
+    /// A sweep's table as the HTML fragment the report embeds, in the sweep's folder.
+    pub const TABLE_HTML: &str = "table.html";
+    /// A sweep's folder of job run directories (`<sweep>/jobs/<id>/`).
+    pub const JOBS_DIR: &str = "jobs";
+    /// The prefix of an SFT reference's cache folder (`sft-<key>/`, beside the language runs).
+    pub const SFT_CACHE_PREFIX: &str = "sft-";
     /// A pooled job's log (its standard error).
     pub const LOG: &str = "log.txt";
 }
@@ -158,6 +164,19 @@ pub fn mark_done(dir: &Path, files: &[PathBuf]) -> Result<PathBuf, StoreError> {
     Ok(path)
 }
 
+/// Removes the completion marker of the run in `dir`, if any: call it before (re)writing a
+/// run's files, so that a rewrite killed halfway does not keep the old marker over new files.
+///
+/// # Errors
+/// The marker exists and cannot be removed.
+pub fn clear_done(dir: &Path) -> Result<(), StoreError> {
+    let path = dir.join(file::DONE);
+    match fs::remove_file(&path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(StoreError::Io { path, source: e }),
+        _ => Ok(()),
+    }
+}
+
 /// The subfolders of `root` that contain `file`, sorted by name.
 ///
 /// # Errors
@@ -196,5 +215,8 @@ mod tests {
         let listed: serde_json::Value =
             serde_json::from_str(&fs::read_to_string(run.join(file::DONE)).unwrap()).unwrap();
         assert_eq!(listed["files"], serde_json::json!([file::EVALS]));
+        clear_done(&run).unwrap();
+        assert!(!is_done(&run), "a rewrite starts by withdrawing the marker");
+        clear_done(&run).unwrap();
     }
 }

@@ -2,9 +2,9 @@
 //! [`col`]), atomic writes, parquet frames carrying their provenance, when a run is finished
 //! ([`is_done`], the completion marker written last), and checkpoints.
 //!
-//! The lowest floor of the crate (beside [`crate::rng`]): training, experiments, figures, the
-//! report and the CLI read and write run directories through this module and never spell a
-//! file or column name themselves.
+//! The lowest floor of the crate (beside `rng` and `ident`): training, experiments, figures,
+//! the report and the CLI read and write run directories through this module, by the names it
+//! gives (the columns of the figures' own derived frames are the figures' business).
 
 mod atomic;
 mod checkpoint;
@@ -17,5 +17,5 @@ pub use checkpoint::{CheckpointWriter, read_json, write_json};
 pub use frame::{
     PROVENANCE_KEY, f64_column, nan_as_null, num_column, num_columns, read_parquet, str_column, write_parquet,
 };
-pub use layout::{col, file, finished_runs, is_done, mark_done, run_dirs};
+pub use layout::{clear_done, col, file, finished_runs, is_done, mark_done, run_dirs};
 pub use provenance::{commit, provenance, write_derived};

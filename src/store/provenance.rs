@@ -31,8 +31,10 @@ pub fn commit() -> Option<&'static str> {
 /// left as it is, stamped with the commit that first produced these numbers. Returns whether
 /// it wrote.
 ///
+/// An existing file that cannot be read is simply replaced.
+///
 /// # Errors
-/// A failed read of the existing file's metadata or a failed write.
+/// A failed encoding or write.
 pub fn write_derived(
     df: &mut DataFrame,
     path: &Path,
