@@ -242,3 +242,20 @@ fn resuming_from_a_checkpoint_of_other_settings_is_refused() {
         train_resumable(&longer, &mut TrueReward, Some(ckpt), EvalMode::Inline, |_| {}, |_, _| {}).unwrap();
     assert_eq!(resumed.updates.last().unwrap().timesteps, 512);
 }
+
+/// A stateless reward source (the true reward) refuses a checkpoint that holds a reward
+/// source's state: `adapref ppo --resume` on an RLHF run's checkpoint is an error, not a run.
+#[test]
+fn the_true_reward_refuses_a_checkpoint_with_a_learned_rewards_state() {
+    use adapref::ppo::{Checkpoint, EvalMode, ResumeError, train_resumable};
+    let config = PpoConfig { total_timesteps: 256, eval_every: 0, ..tiny(12) };
+    let mut last: Option<Checkpoint> = None;
+    train_resumable(&config, &mut TrueReward, None, EvalMode::Inline, |c| last = Some(c.clone()), |_, _| {})
+        .unwrap();
+    let mut ckpt = last.unwrap();
+    ckpt.reward_source = serde_json::json!({ "model": { "config": {} } });
+    let longer = PpoConfig { total_timesteps: 512, ..config };
+    let err = train_resumable(&longer, &mut TrueReward, Some(ckpt), EvalMode::Inline, |_| {}, |_, _| {})
+        .unwrap_err();
+    assert!(matches!(err, ResumeError::RewardSource(_)), "{err}");
+}
