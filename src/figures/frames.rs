@@ -1,12 +1,15 @@
-//! Stacking: one frame per run directory, its tag columns (which run: set, task, method,
-//! seed, …) in front, stacked into one long frame. Both the robotic-control frames
-//! (`rlhf.rs`) and the language frames (`lang.rs`) are made by [`stack`].
+//! The study's frames: one frame per run directory, its tag columns (which run: set, task,
+//! method, seed, …) in front, stacked into one long frame ([`stack`]); the robotic-control
+//! frames ([`RlhfFrames`]) and the language frames ([`LangFrames`]) built from the runs and
+//! saved under `data/`, or read back from there; and what a figure lacks when they are empty.
 
 use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
 
-use crate::store::{StoreError, read_parquet};
+use super::{FigureError, Outcome, Outputs, lang, provenance, rlhf};
+use crate::dpo::DpoMethod;
+use crate::store::{StoreError, file, read_parquet, write_derived};
 
 /// A run whose frames are stacked: where it is and the columns that say which run a row is from.
 pub trait Tagged {
@@ -48,4 +51,167 @@ pub fn stack<R: Tagged>(
         });
     }
     Ok(all.unwrap_or_default())
+}
+
+/// The RLHF frames of every run under `<data>/rlhf/<set>/<run>/`, rebuilt from the runs and
+/// saved as `<data>/rlhf_{curves,stages,pairs}.parquet` (read back from those files when the
+/// run directories are absent).
+pub struct RlhfFrames {
+    /// [`rlhf::rlhf_curves_frame`].
+    pub curves: DataFrame,
+    /// [`rlhf::rlhf_stages_frame`].
+    pub stages: DataFrame,
+    /// [`rlhf::rlhf_pairs_frame`].
+    pub pairs: DataFrame,
+}
+
+const RLHF_FRAMES: [&str; 3] = ["rlhf_curves", "rlhf_stages", "rlhf_pairs"];
+
+/// `<data_dir>/<name>.parquet`, or an empty frame when it was never saved.
+pub(super) fn read_frame(data_dir: &std::path::Path, name: &str) -> Result<DataFrame, FigureError> {
+    let p = data_dir.join(format!("{name}.parquet"));
+    Ok(if p.exists() { crate::store::read_parquet(&p)?.0 } else { DataFrame::empty() })
+}
+
+/// Saves each non-empty frame as `<data_dir>/<name>.parquet` with `prov`; `files` gets them.
+pub(super) fn save_frames<'a>(
+    data_dir: &std::path::Path,
+    frames: impl IntoIterator<Item = (&'a mut DataFrame, &'a str)>,
+    prov: &serde_json::Value,
+    files: &mut Vec<PathBuf>,
+) -> Result<(), FigureError> {
+    for (df, name) in frames {
+        if df.height() > 0 {
+            let p = data_dir.join(format!("{name}.parquet"));
+            write_derived(df, &p, prov)?;
+            files.push(p);
+        }
+    }
+    Ok(())
+}
+
+impl RlhfFrames {
+    /// Builds (and saves) or loads the frames; `files` gets what was written.
+    pub fn load(out: &Outputs, files: &mut Vec<PathBuf>) -> Result<Self, FigureError> {
+        let runs = rlhf::rlhf_runs(&out.data_dir.join("rlhf"))?;
+        if runs.is_empty() {
+            return Self::read(&out.data_dir);
+        }
+        let mut frames = RlhfFrames {
+            curves: rlhf::rlhf_curves_frame(&runs)?,
+            stages: rlhf::rlhf_stages_frame(&runs)?,
+            pairs: rlhf::rlhf_pairs_frame(&runs)?,
+        };
+        let dirs: Vec<String> = runs.iter().map(|r| format!("{}/{}", r.set, r.dir.display())).collect();
+        let dfs = [&mut frames.curves, &mut frames.stages, &mut frames.pairs];
+        save_frames(
+            &out.data_dir,
+            dfs.into_iter().zip(RLHF_FRAMES),
+            &provenance("rlhf frames", &dirs),
+            files,
+        )?;
+        Ok(frames)
+    }
+
+    /// Reads the frames saved under `data_dir` by the main command (for notebooks: nothing is
+    /// written); a frame that was never saved is empty.
+    pub fn read(data_dir: impl AsRef<std::path::Path>) -> Result<Self, FigureError> {
+        let d = data_dir.as_ref();
+        Ok(RlhfFrames {
+            curves: read_frame(d, RLHF_FRAMES[0])?,
+            stages: read_frame(d, RLHF_FRAMES[1])?,
+            pairs: read_frame(d, RLHF_FRAMES[2])?,
+        })
+    }
+}
+
+/// Whether `frame` has rows of every one of `methods` on `env` in `set` (empty `env`: any task).
+pub(super) fn has_all(frame: &DataFrame, set: &str, env: &str, methods: &[&str]) -> bool {
+    methods.iter().all(|m| rlhf::has_rows(frame, set, env, m).unwrap_or(false))
+}
+
+/// The language frames of every run under `<data>/lang/runs/<run>/`, rebuilt from the runs and
+/// saved as `<data>/lang_{runs,evals,pairs,cases}.parquet` (read back from those files when the
+/// run directories are absent, as in a fresh clone).
+pub struct LangFrames {
+    /// [`lang::lang_runs_frame`].
+    pub runs: DataFrame,
+    /// [`lang::lang_evals_frame`].
+    pub evals: DataFrame,
+    /// [`lang::lang_pairs_frame`].
+    pub pairs: DataFrame,
+    /// [`lang::lang_cases_frame`] of the seed-0 Ada-DPO and DPO runs.
+    pub cases: DataFrame,
+}
+
+const LANG_FRAMES: [&str; 4] = ["lang_runs", "lang_evals", "lang_pairs", "lang_cases"];
+
+impl LangFrames {
+    /// Builds (and saves) or loads the frames; `files` gets what was written.
+    pub fn load(out: &Outputs, files: &mut Vec<PathBuf>) -> Result<Self, FigureError> {
+        let root = out.data_dir.join("lang/runs");
+        let runs = lang::lang_runs(&root)?;
+        if runs.is_empty() {
+            return Self::read(&out.data_dir);
+        }
+        let evals = lang::lang_evals_frame(&runs)?;
+        let pairs = lang::lang_pairs_frame(&runs)?;
+        // The seed-0 runs of Ada-DPO and DPO at the default settings, found by their configs.
+        let default_run = |method: DpoMethod| {
+            let d = crate::dpo::DpoConfig::default();
+            runs.iter()
+                .find(|r| {
+                    let l = &r.config.loss;
+                    r.config.seed == 0
+                        && l.method == method
+                        && l.beta == d.beta
+                        && (method == DpoMethod::Dpo || l.adaptive.rho0 == d.adaptive.rho0)
+                })
+                .map(|r| r.dir.clone())
+        };
+        let cases = match (default_run(DpoMethod::AdaDpo), default_run(DpoMethod::Dpo)) {
+            (Some(ada), Some(dpo)) if ada.join(file::PAIRS).exists() && dpo.join(file::PAIRS).exists() => {
+                lang::lang_cases_frame(&ada, &dpo, 4)?
+            }
+            _ => DataFrame::empty(),
+        };
+        let mut frames = LangFrames { runs: lang::lang_runs_frame(&evals, &pairs)?, evals, pairs, cases };
+        let names: Vec<String> = runs.iter().map(|r| r.dir.display().to_string()).collect();
+        let dfs = [&mut frames.runs, &mut frames.evals, &mut frames.pairs, &mut frames.cases];
+        save_frames(
+            &out.data_dir,
+            dfs.into_iter().zip(LANG_FRAMES),
+            &provenance("language frames", &names),
+            files,
+        )?;
+        Ok(frames)
+    }
+
+    /// Reads the frames saved under `data_dir` (nothing is written); a frame never saved is empty.
+    pub fn read(data_dir: impl AsRef<std::path::Path>) -> Result<Self, FigureError> {
+        let d = data_dir.as_ref();
+        Ok(LangFrames {
+            runs: read_frame(d, LANG_FRAMES[0])?,
+            evals: read_frame(d, LANG_FRAMES[1])?,
+            pairs: read_frame(d, LANG_FRAMES[2])?,
+            cases: read_frame(d, LANG_FRAMES[3])?,
+        })
+    }
+}
+
+pub(super) fn missing_runs(set: &str, what: &str) -> String {
+    format!(
+        "RLHF runs under data/rlhf/{set}/ ({what}); make them with `adapref figures --rerun quick|reduced|paper`"
+    )
+}
+
+pub(super) fn lang_missing(name: &'static str, what: &str) -> Outcome {
+    Outcome::Missing {
+        name,
+        needs: format!("{what} under data/lang/runs/ (`adapref dpo-study`, then `adapref figures`)"),
+    }
+}
+
+pub(super) fn has_method(runs: &DataFrame, method: &str) -> bool {
+    runs.height() > 0 && crate::store::str_column(runs, "method").is_ok_and(|m| m.iter().any(|x| x == method))
 }

@@ -4,9 +4,12 @@
 use std::path::Path;
 
 use super::style::{Plot, register_fonts};
+use super::{FigureError, FigureReport, Outcome, Outputs, rlhf};
 use crate::envs::{EnvName, make};
+use crate::experiments::ExperimentSet;
 use crate::ppo::ActorCritic;
-use crate::store::StoreError;
+use crate::rlhf::Method;
+use crate::store::{StoreError, file};
 
 /// Steps of a trajectory GIF (of the 1000-step episode) and the frame stride.
 pub const GIF_STEPS: usize = 300;
@@ -58,4 +61,36 @@ pub fn inline_svg(size: (u32, u32), plot: &impl Plot) -> Result<Inline, String> 
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(Inline(text))
+}
+
+/// Trajectory GIFs of the policy saved as `<data>/policies/<env>.json`, or else of the final
+/// policy of the `seg1` Ada-Pref run of seed 0 on the task (found by its config, not its name).
+pub fn trajectories(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
+    let mut v = vec![];
+    let root = out.data_dir.join("rlhf");
+    let runs = if root.is_dir() { rlhf::rlhf_runs(&root)? } else { vec![] };
+    for env in crate::envs::EnvName::ALL {
+        let name = "Trajectory of a trained policy (GIF)";
+        let saved = out.data_dir.join("policies").join(format!("{}.json", env.as_str()));
+        let run = runs
+            .iter()
+            .find(|r| {
+                r.set == ExperimentSet::Seg1.as_str()
+                    && r.config.ppo.env == env
+                    && r.config.reward_model.method == Method::AdaPref
+                    && r.config.ppo.seed == 0
+            })
+            .map(|r| r.dir.join(file::POLICY));
+        let Some(policy) = std::iter::once(saved.clone()).chain(run).find(|p| p.exists()) else {
+            v.push(Outcome::Missing {
+                name,
+                needs: format!("{} or an RLHF run's policy.json", saved.display()),
+            });
+            continue;
+        };
+        let gif = out.figure_dir.join(format!("trajectory_{}.gif", env.as_str()));
+        trajectory_gif(env, &policy, &gif)?;
+        v.push(Outcome::Wrote(FigureReport { name, files: vec![gif] }));
+    }
+    Ok(v)
 }

@@ -1,0 +1,84 @@
+//! The tables drawn beside the figures: the runs table of every set, Tables 1–2 of every sweep,
+//! the language methods table.
+
+use super::*;
+
+/// Per-set runs tables (final return, accuracy, τ per task and method): markdown in
+/// `figures/table_runs_<set>.md`, the frame in `data/table_runs_<set>.parquet`.
+pub fn runs_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, FigureError> {
+    let mut sets = if f.curves.height() > 0 { crate::store::str_column(&f.curves, "set")? } else { vec![] };
+    sets.sort();
+    sets.dedup();
+    let mut v = vec![];
+    for set in sets {
+        let mut frame = rlhf::runs_table_frame(&f.curves, &f.stages, &set)?;
+        let caption = format!(
+            "Online RLHF runs in `data/rlhf/{set}/` (the paper's Table 5 hyperparameters{}). {} Loop: `authors` \
+             (lagged relabelling, sampled action input, buffer labels: the paper's), `port` (fresh, clipped, env: \
+             this port's original loop). Test accuracy: mean over all stages.",
+            if set == ExperimentSet::Seg25.as_str() {
+                ", chosen for segment length 1, with segments of 25 steps"
+            } else {
+                ""
+            },
+            crate::stats::CAPTION,
+        );
+        let doc = TableDoc::captioned(caption, rlhf::runs_table_table(&frame)?);
+        v.push(write_table(
+            "Runs table: return, accuracy and τ per task and method",
+            out.figure_dir.join(format!("table_runs_{set}.md")),
+            &doc,
+            Some((
+                &mut frame,
+                out.data_dir.join(format!("table_runs_{set}.parquet")),
+                provenance("runs table", &set),
+            )),
+        )?);
+    }
+    Ok(v)
+}
+
+/// Tables 1–2 (the two tuning criteria) of every sweep under `<data>/sweeps/`.
+pub fn sweep_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
+    let root = out.data_dir.join("sweeps");
+    let dirs = if root.is_dir() { crate::store::run_dirs(&root, file::GRID)? } else { vec![] };
+    if dirs.is_empty() {
+        return Ok(vec![Outcome::Missing {
+            name: "Tables 1–2: the two tuning criteria",
+            needs: "a sweep under data/sweeps/ (`adapref sweep --env … --out data/sweeps/NAME`)".into(),
+        }]);
+    }
+    let mut v = vec![];
+    for dir in dirs {
+        let doc = sweep_table::write_sweep_table(&dir, 1.0 / 3.0)?;
+        let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        // Its frame is the sweep's own `table.parquet`, written by `write_sweep_table` above.
+        let path = out.figure_dir.join(format!("table1_2_{name}.md"));
+        v.push(write_table("Tables 1–2: the two tuning criteria (sweep)", path, &doc, None)?);
+    }
+    Ok(v)
+}
+
+/// The language methods table: every loss at the defaults over seeds.
+pub fn lang_methods_table(out: &Outputs, l: &LangFrames) -> Result<Outcome, FigureError> {
+    let name = "Language table: accuracy and win rate per loss";
+    if l.runs.height() == 0 {
+        return Ok(lang_missing(name, "runs of the DPO family"));
+    }
+    let mut frame = lang::lang_methods_table_frame(&l.runs)?;
+    let caption = "The DPO family on the synthetic summarisation task (`data/lang/runs/`, default config: β = 0.1, \
+         τ0 = 0.1, ρ0 = 0.1, 5 Newton steps). Held-out accuracy: share of the 400 held-out pairs with \
+         implicit reward margin > 0; win rate: one sampled response per held-out prompt against the SFT \
+         model's, judged by the gold reward, ties as ½. Mean ± s.e. over seeds.";
+    let doc = TableDoc::captioned(caption, lang::lang_methods_table(&frame)?);
+    write_table(
+        name,
+        out.figure_dir.join("table_lang_methods.md"),
+        &doc,
+        Some((
+            &mut frame,
+            out.data_dir.join("table_lang_methods.parquet"),
+            provenance("language table", &"defaults"),
+        )),
+    )
+}
