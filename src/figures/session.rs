@@ -1,9 +1,9 @@
 //! What a notebook keeps from cell to cell.
 //!
 //! evcxr compiles every cell as its own library. A polars frame made in one cell and used in a
-//! later one keeps its cached schema, whose name index was hashed with the first cell's
-//! process-wide seed; the later cell hashes with its own, so a column lookup by name fails
-//! (`ColumnNotFound("set")`) even though `shape()` works. A [`Session`] therefore carries only
+//! later one fails a column lookup by name (`ColumnNotFound("set")`, seen in
+//! `notebooks/run.sh`) even though `shape()` works; most likely its cached schema's name index
+//! was hashed with the first cell's process-wide seed and the later cell hashes with its own. A [`Session`] therefore carries only
 //! plain Rust values across cells (where the data is) and hands each cell freshly read frames,
 //! which takes milliseconds.
 
