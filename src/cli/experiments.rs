@@ -52,9 +52,7 @@ pub fn run_sweep(args: &SweepArgs) -> Result<(), CliError> {
         .methods
         .split(',')
         .map(|m| {
-            m.trim().parse::<crate::rlhf::Method>().map_err(|_| {
-                CliError::Usage(format!("--methods: '{m}' is not pref, ada-pref or ada-pref-quad"))
-            })
+            m.trim().parse::<crate::rlhf::Method>().map_err(|e| CliError::Usage(format!("--methods: {e}")))
         })
         .collect::<Result<_, _>>()?;
     let mut base = crate::rlhf::presets::paper(

@@ -95,7 +95,7 @@ pub fn run_ppo(args: &PpoArgs) -> Result<(), CliError> {
         .map_err(|e| format!("{}: {e}", args.out.join(file::CHECKPOINT).display()))?;
     eprintln!();
     writer.finish().map_err(|e| format!("checkpoint failed: {e}"))?;
-    report_written(crate::ppo::write_run(&args.out, &config, &result)?);
+    super::report_written(crate::ppo::write_run(&args.out, &config, &result)?);
     Ok(())
 }
 
@@ -114,12 +114,6 @@ fn progress_line(m: &crate::ppo::UpdateMetrics, e: Option<&crate::ppo::EvalMetri
         m.episodic_return,
         eval
     );
-}
-
-fn report_written(files: Vec<PathBuf>) {
-    for f in files {
-        eprintln!("wrote {}", f.display());
-    }
 }
 
 /// Options of `adapref rlhf`.
@@ -315,6 +309,6 @@ pub fn run_rlhf(args: &RlhfArgs) -> Result<(), CliError> {
     })?;
     eprintln!();
     writer.finish().map_err(|e| format!("checkpoint failed: {e}"))?;
-    report_written(crate::rlhf::write_run(out, &config, &result)?);
+    super::report_written(crate::rlhf::write_run(out, &config, &result)?);
     Ok(())
 }

@@ -158,14 +158,12 @@ impl LangFrames {
         let pairs = lang::lang_pairs_frame(&runs)?;
         // The seed-0 runs of Ada-DPO and DPO at the default settings, found by their configs.
         let default_run = |method: DpoMethod| {
-            let d = crate::dpo::DpoConfig::default();
             runs.iter()
                 .find(|r| {
                     let l = &r.config.loss;
                     r.config.seed == 0
                         && l.method == method
-                        && l.beta == d.beta
-                        && (method == DpoMethod::Dpo || l.adaptive.rho0 == d.adaptive.rho0)
+                        && lang::is_default(method.as_str(), l.beta, l.adaptive.rho0)
                 })
                 .map(|r| r.dir.clone())
         };

@@ -123,7 +123,7 @@ fn select_run(df: &DataFrame, pred: impl Fn(&str, f64, f64) -> bool) -> PolarsRe
     Ok((0..df.height()).filter(|&i| pred(&m[i], b[i], r[i])).collect())
 }
 
-fn is_default(method: &str, beta: f64, rho0: f64) -> bool {
+pub(super) fn is_default(method: &str, beta: f64, rho0: f64) -> bool {
     let d = crate::dpo::DpoConfig::default();
     let ada = method.starts_with("ada");
     (beta - d.beta).abs() < 1e-12 && (!ada || (rho0 - d.adaptive.rho0).abs() < 1e-12)

@@ -6,14 +6,11 @@ use std::path::Path;
 use polars::prelude::*;
 
 use crate::rlhf::{PairRecord, strength_bins};
+use crate::stats::mean;
 use crate::store::{StoreError, col, f64_column, file, finished_runs, num_column, read_parquet};
 
 fn pol(path: &Path) -> impl Fn(PolarsError) -> StoreError + '_ {
     move |source| StoreError::Polars { path: path.to_path_buf(), source }
-}
-
-fn mean(v: &[f64]) -> f64 {
-    v.iter().sum::<f64>() / v.len() as f64
 }
 
 fn name(dir: &Path) -> String {

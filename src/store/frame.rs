@@ -35,18 +35,31 @@ pub fn read_parquet(path: &Path) -> Result<(DataFrame, serde_json::Value), Store
     let pol = |source| StoreError::Polars { path: path.to_path_buf(), source };
     let file = fs::File::open(path).map_err(io_err(path))?;
     let mut reader = ParquetReader::new(file);
-    let provenance = reader
-        .get_metadata()
-        .map_err(pol)?
+    let provenance = provenance_of(&mut reader).map_err(pol)?;
+    let df = reader.finish().map_err(pol)?;
+    Ok((df, provenance))
+}
+
+/// Only the provenance of a parquet result (`Null` if it has none); the rows are not read.
+///
+/// # Errors
+/// The file cannot be opened or its footer decoded.
+pub fn read_provenance(path: &Path) -> Result<serde_json::Value, StoreError> {
+    let file = fs::File::open(path).map_err(io_err(path))?;
+    provenance_of(&mut ParquetReader::new(file))
+        .map_err(|source| StoreError::Polars { path: path.to_path_buf(), source })
+}
+
+fn provenance_of(reader: &mut ParquetReader<fs::File>) -> PolarsResult<serde_json::Value> {
+    Ok(reader
+        .get_metadata()?
         .key_value_metadata()
         .iter()
         .flatten()
         .find(|kv| kv.key == PROVENANCE_KEY)
         .and_then(|kv| kv.value.as_deref())
         .and_then(|v| serde_json::from_str(v).ok())
-        .unwrap_or(serde_json::Value::Null);
-    let df = reader.finish().map_err(pol)?;
-    Ok((df, provenance))
+        .unwrap_or(serde_json::Value::Null))
 }
 
 /// The values of a string column.

@@ -15,7 +15,8 @@ mod provenance;
 pub use atomic::{StoreError, with_atomic_path, write_atomic};
 pub use checkpoint::{CheckpointWriter, read_json, write_json};
 pub use frame::{
-    PROVENANCE_KEY, f64_column, nan_as_null, num_column, num_columns, read_parquet, str_column, write_parquet,
+    PROVENANCE_KEY, f64_column, nan_as_null, num_column, num_columns, read_parquet, read_provenance,
+    str_column, write_parquet,
 };
 pub use layout::{clear_done, col, file, finished_runs, is_done, mark_done, run_dirs};
 pub use provenance::{commit, provenance, write_derived};

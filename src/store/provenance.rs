@@ -7,7 +7,7 @@ use std::path::Path;
 use polars::prelude::*;
 
 use super::atomic::{StoreError, io_err};
-use super::frame::{PROVENANCE_KEY, read_parquet, write_parquet};
+use super::frame::{PROVENANCE_KEY, read_provenance, write_parquet};
 
 /// The provenance stored with a result: `{"result": what, "config", "adapref_version",
 /// "commit"}`, where the commit is [`commit`]: the one the running library was built from.
@@ -41,7 +41,7 @@ pub fn write_derived(
     provenance: &serde_json::Value,
 ) -> Result<bool, StoreError> {
     if path.exists()
-        && let Ok((_, old)) = read_parquet(path)
+        && let Ok(old) = read_provenance(path)
         && without_commit(&old) == without_commit(provenance)
     {
         let mut encoded = Vec::new();
@@ -69,6 +69,7 @@ fn without_commit(p: &serde_json::Value) -> serde_json::Value {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::store::read_parquet;
 
     #[test]
     fn unchanged_derived_frame_is_not_rewritten_but_a_changed_one_is() {
