@@ -214,6 +214,66 @@ fn figure_plans_name_each_run_once_with_valid_configs() {
     );
     assert_eq!(cheetah.config.reward_model, preset.reward_model, "the paper's Table 5 settings");
     assert_eq!(cheetah.config.ppo.total_timesteps, 1_000_000);
+    let sets = |runs: &[adapref::experiments::PlannedRun]| {
+        let mut s: Vec<&str> = runs.iter().map(|r| r.set.as_str()).collect();
+        s.dedup();
+        s
+    };
+    assert_eq!(sets(&reduced), ["seg1", "rho0", "seg25"], "the paper-scale sets stay out of reduced");
+}
+
+/// Issue 17's paper-scale plan: the paper's tables first (Table 1's settings, then Table 2's),
+/// then the side studies, each set with its own settings.
+#[test]
+fn the_paper_plan_runs_the_tables_first_with_their_own_settings() {
+    use adapref::envs::EnvName;
+    use adapref::experiments::{ExperimentSet as S, Scale, figure_runs};
+    use adapref::rlhf::presets::{Criterion, paper};
+    use adapref::rlhf::{Method, RewardTransform};
+    let runs = figure_runs(Scale::Paper);
+    let count = |set: S| runs.iter().filter(|r| r.set == set).count();
+    assert_eq!(
+        [S::Seg1, S::Seg1Accuracy, S::Rho0, S::Seg25, S::Seg25Accuracy, S::Remedy, S::Noisy].map(count),
+        [70, 60, 10, 30, 30, 10, 10]
+    );
+    assert!(
+        runs[..60].iter().all(|r| r.set == S::Seg1 && r.config.reward_model.method != Method::AdaPrefQuad)
+    );
+    assert!(runs[60..120].iter().all(|r| r.set == S::Seg1Accuracy));
+    for r in &runs {
+        let c = &r.config;
+        let (env, m, seed) = (c.ppo.env, c.reward_model.method, c.ppo.seed);
+        let criterion = if matches!(r.set, S::Seg1Accuracy | S::Seg25Accuracy) {
+            Criterion::BestAccuracy
+        } else {
+            Criterion::BestReturn
+        };
+        let preset = paper(env, m, criterion, seed).reward_model;
+        let rm = &c.reward_model;
+        assert_eq!(
+            (rm.epochs, rm.lr, rm.batch_size),
+            (preset.epochs, preset.lr, preset.batch_size),
+            "{}",
+            r.name
+        );
+        if m != Method::Pref && r.set != S::Rho0 {
+            assert_eq!(rm.adaptive, preset.adaptive, "{}/{}", r.set, r.name);
+        }
+        let seg25 = matches!(r.set, S::Seg25 | S::Seg25Accuracy);
+        assert_eq!(rm.segment_len, if seg25 { 25 } else { 1 }, "{}", r.name);
+        assert_eq!(c.ppo.total_timesteps, if seg25 { 1_000_000 } else { 3_000_000 }, "{}", r.name);
+        assert_eq!(rm.transform == RewardTransform::ShiftLiveNonnegative, r.set == S::Remedy, "{}", r.name);
+        assert_eq!(!rm.teacher.is_perfect(), r.set == S::Noisy, "{}", r.name);
+        if r.set == S::Remedy {
+            assert_eq!(env, EnvName::Hopper);
+        }
+        if r.set == S::Noisy {
+            assert_eq!((env, rm.teacher.beta, rm.teacher.mistake), (EnvName::HalfCheetah, Some(1.0), 0.1));
+        }
+    }
+    let rho0: Vec<f64> =
+        runs.iter().filter(|r| r.set == S::Rho0).map(|r| r.config.reward_model.adaptive.rho0).collect();
+    assert_eq!(rho0, [[0.3; 5], [0.5; 5]].concat());
 }
 
 #[test]

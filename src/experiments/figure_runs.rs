@@ -1,16 +1,23 @@
-//! The runs behind the robotic-control figures (Figures 2, 4, 7, 8) at three scales, laid out
-//! as `<root>/<set>/<run>/`, where the robotic-control figures read them:
+//! The runs behind the robotic-control figures and tables (Figures 2, 4, 7, 8; Tables 1–4 and
+//! the quadratic table) at three scales, laid out as `<root>/<set>/<run>/`
+//! ([`ExperimentSet`]), in the order they matter:
 //!
-//! - `seg1`: Pref and Ada-Pref on every task, Ada-Pref-Quad on Ant (segment length 1);
-//! - `rho0`: Ada-Pref on Ant at ρ0 = 0.3 and 0.5 (ρ0 = 0.1 is in `seg1`), for Figure 8;
-//! - `seg25`: Pref and Ada-Pref on every task with segments of 25 steps (Appendix D).
+//! 1. `seg1`: Pref and Ada-Pref on every task, Table 5 hyperparameters (Table 1, Figure 2);
+//! 2. `seg1-acc`: the same with the Table 6 hyperparameters (Table 2; paper scale);
+//! 3. Ada-Pref-Quad on Ant in `seg1` (Figure 7, the quadratic table), and `rho0`: Ada-Pref on
+//!    Ant at ρ0 = 0.3 and 0.5 (ρ0 = 0.1 is in `seg1`) for Figure 8;
+//! 4. `seg25` and `seg25-acc`: segments of 25 steps (Appendix D, Tables 3–4);
+//! 5. `remedy`: Hopper with the loop study's remedy, a labelled ablation (paper scale);
+//! 6. `noisy`: HalfCheetah with a B-Pref noisy teacher, beyond the paper (paper scale).
 //!
-//! Every run uses the paper's Table 5 hyperparameters ([`crate::rlhf::presets::paper`]).
+//! Every run uses the paper's Table 5 hyperparameters ([`crate::rlhf::presets::paper`]) except
+//! the `-acc` sets, which use Table 6's.
 
 use super::{ExperimentSet, Scale};
 use crate::envs::EnvName;
 use crate::rlhf::presets::{Criterion, paper};
-use crate::rlhf::{Method, RlhfConfig};
+use crate::rlhf::teacher::TeacherConfig;
+use crate::rlhf::{Method, RewardTransform, RlhfConfig};
 
 /// One planned run.
 #[derive(Clone, Debug, PartialEq)]
@@ -23,54 +30,125 @@ pub struct PlannedRun {
     pub config: RlhfConfig,
 }
 
-/// Every run of the figures at `scale`.
+/// The budgets and seeds of a scale.
+struct Budget {
+    /// Timesteps of the main runs (`seg1`, `seg1-acc`, `rho0`, `remedy`, `noisy`).
+    steps: usize,
+    /// Seeds of `seg1` and `seg1-acc`.
+    seeds: Vec<u64>,
+    /// Seeds of the side studies (`rho0`, `seg25`, `seg25-acc`, `remedy`, `noisy`).
+    side_seeds: Vec<u64>,
+    /// Timesteps of `seg25` and `seg25-acc`.
+    seg25_steps: usize,
+    /// Whether the paper-scale sets (`seg1-acc`, `seg25-acc`, `remedy`, `noisy`) are planned.
+    extended: bool,
+}
+
+impl Budget {
+    fn of(scale: Scale) -> Self {
+        match scale {
+            Scale::Quick => Budget {
+                steps: 20_480,
+                seeds: vec![0, 1],
+                side_seeds: vec![0, 1],
+                seg25_steps: 20_480,
+                extended: false,
+            },
+            Scale::Reduced => Budget {
+                steps: 1_000_000,
+                seeds: vec![0, 1, 2],
+                side_seeds: vec![0, 1],
+                seg25_steps: 1_000_000,
+                extended: false,
+            },
+            Scale::Paper => Budget {
+                steps: 3_000_000,
+                seeds: (0..10).collect(),
+                side_seeds: (0..5).collect(),
+                seg25_steps: 1_000_000,
+                extended: true,
+            },
+        }
+    }
+}
+
+/// One run's settings beyond its task, method and seed.
+#[derive(Clone, Copy)]
+struct Variant {
+    criterion: Criterion,
+    steps: usize,
+    segment_len: usize,
+    rho0: Option<f64>,
+}
+
+/// Every run of the figures at `scale`, in priority order.
 pub fn figure_runs(scale: Scale) -> Vec<PlannedRun> {
-    let (steps, seeds, side_seeds): (usize, Vec<u64>, Vec<u64>) = match scale {
-        Scale::Quick => (20_480, vec![0, 1], vec![0, 1]),
-        Scale::Reduced => (1_000_000, vec![0, 1, 2], vec![0, 1]),
-        Scale::Paper => (3_000_000, (0..10).collect(), (0..10).collect()),
-    };
-    let make = |env, method, seed, segment_len: usize, rho0: Option<f64>| {
-        let mut c = paper(env, method, Criterion::BestReturn, seed);
-        c.ppo.total_timesteps = steps;
+    let b = Budget::of(scale);
+    let make = |env, method, seed, v: Variant| {
+        let mut c = paper(env, method, v.criterion, seed);
+        c.ppo.total_timesteps = v.steps;
         if scale == Scale::Quick {
             c.ppo.eval_every = 10_240;
             c.ppo.eval_episodes = 2;
         }
-        c.reward_model.segment_len = segment_len;
-        if let Some(r) = rho0 {
+        c.reward_model.segment_len = v.segment_len;
+        if let Some(r) = v.rho0 {
             c.reward_model.adaptive.rho0 = r;
         }
         c
     };
-    let run = |set, env: EnvName, m: Method, seed, segment_len, rho0: Option<f64>| {
-        let name = match rho0 {
+    let run = |set, env: EnvName, m: Method, seed, v: Variant| {
+        let name = match v.rho0 {
             Some(r) => format!("{}-{}-r{r}-s{seed}", env.as_str(), m.as_str()),
             None => format!("{}-{}-s{seed}", env.as_str(), m.as_str()),
         };
-        PlannedRun { set, name, config: make(env, m, seed, segment_len, rho0) }
+        PlannedRun { set, name, config: make(env, m, seed, v) }
     };
+    let main = |criterion| Variant { criterion, steps: b.steps, segment_len: 1, rho0: None };
+    let seg25 = |criterion| Variant { criterion, steps: b.seg25_steps, segment_len: 25, rho0: None };
     let both = [Method::Pref, Method::AdaPref];
-    let mut out = vec![];
-    for env in EnvName::ALL {
-        for &seed in &seeds {
-            out.extend(both.map(|m| run(ExperimentSet::Seg1, env, m, seed, 1, None)));
+    let every_task = |set, seeds: &[u64], v: Variant| {
+        let mut out = vec![];
+        for env in EnvName::ALL {
+            for &seed in seeds {
+                out.extend(both.map(|m| run(set, env, m, seed, v)));
+            }
         }
+        out
+    };
+    let mut out = every_task(ExperimentSet::Seg1, &b.seeds, main(Criterion::BestReturn));
+    if b.extended {
+        out.extend(every_task(ExperimentSet::Seg1Accuracy, &b.seeds, main(Criterion::BestAccuracy)));
     }
-    out.extend(
-        seeds.iter().map(|&seed| run(ExperimentSet::Seg1, EnvName::Ant, Method::AdaPrefQuad, seed, 1, None)),
-    );
+    out.extend(b.seeds.iter().map(|&seed| {
+        run(ExperimentSet::Seg1, EnvName::Ant, Method::AdaPrefQuad, seed, main(Criterion::BestReturn))
+    }));
     for rho0 in [0.3, 0.5] {
+        let v = Variant { rho0: Some(rho0), ..main(Criterion::BestReturn) };
         out.extend(
-            side_seeds
-                .iter()
-                .map(|&seed| run(ExperimentSet::Rho0, EnvName::Ant, Method::AdaPref, seed, 1, Some(rho0))),
+            b.side_seeds.iter().map(|&seed| run(ExperimentSet::Rho0, EnvName::Ant, Method::AdaPref, seed, v)),
         );
     }
-    for env in EnvName::ALL {
-        for &seed in &side_seeds {
-            out.extend(both.map(|m| run(ExperimentSet::Seg25, env, m, seed, 25, None)));
-        }
+    out.extend(every_task(ExperimentSet::Seg25, &b.side_seeds, seg25(Criterion::BestReturn)));
+    if b.extended {
+        out.extend(every_task(ExperimentSet::Seg25Accuracy, &b.side_seeds, seg25(Criterion::BestAccuracy)));
+        let beyond = |set, env, change: fn(&mut RlhfConfig)| {
+            let mut runs = vec![];
+            for &seed in &b.side_seeds {
+                for m in both {
+                    let mut r = run(set, env, m, seed, main(Criterion::BestReturn));
+                    change(&mut r.config);
+                    runs.push(r);
+                }
+            }
+            runs
+        };
+        out.extend(beyond(ExperimentSet::Remedy, EnvName::Hopper, |c| {
+            c.reward_model.transform = RewardTransform::ShiftLiveNonnegative;
+        }));
+        out.extend(beyond(ExperimentSet::Noisy, EnvName::HalfCheetah, |c| {
+            c.reward_model.teacher = TeacherConfig::noisy();
+        }));
     }
     out
 }

@@ -9,7 +9,10 @@ identity! {
         Quick = "quick",
         /// 1M timesteps, 3 seeds (2 for `rho0` and `seg25`): the runs committed under `data/rlhf/`.
         Reduced = "reduced",
-        /// The paper's protocol: 3M timesteps, 10 seeds everywhere.
+        /// The paper's protocol: 3M timesteps and 10 seeds for `seg1` and `seg1-acc` (Tables 1–2,
+        /// the quadratic table); 5 seeds for `rho0`, `remedy` and `noisy` (3M) and for `seg25`
+        /// and `seg25-acc` (1M, Tables 3–4). Only this scale plans `seg1-acc`, `seg25-acc`,
+        /// `remedy` and `noisy`.
         Paper = "paper",
     }
 }
@@ -17,12 +20,24 @@ identity! {
 identity! {
     /// A set of the robotic-control runs behind the figures (`<data>/rlhf/<set>/`).
     pub enum ExperimentSet: "experiment set" {
-        /// Pref and Ada-Pref on every task, Ada-Pref-Quad on Ant; segments of 1 step (Figures 2
-        /// top, 4, 7; Table 1).
+        /// Pref and Ada-Pref on every task, Ada-Pref-Quad on Ant; segments of 1 step, the
+        /// Table 5 hyperparameters (criterion 1: chosen by return). Figures 2 top, 4, 7; Table 1.
         Seg1 = "seg1",
+        /// The same runs with the Table 6 hyperparameters (criterion 2: chosen by accuracy):
+        /// Table 2. Paper scale only.
+        Seg1Accuracy = "seg1-acc",
         /// Ada-Pref on Ant at other ρ0 (ρ0 = 0.1 is in `seg1`): Figure 8.
         Rho0 = "rho0",
-        /// Pref and Ada-Pref on every task with segments of 25 steps (Appendix D, Figure 2 bottom).
+        /// Pref and Ada-Pref on every task with segments of 25 steps, the Table 5
+        /// hyperparameters (Appendix D: Figure 2 bottom, Table 3).
         Seg25 = "seg25",
+        /// The same with the Table 6 hyperparameters: Table 4. Paper scale only.
+        Seg25Accuracy = "seg25-acc",
+        /// Beyond the paper: Hopper with the loop study's remedy (predicted rewards shifted so
+        /// that live steps are non-negative), Table 5 settings. Paper scale only.
+        Remedy = "remedy",
+        /// Beyond the paper: HalfCheetah with a noisy teacher (B-Pref: rationality β = 1,
+        /// mistake rate 0.1), Table 5 settings. Paper scale only.
+        Noisy = "noisy",
     }
 }

@@ -19,6 +19,7 @@ pub mod lang;
 mod lang_criteria;
 pub mod lang_paired;
 pub mod loop_study;
+pub mod paper_tables;
 pub mod parity;
 mod ppo_curves;
 mod render;
@@ -32,6 +33,7 @@ pub mod summary;
 pub mod sweep_table;
 pub mod table;
 mod tables;
+pub mod tau_claims;
 pub mod tau_control;
 mod trajectory;
 
@@ -61,7 +63,10 @@ pub use session::Session;
 pub use style::{
     ADAPTIVE, BASELINE, FAMILY, Plot, QUADRATIC, method_colour, method_label, register_fonts, render_png_svg,
 };
-pub use tables::{lang_methods_table, lang_mixed_table, lang_paired_table, runs_tables, sweep_tables};
+pub use tables::{
+    lang_methods_table, lang_mixed_table, lang_paired_table, paper_tables, runs_tables, sweep_tables,
+    tau_claims_tables,
+};
 pub use tau_control::RationalityPlot;
 pub use trajectory::trajectories;
 pub use trajectory::{Inline, inline_svg, trajectory_gif};
@@ -222,6 +227,8 @@ pub fn regenerate(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     v.push(lang_paired_table(out, &l)?);
     v.extend(sweep_tables(out)?);
     v.extend(runs_tables(out, &f)?);
+    v.extend(paper_tables(out, &f)?);
+    v.extend(tau_claims_tables(out, &f)?);
     v.extend(loop_study::loop_tables(out)?);
     v.extend(trajectories(out)?);
     if let Some(r) = ppo_curves(out, None)? {

@@ -1,5 +1,5 @@
-//! The tables drawn beside the figures: the runs table of every set, Tables 1–2 of every sweep,
-//! the language methods table.
+//! The tables drawn beside the figures: the runs table of every set, the paper's Tables 1–4 and
+//! quadratic table, Tables 1–2 of every sweep, the language tables.
 
 use super::*;
 
@@ -13,14 +13,11 @@ pub fn runs_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, Figure
     for set in sets {
         let mut frame = rlhf::runs_table_frame(&f.curves, &f.stages, &set)?;
         let caption = format!(
-            "Online RLHF runs in `data/rlhf/{set}/` (the paper's Table 5 hyperparameters{}). {} Loop: `authors` \
+            "Online RLHF runs in `{}/rlhf/{set}/` ({}). {} Loop: `authors` \
              (lagged relabelling, sampled action input, buffer labels: the paper's), `port` (fresh, clipped, env: \
              this port's original loop). Test accuracy: mean over all stages.",
-            if set == ExperimentSet::Seg25.as_str() {
-                ", chosen for segment length 1, with segments of 25 steps"
-            } else {
-                ""
-            },
+            out.data_dir.display(),
+            set_settings(&set),
             crate::stats::CAPTION,
         );
         let doc = TableDoc::captioned(caption, rlhf::runs_table_table(&frame)?);
@@ -32,6 +29,89 @@ pub fn runs_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, Figure
                 &mut frame,
                 out.data_dir.join(format!("table_runs_{set}.parquet")),
                 provenance("runs table", &set),
+            )),
+        )?);
+    }
+    Ok(v)
+}
+
+/// The hyperparameters behind a set, for captions.
+fn set_settings(set: &str) -> &'static str {
+    match crate::ident::parse::<ExperimentSet>(set) {
+        Ok(ExperimentSet::Seg1 | ExperimentSet::Rho0) => "the paper's Table 5 hyperparameters",
+        Ok(ExperimentSet::Seg1Accuracy) => "the paper's Table 6 hyperparameters",
+        Ok(ExperimentSet::Seg25) => {
+            "the paper's Table 5 hyperparameters, chosen for segment length 1, with segments of 25 steps"
+        }
+        Ok(ExperimentSet::Seg25Accuracy) => "the paper's Table 6 hyperparameters, with segments of 25 steps",
+        Ok(ExperimentSet::Remedy) => {
+            "the paper's Table 5 hyperparameters, with the loop study's remedy beyond the paper: predicted rewards \
+             shifted so that live steps are non-negative"
+        }
+        Ok(ExperimentSet::Noisy) => {
+            "the paper's Table 5 hyperparameters, with a noisy B-Pref teacher beyond the paper: rationality β = 1, \
+             mistake rate 0.1"
+        }
+        Err(_) => "a set outside the figure plan; each run's config.toml holds its settings",
+    }
+}
+
+/// Tables 1–4 and the quadratic table ([`super::paper_tables::PAPER_TABLES`]) from the runs,
+/// next to the paper's numbers: markdown and HTML in `figures/<id>.md`, the frame in
+/// `data/<id>.parquet`; a table whose set has no runs is missing.
+pub fn paper_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, FigureError> {
+    use super::paper_tables::{PAPER_TABLES, paper_table_doc, paper_table_frame};
+    let mut v = vec![];
+    for t in &PAPER_TABLES {
+        let mut frame = if f.curves.height() > 0 {
+            paper_table_frame(&f.curves, &f.stages, t)?
+        } else {
+            DataFrame::empty()
+        };
+        if frame.height() == 0 {
+            v.push(Outcome::Missing {
+                name: t.title,
+                needs: missing_runs(t.set, &format!("pref and {}", t.adaptive)),
+            });
+            continue;
+        }
+        let doc = paper_table_doc(t, &frame, &out.data_dir)?;
+        v.push(write_table(
+            t.title,
+            out.figure_dir.join(format!("{}.md", t.id)),
+            &doc,
+            Some((
+                &mut frame,
+                out.data_dir.join(format!("{}.parquet", t.id)),
+                provenance("paper table", &t.id),
+            )),
+        )?);
+    }
+    Ok(v)
+}
+
+/// The τ claims ([`super::tau_claims`]) of every set with Pref and an adaptive method's test
+/// pairs: `figures/table_tau_claims_<set>.md`, the frame in `data/table_tau_claims_<set>.parquet`.
+pub fn tau_claims_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, FigureError> {
+    use super::tau_claims::{tau_claims_doc, tau_claims_frame};
+    let mut sets = if f.pairs.height() > 0 { crate::store::str_column(&f.pairs, "set")? } else { vec![] };
+    sets.sort();
+    sets.dedup();
+    let mut v = vec![];
+    for set in sets {
+        let mut frame = tau_claims_frame(&f.pairs, &set)?;
+        if frame.height() == 0 {
+            continue;
+        }
+        let doc = tau_claims_doc(&frame, &set, &out.data_dir)?;
+        v.push(write_table(
+            "The τ claims: shares at the bounds, τ vs strength, gaps vs strength",
+            out.figure_dir.join(format!("table_tau_claims_{set}.md")),
+            &doc,
+            Some((
+                &mut frame,
+                out.data_dir.join(format!("table_tau_claims_{set}.parquet")),
+                provenance("tau claims", &set),
             )),
         )?);
     }

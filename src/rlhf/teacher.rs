@@ -38,6 +38,15 @@ impl Default for TeacherConfig {
     }
 }
 
+impl TeacherConfig {
+    /// A noisy B-Pref teacher (Lee et al., 2021): Bradley–Terry labels of rationality β = 1,
+    /// `P(i ≻ j) = σ(R_i − R_j)`, each then flipped with probability 0.1 (their "stoc" and
+    /// "mistake" teachers combined).
+    pub fn noisy() -> Self {
+        TeacherConfig { beta: Some(1.0), mistake: 0.1, ..TeacherConfig::default() }
+    }
+}
+
 /// One training label: `winner` preferred to `loser` with `weight` (1, or ½ for each
 /// direction of an "equal" query).
 #[derive(Clone, Copy, Debug, PartialEq)]

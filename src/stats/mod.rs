@@ -13,7 +13,7 @@ pub mod welch;
 
 pub use paper::{PaperReturn, best_per_seed, paper_return, seed_mean_curve};
 pub use robust::{
-    Interval, bootstrap_ci, final_return, iqm, mean, mean_se, probability_of_improvement,
+    Interval, bootstrap_ci, difference_ci, final_return, iqm, mean, mean_se, probability_of_improvement,
     probability_of_improvement_ci,
 };
 pub use welch::{Welch, student_t_two_sided, welch_t_test};

@@ -7,7 +7,10 @@
 //! - stratified bootstrap: resample seeds with replacement within each task (stratum), pool,
 //!   recompute the statistic; the percentile interval of the resampled statistics;
 //! - probability of improvement `P(X > Y) = (1/nm) Σ_ij [x_i > y_j] + ½ [x_i = y_j]` per task,
-//!   averaged over tasks (the Mann–Whitney U statistic over `nm`).
+//!   averaged over tasks (the Mann–Whitney U statistic over `nm`);
+//! - the difference of a statistic between two methods, `S(X) − S(Y)`, with the percentile
+//!   interval of a two-sample bootstrap (each method's seeds resampled on their own): for any
+//!   statistic of the seeds, including the paper's maximum of the seed-mean curve.
 
 use crate::rng::Rng;
 
@@ -134,9 +137,47 @@ pub fn probability_of_improvement_ci(
     percentile_interval(stats, level)
 }
 
+/// `stat(x) − stat(y)` and its `level` percentile interval over `reps` two-sample bootstrap
+/// resamples from `seed`: each group's items (one per seed: a final return, or a whole curve)
+/// drawn with replacement from that group alone.
+///
+/// # Panics
+/// If a group is empty or `reps` is 0.
+pub fn difference_ci<T: Clone>(
+    x: &[T],
+    y: &[T],
+    stat: impl Fn(&[T]) -> f64,
+    reps: usize,
+    level: f64,
+    seed: u64,
+) -> (f64, Interval) {
+    assert!(reps > 0 && !x.is_empty() && !y.is_empty(), "a difference needs items in both groups");
+    let mut rng = Rng::new(seed);
+    let mut draw = |v: &[T]| -> Vec<T> { (0..v.len()).map(|_| v[rng.below(v.len())].clone()).collect() };
+    let stats = (0..reps).map(|_| stat(&draw(x)) - stat(&draw(y))).collect();
+    (stat(x) - stat(y), percentile_interval(stats, level))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn difference_interval_covers_the_shift_and_is_degenerate_for_constants() {
+        let (d, c) = difference_ci(&[3.0; 4], &[1.0; 6], mean, 200, 0.95, 1);
+        assert_eq!((d, c.lo, c.hi), (2.0, 2.0, 2.0));
+        // Two samples of 0..49 shifted by 10: the difference is 10 with half-width
+        // ≈ 1.96 · √2 · 14.43 / √50 ≈ 5.66.
+        let y: Vec<f64> = (0..50).map(f64::from).collect();
+        let x: Vec<f64> = y.iter().map(|v| v + 10.0).collect();
+        let (d, c) = difference_ci(&x, &y, mean, 4000, 0.95, 3);
+        assert_eq!(d, 10.0);
+        assert!(c.lo < 10.0 && c.hi > 10.0 && c.lo > 0.0, "{c:?}");
+        assert!(((c.hi - c.lo) / 2.0 - 5.66).abs() < 0.8, "{c:?}");
+        // Any statistic of whole items: the maximum of each group.
+        let (d, _) = difference_ci(&x, &y, |v| v.iter().copied().fold(f64::MIN, f64::max), 10, 0.95, 3);
+        assert_eq!(d, 10.0);
+    }
 
     #[test]
     fn iqm_trims_a_quarter_from_each_end() {

@@ -1,0 +1,479 @@
+//! Tables 1–4 and the quadratic table of the paper (Section 5.1, Appendices B and D) from our
+//! runs, next to the numbers the paper published.
+//!
+//! Each row puts the paper's return and accuracy beside ours, computed the paper's way and
+//! the robust way:
+//!
+//! - **return, paper's way**: `max_t mean_s R_s(t)`, the maximum over evaluation times of the
+//!   seed-mean curve, ± the std over seeds at that time ([`crate::stats::paper_return`]);
+//! - **accuracy, paper's way**: each seed's mean reward-model test accuracy over the stages of
+//!   its first 1M timesteps (Appendix C.1), averaged over seeds;
+//! - **return, robust way**: the final return (mean of the last 5 evaluations) with a 95%
+//!   bootstrap interval and its IQM ([`crate::stats::summarise`]).
+//!
+//! An adaptive row adds the gain over Pref:
+//!
+//! - **ΔR̂** = paper statistic(Ada) − paper statistic(Pref), with the 95% interval of a
+//!   two-sample bootstrap over seeds ([`crate::stats::difference_ci`]), next to the
+//!   published gain;
+//! - **Δ final** with its interval, the probability of improvement and Welch's p;
+//! - **Δ accuracy** with its interval.
+//!
+//! The return verdict is mechanical ([`Verdict::of`]):
+//!
+//! - reproduced when the paper-statistic interval lies above 0;
+//! - reversed when it lies below 0;
+//! - not reproduced when it lies below the published gain;
+//! - inconclusive otherwise.
+
+use polars::prelude::*;
+
+use super::rlhf::{select, summarise_curves};
+use super::style::method_label;
+use super::table::{Align, Table, TableDoc};
+use crate::rlhf::Method;
+use crate::stats::{BOOTSTRAP_REPS, Interval, LEVEL, difference_ci, mean, p_value, paper_return};
+use crate::store::num_column;
+
+/// One row the paper published: task, method, return, preference accuracy (%).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Published {
+    /// `half-cheetah`, `ant`, `hopper`.
+    pub env: &'static str,
+    /// `pref`, `ada-pref`, `ada-pref-quad`.
+    pub method: &'static str,
+    /// The return the paper reports (its headline statistic).
+    pub ret: f64,
+    /// The preference accuracy the paper reports, in %.
+    pub acc: f64,
+}
+
+const fn p(env: &'static str, method: &'static str, ret: f64, acc: f64) -> Published {
+    Published { env, method, ret, acc }
+}
+
+/// One of the paper's robotic-control tables.
+#[derive(Clone, Copy, Debug)]
+pub struct PaperTable {
+    /// File stem: `table1_paper` … `table_quad_paper`.
+    pub id: &'static str,
+    /// The paper's table and what it reports.
+    pub title: &'static str,
+    /// Our set the rows come from.
+    pub set: &'static str,
+    /// The hyperparameters our runs used.
+    pub settings: &'static str,
+    /// The adaptive method compared with Pref.
+    pub adaptive: &'static str,
+    /// The paper's numbers.
+    pub published: &'static [Published],
+}
+
+const TABLE1: [Published; 6] = [
+    p("half-cheetah", "pref", 2724.42, 89.09),
+    p("half-cheetah", "ada-pref", 2875.45, 89.46),
+    p("ant", "pref", 2917.81, 85.57),
+    p("ant", "ada-pref", 3177.11, 85.48),
+    p("hopper", "pref", 1324.91, 92.08),
+    p("hopper", "ada-pref", 1692.1, 91.36),
+];
+const TABLE2: [Published; 6] = [
+    p("half-cheetah", "pref", 2620.83, 89.41),
+    p("half-cheetah", "ada-pref", 2865.07, 90.75),
+    p("ant", "pref", 2750.99, 87.93),
+    p("ant", "ada-pref", 3008.69, 89.23),
+    p("hopper", "pref", 744.66, 93.18),
+    p("hopper", "ada-pref", 1134.73, 93.26),
+];
+const TABLE3: [Published; 6] = [
+    p("half-cheetah", "pref", 2575.69, 90.82),
+    p("half-cheetah", "ada-pref", 2689.9, 90.35),
+    p("ant", "pref", 2832.87, 84.88),
+    p("ant", "ada-pref", 2960.47, 84.09),
+    p("hopper", "pref", 883.49, 85.0),
+    p("hopper", "ada-pref", 1025.74, 85.15),
+];
+const TABLE4: [Published; 6] = [
+    p("half-cheetah", "pref", 2564.49, 91.38),
+    p("half-cheetah", "ada-pref", 2609.03, 90.79),
+    p("ant", "pref", 2738.4, 86.21),
+    p("ant", "ada-pref", 2917.22, 85.15),
+    p("hopper", "pref", 796.52, 85.79),
+    p("hopper", "ada-pref", 1025.74, 85.15),
+];
+const QUAD: [Published; 2] = [p("ant", "pref", 2917.81, 90.08), p("ant", "ada-pref-quad", 3116.57, 90.66)];
+
+/// Tables 1–4 and the quadratic table, in the paper's order.
+pub const PAPER_TABLES: [PaperTable; 5] = [
+    PaperTable {
+        id: "table1_paper",
+        title: "Table 1 (criterion 1): the highest return of the best policy and its reward model's accuracy",
+        set: "seg1",
+        settings: "Table 5 hyperparameters, segment length 1",
+        adaptive: "ada-pref",
+        published: &TABLE1,
+    },
+    PaperTable {
+        id: "table2_paper",
+        title: "Table 2 (criterion 2): the accuracy of the best reward model and its policy's highest return",
+        set: "seg1-acc",
+        settings: "Table 6 hyperparameters, segment length 1",
+        adaptive: "ada-pref",
+        published: &TABLE2,
+    },
+    PaperTable {
+        id: "table3_paper",
+        title: "Table 3 (criterion 1, segment length 25)",
+        set: "seg25",
+        settings: "Table 5 hyperparameters, segments of 25 steps",
+        adaptive: "ada-pref",
+        published: &TABLE3,
+    },
+    PaperTable {
+        id: "table4_paper",
+        title: "Table 4 (criterion 2, segment length 25)",
+        set: "seg25-acc",
+        settings: "Table 6 hyperparameters, segments of 25 steps",
+        adaptive: "ada-pref",
+        published: &TABLE4,
+    },
+    PaperTable {
+        id: "table_quad_paper",
+        title: "The quadratic table (Appendix B, left): Ant, Pref vs Ada-Pref-Quad",
+        set: "seg1",
+        settings: "Table 5 hyperparameters, segment length 1",
+        adaptive: "ada-pref-quad",
+        published: &QUAD,
+    },
+];
+
+/// Timesteps over which the paper averages the reward model's accuracy (Appendix C.1).
+pub const ACCURACY_WINDOW: f64 = 1_000_000.0;
+
+/// What an adaptive row's return gain says about the paper's claim.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Verdict {
+    /// The interval of the gain lies above 0.
+    Reproduced,
+    /// The interval lies below the published gain (and reaches or crosses 0).
+    NotReproduced,
+    /// The interval lies below 0.
+    Reversed,
+    /// The interval holds 0 and the published gain.
+    Inconclusive,
+}
+
+impl Verdict {
+    /// The verdict on a gain with interval `ci` against the `published` gain.
+    pub fn of(ci: Interval, published: f64) -> Self {
+        if ci.lo > 0.0 {
+            Verdict::Reproduced
+        } else if ci.hi < 0.0 {
+            Verdict::Reversed
+        } else if ci.hi < published {
+            Verdict::NotReproduced
+        } else {
+            Verdict::Inconclusive
+        }
+    }
+
+    /// Its name in tables.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Verdict::Reproduced => "reproduced",
+            Verdict::NotReproduced => "not reproduced",
+            Verdict::Reversed => "reversed",
+            Verdict::Inconclusive => "inconclusive",
+        }
+    }
+}
+
+/// Each seed's mean test accuracy over its stages up to `window` timesteps, by seed.
+fn accuracy_by_seed(
+    stages: &DataFrame,
+    set: &str,
+    env: &str,
+    method: &str,
+    window: f64,
+) -> PolarsResult<Vec<f64>> {
+    let d = select(stages, set, env, method)?;
+    if d.height() == 0 {
+        return Ok(vec![]);
+    }
+    let (seed, t, acc) =
+        (num_column(&d, "seed")?, num_column(&d, "timesteps")?, num_column(&d, "test_accuracy")?);
+    let mut by: std::collections::BTreeMap<u64, Vec<f64>> = Default::default();
+    for ((s, t), a) in seed.iter().zip(&t).zip(&acc) {
+        if *t <= window && !a.is_nan() {
+            by.entry(*s as u64).or_default().push(*a);
+        }
+    }
+    Ok(by.values().map(|v| mean(v)).collect())
+}
+
+/// The numeric columns of [`paper_table_frame`], in order.
+pub const PAPER_TABLE_NUMERIC: [&str; 24] = [
+    "seeds",
+    "budget",
+    "published_return",
+    "published_accuracy",
+    "paper_return",
+    "paper_return_std",
+    "accuracy_1m",
+    "final_return",
+    "final_ci_lo",
+    "final_ci_hi",
+    "final_iqm",
+    "published_gain",
+    "paper_gain",
+    "paper_gain_lo",
+    "paper_gain_hi",
+    "final_gain",
+    "final_gain_lo",
+    "final_gain_hi",
+    "poi",
+    "welch_p",
+    "published_accuracy_gain",
+    "accuracy_gain",
+    "accuracy_gain_lo",
+    "accuracy_gain_hi",
+];
+
+/// One paper table from the curves and stages frames ([`super::rlhf::rlhf_curves_frame`],
+/// [`super::rlhf::rlhf_stages_frame`]): a row per published row that has runs, with
+/// `env`, `method`, `verdict` (adaptive rows; empty for Pref) and [`PAPER_TABLE_NUMERIC`]
+/// (NaN where a statistic does not apply). An empty frame when the set has no runs.
+///
+/// # Errors
+/// A frame without the expected columns.
+pub fn paper_table_frame(
+    curves: &DataFrame,
+    stages: &DataFrame,
+    table: &PaperTable,
+) -> PolarsResult<DataFrame> {
+    let (mut env, mut method, mut verdict) = (vec![], vec![], vec![]);
+    let mut num: Vec<Vec<f64>> = vec![vec![]; PAPER_TABLE_NUMERIC.len()];
+    let nan = f64::NAN;
+    for row in table.published {
+        let Some(s) = summarise_curves(curves, table.set, row.env, row.method)? else { continue };
+        let budget = num_column(&select(curves, table.set, row.env, row.method)?, "budget")?
+            .into_iter()
+            .fold(0.0, f64::max);
+        let own: Vec<&[(f64, f64)]> = s.curves.iter().map(Vec::as_slice).collect();
+        let sum = crate::stats::summarise(&own, None);
+        let acc = accuracy_by_seed(stages, table.set, row.env, row.method, ACCURACY_WINDOW)?;
+        let mut cells = vec![
+            s.curves.len() as f64,
+            budget,
+            row.ret,
+            row.acc,
+            sum.paper.map_or(nan, |p| p.best),
+            sum.paper.map_or(nan, |p| p.std),
+            100.0 * mean(&acc),
+            sum.final_mean,
+            sum.final_ci.lo,
+            sum.final_ci.hi,
+            sum.final_iqm,
+        ];
+        let base = table.published.iter().find(|b| b.env == row.env && b.method == Method::Pref.as_str());
+        let pref = summarise_curves(curves, table.set, row.env, Method::Pref.as_str())?;
+        let mut v = String::new();
+        match (row.method != Method::Pref.as_str(), base, pref) {
+            (true, Some(base), Some(pref)) => {
+                let paper_stat = |c: &[Vec<(f64, f64)>]| {
+                    let r: Vec<&[(f64, f64)]> = c.iter().map(Vec::as_slice).collect();
+                    paper_return(&r).map_or(nan, |p| p.best)
+                };
+                let (gain, gci) =
+                    difference_ci(&s.curves, &pref.curves, paper_stat, BOOTSTRAP_REPS, LEVEL, 11);
+                let finals = |c: &[Vec<(f64, f64)>]| -> Vec<f64> {
+                    c.iter().map(|c| crate::stats::final_return(c, crate::stats::FINAL_EVALS)).collect()
+                };
+                let (fa, fp) = (finals(&s.curves), finals(&pref.curves));
+                let (fgain, fci) = difference_ci(&fa, &fp, mean, BOOTSTRAP_REPS, LEVEL, 12);
+                let vs = crate::stats::summarise(
+                    &own,
+                    Some(&pref.curves.iter().map(Vec::as_slice).collect::<Vec<_>>()),
+                )
+                .versus
+                .expect("a baseline was given");
+                let acc_pref =
+                    accuracy_by_seed(stages, table.set, row.env, Method::Pref.as_str(), ACCURACY_WINDOW)?;
+                let (again, aci) = if acc.is_empty() || acc_pref.is_empty() {
+                    (nan, Interval { lo: nan, hi: nan })
+                } else {
+                    difference_ci(&acc, &acc_pref, |v| 100.0 * mean(v), BOOTSTRAP_REPS, LEVEL, 13)
+                };
+                let published_gain = row.ret - base.ret;
+                v = Verdict::of(gci, published_gain).as_str().to_string();
+                cells.extend([
+                    published_gain,
+                    gain,
+                    gci.lo,
+                    gci.hi,
+                    fgain,
+                    fci.lo,
+                    fci.hi,
+                    vs.poi,
+                    vs.welch.p,
+                    row.acc - base.acc,
+                    again,
+                    aci.lo,
+                    aci.hi,
+                ]);
+            }
+            _ => cells.extend([nan; 13]),
+        }
+        env.push(row.env.to_string());
+        method.push(row.method.to_string());
+        verdict.push(v);
+        for (c, x) in num.iter_mut().zip(cells) {
+            c.push(x);
+        }
+    }
+    let mut cols = vec![
+        Column::new("env".into(), env),
+        Column::new("method".into(), method),
+        Column::new("verdict".into(), verdict),
+    ];
+    cols.extend(PAPER_TABLE_NUMERIC.iter().zip(num).map(|(n, v)| Column::new((*n).into(), v)));
+    DataFrame::new_infer_height(cols)
+}
+
+/// `x [lo, hi]` with a sign, or a dash.
+fn signed_ci(x: f64, lo: f64, hi: f64, digits: usize) -> String {
+    if x.is_nan() { "–".into() } else { format!("{x:+.digits$} [{lo:+.digits$}, {hi:+.digits$}]") }
+}
+
+/// A [`paper_table_frame`] as a [`Table`].
+///
+/// # Errors
+/// A frame without the expected columns.
+pub fn paper_table_table(f: &DataFrame) -> PolarsResult<Table> {
+    use Align::{Left as L, Right as R};
+    let mut out = Table::new(&[
+        ("task", L),
+        ("method", L),
+        ("seeds", R),
+        ("return: paper", R),
+        ("return: ours, paper's statistic", R),
+        ("accuracy: paper", R),
+        ("accuracy: ours, first 1M", R),
+        ("final return [95% CI]", R),
+        ("final IQM", R),
+        ("ΔR̂ vs Pref: paper", R),
+        ("ΔR̂ vs Pref: ours [95% CI]", R),
+        ("verdict (return)", L),
+        ("Δ final [95% CI]", R),
+        ("P(> Pref)", R),
+        ("Welch p", R),
+        ("Δ accuracy: paper", R),
+        ("Δ accuracy: ours [95% CI]", R),
+    ]);
+    let (env, method, verdict) = (
+        crate::store::str_column(f, "env")?,
+        crate::store::str_column(f, "method")?,
+        crate::store::str_column(f, "verdict")?,
+    );
+    let c: Vec<Vec<f64>> = crate::store::num_columns(f, &PAPER_TABLE_NUMERIC)?;
+    let col = |name: &str| PAPER_TABLE_NUMERIC.iter().position(|n| *n == name).expect("a paper-table column");
+    for i in 0..f.height() {
+        let g = |name: &str| c[col(name)][i];
+        let dash_or = |x: f64, s: String| if x.is_nan() { "–".to_string() } else { s };
+        out.row(vec![
+            env[i].clone(),
+            method_label(&method[i]).to_string(),
+            format!("{}", g("seeds")),
+            format!("{:.2}", g("published_return")),
+            dash_or(g("paper_return"), format!("{:.0} ± {:.0}", g("paper_return"), g("paper_return_std"))),
+            format!("{:.2}%", g("published_accuracy")),
+            dash_or(g("accuracy_1m"), format!("{:.2}%", g("accuracy_1m"))),
+            format!("{:.0} [{:.0}, {:.0}]", g("final_return"), g("final_ci_lo"), g("final_ci_hi")),
+            format!("{:.0}", g("final_iqm")),
+            dash_or(g("published_gain"), format!("{:+.0}", g("published_gain"))),
+            signed_ci(g("paper_gain"), g("paper_gain_lo"), g("paper_gain_hi"), 0),
+            if verdict[i].is_empty() { "–".into() } else { verdict[i].clone() },
+            signed_ci(g("final_gain"), g("final_gain_lo"), g("final_gain_hi"), 0),
+            dash_or(g("poi"), format!("{:.2}", g("poi"))),
+            dash_or(g("welch_p"), p_value(g("welch_p"))),
+            dash_or(g("published_accuracy_gain"), format!("{:+.2}", g("published_accuracy_gain"))),
+            signed_ci(g("accuracy_gain"), g("accuracy_gain_lo"), g("accuracy_gain_hi"), 2),
+        ]);
+    }
+    Ok(out)
+}
+
+/// The caption of one paper table: what the runs were (seeds and budget from the frame), what
+/// each statistic is, and what the verdict means.
+pub fn paper_table_caption(
+    table: &PaperTable,
+    f: &DataFrame,
+    data_dir: &std::path::Path,
+) -> PolarsResult<String> {
+    let seeds = num_column(f, "seeds")?;
+    let budget = num_column(f, "budget")?;
+    let range = |v: &[f64]| {
+        let (lo, hi) = v.iter().fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(*x), b.max(*x)));
+        if lo == hi { format!("{lo}") } else { format!("{lo}–{hi}") }
+    };
+    let steps =
+        |v: &[f64]| v.iter().map(|b| format!("{}M", b / 1e6)).collect::<std::collections::BTreeSet<_>>();
+    Ok(format!(
+        "{}. Ours: `{}/rlhf/{}/` ({}; the authors' loop), {} seeds per method, {} timesteps, 20 \
+         deterministic evaluation episodes every 10k timesteps. The paper: 10 seeds, 3M timesteps. \
+         Return, paper's statistic: the maximum over evaluation times of the seed-mean curve ± the std over seeds \
+         at that time (the authors' `eval_utils.py`; biased upward, a maximum over about 300 noisy means). \
+         Accuracy: each seed's mean reward-model test accuracy over the stages of its first 1M timesteps, \
+         averaged over seeds. Final return: each seed's mean of its last 5 evaluations; mean with a 95% \
+         bootstrap interval, and the IQM. ΔR̂: the paper's statistic of the adaptive method minus Pref's, with \
+         the 95% interval of a two-sample bootstrap over seeds (10,000 resamples); Δ final and Δ accuracy \
+         likewise. Verdict: reproduced if the ΔR̂ interval lies above 0, reversed if below 0, not reproduced if \
+         below the paper's gain, else inconclusive. P(> Pref): probability that a seed ends above a Pref seed; \
+         Welch p: two-sided Welch t-test of the final returns.",
+        table.title,
+        data_dir.display(),
+        table.set,
+        table.settings,
+        range(&seeds),
+        steps(&budget).into_iter().collect::<Vec<_>>().join(" / "),
+    ))
+}
+
+/// The whole document of one paper table.
+///
+/// # Errors
+/// A frame without the expected columns.
+pub fn paper_table_doc(
+    table: &PaperTable,
+    f: &DataFrame,
+    data_dir: &std::path::Path,
+) -> PolarsResult<TableDoc> {
+    Ok(TableDoc::captioned(paper_table_caption(table, f, data_dir)?, paper_table_table(f)?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn verdict_needs_the_interval_to_clear_zero_or_the_published_gain() {
+        let ci = |lo, hi| Interval { lo, hi };
+        assert_eq!(Verdict::of(ci(10.0, 300.0), 150.0), Verdict::Reproduced);
+        assert_eq!(Verdict::of(ci(-300.0, -10.0), 150.0), Verdict::Reversed);
+        assert_eq!(Verdict::of(ci(-300.0, 100.0), 150.0), Verdict::NotReproduced);
+        assert_eq!(Verdict::of(ci(-300.0, 200.0), 150.0), Verdict::Inconclusive);
+    }
+
+    #[test]
+    fn published_tables_pair_every_adaptive_row_with_a_pref_row() {
+        for t in PAPER_TABLES {
+            for r in t.published {
+                assert!(t.published.iter().any(|b| b.env == r.env && b.method == "pref"), "{}", t.id);
+                assert!(r.method == "pref" || r.method == t.adaptive, "{}: {}", t.id, r.method);
+            }
+        }
+        // Spot checks against SPEC §2 and the paper's Tables 3–4.
+        assert_eq!(TABLE1[3], p("ant", "ada-pref", 3177.11, 85.48));
+        assert_eq!(TABLE4[5].ret, 1025.74);
+    }
+}

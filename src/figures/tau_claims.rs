@@ -1,0 +1,348 @@
+//! The paper's three claims about what τ learns (Section 5.1, Figure 4 on Ant), tested per seed
+//! on the last reward-model stage's test pairs:
+//!
+//! 1. **τ shape**: about 60% of the τ sit at τmax and about 10% at τ0. We report each seed's
+//!    share at each bound (within 0.1% of τmax − τ0), as a mean over seeds with a 95% bootstrap
+//!    interval.
+//! 2. **τ vs strength**: τ rises with the preference strength, i.e. the true reward difference
+//!    in 5 equal-count bins. Per seed we take the Spearman correlation `ρ_s` between the bin
+//!    index and the bin's mean τ, then report its mean over seeds with a 95% interval, and how
+//!    many seeds are strictly increasing.
+//! 3. **Gaps vs strength**: on ambiguous pairs Ada-Pref learns smaller reward gaps than Pref,
+//!    and on clear pairs larger ones. The two reward models have their own scales, so each
+//!    seed's bin gaps are divided by that seed's mean gap over all its pairs:
+//!    `g̃_k = mean_{bin k} d / mean_all d`. We report `g̃_1` (weakest bin) and `g̃_5` (strongest),
+//!    each as adaptive minus Pref with the 95% interval of a two-sample bootstrap over seeds.
+//!    The raw gaps, as the paper draws them, sit beside these.
+//!
+//! Verdicts:
+//!
+//! - τ vs strength: reproduced if the interval of `ρ_s` lies above 0, reversed if below 0,
+//!   else inconclusive.
+//! - Gaps: reproduced if `Δg̃_1` lies below 0 **and** `Δg̃_5` above 0, reversed if both lie
+//!   the other way, else inconclusive.
+//! - τ shape has no single number to pass or fail, so its shares are reported beside the
+//!   paper's.
+
+use std::collections::BTreeMap;
+
+use polars::prelude::*;
+
+use super::rlhf::{STRENGTH_BINS, select};
+use super::style::method_label;
+use super::table::{Align, Table, TableDoc};
+use crate::rlhf::{Method, PairRecord, strength_bins};
+use crate::stats::{BOOTSTRAP_REPS, Interval, LEVEL, bootstrap_ci, difference_ci, mean};
+use crate::store::num_column;
+
+/// The paper's shares of τ at τ0 and at τmax (Ant, Ada-Pref; read off Figure 4's histogram).
+pub const PAPER_SHARES: (f64, f64) = (0.10, 0.60);
+
+/// One run's test pairs and its τ bounds.
+struct SeedPairs {
+    pairs: Vec<PairRecord>,
+    tau0: f64,
+    tau_max: f64,
+}
+
+fn by_seed(pairs: &DataFrame, set: &str, env: &str, method: &str) -> PolarsResult<Vec<SeedPairs>> {
+    let d = select(pairs, set, env, method)?;
+    if d.height() == 0 {
+        return Ok(vec![]);
+    }
+    let cols = ["seed", "true_diff", "learned_diff", "tau", "tau0", "tau_max"];
+    let [seed, t, l, tau, t0, tm]: [Vec<f64>; 6] = cols
+        .map(|c| num_column(&d, c))
+        .into_iter()
+        .collect::<PolarsResult<Vec<_>>>()?
+        .try_into()
+        .expect("six");
+    let mut out: BTreeMap<u64, SeedPairs> = BTreeMap::new();
+    for i in 0..d.height() {
+        let e = out.entry(seed[i] as u64).or_insert(SeedPairs { pairs: vec![], tau0: t0[i], tau_max: tm[i] });
+        e.pairs.push(PairRecord { true_diff: t[i] as f32, learned_diff: l[i] as f32, tau: tau[i] as f32 });
+    }
+    Ok(out.into_values().collect())
+}
+
+/// Spearman's rank correlation of `1..n` with `v` (ties get their mean rank).
+pub fn spearman_with_index(v: &[f64]) -> f64 {
+    let n = v.len();
+    let mut idx: Vec<usize> = (0..n).collect();
+    idx.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
+    let mut rank = vec![0.0; n];
+    let mut i = 0;
+    while i < n {
+        let mut j = i;
+        while j + 1 < n && v[idx[j + 1]] == v[idx[i]] {
+            j += 1;
+        }
+        for k in i..=j {
+            rank[idx[k]] = (i + j) as f64 / 2.0 + 1.0;
+        }
+        i = j + 1;
+    }
+    let x: Vec<f64> = (1..=n).map(|k| k as f64).collect();
+    let (mx, my) = (mean(&x), mean(&rank));
+    let cov: f64 = x.iter().zip(&rank).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum::<f64>().sqrt();
+    let sy: f64 = rank.iter().map(|b| (b - my).powi(2)).sum::<f64>().sqrt();
+    if sy == 0.0 { f64::NAN } else { cov / (sx * sy) }
+}
+
+/// The numeric columns of [`tau_claims_frame`], in order.
+pub const TAU_CLAIMS_NUMERIC: [&str; 23] = [
+    "seeds",
+    "pairs_per_seed",
+    "at_tau0",
+    "at_tau0_lo",
+    "at_tau0_hi",
+    "at_tau_max",
+    "at_tau_max_lo",
+    "at_tau_max_hi",
+    "paper_at_tau0",
+    "paper_at_tau_max",
+    "tau_weakest",
+    "tau_strongest",
+    "spearman",
+    "spearman_lo",
+    "spearman_hi",
+    "increasing_seeds",
+    "gap_weak_pref",
+    "gap_weak_ada",
+    "gap_strong_pref",
+    "gap_strong_ada",
+    "rel_gap_weak_diff",
+    "rel_gap_weak_lo",
+    "rel_gap_weak_hi",
+];
+
+/// Per task and adaptive method of `set` with Pref beside it in the pairs frame
+/// ([`super::rlhf::rlhf_pairs_frame`]): the three claims' statistics and verdicts (`env`,
+/// `method`, `tau_verdict`, `gap_verdict`, [`TAU_CLAIMS_NUMERIC`], `rel_gap_strong_diff`
+/// with `_lo` / `_hi`).
+///
+/// # Errors
+/// A frame without the expected columns.
+pub fn tau_claims_frame(pairs: &DataFrame, set: &str) -> PolarsResult<DataFrame> {
+    let (mut env_c, mut method_c, mut tv, mut gv) = (vec![], vec![], vec![], vec![]);
+    let mut num: Vec<Vec<f64>> = vec![vec![]; TAU_CLAIMS_NUMERIC.len() + 3];
+    let envs = super::rlhf::env_order(super::rlhf::distinct(&select(pairs, set, "", "")?, "env"));
+    for env in envs {
+        let pref = by_seed(pairs, set, &env, Method::Pref.as_str())?;
+        for adaptive in [Method::AdaPref.as_str(), Method::AdaPrefQuad.as_str()] {
+            let ada = by_seed(pairs, set, &env, adaptive)?;
+            if ada.is_empty() || pref.is_empty() {
+                continue;
+            }
+            let share = |s: &SeedPairs, at: f64| {
+                let tol = 1e-3 * (s.tau_max - s.tau0);
+                s.pairs.iter().filter(|p| (p.tau as f64 - at).abs() <= tol).count() as f64
+                    / s.pairs.len() as f64
+            };
+            let at0: Vec<f64> = ada.iter().map(|s| share(s, s.tau0)).collect();
+            let atm: Vec<f64> = ada.iter().map(|s| share(s, s.tau_max)).collect();
+            let ci = |v: &[f64], seed| bootstrap_ci(&[v.to_vec()], mean, BOOTSTRAP_REPS, LEVEL, seed);
+            let bins = |s: &SeedPairs| strength_bins(&s.pairs, STRENGTH_BINS);
+            let ada_bins: Vec<_> = ada.iter().map(bins).collect();
+            let taus: Vec<Vec<f64>> = ada_bins.iter().map(|b| b.iter().map(|x| x.1).collect()).collect();
+            let rho: Vec<f64> = taus.iter().map(|t| spearman_with_index(t)).filter(|r| !r.is_nan()).collect();
+            let increasing = taus.iter().filter(|t| t.windows(2).all(|w| w[1] > w[0])).count();
+            let rel = |s: &SeedPairs, k: usize| {
+                let all = mean(&s.pairs.iter().map(|p| p.learned_diff as f64).collect::<Vec<_>>());
+                bins(s).get(k).map_or(f64::NAN, |b| b.2 / all)
+            };
+            let raw = |v: &[SeedPairs], k: usize| {
+                mean(&v.iter().map(|s| bins(s).get(k).map_or(f64::NAN, |b| b.2)).collect::<Vec<_>>())
+            };
+            let last = STRENGTH_BINS - 1;
+            let rel_diff = |k: usize, seed| {
+                let a: Vec<f64> = ada.iter().map(|s| rel(s, k)).collect();
+                let b: Vec<f64> = pref.iter().map(|s| rel(s, k)).collect();
+                difference_ci(&a, &b, mean, BOOTSTRAP_REPS, LEVEL, seed)
+            };
+            let (weak, wci) = rel_diff(0, 21);
+            let (strong, sci) = rel_diff(last, 22);
+            let (rho_m, rci) = if rho.is_empty() {
+                (f64::NAN, Interval { lo: f64::NAN, hi: f64::NAN })
+            } else {
+                (mean(&rho), ci(&rho, 23))
+            };
+            let paper = if env == "ant" && adaptive == Method::AdaPref.as_str() {
+                PAPER_SHARES
+            } else {
+                (f64::NAN, f64::NAN)
+            };
+            let (c0, cm) = (ci(&at0, 24), ci(&atm, 25));
+            let mean_bin = |k: usize| {
+                mean(&taus.iter().map(|t| t.get(k).copied().unwrap_or(f64::NAN)).collect::<Vec<_>>())
+            };
+            let cells = [
+                ada.len() as f64,
+                mean(&ada.iter().map(|s| s.pairs.len() as f64).collect::<Vec<_>>()),
+                mean(&at0),
+                c0.lo,
+                c0.hi,
+                mean(&atm),
+                cm.lo,
+                cm.hi,
+                paper.0,
+                paper.1,
+                mean_bin(0),
+                mean_bin(last),
+                rho_m,
+                rci.lo,
+                rci.hi,
+                increasing as f64,
+                raw(&pref, 0),
+                raw(&ada, 0),
+                raw(&pref, last),
+                raw(&ada, last),
+                weak,
+                wci.lo,
+                wci.hi,
+                strong,
+                sci.lo,
+                sci.hi,
+            ];
+            tv.push(
+                if rci.lo > 0.0 {
+                    "reproduced"
+                } else if rci.hi < 0.0 {
+                    "reversed"
+                } else {
+                    "inconclusive"
+                }
+                .to_string(),
+            );
+            gv.push(
+                if wci.hi < 0.0 && sci.lo > 0.0 {
+                    "reproduced"
+                } else if wci.lo > 0.0 && sci.hi < 0.0 {
+                    "reversed"
+                } else {
+                    "inconclusive"
+                }
+                .to_string(),
+            );
+            env_c.push(env.clone());
+            method_c.push(adaptive.to_string());
+            for (c, x) in num.iter_mut().zip(cells) {
+                c.push(x);
+            }
+        }
+    }
+    let mut cols = vec![
+        Column::new("env".into(), env_c),
+        Column::new("method".into(), method_c),
+        Column::new("tau_verdict".into(), tv),
+        Column::new("gap_verdict".into(), gv),
+    ];
+    let names = TAU_CLAIMS_NUMERIC.iter().copied().chain([
+        "rel_gap_strong_diff",
+        "rel_gap_strong_lo",
+        "rel_gap_strong_hi",
+    ]);
+    cols.extend(names.zip(num).map(|(n, v)| Column::new(n.into(), v)));
+    DataFrame::new_infer_height(cols)
+}
+
+/// A [`tau_claims_frame`] as a [`Table`].
+///
+/// # Errors
+/// A frame without the expected columns.
+pub fn tau_claims_table(f: &DataFrame) -> PolarsResult<Table> {
+    use Align::{Left as L, Right as R};
+    let mut out = Table::new(&[
+        ("task", L),
+        ("method", L),
+        ("seeds", R),
+        ("at τ0: ours [95% CI]", R),
+        ("at τ0: paper", R),
+        ("at τmax: ours [95% CI]", R),
+        ("at τmax: paper", R),
+        ("mean τ: weakest → strongest bin", R),
+        ("Spearman ρ(bin, τ) [95% CI]", R),
+        ("increasing seeds", R),
+        ("verdict (τ vs strength)", L),
+        ("raw gap, weakest bin: Pref / adaptive", R),
+        ("raw gap, strongest bin: Pref / adaptive", R),
+        ("Δ relative gap, weakest [95% CI]", R),
+        ("Δ relative gap, strongest [95% CI]", R),
+        ("verdict (gaps)", L),
+    ]);
+    let s = |c: &str| crate::store::str_column(f, c);
+    let (env, method, tv, gv) = (s("env")?, s("method")?, s("tau_verdict")?, s("gap_verdict")?);
+    let g = |c: &str, i: usize| -> PolarsResult<f64> { Ok(num_column(f, c)?[i]) };
+    let pct = |x: f64| if x.is_nan() { "–".to_string() } else { format!("{:.0}%", 100.0 * x) };
+    for i in 0..f.height() {
+        let ci = |m: &str, lo: &str, hi: &str, pctg: bool| -> PolarsResult<String> {
+            let (m, lo, hi) = (g(m, i)?, g(lo, i)?, g(hi, i)?);
+            Ok(if m.is_nan() {
+                "–".into()
+            } else if pctg {
+                format!("{:.1}% [{:.1}, {:.1}]", 100.0 * m, 100.0 * lo, 100.0 * hi)
+            } else {
+                format!("{m:+.2} [{lo:+.2}, {hi:+.2}]")
+            })
+        };
+        out.row(vec![
+            env[i].clone(),
+            method_label(&method[i]).to_string(),
+            format!("{}", g("seeds", i)?),
+            ci("at_tau0", "at_tau0_lo", "at_tau0_hi", true)?,
+            pct(g("paper_at_tau0", i)?),
+            ci("at_tau_max", "at_tau_max_lo", "at_tau_max_hi", true)?,
+            pct(g("paper_at_tau_max", i)?),
+            format!("{:.3} → {:.3}", g("tau_weakest", i)?, g("tau_strongest", i)?),
+            ci("spearman", "spearman_lo", "spearman_hi", false)?,
+            format!("{} of {}", g("increasing_seeds", i)?, g("seeds", i)?),
+            tv[i].clone(),
+            format!("{:.3} / {:.3}", g("gap_weak_pref", i)?, g("gap_weak_ada", i)?),
+            format!("{:.3} / {:.3}", g("gap_strong_pref", i)?, g("gap_strong_ada", i)?),
+            ci("rel_gap_weak_diff", "rel_gap_weak_lo", "rel_gap_weak_hi", false)?,
+            ci("rel_gap_strong_diff", "rel_gap_strong_lo", "rel_gap_strong_hi", false)?,
+            gv[i].clone(),
+        ]);
+    }
+    Ok(out)
+}
+
+/// The caption of the τ-claims table for `set` under `data_dir`.
+pub fn tau_claims_caption(set: &str, data_dir: &std::path::Path) -> String {
+    format!(
+        "The paper's claims about τ (Section 5.1, Figure 4: Ant), tested per seed on the last reward-model \
+         stage's test pairs of `{}/rlhf/{set}/`. At τ0 / τmax: each seed's share of τ within 0.1% of (τmax − τ0) \
+         of the bound; mean over seeds, 95% bootstrap interval; the paper's shares are read off its Ant \
+         histogram (~10% / ~60%). Strength bins: 5 equal-count bins of the true reward difference. Spearman \
+         ρ(bin, τ): per seed, the rank correlation of the bin index with the bin's mean τ; mean over seeds with \
+         a 95% interval. Gaps: the mean learned reward difference per bin (raw, as the paper draws it); \
+         relative gap: divided by the seed's mean over all its pairs, so the two reward models' scales \
+         cancel; Δ = adaptive − Pref with the 95% interval of a two-sample bootstrap over seeds. The paper \
+         claims Δ < 0 on the weakest bin and Δ > 0 on the strongest. Verdicts: see `figures::tau_claims`.",
+        data_dir.display()
+    )
+}
+
+/// The whole document.
+///
+/// # Errors
+/// A frame without the expected columns.
+pub fn tau_claims_doc(f: &DataFrame, set: &str, data_dir: &std::path::Path) -> PolarsResult<TableDoc> {
+    Ok(TableDoc::captioned(tau_claims_caption(set, data_dir), tau_claims_table(f)?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spearman_is_one_for_increasing_minus_one_for_decreasing_and_handles_ties() {
+        assert!((spearman_with_index(&[0.1, 0.2, 0.5, 0.9, 1.0]) - 1.0).abs() < 1e-12);
+        assert!((spearman_with_index(&[5.0, 4.0, 3.0, 2.0, 1.0]) + 1.0).abs() < 1e-12);
+        assert!(spearman_with_index(&[1.0; 5]).is_nan());
+        // Ranks 1, 2.5, 2.5, 4, 5 against 1..5: ρ = 9.5 / √(10 · 9.5).
+        let r = spearman_with_index(&[1.0, 2.0, 2.0, 3.0, 4.0]);
+        assert!((r - 9.5 / (10.0f64 * 9.5).sqrt()).abs() < 1e-12, "{r}");
+    }
+}

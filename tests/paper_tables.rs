@@ -1,0 +1,190 @@
+//! The paper's tables and τ claims from hand-made frames whose answers are known: the paper's
+//! statistic and the first-1M accuracy are recomputed here by hand, the published numbers sit
+//! beside them, and each verdict follows from an interval that clearly clears its threshold.
+
+use adapref::figures::paper_tables::{PAPER_TABLES, paper_table_doc, paper_table_frame};
+use adapref::figures::tau_claims::{tau_claims_frame, tau_claims_table};
+use polars::prelude::*;
+
+fn tags(set: &str, env: &str, method: &str, seed: u64, rows: usize) -> Vec<Column> {
+    vec![
+        Column::new("set".into(), vec![set; rows]),
+        Column::new("env".into(), vec![env; rows]),
+        Column::new("method".into(), vec![method; rows]),
+        Column::new("seed".into(), vec![seed; rows]),
+        Column::new("rho0".into(), vec![0.1; rows]),
+        Column::new("tau0".into(), vec![0.1; rows]),
+        Column::new("tau_max".into(), vec![1.0; rows]),
+        Column::new("budget".into(), vec![2_000_000u64; rows]),
+        Column::new("loop".into(), vec!["authors"; rows]),
+    ]
+}
+
+fn stack(frames: Vec<DataFrame>) -> DataFrame {
+    let mut it = frames.into_iter();
+    let mut all = it.next().unwrap();
+    for f in it {
+        all.vstack_mut_owned(f).unwrap();
+    }
+    all
+}
+
+/// Return of `method`'s seed `s` at `t`: `base + 10 s + t / 10⁴`, peaking at the last
+/// evaluation (2M); Ada-Pref is Pref + 500.
+fn ret(method: &str, s: u64, t: f64) -> f64 {
+    (if method == "pref" { 1000.0 } else { 1500.0 }) + 10.0 * s as f64 + t / 1e4
+}
+
+fn frames() -> (DataFrame, DataFrame) {
+    let (mut curves, mut stages) = (vec![], vec![]);
+    for method in ["pref", "ada-pref"] {
+        for seed in 0..5u64 {
+            let t: Vec<f64> = (1..=20).map(|k| 100_000.0 * k as f64).collect();
+            let r: Vec<f64> = t.iter().map(|&t| ret(method, seed, t)).collect();
+            let mut c = tags("seg1", "ant", method, seed, t.len());
+            c.push(Column::new("timesteps".into(), t));
+            c.push(Column::new("mean_return".into(), r));
+            curves.push(DataFrame::new_infer_height(c).unwrap());
+            // Accuracy at 0.5M and 1M count; the stage at 1.5M (0.1) is past the window.
+            let a = if method == "pref" { [0.8, 0.9, 0.1] } else { [0.85, 0.95, 0.1] };
+            let mut s = tags("seg1", "ant", method, seed, 3);
+            s.push(Column::new("timesteps".into(), vec![500_000.0, 1_000_000.0, 1_500_000.0]));
+            s.push(Column::new("test_accuracy".into(), a.to_vec()));
+            stages.push(DataFrame::new_infer_height(s).unwrap());
+        }
+    }
+    (stack(curves), stack(stages))
+}
+
+#[test]
+fn table1_puts_the_papers_statistic_and_first_million_accuracy_beside_the_published_numbers() {
+    let (curves, stages) = frames();
+    let t1 = &PAPER_TABLES[0];
+    let f = paper_table_frame(&curves, &stages, t1).unwrap();
+    assert_eq!(f.height(), 2, "only Ant has runs");
+    let col = |c: &str| -> Vec<f64> {
+        f.column(c).unwrap().cast(&DataType::Float64).unwrap().f64().unwrap().into_no_null_iter().collect()
+    };
+    // The paper's statistic by hand: the seed mean at 2M, 1000 + 10·mean(0..5) + 200.
+    let pref_best = 1000.0 + 20.0 + 200.0;
+    assert_eq!(col("paper_return"), [pref_best, pref_best + 500.0]);
+    assert_eq!(col("published_return"), [2917.81, 3177.11]);
+    assert_eq!(col("published_accuracy"), [85.57, 85.48]);
+    let acc = col("accuracy_1m");
+    assert!((acc[0] - 85.0).abs() < 1e-9 && (acc[1] - 90.0).abs() < 1e-9, "{acc:?}");
+    assert_eq!(col("seeds"), [5.0, 5.0]);
+    assert_eq!(col("budget"), [2e6, 2e6]);
+    // The adaptive row: gains with intervals that clear 0.
+    let (gain, lo, pg) = (col("paper_gain")[1], col("paper_gain_lo")[1], col("published_gain")[1]);
+    assert!((gain - 500.0).abs() < 1e-9 && lo > 400.0, "{gain} {lo}");
+    assert!((pg - (3177.11 - 2917.81)).abs() < 1e-9);
+    assert!((col("final_gain")[1] - 500.0).abs() < 1e-9);
+    assert!((col("accuracy_gain")[1] - 5.0).abs() < 1e-9);
+    assert_eq!(col("poi")[1], 1.0);
+    assert!(col("paper_gain")[0].is_nan(), "no gain on the Pref row");
+    let verdict = adapref::store::str_column(&f, "verdict").unwrap();
+    assert_eq!(verdict, ["", "reproduced"]);
+    let doc = paper_table_doc(t1, &f, std::path::Path::new("data/paper")).unwrap().markdown();
+    assert!(
+        doc.contains("2917.81") && doc.contains("| reproduced |") && doc.contains("5 seeds per method, 2M"),
+        "{doc}"
+    );
+    // Table 2 reads another set: nothing here.
+    assert_eq!(paper_table_frame(&curves, &stages, &PAPER_TABLES[1]).unwrap().height(), 0);
+}
+
+#[test]
+fn a_gain_below_the_published_one_is_not_reproduced() {
+    let (mut curves, stages) = frames();
+    // Ada-Pref = Pref + 50 + noise across seeds: its interval holds 0 but not the paper's +259.
+    let m = adapref::store::str_column(&curves, "method")
+        .unwrap()
+        .iter()
+        .map(|m| m == "ada-pref")
+        .collect::<Vec<_>>();
+    let s = curves.column("seed").unwrap().u64().unwrap().into_no_null_iter().collect::<Vec<_>>();
+    let r = curves.column("mean_return").unwrap().f64().unwrap().into_no_null_iter().collect::<Vec<_>>();
+    let shifted: Vec<f64> = (0..r.len())
+        .map(
+            |i| if m[i] { r[i] - 450.0 + [-60.0, 60.0, -30.0, 30.0, 0.0][s[i] as usize] * 3.0 } else { r[i] },
+        )
+        .collect();
+    curves.with_column(Column::new("mean_return".into(), shifted)).unwrap();
+    let f = paper_table_frame(&curves, &stages, &PAPER_TABLES[0]).unwrap();
+    let get = |c: &str| f.column(c).unwrap().f64().unwrap().get(1).unwrap();
+    assert!(get("paper_gain_lo") < 0.0 && get("paper_gain_hi") < get("published_gain"), "{f}");
+    assert_eq!(f.column("verdict").unwrap().str().unwrap().get(1), Some("not reproduced"));
+}
+
+/// Pairs of one seed: true differences 1..=100; Pref's learned gap is linear in them, the
+/// adaptive one's quadratic (relatively smaller on weak pairs, larger on strong ones); τ
+/// rises with strength: τ0 on the weakest 20, τmax on the strongest 40.
+fn pairs(seed: u64) -> Vec<DataFrame> {
+    let t: Vec<f32> = (1..=100).map(|k| k as f32).collect();
+    let mut out = vec![];
+    for method in ["pref", "ada-pref"] {
+        let learned: Vec<f32> = t.iter().map(|&d| if method == "pref" { d } else { d * d / 100.0 }).collect();
+        let tau: Vec<f32> = t
+            .iter()
+            .map(|&d| {
+                if method == "pref" {
+                    f32::NAN
+                } else if d <= 20.0 {
+                    0.1
+                } else if d > 60.0 {
+                    1.0
+                } else {
+                    d / 100.0
+                }
+            })
+            .collect();
+        let mut c = tags("seg1", "ant", method, seed, t.len());
+        c.push(Column::new("true_diff".into(), t.clone()));
+        c.push(Column::new("learned_diff".into(), learned));
+        c.push(Column::new("tau".into(), tau));
+        out.push(DataFrame::new_infer_height(c).unwrap());
+    }
+    out
+}
+
+#[test]
+fn tau_claims_measure_the_bound_shares_the_rise_with_strength_and_the_relative_gaps() {
+    let df = stack((0..4).flat_map(pairs).collect());
+    let f = tau_claims_frame(&df, "seg1").unwrap();
+    assert_eq!(f.height(), 1);
+    let g = |c: &str| f.column(c).unwrap().f64().unwrap().get(0).unwrap();
+    assert!((g("at_tau0") - 0.20).abs() < 1e-9 && (g("at_tau_max") - 0.40).abs() < 1e-9);
+    assert_eq!((g("paper_at_tau0"), g("paper_at_tau_max")), (0.10, 0.60));
+    // Bin means of τ: 0.1, 0.305, 0.505, 1, 1: ranks 1, 2, 3, 4.5, 4.5, so ρ = 9.5 / √95, and
+    // no seed is strictly increasing (the top two bins tie at τmax).
+    assert!((g("spearman") - 9.5 / 95f64.sqrt()).abs() < 1e-9, "{}", g("spearman"));
+    assert_eq!(g("increasing_seeds"), 0.0);
+    assert!((g("tau_weakest") - 0.1).abs() < 1e-6 && (g("tau_strongest") - 1.0).abs() < 1e-6);
+    // Relative gaps: Pref 10.5 / 50.5 and 90.5 / 50.5; adaptive 1.435 / 33.835 and 82.235 / 33.835.
+    let weak = 1.435 / 33.835 - 10.5 / 50.5;
+    let strong = 82.235 / 33.835 - 90.5 / 50.5;
+    assert!((g("rel_gap_weak_diff") - weak).abs() < 1e-5, "{}", g("rel_gap_weak_diff"));
+    assert!((g("rel_gap_strong_diff") - strong).abs() < 1e-5, "{}", g("rel_gap_strong_diff"));
+    assert!((g("gap_strong_pref") - 90.5).abs() < 1e-4 && (g("gap_weak_ada") - 1.435).abs() < 1e-4);
+    let verdicts = |c: &str| f.column(c).unwrap().str().unwrap().get(0).unwrap().to_string();
+    assert_eq!(
+        (verdicts("tau_verdict"), verdicts("gap_verdict")),
+        ("reproduced".into(), "reproduced".into())
+    );
+    // Swap the two methods' gaps: the gap claim reverses.
+    let swapped = stack(
+        (0..4)
+            .flat_map(pairs)
+            .map(|mut d| {
+                let m = d.column("method").unwrap().str().unwrap().get(0).unwrap().to_string();
+                let t: Vec<f32> = d.column("true_diff").unwrap().f32().unwrap().into_no_null_iter().collect();
+                let l: Vec<f32> = t.iter().map(|&x| if m == "pref" { x * x / 100.0 } else { x }).collect();
+                d.with_column(Column::new("learned_diff".into(), l)).unwrap();
+                d
+            })
+            .collect(),
+    );
+    let f = tau_claims_frame(&swapped, "seg1").unwrap();
+    assert_eq!(f.column("gap_verdict").unwrap().str().unwrap().get(0), Some("reversed"));
+    assert!(tau_claims_table(&f).unwrap().markdown().contains("| reversed |"));
+}
