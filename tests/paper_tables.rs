@@ -82,6 +82,12 @@ fn table1_puts_the_papers_statistic_and_first_million_accuracy_beside_the_publis
     assert!((col("accuracy_gain")[1] - 5.0).abs() < 1e-9);
     assert_eq!(col("poi")[1], 1.0);
     assert!(col("paper_gain")[0].is_nan(), "no gain on the Pref row");
+    // The paper chose Pref's Ant row from 12 settings and Ada-Pref's from 72: with seeds spread
+    // over 0–40, picking the best of more settings lifts a headline by at most the spread's
+    // upper half (20), and more for the larger grid.
+    assert_eq!(col("grid_cells"), [12.0, 72.0]);
+    let null = col("null_selection_gain")[1];
+    assert!(null > 0.0 && null <= 20.0, "{null}");
     let verdict = adapref::store::str_column(&f, "verdict").unwrap();
     assert_eq!(verdict, ["", "reproduced"]);
     let doc = paper_table_doc(t1, &f, std::path::Path::new("data/paper")).unwrap().markdown();

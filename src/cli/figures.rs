@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use super::CliError;
-use crate::figures::{Outputs, regenerate};
+use crate::figures::{Outputs, regenerate, regenerate_robotic};
 
 /// Prints what [`regenerate`] did; returns the missing figures as `name: needs …` lines.
 fn print_outcomes(outcomes: Vec<crate::figures::Outcome>) -> Vec<String> {
@@ -78,8 +78,8 @@ pub struct FiguresArgs {
     /// days). Finished runs are skipped and interrupted ones resume.
     #[arg(long, value_parser = super::ident::<crate::experiments::Scale>())]
     pub rerun: Option<crate::experiments::Scale>,
-    /// With `--rerun`: compute only the robotic-control runs, not the language study (whose
-    /// committed runs are already at 10 seeds, `adapref dpo-study`).
+    /// Compute (with `--rerun`) and draw only the robotic-control runs and figures, not the
+    /// language study (whose committed runs are already at 10 seeds, `adapref dpo-study`).
     #[arg(long)]
     pub rlhf_only: bool,
     /// Runs at once for `--rerun`.
@@ -128,7 +128,13 @@ pub fn run_figures(args: &FiguresArgs) -> Result<(), CliError> {
             super::experiments::dpo_study(scale, &out.data_dir.join("lang/runs"), args.jobs, None)?;
         }
     }
-    let missing = print_outcomes(regenerate(&out)?).len();
+    let mut outcomes = if args.rlhf_only { regenerate_robotic(&out)? } else { regenerate(&out)? };
+    // The main job also redraws the paper-scale robotic study when its runs are there.
+    let paper = Outputs { data_dir: out.data_dir.join("paper"), figure_dir: out.figure_dir.join("paper") };
+    if args.data_dir.is_none() && args.rerun.is_none() && paper.data_dir.join("rlhf").is_dir() {
+        outcomes.extend(regenerate_robotic(&paper)?);
+    }
+    let missing = print_outcomes(outcomes).len();
     if missing > 0 {
         eprintln!("{missing} figure(s) not drawn for want of data");
         if args.strict {

@@ -191,6 +191,30 @@ fn table_files(
     Ok(files)
 }
 
+/// Regenerates the robotic-control figures and tables only (Figures 2, 4, 7, 8; the runs
+/// tables, Tables 1–4 and the quadratic table, the τ claims) from the runs under
+/// `<data>/rlhf/`: the paper-scale study's (`data/paper` into `figures/paper`).
+pub fn regenerate_robotic(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
+    let mut frame_files = vec![];
+    let f = RlhfFrames::load(out, &mut frame_files)?;
+    let mut v = vec![];
+    if !frame_files.is_empty() {
+        v.push(Outcome::Wrote(FigureReport {
+            name: "RLHF frames (curves, stages, pairs)",
+            files: frame_files,
+        }));
+    }
+    v.push(figure2(out, &f, ExperimentSet::Seg1.as_str())?);
+    v.push(figure2(out, &f, ExperimentSet::Seg25.as_str())?);
+    v.push(figure4(out, &f, "ant")?);
+    v.extend(figure7(out, &f, "ant")?);
+    v.push(figure8(out, &f, "ant")?);
+    v.extend(runs_tables(out, &f)?);
+    v.extend(paper_tables(out, &f)?);
+    v.extend(tau_claims_tables(out, &f)?);
+    Ok(v)
+}
+
 /// Regenerates every figure and table in paper order from the frames and runs under `data/`;
 /// a figure whose data is missing is reported as [`Outcome::Missing`], never drawn.
 pub fn regenerate(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {

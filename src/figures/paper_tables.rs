@@ -147,6 +147,18 @@ pub const PAPER_TABLES: [PaperTable; 5] = [
     },
 ];
 
+/// How many settings the paper's grid held for `method` on `env` (Appendix C.1): epochs
+/// {1, 3, 5} × lr {5e-3, 1e-3, 5e-4, 1e-4} (Hopper: lr 1e-2 only), and for an adaptive method
+/// also τmax {1, 3} × ρ0 {0.1, 0.3, 0.5} (assumed the same for Ada-Pref-Quad, whose grid the
+/// paper does not give).
+pub fn grid_cells(env: &str, method: &str) -> usize {
+    let base = 3 * if env == "hopper" { 1 } else { 4 };
+    if method == Method::Pref.as_str() { base } else { base * 6 }
+}
+
+/// Draws behind [`crate::stats::best_of_k`] in the tables.
+pub const SELECTION_REPS: usize = 500;
+
 /// Timesteps over which the paper averages the reward model's accuracy (Appendix C.1).
 pub const ACCURACY_WINDOW: f64 = 1_000_000.0;
 
@@ -212,7 +224,7 @@ fn accuracy_by_seed(
 }
 
 /// The numeric columns of [`paper_table_frame`], in order.
-pub const PAPER_TABLE_NUMERIC: [&str; 24] = [
+pub const PAPER_TABLE_NUMERIC: [&str; 26] = [
     "seeds",
     "budget",
     "published_return",
@@ -237,6 +249,8 @@ pub const PAPER_TABLE_NUMERIC: [&str; 24] = [
     "accuracy_gain",
     "accuracy_gain_lo",
     "accuracy_gain_hi",
+    "grid_cells",
+    "null_selection_gain",
 ];
 
 /// One paper table from the curves and stages frames ([`super::rlhf::rlhf_curves_frame`],
@@ -304,6 +318,15 @@ pub fn paper_table_frame(
                 } else {
                     difference_ci(&acc, &acc_pref, |v| 100.0 * mean(v), BOOTSTRAP_REPS, LEVEL, 13)
                 };
+                // What the larger grid alone adds to the headline gain, if settings were
+                // exchangeable with ours: each side's best of its grid minus its best of one.
+                let lift = |c: &[Vec<(f64, f64)>], k: usize, seed: u64| {
+                    let r: Vec<&[(f64, f64)]> = c.iter().map(Vec::as_slice).collect();
+                    crate::stats::best_of_k(&r, k, SELECTION_REPS, seed)
+                        - crate::stats::best_of_k(&r, 1, SELECTION_REPS, seed + 1)
+                };
+                let null_gain = lift(&s.curves, grid_cells(row.env, row.method), 31)
+                    - lift(&pref.curves, grid_cells(row.env, Method::Pref.as_str()), 33);
                 let published_gain = row.ret - base.ret;
                 v = Verdict::of(gci, published_gain).as_str().to_string();
                 cells.extend([
@@ -320,9 +343,11 @@ pub fn paper_table_frame(
                     again,
                     aci.lo,
                     aci.hi,
+                    grid_cells(row.env, row.method) as f64,
+                    null_gain,
                 ]);
             }
-            _ => cells.extend([nan; 13]),
+            _ => cells.extend([nan; 13].into_iter().chain([grid_cells(row.env, row.method) as f64, nan])),
         }
         env.push(row.env.to_string());
         method.push(row.method.to_string());
@@ -369,6 +394,8 @@ pub fn paper_table_table(f: &DataFrame) -> PolarsResult<Table> {
         ("Welch p", R),
         ("Δ accuracy: paper", R),
         ("Δ accuracy: ours [95% CI]", R),
+        ("paper's grid", R),
+        ("ΔR̂ from the grid alone (null)", R),
     ]);
     let (env, method, verdict) = (
         crate::store::str_column(f, "env")?,
@@ -398,6 +425,8 @@ pub fn paper_table_table(f: &DataFrame) -> PolarsResult<Table> {
             dash_or(g("welch_p"), p_value(g("welch_p"))),
             dash_or(g("published_accuracy_gain"), format!("{:+.2}", g("published_accuracy_gain"))),
             signed_ci(g("accuracy_gain"), g("accuracy_gain_lo"), g("accuracy_gain_hi"), 2),
+            format!("{}", g("grid_cells")),
+            dash_or(g("null_selection_gain"), format!("{:+.0}", g("null_selection_gain"))),
         ]);
     }
     Ok(out)
@@ -429,7 +458,11 @@ pub fn paper_table_caption(
          the 95% interval of a two-sample bootstrap over seeds (10,000 resamples); Δ final and Δ accuracy \
          likewise. Verdict: reproduced if the ΔR̂ interval lies above 0, reversed if below 0, not reproduced if \
          below the paper's gain, else inconclusive. P(> Pref): probability that a seed ends above a Pref seed; \
-         Welch p: two-sided Welch t-test of the final returns.",
+         Welch p: two-sided Welch t-test of the final returns. Paper's grid: how many settings \
+         the paper chose each method's row from by its headline (Appendix C.1); ΔR̂ from the grid alone: what \
+         choosing the best of that many settings adds to the adaptive method's headline gain if every \
+         setting behaved like ours (each a bootstrap draw of our seeds; the adaptive grid is 6× \
+         larger), an estimate under that null, not a measurement.",
         table.title,
         data_dir.display(),
         table.set,
@@ -449,6 +482,45 @@ pub fn paper_table_doc(
     data_dir: &std::path::Path,
 ) -> PolarsResult<TableDoc> {
     Ok(TableDoc::captioned(paper_table_caption(table, f, data_dir)?, paper_table_table(f)?))
+}
+
+/// Every paper table that has runs under `<data_dir>/rlhf/`, and the τ claims of `seg1`, as
+/// one markdown document, rebuilt from the run directories (for a notebook cell; nothing is
+/// written).
+///
+/// # Errors
+/// A run that cannot be read.
+pub fn paper_tables_markdown(data_dir: &std::path::Path) -> Result<String, super::FigureError> {
+    let runs = super::rlhf::rlhf_runs(&data_dir.join("rlhf"))?;
+    let curves = super::rlhf::rlhf_curves_frame(&runs)?;
+    let stages = super::rlhf::rlhf_stages_frame(&runs)?;
+    let mut md = String::new();
+    for t in &PAPER_TABLES {
+        let f =
+            if curves.height() > 0 { paper_table_frame(&curves, &stages, t)? } else { DataFrame::empty() };
+        if f.height() == 0 {
+            md.push_str(&format!(
+                "{}: no runs under {}/rlhf/{} yet.\n\n",
+                t.title,
+                data_dir.display(),
+                t.set
+            ));
+        } else {
+            md.push_str(&paper_table_doc(t, &f, data_dir)?.markdown());
+            md.push('\n');
+        }
+    }
+    let pairs = super::rlhf::rlhf_pairs_frame(&runs)?;
+    let set = crate::experiments::ExperimentSet::Seg1.as_str();
+    let f = if pairs.height() > 0 {
+        super::tau_claims::tau_claims_frame(&pairs, set)?
+    } else {
+        DataFrame::empty()
+    };
+    if f.height() > 0 {
+        md.push_str(&super::tau_claims::tau_claims_doc(&f, set, data_dir)?.markdown());
+    }
+    Ok(md)
 }
 
 #[cfg(test)]

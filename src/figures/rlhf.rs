@@ -470,10 +470,17 @@ impl Plot for TauAnalysisPlot<'_> {
             s.dedup();
             s.len()
         };
+        let tol = 1e-3 * (tau_max - tau0);
+        let share = |at: f64| {
+            100.0 * taus.iter().filter(|t| (**t - at).abs() <= tol).count() as f64 / taus.len().max(1) as f64
+        };
         let footer = format!(
             "{} test pairs of the last reward-model stage, pooled over {seeds} seeds; strength bins are \
-             quintiles of the true reward difference (winner − loser).",
-            taus.len()
+             quintiles of the true reward difference (winner − loser). τ at τ0: {:.0}%, at τmax: {:.0}% (the \
+             paper's Ant: ~10% and ~60%).",
+            taus.len(),
+            share(tau0),
+            share(tau_max),
         );
         let body = with_footer(root, self.title, &footer)?;
         let panels = body.split_evenly((1, 3));

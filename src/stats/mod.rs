@@ -11,7 +11,7 @@ pub mod paper;
 pub mod robust;
 pub mod welch;
 
-pub use paper::{PaperReturn, best_per_seed, paper_return, seed_mean_curve};
+pub use paper::{PaperReturn, best_of_k, best_per_seed, paper_return, seed_mean_curve};
 pub use robust::{
     Interval, bootstrap_ci, difference_ci, final_return, iqm, mean, mean_se, probability_of_improvement,
     probability_of_improvement_ci,

@@ -5,6 +5,10 @@
 //!   its spread the standard deviation over seeds (population, `np.std`) at that time. A
 //!   maximum over ~300 noisy means is biased upward: it is not a final return.
 //! - Percentile plot (`load_percentile_data`): each seed's **best** evaluation, sorted.
+//! - Selection: each method's reported setting is the best of its grid by that headline
+//!   (criterion 1). [`best_of_k`] estimates what picking the best of `k` settings adds when the
+//!   settings are exchangeable (the null of no real difference between them): `E[max_{j≤k} R̂_j]`,
+//!   each `R̂_j` the headline of `n` seeds drawn with replacement from the observed ones.
 
 use std::collections::BTreeMap;
 
@@ -62,9 +66,46 @@ pub fn best_per_seed(curves: &[&Curve]) -> Vec<f64> {
     v
 }
 
+/// The expected headline of the best of `k` exchangeable settings, each the headline of
+/// `curves.len()` seeds drawn with replacement from `curves`: the mean over `reps` draws from
+/// `seed`. `k = 1` estimates the headline itself (with the bootstrap's own bias).
+///
+/// # Panics
+/// If `curves` is empty, or `k` or `reps` is 0.
+pub fn best_of_k(curves: &[&Curve], k: usize, reps: usize, seed: u64) -> f64 {
+    assert!(!curves.is_empty() && k > 0 && reps > 0, "best_of_k needs curves, k ≥ 1 and reps ≥ 1");
+    let mut rng = crate::rng::Rng::new(seed);
+    let n = curves.len();
+    let mut total = 0.0;
+    for _ in 0..reps {
+        let mut best = f64::NEG_INFINITY;
+        for _ in 0..k {
+            let draw: Vec<&Curve> = (0..n).map(|_| curves[rng.below(n)]).collect();
+            best = best.max(paper_return(&draw).map_or(f64::NAN, |p| p.best));
+        }
+        total += best;
+    }
+    total / reps as f64
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn best_of_k_adds_nothing_without_spread_and_grows_with_k_with_it() {
+        let a = [(10.0, 1.0), (20.0, 2.0)];
+        assert_eq!(best_of_k(&[&a, &a, &a], 50, 20, 1), 2.0);
+        // Two seeds peaking at 0 and 10: a draw's headline is 0, 5 or 10 with chances ¼, ½, ¼.
+        let (lo, hi) = ([(10.0, 0.0)], [(10.0, 10.0)]);
+        let c: [&Curve; 2] = [&lo, &hi];
+        let one = best_of_k(&c, 1, 4000, 2);
+        assert!((one - 5.0).abs() < 0.3, "{one}");
+        // Best of 2: P(max = 10) = 1 − ¾² = 7/16, P(max = 0) = 1/16, else 5: E = 5·8/16 + 10·7/16 = 6.875.
+        let two = best_of_k(&c, 2, 4000, 2);
+        assert!((two - 6.875).abs() < 0.3, "{two}");
+        assert!(best_of_k(&c, 12, 400, 2) > two);
+    }
 
     #[test]
     fn headline_is_the_maximum_of_the_seed_mean_curve_with_its_population_std() {
