@@ -95,6 +95,8 @@ fn table1_puts_the_papers_statistic_and_first_million_accuracy_beside_the_publis
         doc.contains("2917.81") && doc.contains("| reproduced |") && doc.contains("5 seeds per method, 2M"),
         "{doc}"
     );
+    // The quadratic table needs Ada-Pref-Quad beside Pref: no rows without it.
+    assert_eq!(paper_table_frame(&curves, &stages, &PAPER_TABLES[4]).unwrap().height(), 0);
     // Table 2 reads another set: nothing here.
     assert_eq!(paper_table_frame(&curves, &stages, &PAPER_TABLES[1]).unwrap().height(), 0);
 }

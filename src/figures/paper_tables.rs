@@ -256,7 +256,8 @@ pub const PAPER_TABLE_NUMERIC: [&str; 26] = [
 /// One paper table from the curves and stages frames ([`super::rlhf::rlhf_curves_frame`],
 /// [`super::rlhf::rlhf_stages_frame`]): a row per published row that has runs, with
 /// `env`, `method`, `verdict` (adaptive rows; empty for Pref) and [`PAPER_TABLE_NUMERIC`]
-/// (NaN where a statistic does not apply). An empty frame when the set has no runs.
+/// (NaN where a statistic does not apply). A task appears once both Pref and the adaptive
+/// method have runs on it; an empty frame when none does.
 ///
 /// # Errors
 /// A frame without the expected columns.
@@ -269,6 +270,12 @@ pub fn paper_table_frame(
     let mut num: Vec<Vec<f64>> = vec![vec![]; PAPER_TABLE_NUMERIC.len()];
     let nan = f64::NAN;
     for row in table.published {
+        // A task appears once both of its methods have runs.
+        if summarise_curves(curves, table.set, row.env, table.adaptive)?.is_none()
+            || summarise_curves(curves, table.set, row.env, Method::Pref.as_str())?.is_none()
+        {
+            continue;
+        }
         let Some(s) = summarise_curves(curves, table.set, row.env, row.method)? else { continue };
         let budget = num_column(&select(curves, table.set, row.env, row.method)?, "budget")?
             .into_iter()
