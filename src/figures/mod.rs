@@ -191,27 +191,37 @@ fn table_files(
     Ok(files)
 }
 
-/// Regenerates the robotic-control figures and tables only (Figures 2, 4, 7, 8; the runs
-/// tables, Tables 1–4 and the quadratic table, the τ claims) from the runs under
-/// `<data>/rlhf/`: the paper-scale study's (`data/paper` into `figures/paper`).
-pub fn regenerate_robotic(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
-    let mut frame_files = vec![];
-    let f = RlhfFrames::load(out, &mut frame_files)?;
-    let mut v = vec![];
-    if !frame_files.is_empty() {
-        v.push(Outcome::Wrote(FigureReport {
-            name: "RLHF frames (curves, stages, pairs)",
-            files: frame_files,
-        }));
+/// The robotic-control frames ([`RlhfFrames::load`]), with what loading them wrote.
+fn rlhf_frames(out: &Outputs, v: &mut Vec<Outcome>) -> Result<RlhfFrames, FigureError> {
+    let mut files = vec![];
+    let f = RlhfFrames::load(out, &mut files)?;
+    if !files.is_empty() {
+        v.push(Outcome::Wrote(FigureReport { name: "RLHF frames (curves, stages, pairs)", files }));
     }
+    Ok(f)
+}
+
+/// The robotic-control tables: the runs table of every set, Tables 1–4 and the quadratic
+/// table, the τ claims.
+fn robotic_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, FigureError> {
+    let mut v = runs_tables(out, f)?;
+    v.extend(paper_tables(out, f)?);
+    v.extend(tau_claims_tables(out, f)?);
+    Ok(v)
+}
+
+/// Regenerates the robotic-control figures and tables only (Figures 2, 4, 7, 8 and
+/// [`robotic_tables`]) from the runs under `<data>/rlhf/`: the paper-scale study's
+/// (`data/paper` into `figures/paper`).
+pub fn regenerate_robotic(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
+    let mut v = vec![];
+    let f = rlhf_frames(out, &mut v)?;
     v.push(figure2(out, &f, ExperimentSet::Seg1.as_str())?);
     v.push(figure2(out, &f, ExperimentSet::Seg25.as_str())?);
     v.push(figure4(out, &f, "ant")?);
     v.extend(figure7(out, &f, "ant")?);
     v.push(figure8(out, &f, "ant")?);
-    v.extend(runs_tables(out, &f)?);
-    v.extend(paper_tables(out, &f)?);
-    v.extend(tau_claims_tables(out, &f)?);
+    v.extend(robotic_tables(out, &f)?);
     Ok(v)
 }
 
@@ -219,14 +229,7 @@ pub fn regenerate_robotic(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
 /// a figure whose data is missing is reported as [`Outcome::Missing`], never drawn.
 pub fn regenerate(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     let mut v = vec![Outcome::Wrote(figure1(out, &LossShapeConfig::default())?)];
-    let mut frame_files = vec![];
-    let f = RlhfFrames::load(out, &mut frame_files)?;
-    if !frame_files.is_empty() {
-        v.push(Outcome::Wrote(FigureReport {
-            name: "RLHF frames (curves, stages, pairs)",
-            files: frame_files,
-        }));
-    }
+    let f = rlhf_frames(out, &mut v)?;
     v.push(figure2(out, &f, ExperimentSet::Seg1.as_str())?);
     v.push(figure2(out, &f, ExperimentSet::Seg25.as_str())?);
     let mut lang_files = vec![];
@@ -250,9 +253,7 @@ pub fn regenerate(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     v.push(figure_frontier(out, &l)?);
     v.push(lang_paired_table(out, &l)?);
     v.extend(sweep_tables(out)?);
-    v.extend(runs_tables(out, &f)?);
-    v.extend(paper_tables(out, &f)?);
-    v.extend(tau_claims_tables(out, &f)?);
+    v.extend(robotic_tables(out, &f)?);
     v.extend(loop_study::loop_tables(out)?);
     v.extend(trajectories(out)?);
     if let Some(r) = ppo_curves(out, None)? {
