@@ -92,7 +92,9 @@ fn table1_puts_the_papers_statistic_and_first_million_accuracy_beside_the_publis
     assert_eq!(verdict, ["", "reproduced"]);
     let doc = paper_table_doc(t1, &f, std::path::Path::new("data/paper")).unwrap().markdown();
     assert!(
-        doc.contains("2917.81") && doc.contains("| reproduced |") && doc.contains("5 seeds per method, 2M"),
+        doc.contains("2917.81")
+            && doc.contains("| reproduced |")
+            && doc.contains("loop: authors), 5 seeds per method, 2M"),
         "{doc}"
     );
     // The quadratic table needs Ada-Pref-Quad beside Pref: no rows without it.

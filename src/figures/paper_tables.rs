@@ -255,7 +255,8 @@ pub const PAPER_TABLE_NUMERIC: [&str; 26] = [
 
 /// One paper table from the curves and stages frames ([`super::rlhf::rlhf_curves_frame`],
 /// [`super::rlhf::rlhf_stages_frame`]): a row per published row that has runs, with
-/// `env`, `method`, `verdict` (adaptive rows; empty for Pref) and [`PAPER_TABLE_NUMERIC`]
+/// `env`, `method`, `verdict` (adaptive rows; empty for Pref), `loop`
+/// ([`super::rlhf::loop_label`]) and [`PAPER_TABLE_NUMERIC`]
 /// (NaN where a statistic does not apply). A task appears once both Pref and the adaptive
 /// method have runs on it; an empty frame when none does.
 ///
@@ -266,7 +267,7 @@ pub fn paper_table_frame(
     stages: &DataFrame,
     table: &PaperTable,
 ) -> PolarsResult<DataFrame> {
-    let (mut env, mut method, mut verdict) = (vec![], vec![], vec![]);
+    let (mut env, mut method, mut verdict, mut loops) = (vec![], vec![], vec![], vec![]);
     let mut num: Vec<Vec<f64>> = vec![vec![]; PAPER_TABLE_NUMERIC.len()];
     let nan = f64::NAN;
     for row in table.published {
@@ -358,6 +359,8 @@ pub fn paper_table_frame(
         }
         env.push(row.env.to_string());
         method.push(row.method.to_string());
+        loops
+            .push(super::rlhf::distinct(&select(curves, table.set, row.env, row.method)?, "loop").join(", "));
         verdict.push(v);
         for (c, x) in num.iter_mut().zip(cells) {
             c.push(x);
@@ -367,6 +370,7 @@ pub fn paper_table_frame(
         Column::new("env".into(), env),
         Column::new("method".into(), method),
         Column::new("verdict".into(), verdict),
+        Column::new("loop".into(), loops),
     ];
     cols.extend(PAPER_TABLE_NUMERIC.iter().zip(num).map(|(n, v)| Column::new((*n).into(), v)));
     DataFrame::new_infer_height(cols)
@@ -455,7 +459,7 @@ pub fn paper_table_caption(
     let steps =
         |v: &[f64]| v.iter().map(|b| format!("{}M", b / 1e6)).collect::<std::collections::BTreeSet<_>>();
     Ok(format!(
-        "{}. Ours: `{}/rlhf/{}/` ({}; the authors' loop), {} seeds per method, {} timesteps, 20 \
+        "{}. Ours: `{}/rlhf/{}/` ({}; loop: {}), {} seeds per method, {} timesteps, 20 \
          deterministic evaluation episodes every 10k timesteps. The paper: 10 seeds, 3M timesteps. \
          Return, paper's statistic: the maximum over evaluation times of the seed-mean curve ± the std over seeds \
          at that time (the authors' `eval_utils.py`; biased upward, a maximum over about 300 noisy means). \
@@ -474,6 +478,12 @@ pub fn paper_table_caption(
         data_dir.display(),
         table.set,
         table.settings,
+        {
+            let mut l = crate::store::str_column(f, "loop")?;
+            l.sort();
+            l.dedup();
+            l.join("; ")
+        },
         range(&seeds),
         steps(&budget).into_iter().collect::<Vec<_>>().join(" / "),
     ))
