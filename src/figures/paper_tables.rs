@@ -272,17 +272,20 @@ pub fn paper_table_frame(
     let nan = f64::NAN;
     for row in table.published {
         // A task appears once both of its methods have runs.
-        if summarise_curves(curves, table.set, row.env, table.adaptive)?.is_none()
-            || summarise_curves(curves, table.set, row.env, Method::Pref.as_str())?.is_none()
-        {
+        let Some(pref) = summarise_curves(curves, table.set, row.env, Method::Pref.as_str())? else {
+            continue;
+        };
+        if summarise_curves(curves, table.set, row.env, table.adaptive)?.is_none() {
             continue;
         }
         let Some(s) = summarise_curves(curves, table.set, row.env, row.method)? else { continue };
+        let adaptive = row.method != Method::Pref.as_str();
         let budget = num_column(&select(curves, table.set, row.env, row.method)?, "budget")?
             .into_iter()
             .fold(0.0, f64::max);
         let own: Vec<&[(f64, f64)]> = s.curves.iter().map(Vec::as_slice).collect();
-        let sum = crate::stats::summarise(&own, None);
+        let pref_curves: Vec<&[(f64, f64)]> = pref.curves.iter().map(Vec::as_slice).collect();
+        let sum = crate::stats::summarise(&own, adaptive.then_some(pref_curves.as_slice()));
         let acc = accuracy_by_seed(stages, table.set, row.env, row.method, ACCURACY_WINDOW)?;
         let mut cells = vec![
             s.curves.len() as f64,
@@ -298,10 +301,9 @@ pub fn paper_table_frame(
             sum.final_iqm,
         ];
         let base = table.published.iter().find(|b| b.env == row.env && b.method == Method::Pref.as_str());
-        let pref = summarise_curves(curves, table.set, row.env, Method::Pref.as_str())?;
         let mut v = String::new();
-        match (row.method != Method::Pref.as_str(), base, pref) {
-            (true, Some(base), Some(pref)) => {
+        match (sum.versus, base) {
+            (Some(vs), Some(base)) => {
                 let paper_stat = |c: &[Vec<(f64, f64)>]| {
                     let r: Vec<&[(f64, f64)]> = c.iter().map(Vec::as_slice).collect();
                     paper_return(&r).map_or(nan, |p| p.best)
@@ -313,12 +315,6 @@ pub fn paper_table_frame(
                 };
                 let (fa, fp) = (finals(&s.curves), finals(&pref.curves));
                 let (fgain, fci) = difference_ci(&fa, &fp, mean, BOOTSTRAP_REPS, LEVEL, 12);
-                let vs = crate::stats::summarise(
-                    &own,
-                    Some(&pref.curves.iter().map(Vec::as_slice).collect::<Vec<_>>()),
-                )
-                .versus
-                .expect("a baseline was given");
                 let acc_pref =
                     accuracy_by_seed(stages, table.set, row.env, Method::Pref.as_str(), ACCURACY_WINDOW)?;
                 let (again, aci) = if acc.is_empty() || acc_pref.is_empty() {
