@@ -223,7 +223,8 @@ fn figure_plans_name_each_run_once_with_valid_configs() {
 }
 
 /// Issue 17's paper-scale plan: the paper's tables first (Table 1's settings, then Table 2's),
-/// then the side studies, each set with its own settings.
+/// then the side studies, each set with its own settings, and the two HalfCheetah diagnostics
+/// last.
 #[test]
 fn the_paper_plan_runs_the_tables_first_with_their_own_settings() {
     use adapref::envs::EnvName;
@@ -233,9 +234,21 @@ fn the_paper_plan_runs_the_tables_first_with_their_own_settings() {
     let runs = figure_runs(Scale::Paper);
     let count = |set: S| runs.iter().filter(|r| r.set == set).count();
     assert_eq!(
-        [S::Seg1, S::Seg1Accuracy, S::Rho0, S::Seg25, S::Seg25Accuracy, S::Remedy, S::Noisy].map(count),
-        [70, 60, 10, 30, 30, 10, 10]
+        [
+            S::Seg1,
+            S::Seg1Accuracy,
+            S::Rho0,
+            S::Seg25,
+            S::Seg25Accuracy,
+            S::Remedy,
+            S::Noisy,
+            S::Matched,
+            S::Standardize
+        ]
+        .map(count),
+        [70, 60, 10, 30, 30, 10, 10, 10, 10]
     );
+    assert!(runs[runs.len() - 20..].iter().all(|r| matches!(r.set, S::Matched | S::Standardize)));
     assert!(
         runs[..60].iter().all(|r| r.set == S::Seg1 && r.config.reward_model.method != Method::AdaPrefQuad)
     );
@@ -248,7 +261,9 @@ fn the_paper_plan_runs_the_tables_first_with_their_own_settings() {
         } else {
             Criterion::BestReturn
         };
-        let preset = paper(env, m, criterion, seed).reward_model;
+        // `matched` gives Ada-Pref Pref's optimiser.
+        let optimiser = if r.set == S::Matched { Method::Pref } else { m };
+        let preset = paper(env, optimiser, criterion, seed).reward_model;
         let rm = &c.reward_model;
         assert_eq!(
             (rm.epochs, rm.lr, rm.batch_size),
@@ -257,15 +272,29 @@ fn the_paper_plan_runs_the_tables_first_with_their_own_settings() {
             r.name
         );
         if m != Method::Pref && r.set != S::Rho0 {
-            assert_eq!(rm.adaptive, preset.adaptive, "{}/{}", r.set, r.name);
+            assert_eq!(
+                rm.adaptive,
+                paper(env, m, criterion, seed).reward_model.adaptive,
+                "{}/{}",
+                r.set,
+                r.name
+            );
         }
         let seg25 = matches!(r.set, S::Seg25 | S::Seg25Accuracy);
         assert_eq!(rm.segment_len, if seg25 { 25 } else { 1 }, "{}", r.name);
         assert_eq!(c.ppo.total_timesteps, if seg25 { 1_000_000 } else { 3_000_000 }, "{}", r.name);
-        assert_eq!(rm.transform == RewardTransform::ShiftLiveNonnegative, r.set == S::Remedy, "{}", r.name);
+        let transform = match r.set {
+            S::Remedy => RewardTransform::ShiftLiveNonnegative,
+            S::Standardize => RewardTransform::Standardize,
+            _ => RewardTransform::None,
+        };
+        assert_eq!(rm.transform, transform, "{}/{}", r.set, r.name);
         assert_eq!(!rm.teacher.is_perfect(), r.set == S::Noisy, "{}", r.name);
         if r.set == S::Remedy {
             assert_eq!(env, EnvName::Hopper);
+        }
+        if matches!(r.set, S::Matched | S::Standardize) {
+            assert_eq!(env, EnvName::HalfCheetah);
         }
         if r.set == S::Noisy {
             assert_eq!((env, rm.teacher.beta, rm.teacher.mistake), (EnvName::HalfCheetah, Some(1.0), 0.1));

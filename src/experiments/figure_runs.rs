@@ -8,7 +8,10 @@
 //!    Ant at ρ0 = 0.3 and 0.5 (ρ0 = 0.1 is in `seg1`) for Figure 8;
 //! 4. `seg25` and `seg25-acc`: segments of 25 steps (Appendix D, Tables 3–4);
 //! 5. `remedy`: Hopper with the loop study's remedy, a labelled ablation (paper scale);
-//! 6. `noisy`: HalfCheetah with a B-Pref noisy teacher, beyond the paper (paper scale).
+//! 6. `noisy`: HalfCheetah with a B-Pref noisy teacher, beyond the paper (paper scale);
+//! 7. `matched` and `standardize`: two diagnostics of HalfCheetah's Table 1 row, beyond the
+//!    paper (paper scale): Ada-Pref with Pref's reward-model optimiser, and both losses with r̂
+//!    standardised before PPO.
 //!
 //! Every run uses the paper's Table 5 hyperparameters ([`crate::rlhf::presets::paper`]) except
 //! the `-acc` sets, which use Table 6's.
@@ -32,15 +35,18 @@ pub struct PlannedRun {
 
 /// The budgets and seeds of a scale.
 struct Budget {
-    /// Timesteps of the main runs (`seg1`, `seg1-acc`, `rho0`, `remedy`, `noisy`).
+    /// Timesteps of the main runs (`seg1`, `seg1-acc`, `rho0`, `remedy`, `noisy`, `matched`,
+    /// `standardize`).
     steps: usize,
     /// Seeds of `seg1` and `seg1-acc`.
     seeds: Vec<u64>,
-    /// Seeds of the side studies (`rho0`, `seg25`, `seg25-acc`, `remedy`, `noisy`).
+    /// Seeds of the side studies (`rho0`, `seg25`, `seg25-acc`, `remedy`, `noisy`, `matched`,
+    /// `standardize`).
     side_seeds: Vec<u64>,
     /// Timesteps of `seg25` and `seg25-acc`.
     seg25_steps: usize,
-    /// Whether the paper-scale sets (`seg1-acc`, `seg25-acc`, `remedy`, `noisy`) are planned.
+    /// Whether the paper-scale sets (`seg1-acc`, `seg25-acc` and those beyond the paper) are
+    /// planned.
     extended: bool,
 }
 
@@ -148,6 +154,13 @@ pub fn figure_runs(scale: Scale) -> Vec<PlannedRun> {
         }));
         out.extend(beyond(ExperimentSet::Noisy, EnvName::HalfCheetah, |c| {
             c.reward_model.teacher = TeacherConfig::noisy();
+        }));
+        out.extend(beyond(ExperimentSet::Matched, EnvName::HalfCheetah, |c| {
+            let pref = paper(c.ppo.env, Method::Pref, Criterion::BestReturn, c.ppo.seed).reward_model;
+            (c.reward_model.epochs, c.reward_model.lr) = (pref.epochs, pref.lr);
+        }));
+        out.extend(beyond(ExperimentSet::Standardize, EnvName::HalfCheetah, |c| {
+            c.reward_model.transform = RewardTransform::Standardize;
         }));
     }
     out

@@ -11,8 +11,9 @@ identity! {
         Reduced = "reduced",
         /// The paper's protocol: 3M timesteps and 10 seeds for `seg1` and `seg1-acc` (Tables 1–2,
         /// the quadratic table); 5 seeds for `rho0`, `remedy` and `noisy` (3M) and for `seg25`
-        /// and `seg25-acc` (1M, Tables 3–4). Only this scale plans `seg1-acc`, `seg25-acc`,
-        /// `remedy` and `noisy`.
+        /// and `seg25-acc` (1M, Tables 3–4), and for the HalfCheetah diagnostics `matched` and
+        /// `standardize` (3M). Only this scale plans `seg1-acc`, `seg25-acc`, `remedy`, `noisy`,
+        /// `matched` and `standardize`.
         Paper = "paper",
     }
 }
@@ -39,5 +40,13 @@ identity! {
         /// Beyond the paper: HalfCheetah with a noisy teacher (B-Pref: rationality β = 1,
         /// mistake rate 0.1), Table 5 settings. Paper scale only.
         Noisy = "noisy",
+        /// A diagnostic of HalfCheetah's Table 1 row: Ada-Pref with Pref's reward-model optimiser
+        /// (Table 5's Pref epochs and learning rate, its own τmax and ρ0), beside Pref, so the
+        /// loss is compared without the paper's per-method tuning. Paper scale only.
+        Matched = "matched",
+        /// A diagnostic of HalfCheetah's Table 1 row: both losses with r̂ standardised per
+        /// rollout before PPO, so the two reward models' scales cannot differ, Table 5
+        /// settings. Paper scale only.
+        Standardize = "standardize",
     }
 }

@@ -52,6 +52,13 @@ fn set_settings(set: &str) -> &'static str {
             "the paper's Table 5 hyperparameters, with a noisy B-Pref teacher beyond the paper: rationality β = 1, \
              mistake rate 0.1"
         }
+        Ok(ExperimentSet::Matched) => {
+            "a diagnostic beyond the paper: Table 5 hyperparameters, except that Ada-Pref's reward model uses Pref's \
+             epochs and learning rate"
+        }
+        Ok(ExperimentSet::Standardize) => {
+            "a diagnostic beyond the paper: Table 5 hyperparameters, with r̂ standardised over each rollout before PPO"
+        }
         Err(_) => "a set outside the figure plan; each run's config.toml holds its settings",
     }
 }
