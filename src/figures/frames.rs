@@ -54,7 +54,7 @@ pub fn stack<R: Tagged>(
 }
 
 /// The RLHF frames of every run under `<data>/rlhf/<set>/<run>/`, rebuilt from the runs and
-/// saved as `<data>/rlhf_{curves,stages,pairs}.parquet` (read back from those files when the
+/// saved as `<data>/rlhf_{curves,stages,pairs,updates}.parquet` (read back from those files when the
 /// run directories are absent).
 pub struct RlhfFrames {
     /// [`rlhf::rlhf_curves_frame`].
@@ -63,9 +63,11 @@ pub struct RlhfFrames {
     pub stages: DataFrame,
     /// [`rlhf::rlhf_pairs_frame`].
     pub pairs: DataFrame,
+    /// [`rlhf::rlhf_updates_frame`].
+    pub updates: DataFrame,
 }
 
-const RLHF_FRAMES: [&str; 3] = ["rlhf_curves", "rlhf_stages", "rlhf_pairs"];
+const RLHF_FRAMES: [&str; 4] = ["rlhf_curves", "rlhf_stages", "rlhf_pairs", "rlhf_updates"];
 
 /// `<data_dir>/<name>.parquet`, or an empty frame when it was never saved.
 pub(super) fn read_frame(data_dir: &std::path::Path, name: &str) -> Result<DataFrame, FigureError> {
@@ -101,9 +103,10 @@ impl RlhfFrames {
             curves: rlhf::rlhf_curves_frame(&runs)?,
             stages: rlhf::rlhf_stages_frame(&runs)?,
             pairs: rlhf::rlhf_pairs_frame(&runs)?,
+            updates: rlhf::rlhf_updates_frame(&runs)?,
         };
         let dirs: Vec<String> = runs.iter().map(|r| format!("{}/{}", r.set, r.dir.display())).collect();
-        let dfs = [&mut frames.curves, &mut frames.stages, &mut frames.pairs];
+        let dfs = [&mut frames.curves, &mut frames.stages, &mut frames.pairs, &mut frames.updates];
         save_frames(
             &out.data_dir,
             dfs.into_iter().zip(RLHF_FRAMES),
@@ -121,6 +124,7 @@ impl RlhfFrames {
             curves: read_frame(d, RLHF_FRAMES[0])?,
             stages: read_frame(d, RLHF_FRAMES[1])?,
             pairs: read_frame(d, RLHF_FRAMES[2])?,
+            updates: read_frame(d, RLHF_FRAMES[3])?,
         })
     }
 }

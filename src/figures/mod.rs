@@ -23,6 +23,7 @@ pub mod paper_tables;
 pub mod parity;
 mod ppo_curves;
 mod render;
+pub mod reward_signal;
 pub mod rlhf;
 mod runs_table;
 mod sensitivity;
@@ -64,8 +65,8 @@ pub use style::{
     ADAPTIVE, BASELINE, FAMILY, Plot, QUADRATIC, method_colour, method_label, register_fonts, render_png_svg,
 };
 pub use tables::{
-    lang_methods_table, lang_mixed_table, lang_paired_table, paper_tables, runs_tables, sweep_tables,
-    tau_claims_tables,
+    lang_methods_table, lang_mixed_table, lang_paired_table, paper_tables, reward_signal_tables, runs_tables,
+    sweep_tables, tau_claims_tables,
 };
 pub use tau_control::RationalityPlot;
 pub use trajectory::trajectories;
@@ -196,17 +197,18 @@ fn rlhf_frames(out: &Outputs, v: &mut Vec<Outcome>) -> Result<RlhfFrames, Figure
     let mut files = vec![];
     let f = RlhfFrames::load(out, &mut files)?;
     if !files.is_empty() {
-        v.push(Outcome::Wrote(FigureReport { name: "RLHF frames (curves, stages, pairs)", files }));
+        v.push(Outcome::Wrote(FigureReport { name: "RLHF frames (curves, stages, pairs, updates)", files }));
     }
     Ok(f)
 }
 
 /// The robotic-control tables: the runs table of every set, Tables 1–4 and the quadratic
-/// table, the τ claims.
+/// table, the τ claims, and what PPO receives from each reward model.
 fn robotic_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, FigureError> {
     let mut v = runs_tables(out, f)?;
     v.extend(paper_tables(out, f)?);
     v.extend(tau_claims_tables(out, f)?);
+    v.extend(reward_signal_tables(out, f)?);
     Ok(v)
 }
 

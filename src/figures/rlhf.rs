@@ -3,8 +3,8 @@
 //! `config.toml`, `evals.parquet`, `stages.parquet` and optionally `pairs.parquet`), where a set
 //! is one experiment (`seg1`, `seg25`, `rho0`, …).
 //!
-//! The frames ([`rlhf_curves_frame`], [`rlhf_stages_frame`], [`rlhf_pairs_frame`]) are long
-//! tables with one row per evaluation, stage or pair, each tagged with its run's set, task,
+//! The frames ([`rlhf_curves_frame`], [`rlhf_stages_frame`], [`rlhf_updates_frame`],
+//! [`rlhf_pairs_frame`]) are long tables with one row per evaluation, stage, PPO update or pair, each tagged with its run's set, task,
 //! method, seed and hyperparameters; the plots take those frames.
 
 use std::collections::BTreeMap;
@@ -172,6 +172,24 @@ pub fn rlhf_stages_frame(runs: &[RunMeta]) -> Result<DataFrame, StoreError> {
                 Err(_) => Column::new("x".into(), vec![f64::NAN; df.height()]),
             };
             cols.push(c.with_name(name.into()));
+        }
+        DataFrame::new_infer_height(cols)
+    })
+}
+
+/// The tags and `timesteps, value_loss, explained_variance, approx_kl, clipfrac` of every PPO
+/// update of every run: what PPO made of each reward model's signal.
+pub fn rlhf_updates_frame(runs: &[RunMeta]) -> Result<DataFrame, StoreError> {
+    stack(runs, file::UPDATES, |_, df| {
+        use col::update as U;
+        let mut cols = vec![df.column(col::TIMESTEPS)?.cast(&DataType::Float64)?];
+        for (stored, name) in [
+            (U::VALUE_LOSS, "value_loss"),
+            (U::EXPLAINED_VARIANCE, "explained_variance"),
+            (U::APPROX_KL, "approx_kl"),
+            (U::CLIPFRAC, "clipfrac"),
+        ] {
+            cols.push(df.column(stored)?.cast(&DataType::Float64)?.with_name(name.into()));
         }
         DataFrame::new_infer_height(cols)
     })

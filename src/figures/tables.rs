@@ -125,6 +125,35 @@ pub fn tau_claims_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, 
     Ok(v)
 }
 
+/// Per set, what PPO receives from each reward model late in a run
+/// ([`super::reward_signal`]): `figures/table_signal_<set>.md`, the frame in
+/// `data/table_signal_<set>.parquet`.
+pub fn reward_signal_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, FigureError> {
+    use super::reward_signal::{reward_signal_doc, reward_signal_frame};
+    let mut sets = if f.updates.height() > 0 { crate::store::str_column(&f.updates, "set")? } else { vec![] };
+    sets.sort();
+    sets.dedup();
+    let mut v = vec![];
+    for set in sets {
+        let mut frame = reward_signal_frame(&f.curves, &f.stages, &f.updates, &set)?;
+        if frame.height() == 0 {
+            continue;
+        }
+        let doc = reward_signal_doc(&frame, &set, &out.data_dir)?;
+        v.push(write_table(
+            "What PPO receives from each reward model: r̂ scale, accuracy, the critic's fit",
+            out.figure_dir.join(format!("table_signal_{set}.md")),
+            &doc,
+            Some((
+                &mut frame,
+                out.data_dir.join(format!("table_signal_{set}.parquet")),
+                provenance("reward signal", &set),
+            )),
+        )?);
+    }
+    Ok(v)
+}
+
 /// Tables 1–2 (the two tuning criteria) of every sweep under `<data>/sweeps/`.
 pub fn sweep_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     let root = out.data_dir.join("sweeps");

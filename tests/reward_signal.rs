@@ -1,0 +1,170 @@
+//! What PPO receives from each reward model (`figures::reward_signal`), from hand-made frames
+//! whose answers are known: only the late window counts, medians resist a seed that stands
+//! still, the comparisons with Pref are the differences built in, and loops stay apart.
+
+use adapref::figures::reward_signal::{LATE_FROM, reward_signal_doc, reward_signal_frame};
+use polars::prelude::*;
+
+const BUDGET: f64 = 3_000_000.0;
+
+fn tags(env: &str, lp: &str, method: &str, seed: u64, rows: usize) -> Vec<Column> {
+    vec![
+        Column::new("set".into(), vec!["seg1"; rows]),
+        Column::new("env".into(), vec![env; rows]),
+        Column::new("method".into(), vec![method; rows]),
+        Column::new("seed".into(), vec![seed; rows]),
+        Column::new("budget".into(), vec![BUDGET as u64; rows]),
+        Column::new("loop".into(), vec![lp; rows]),
+    ]
+}
+
+fn frame(mut tags: Vec<Column>, cols: Vec<(&str, Vec<f64>)>) -> DataFrame {
+    tags.extend(cols.into_iter().map(|(n, v)| Column::new(n.into(), v)));
+    DataFrame::new_infer_height(tags).unwrap()
+}
+
+fn stack(frames: Vec<DataFrame>) -> DataFrame {
+    let mut it = frames.into_iter();
+    let mut all = it.next().unwrap();
+    for f in it {
+        all.vstack_mut_owned(f).unwrap();
+    }
+    all
+}
+
+/// One run: stages and updates at 1M (before the late window, with values that would show if
+/// counted), 2.5M and 3M; evaluations every 0.5M with a flat final `ret`.
+struct Run {
+    lp: &'static str,
+    method: &'static str,
+    seed: u64,
+    slopes: [f64; 2],
+    accuracy: f64,
+    value_loss: f64,
+    ev: f64,
+    ret: f64,
+}
+
+fn frames(runs: &[Run]) -> (DataFrame, DataFrame, DataFrame) {
+    let (mut c, mut s, mut u) = (vec![], vec![], vec![]);
+    let t = vec![1_000_000.0, 2_500_000.0, BUDGET];
+    assert!(t[0] < LATE_FROM * BUDGET && t[1] >= LATE_FROM * BUDGET);
+    for r in runs {
+        let tg = || tags("half-cheetah", r.lp, r.method, r.seed, 3);
+        s.push(frame(
+            tg(),
+            vec![
+                ("timesteps", t.clone()),
+                ("rhat_slope", vec![1e6, r.slopes[0], r.slopes[1]]),
+                ("test_accuracy", vec![0.0, r.accuracy, r.accuracy]),
+            ],
+        ));
+        u.push(frame(
+            tg(),
+            vec![
+                ("timesteps", t.clone()),
+                ("value_loss", vec![1e9, r.value_loss, r.value_loss]),
+                ("explained_variance", vec![-5.0, r.ev, r.ev]),
+            ],
+        ));
+        let te: Vec<f64> = (1..=6).map(|k| 500_000.0 * k as f64).collect();
+        let ret: Vec<f64> = te.iter().map(|_| r.ret).collect();
+        c.push(frame(
+            tags("half-cheetah", r.lp, r.method, r.seed, te.len()),
+            vec![("timesteps", te), ("mean_return", ret)],
+        ));
+    }
+    (stack(c), stack(s), stack(u))
+}
+
+fn col(f: &DataFrame, c: &str) -> Vec<f64> {
+    f.column(c).unwrap().cast(&DataType::Float64).unwrap().f64().unwrap().into_no_null_iter().collect()
+}
+
+fn study() -> Vec<Run> {
+    let mut runs = vec![];
+    for seed in 0..4u64 {
+        let x = seed as f64;
+        // Pref's seed 3 stands still: its slope is meaningless and huge.
+        let pref_slopes = if seed == 3 { [9_000.0, 11_000.0] } else { [2.0, 4.0] };
+        runs.push(Run {
+            lp: "authors",
+            method: "pref",
+            seed,
+            slopes: pref_slopes,
+            accuracy: 0.90 + 0.001 * x,
+            value_loss: 100.0 + x,
+            ev: 0.90 + 0.001 * x,
+            ret: 1000.0 + 10.0 * x,
+        });
+        runs.push(Run {
+            lp: "authors",
+            method: "ada-pref",
+            seed,
+            slopes: [6.0, 8.0],
+            accuracy: 0.92 + 0.001 * x,
+            value_loss: 400.0 + 4.0 * x,
+            ev: 0.80 + 0.001 * x,
+            ret: 900.0 + 10.0 * x,
+        });
+    }
+    runs
+}
+
+#[test]
+fn the_signal_reads_only_the_late_window_and_sets_each_adaptive_row_against_pref() {
+    let (c, s, u) = frames(&study());
+    let f = reward_signal_frame(&c, &s, &u, "seg1").unwrap();
+    assert_eq!(f.height(), 2);
+    assert_eq!(col(&f, "seeds"), [4.0, 4.0]);
+    // Slopes: each seed's median over its late stages (3 for Pref, 7 for Ada-Pref), then the
+    // median over seeds, which Pref's standing seed (10,000) does not move.
+    assert_eq!(col(&f, "slope"), [3.0, 7.0]);
+    assert!((col(&f, "slope_ratio")[1] - 7.0 / 3.0).abs() < 1e-12);
+    // Value loss: medians over seeds, 101.5 and 406; the 1M update (1e9) is outside the window.
+    assert_eq!(col(&f, "value_loss"), [101.5, 406.0]);
+    assert!((col(&f, "value_loss_ratio")[1] - 4.0).abs() < 1e-12);
+    // Means over seeds, and the built-in differences with intervals that hold them.
+    let acc = col(&f, "accuracy");
+    assert!((acc[0] - 0.9015).abs() < 1e-12 && (acc[1] - 0.9215).abs() < 1e-12, "{acc:?}");
+    for (d, lo, hi, want) in [
+        ("accuracy_diff", "accuracy_lo", "accuracy_hi", 0.02),
+        ("ev_diff", "ev_lo", "ev_hi", -0.10),
+        ("final_diff", "final_lo", "final_hi", -100.0),
+    ] {
+        let (d, lo, hi) = (col(&f, d)[1], col(&f, lo)[1], col(&f, hi)[1]);
+        assert!((d - want).abs() < 1e-9, "{d} vs {want}");
+        assert!(
+            lo <= d && d <= hi && lo.signum() == want.signum() && hi.signum() == want.signum(),
+            "{lo} {hi}"
+        );
+    }
+    // Pref's own row compares with nothing.
+    assert!(col(&f, "slope_ratio")[0].is_nan() && col(&f, "final_diff")[0].is_nan());
+    let md = reward_signal_doc(&f, "seg1", std::path::Path::new("data/paper")).unwrap().markdown();
+    assert!(md.contains("| half-cheetah | authors | Ada-Pref | 4 | 7.00 | 2.33 |"), "{md}");
+    assert!(md.contains("-100 ["), "{md}");
+}
+
+#[test]
+fn each_loop_gets_its_own_rows_and_its_own_pref() {
+    let mut runs = study();
+    // A port-loop Pref far from the authors' one: it must neither join nor move their rows.
+    runs.extend((0..2u64).map(|seed| Run {
+        lp: "port",
+        method: "pref",
+        seed,
+        slopes: [50.0, 50.0],
+        accuracy: 0.5,
+        value_loss: 1.0,
+        ev: 0.1,
+        ret: 0.0,
+    }));
+    let (c, s, u) = frames(&runs);
+    let f = reward_signal_frame(&c, &s, &u, "seg1").unwrap();
+    let loops = adapref::store::str_column(&f, "loop").unwrap();
+    assert_eq!(loops, ["authors", "authors", "port"]);
+    assert_eq!(col(&f, "slope"), [3.0, 7.0, 50.0]);
+    assert!((col(&f, "final_diff")[1] + 100.0).abs() < 1e-9);
+    assert!(reward_signal_frame(&c, &s, &u, "seg25").unwrap().height() == 0, "no runs in that set");
+}
