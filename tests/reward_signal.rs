@@ -168,3 +168,11 @@ fn each_loop_gets_its_own_rows_and_its_own_pref() {
     assert!((col(&f, "final_diff")[1] + 100.0).abs() < 1e-9);
     assert!(reward_signal_frame(&c, &s, &u, "seg25").unwrap().height() == 0, "no runs in that set");
 }
+
+#[test]
+fn the_notebook_document_says_which_sets_have_no_runs_yet() {
+    let dir = tempfile::tempdir().unwrap();
+    let md =
+        adapref::figures::reward_signal::reward_signal_markdown(dir.path(), &["seg1", "matched"]).unwrap();
+    assert!(md.contains("/rlhf/seg1 yet") && md.contains("/rlhf/matched yet"), "{md}");
+}

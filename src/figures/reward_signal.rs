@@ -314,3 +314,30 @@ pub fn reward_signal_caption(set: &str, data_dir: &std::path::Path) -> String {
 pub fn reward_signal_doc(f: &DataFrame, set: &str, data_dir: &std::path::Path) -> PolarsResult<TableDoc> {
     Ok(TableDoc::captioned(reward_signal_caption(set, data_dir), reward_signal_table(f)?))
 }
+
+/// The reward-signal tables of `sets` rebuilt from the run directories under
+/// `<data_dir>/rlhf/`, as one markdown document (for a notebook cell; nothing is written); a set
+/// without runs says so.
+///
+/// # Errors
+/// A run that cannot be read.
+pub fn reward_signal_markdown(
+    data_dir: &std::path::Path,
+    sets: &[&str],
+) -> Result<String, super::FigureError> {
+    let runs = super::rlhf::rlhf_runs(&data_dir.join("rlhf"))?;
+    let curves = super::rlhf::rlhf_curves_frame(&runs)?;
+    let stages = super::rlhf::rlhf_stages_frame(&runs)?;
+    let updates = super::rlhf::rlhf_updates_frame(&runs)?;
+    let mut md = String::new();
+    for set in sets {
+        let f = reward_signal_frame(&curves, &stages, &updates, set)?;
+        if f.height() == 0 {
+            md.push_str(&format!("No runs under {}/rlhf/{set} yet.\n\n", data_dir.display()));
+        } else {
+            md.push_str(&reward_signal_doc(&f, set, data_dir)?.markdown());
+            md.push('\n');
+        }
+    }
+    Ok(md)
+}
