@@ -11,7 +11,7 @@ pub fn figure2(out: &Outputs, f: &RlhfFrames, set: &str) -> Result<Outcome, Figu
         "Figure 2: learning curves and percentile plots, Pref vs Ada-Pref"
     };
     if !has_all(&f.curves, set, "", &[Method::Pref.as_str(), Method::AdaPref.as_str()]) {
-        return Ok(Outcome::Missing { name, needs: missing_runs(set, "pref and ada-pref") });
+        return Ok(Outcome::Missing { name, needs: missing_runs(out, set, "pref and ada-pref") });
     }
     let title = format!("Pref vs Ada-Pref, online RLHF ({set})");
     let plot = LearningCurvesPlot {

@@ -26,6 +26,7 @@ pub(super) fn tau_figure(
         return Ok(Outcome::Missing {
             name,
             needs: missing_runs(
+                out,
                 ExperimentSet::Seg1.as_str(),
                 &format!("pref and {adaptive} on {env}, with pairs.parquet"),
             ),

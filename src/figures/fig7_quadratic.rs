@@ -27,7 +27,11 @@ pub fn figure7(out: &Outputs, f: &RlhfFrames, env: &str) -> Result<Vec<Outcome>,
     } else {
         Outcome::Missing {
             name,
-            needs: missing_runs(ExperimentSet::Seg1.as_str(), &format!("pref and ada-pref-quad on {env}")),
+            needs: missing_runs(
+                out,
+                ExperimentSet::Seg1.as_str(),
+                &format!("pref and ada-pref-quad on {env}"),
+            ),
         }
     };
     let tau = tau_figure(

@@ -16,6 +16,7 @@ pub fn figure8(out: &Outputs, f: &RlhfFrames, env: &str) -> Result<Outcome, Figu
         return Ok(Outcome::Missing {
             name,
             needs: missing_runs(
+                out,
                 ExperimentSet::Rho0.as_str(),
                 &format!("ada-pref on {env} at two or more ρ0"),
             ),

@@ -202,9 +202,13 @@ impl LangFrames {
     }
 }
 
-pub(super) fn missing_runs(set: &str, what: &str) -> String {
+/// What a robotic figure lacks: the runs of `set` under the data folder it was asked to read,
+/// and the command that makes them there.
+pub(super) fn missing_runs(out: &Outputs, set: &str, what: &str) -> String {
+    let data = out.data_dir.display();
     format!(
-        "RLHF runs under data/rlhf/{set}/ ({what}); make them with `adapref figures --rerun quick|reduced|paper`"
+        "RLHF runs under {data}/rlhf/{set}/ ({what}); make them with `adapref figures --rerun quick|reduced|paper \
+         --data-dir {data}`"
     )
 }
 

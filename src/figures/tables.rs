@@ -78,7 +78,7 @@ pub fn paper_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, Figur
         if frame.height() == 0 {
             v.push(Outcome::Missing {
                 name: t.title,
-                needs: missing_runs(t.set, &format!("pref and {}", t.adaptive)),
+                needs: missing_runs(out, t.set, &format!("pref and {}", t.adaptive)),
             });
             continue;
         }
