@@ -6,6 +6,9 @@ use adapref::figures::rlhf::{CurveSummary, ema, mean_se, pair_bins, runs_table, 
 use adapref::figures::{LearningCurvesPlot, Plot, SensitivityPlot, TauAnalysisPlot, render_png_svg};
 use polars::prelude::*;
 
+mod common;
+use common::stack;
+
 /// Tag columns as the frames carry them.
 fn tagged(set: &str, env: &str, method: &str, seed: u64, rho0: f64, rows: usize) -> Vec<Column> {
     vec![
@@ -22,15 +25,6 @@ fn tagged(set: &str, env: &str, method: &str, seed: u64, rho0: f64, rows: usize)
     ]
 }
 
-fn vstack(frames: Vec<DataFrame>) -> DataFrame {
-    let mut it = frames.into_iter();
-    let mut all = it.next().unwrap();
-    for f in it {
-        all.vstack_mut_owned(f).unwrap();
-    }
-    all
-}
-
 /// Curves: returns `base + seed + t/1000` at t = 10k … 40k.
 fn curves() -> DataFrame {
     let mut frames = vec![];
@@ -45,7 +39,7 @@ fn curves() -> DataFrame {
             frames.push(DataFrame::new_infer_height(cols).unwrap());
         }
     }
-    vstack(frames)
+    stack(frames)
 }
 
 fn stages() -> DataFrame {
@@ -60,7 +54,7 @@ fn stages() -> DataFrame {
         cols.push(Column::new("tau_at_max".into(), vec![0.2, 0.4]));
         frames.push(DataFrame::new_infer_height(cols).unwrap());
     }
-    vstack(frames)
+    stack(frames)
 }
 
 /// Pairs whose τ grows with the true difference.
@@ -78,7 +72,7 @@ fn pairs() -> DataFrame {
         cols.push(Column::new("tau".into(), tau));
         frames.push(DataFrame::new_infer_height(cols).unwrap());
     }
-    vstack(frames)
+    stack(frames)
 }
 
 fn renders(plot: &impl Plot, size: (u32, u32)) {

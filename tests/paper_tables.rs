@@ -6,6 +6,9 @@ use adapref::figures::paper_tables::{PAPER_TABLES, paper_table_doc, paper_table_
 use adapref::figures::tau_claims::{tau_claims_frame, tau_claims_table};
 use polars::prelude::*;
 
+mod common;
+use common::stack;
+
 fn tags(set: &str, env: &str, method: &str, seed: u64, rows: usize) -> Vec<Column> {
     vec![
         Column::new("set".into(), vec![set; rows]),
@@ -18,15 +21,6 @@ fn tags(set: &str, env: &str, method: &str, seed: u64, rows: usize) -> Vec<Colum
         Column::new("budget".into(), vec![2_000_000u64; rows]),
         Column::new("loop".into(), vec!["authors"; rows]),
     ]
-}
-
-fn stack(frames: Vec<DataFrame>) -> DataFrame {
-    let mut it = frames.into_iter();
-    let mut all = it.next().unwrap();
-    for f in it {
-        all.vstack_mut_owned(f).unwrap();
-    }
-    all
 }
 
 /// Return of `method`'s seed `s` at `t`: `base + 10 s + t / 10⁴`, peaking at the last

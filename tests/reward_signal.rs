@@ -5,6 +5,9 @@
 use adapref::figures::reward_signal::{LATE_FROM, reward_signal_doc, reward_signal_frame};
 use polars::prelude::*;
 
+mod common;
+use common::stack;
+
 const BUDGET: f64 = 3_000_000.0;
 
 fn tags(env: &str, lp: &str, method: &str, seed: u64, rows: usize) -> Vec<Column> {
@@ -21,15 +24,6 @@ fn tags(env: &str, lp: &str, method: &str, seed: u64, rows: usize) -> Vec<Column
 fn frame(mut tags: Vec<Column>, cols: Vec<(&str, Vec<f64>)>) -> DataFrame {
     tags.extend(cols.into_iter().map(|(n, v)| Column::new(n.into(), v)));
     DataFrame::new_infer_height(tags).unwrap()
-}
-
-fn stack(frames: Vec<DataFrame>) -> DataFrame {
-    let mut it = frames.into_iter();
-    let mut all = it.next().unwrap();
-    for f in it {
-        all.vstack_mut_owned(f).unwrap();
-    }
-    all
 }
 
 /// One run: stages and updates at 1M (before the late window, with values that would show if
