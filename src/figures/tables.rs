@@ -3,36 +3,57 @@
 
 use super::*;
 
-/// Per-set runs tables (final return, accuracy, τ per task and method): markdown in
-/// `figures/table_runs_<set>.md`, the frame in `data/table_runs_<set>.parquet`.
-pub fn runs_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, FigureError> {
-    let mut sets = if f.curves.height() > 0 { crate::store::str_column(&f.curves, "set")? } else { vec![] };
+/// One table per set named in `sets_of`'s `set` column (none when it is empty): `build` makes a
+/// set's frame and document (an empty frame skips the set), written as
+/// `figures/<stem>_<set>.md` (and HTML) with the frame in `data/<stem>_<set>.parquet`.
+fn per_set_tables(
+    out: &Outputs,
+    sets_of: &DataFrame,
+    name: &'static str,
+    stem: &str,
+    mut build: impl FnMut(&str) -> Result<(DataFrame, TableDoc), FigureError>,
+) -> Result<Vec<Outcome>, FigureError> {
+    let mut sets = if sets_of.height() > 0 { crate::store::str_column(sets_of, "set")? } else { vec![] };
     sets.sort();
     sets.dedup();
     let mut v = vec![];
     for set in sets {
-        let mut frame = rlhf::runs_table_frame(&f.curves, &f.stages, &set)?;
-        let caption = format!(
-            "Online RLHF runs in `{}/rlhf/{set}/` ({}). {} Loop: `authors` \
-             (lagged relabelling, sampled action input, buffer labels: the paper's), `port` (fresh, clipped, env: \
-             this port's original loop). Test accuracy: mean over all stages.",
-            out.data_dir.display(),
-            set_settings(&set),
-            crate::stats::CAPTION,
-        );
-        let doc = TableDoc::captioned(caption, rlhf::runs_table_table(&frame)?);
+        let (mut frame, doc) = build(&set)?;
+        if frame.height() == 0 {
+            continue;
+        }
         v.push(write_table(
-            "Runs table: return, accuracy and τ per task and method",
-            out.figure_dir.join(format!("table_runs_{set}.md")),
+            name,
+            out.figure_dir.join(format!("{stem}_{set}.md")),
             &doc,
-            Some((
-                &mut frame,
-                out.data_dir.join(format!("table_runs_{set}.parquet")),
-                provenance("runs table", &set),
-            )),
+            Some((&mut frame, out.data_dir.join(format!("{stem}_{set}.parquet")), provenance(name, &set))),
         )?);
     }
     Ok(v)
+}
+
+/// Per-set runs tables (final return, accuracy, τ per task and method): markdown in
+/// `figures/table_runs_<set>.md`, the frame in `data/table_runs_<set>.parquet`.
+pub fn runs_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, FigureError> {
+    per_set_tables(
+        out,
+        &f.curves,
+        "Runs table: return, accuracy and τ per task and method",
+        "table_runs",
+        |set| {
+            let frame = rlhf::runs_table_frame(&f.curves, &f.stages, set)?;
+            let caption = format!(
+                "Online RLHF runs in `{}/rlhf/{set}/` ({}). {} Loop: `authors` \
+             (lagged relabelling, sampled action input, buffer labels: the paper's), `port` (fresh, clipped, env: \
+             this port's original loop). Test accuracy: mean over all stages.",
+                out.data_dir.display(),
+                set_settings(set),
+                crate::stats::CAPTION,
+            );
+            let doc = TableDoc::captioned(caption, rlhf::runs_table_table(&frame)?);
+            Ok((frame, doc))
+        },
+    )
 }
 
 /// The hyperparameters behind a set, for captions.
@@ -101,28 +122,12 @@ pub fn paper_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, Figur
 /// pairs: `figures/table_tau_claims_<set>.md`, the frame in `data/table_tau_claims_<set>.parquet`.
 pub fn tau_claims_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, FigureError> {
     use super::tau_claims::{tau_claims_doc, tau_claims_frame};
-    let mut sets = if f.pairs.height() > 0 { crate::store::str_column(&f.pairs, "set")? } else { vec![] };
-    sets.sort();
-    sets.dedup();
-    let mut v = vec![];
-    for set in sets {
-        let mut frame = tau_claims_frame(&f.pairs, &set)?;
-        if frame.height() == 0 {
-            continue;
-        }
-        let doc = tau_claims_doc(&frame, &set, &out.data_dir)?;
-        v.push(write_table(
-            "The τ claims: shares at the bounds, τ vs strength, gaps vs strength",
-            out.figure_dir.join(format!("table_tau_claims_{set}.md")),
-            &doc,
-            Some((
-                &mut frame,
-                out.data_dir.join(format!("table_tau_claims_{set}.parquet")),
-                provenance("tau claims", &set),
-            )),
-        )?);
-    }
-    Ok(v)
+    let name = "The τ claims: shares at the bounds, τ vs strength, gaps vs strength";
+    per_set_tables(out, &f.pairs, name, "table_tau_claims", |set| {
+        let frame = tau_claims_frame(&f.pairs, set)?;
+        let doc = tau_claims_doc(&frame, set, &out.data_dir)?;
+        Ok((frame, doc))
+    })
 }
 
 /// Per set, what PPO receives from each reward model late in a run
@@ -130,28 +135,12 @@ pub fn tau_claims_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, 
 /// `data/table_signal_<set>.parquet`.
 pub fn reward_signal_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, FigureError> {
     use super::reward_signal::{reward_signal_doc, reward_signal_frame};
-    let mut sets = if f.updates.height() > 0 { crate::store::str_column(&f.updates, "set")? } else { vec![] };
-    sets.sort();
-    sets.dedup();
-    let mut v = vec![];
-    for set in sets {
-        let mut frame = reward_signal_frame(&f.curves, &f.stages, &f.updates, &set)?;
-        if frame.height() == 0 {
-            continue;
-        }
-        let doc = reward_signal_doc(&frame, &set, &out.data_dir)?;
-        v.push(write_table(
-            "What PPO receives from each reward model: r̂ scale, accuracy, the critic's fit",
-            out.figure_dir.join(format!("table_signal_{set}.md")),
-            &doc,
-            Some((
-                &mut frame,
-                out.data_dir.join(format!("table_signal_{set}.parquet")),
-                provenance("reward signal", &set),
-            )),
-        )?);
-    }
-    Ok(v)
+    let name = "What PPO receives from each reward model: r̂ scale, accuracy, the critic's fit";
+    per_set_tables(out, &f.updates, name, "table_signal", |set| {
+        let frame = reward_signal_frame(&f.curves, &f.stages, &f.updates, set)?;
+        let doc = reward_signal_doc(&frame, set, &out.data_dir)?;
+        Ok((frame, doc))
+    })
 }
 
 /// Tables 1–2 (the two tuning criteria) of every sweep under `<data>/sweeps/`.
