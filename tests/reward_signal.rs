@@ -170,3 +170,25 @@ fn the_notebook_document_says_which_sets_have_no_runs_yet() {
         adapref::figures::reward_signal::reward_signal_markdown(dir.path(), &["seg1", "matched"]).unwrap();
     assert!(md.contains("/rlhf/seg1 yet") && md.contains("/rlhf/matched yet"), "{md}");
 }
+
+#[test]
+fn a_seed_without_an_offset_fit_leaves_the_median_slope_to_the_others() {
+    // Slopes 1, 2, 3 and two older runs that record no r̂ fit (NaN): the median is 2, not the
+    // 3 a sort that kept the NaNs would give. Their other columns still count.
+    let run = |seed: u64, slope: f64| Run {
+        lp: "authors",
+        method: "pref",
+        seed,
+        slopes: [slope, slope],
+        accuracy: 0.9,
+        value_loss: 100.0,
+        ev: 0.9,
+        ret: 1000.0,
+    };
+    let runs: Vec<Run> =
+        [1.0, 2.0, 3.0, f64::NAN, f64::NAN].iter().enumerate().map(|(s, &x)| run(s as u64, x)).collect();
+    let (c, s, u) = frames(&runs);
+    let f = reward_signal_frame(&c, &s, &u, "seg1").unwrap();
+    assert_eq!(col(&f, "seeds"), [5.0]);
+    assert_eq!(col(&f, "slope"), [2.0]);
+}

@@ -64,8 +64,9 @@ fn late(d: &DataFrame, value: &str, reduce: fn(&[f64]) -> f64) -> PolarsResult<B
     Ok(per.into_iter().map(|(s, v)| (s, reduce(&v))).collect())
 }
 
+/// The median of the finite values of `v` (NaN when there are none).
 fn median(v: &[f64]) -> f64 {
-    let mut v = v.to_vec();
+    let mut v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
     v.sort_by(f64::total_cmp);
     let n = v.len();
     if n == 0 {
