@@ -74,16 +74,6 @@ pub struct RunDiagnostics {
     pub final_return: f64,
 }
 
-fn median(v: impl Iterator<Item = f64>) -> f64 {
-    let mut v: Vec<f64> = v.filter(|x| !x.is_nan()).collect();
-    v.sort_by(f64::total_cmp);
-    match v.len() {
-        0 => f64::NAN,
-        n if n % 2 == 1 => v[n / 2],
-        n => (v[n / 2 - 1] + v[n / 2]) / 2.0,
-    }
-}
-
 /// Reads a run directory's diagnostics (`updates.parquet`, `evals.parquet`, and
 /// `stages.parquet` when present).
 pub fn run_diagnostics(dir: &Path) -> Result<RunDiagnostics, StoreError> {
@@ -101,7 +91,7 @@ pub fn run_diagnostics(dir: &Path) -> Result<RunDiagnostics, StoreError> {
     };
     let stage_ends = |v: &[f64]| {
         let early = v.get(EARLY_STAGES.start..EARLY_STAGES.end.min(v.len())).unwrap_or(&[]);
-        (median(early.iter().copied()), median(v.iter().skip(v.len().saturating_sub(k)).copied()))
+        (crate::stats::median(early), crate::stats::median(&v[v.len().saturating_sub(k)..]))
     };
     let nan = (f64::NAN, f64::NAN);
     let (mut live, mut term, mut off) = (nan, nan, nan);

@@ -30,7 +30,7 @@ use super::rlhf::{distinct, env_order, select};
 use super::style::method_label;
 use super::table::{Align, Table, TableDoc};
 use crate::rlhf::Method;
-use crate::stats::{BOOTSTRAP_REPS, FINAL_EVALS, Interval, LEVEL, difference_ci, mean};
+use crate::stats::{BOOTSTRAP_REPS, FINAL_EVALS, Interval, LEVEL, difference_ci, mean, median};
 use crate::store::num_column;
 
 /// The late window starts at this fraction of a run's budget (the last third).
@@ -62,20 +62,6 @@ fn late(d: &DataFrame, value: &str, reduce: fn(&[f64]) -> f64) -> PolarsResult<B
         }
     }
     Ok(per.into_iter().map(|(s, v)| (s, reduce(&v))).collect())
-}
-
-/// The median of the finite values of `v` (NaN when there are none).
-fn median(v: &[f64]) -> f64 {
-    let mut v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n == 0 {
-        f64::NAN
-    } else if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        (v[n / 2 - 1] + v[n / 2]) / 2.0
-    }
 }
 
 /// Each seed's final return: the mean of its last [`FINAL_EVALS`] evaluations.

@@ -28,6 +28,18 @@ pub fn mean(v: &[f64]) -> f64 {
     if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 }
 }
 
+/// Median of the values that are not NaN (NaN when there are none): a seed or stage that
+/// recorded nothing does not move it.
+pub fn median(v: &[f64]) -> f64 {
+    let mut v: Vec<f64> = v.iter().copied().filter(|x| !x.is_nan()).collect();
+    v.sort_by(f64::total_cmp);
+    match v.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => v[n / 2],
+        n => (v[n / 2 - 1] + v[n / 2]) / 2.0,
+    }
+}
+
 /// Mean and standard error of the mean `sd / √n` with the `n − 1` variance (NaN, NaN when
 /// empty; s.e. 0 for one value).
 pub fn mean_se(v: &[f64]) -> (f64, f64) {
