@@ -1,6 +1,7 @@
 //! What PPO receives from each reward model (`figures::reward_signal`), from hand-made frames
 //! whose answers are known: only the late window counts, medians resist a seed that stands
-//! still, the comparisons with Pref are the differences built in, and loops stay apart.
+//! still, the comparisons with Pref are the differences built in, loops stay apart, and across
+//! sets each set is set against its own Pref.
 
 use adapref::figures::reward_signal::{LATE_FROM, reward_signal_doc, reward_signal_frame};
 use polars::prelude::*;
@@ -10,9 +11,9 @@ use common::stack;
 
 const BUDGET: f64 = 3_000_000.0;
 
-fn tags(env: &str, lp: &str, method: &str, seed: u64, rows: usize) -> Vec<Column> {
+fn tags(set: &str, env: &str, lp: &str, method: &str, seed: u64, rows: usize) -> Vec<Column> {
     vec![
-        Column::new("set".into(), vec!["seg1"; rows]),
+        Column::new("set".into(), vec![set; rows]),
         Column::new("env".into(), vec![env; rows]),
         Column::new("method".into(), vec![method; rows]),
         Column::new("seed".into(), vec![seed; rows]),
@@ -29,6 +30,7 @@ fn frame(mut tags: Vec<Column>, cols: Vec<(&str, Vec<f64>)>) -> DataFrame {
 /// One run: stages and updates at 1M (before the late window, with values that would show if
 /// counted), 2.5M and 3M; evaluations every 0.5M with a flat final `ret`.
 struct Run {
+    set: &'static str,
     lp: &'static str,
     method: &'static str,
     seed: u64,
@@ -44,7 +46,7 @@ fn frames(runs: &[Run]) -> (DataFrame, DataFrame, DataFrame) {
     let t = vec![1_000_000.0, 2_500_000.0, BUDGET];
     assert!(t[0] < LATE_FROM * BUDGET && t[1] >= LATE_FROM * BUDGET);
     for r in runs {
-        let tg = || tags("half-cheetah", r.lp, r.method, r.seed, 3);
+        let tg = || tags(r.set, "half-cheetah", r.lp, r.method, r.seed, 3);
         s.push(frame(
             tg(),
             vec![
@@ -64,7 +66,7 @@ fn frames(runs: &[Run]) -> (DataFrame, DataFrame, DataFrame) {
         let te: Vec<f64> = (1..=6).map(|k| 500_000.0 * k as f64).collect();
         let ret: Vec<f64> = te.iter().map(|_| r.ret).collect();
         c.push(frame(
-            tags("half-cheetah", r.lp, r.method, r.seed, te.len()),
+            tags(r.set, "half-cheetah", r.lp, r.method, r.seed, te.len()),
             vec![("timesteps", te), ("mean_return", ret)],
         ));
     }
@@ -82,6 +84,7 @@ fn study() -> Vec<Run> {
         // Pref's seed 3 stands still: its slope is meaningless and huge.
         let pref_slopes = if seed == 3 { [9_000.0, 11_000.0] } else { [2.0, 4.0] };
         runs.push(Run {
+            set: "seg1",
             lp: "authors",
             method: "pref",
             seed,
@@ -92,6 +95,7 @@ fn study() -> Vec<Run> {
             ret: 1000.0 + 10.0 * x,
         });
         runs.push(Run {
+            set: "seg1",
             lp: "authors",
             method: "ada-pref",
             seed,
@@ -145,6 +149,7 @@ fn each_loop_gets_its_own_rows_and_its_own_pref() {
     let mut runs = study();
     // A port-loop Pref far from the authors' one: it must neither join nor move their rows.
     runs.extend((0..2u64).map(|seed| Run {
+        set: "seg1",
         lp: "port",
         method: "pref",
         seed,
@@ -176,6 +181,7 @@ fn a_seed_without_an_offset_fit_leaves_the_median_slope_to_the_others() {
     // Slopes 1, 2, 3 and two older runs that record no r̂ fit (NaN): the median is 2, not the
     // 3 a sort that kept the NaNs would give. Their other columns still count.
     let run = |seed: u64, slope: f64| Run {
+        set: "seg1",
         lp: "authors",
         method: "pref",
         seed,
@@ -191,4 +197,54 @@ fn a_seed_without_an_offset_fit_leaves_the_median_slope_to_the_others() {
     let f = reward_signal_frame(&c, &s, &u, "seg1").unwrap();
     assert_eq!(col(&f, "seeds"), [5.0]);
     assert_eq!(col(&f, "slope"), [2.0]);
+}
+
+#[test]
+fn across_sets_each_set_keeps_its_own_pref_in_the_plans_order() {
+    use adapref::figures::signal_across_sets::{signal_across_sets_doc, signal_across_sets_frame};
+    // Table 1's runs (Ada-Pref 100 below Pref), a `standardize` set where the gap is gone, a `rho0`
+    // set without Pref (nothing to compare: left out) and a set outside the plan (last).
+    let mut runs = study();
+    let other = |set: &'static str, method: &'static str, seed: u64, ret: f64| Run {
+        set,
+        lp: "authors",
+        method,
+        seed,
+        slopes: [3.0, 3.0],
+        accuracy: 0.9,
+        value_loss: 100.0,
+        ev: 0.9,
+        ret,
+    };
+    for seed in 0..3u64 {
+        let x = 10.0 * seed as f64;
+        runs.push(other("standardize", "pref", seed, 2000.0 + x));
+        runs.push(other("standardize", "ada-pref", seed, 2000.0 + x));
+        runs.push(other("rho0", "ada-pref", seed, 500.0));
+        runs.push(other("custom", "pref", seed, 10.0 + x));
+        runs.push(other("custom", "ada-pref", seed, 30.0 + x));
+    }
+    let (c, s, u) = frames(&runs);
+    let f = signal_across_sets_frame(&c, &s, &u, "half-cheetah").unwrap();
+    assert_eq!(adapref::store::str_column(&f, "set").unwrap(), ["seg1", "standardize", "custom"]);
+    assert_eq!(adapref::store::str_column(&f, "method").unwrap(), ["ada-pref"; 3]);
+    assert_eq!(col(&f, "pref_seeds"), [4.0, 3.0, 3.0]);
+    assert_eq!(col(&f, "seeds"), [4.0, 3.0, 3.0]);
+    // Pref's own final return of the same set, and the difference against it alone.
+    assert_eq!(col(&f, "pref_final_return"), [1015.0, 2010.0, 20.0]);
+    let d = col(&f, "final_diff");
+    assert!((d[0] + 100.0).abs() < 1e-9 && d[1].abs() < 1e-9 && (d[2] - 20.0).abs() < 1e-9, "{d:?}");
+    // Standardised r̂: the slopes and value losses are Pref's, ratio 1; seg1's are its own.
+    assert_eq!(col(&f, "slope_ratio")[1], 1.0);
+    assert!((col(&f, "value_loss_ratio")[0] - 4.0).abs() < 1e-12);
+    assert_eq!(col(&f, "budget"), [BUDGET; 3]);
+    let md =
+        signal_across_sets_doc(&f, "half-cheetah", std::path::Path::new("data/paper")).unwrap().markdown();
+    assert!(
+        md.contains(
+            "| standardize | r̂ standardised per rollout, both losses | authors | Ada-Pref | 3, 3 × 3M |"
+        ),
+        "{md}"
+    );
+    assert!(signal_across_sets_frame(&c, &s, &u, "ant").unwrap().height() == 0, "no runs on that task");
 }

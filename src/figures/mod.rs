@@ -28,6 +28,7 @@ pub mod rlhf;
 mod runs_table;
 mod sensitivity;
 mod session;
+pub mod signal_across_sets;
 mod stats;
 mod style;
 pub mod summary;
@@ -66,7 +67,7 @@ pub use style::{
 };
 pub use tables::{
     lang_methods_table, lang_mixed_table, lang_paired_table, paper_tables, reward_signal_tables, runs_tables,
-    sweep_tables, tau_claims_tables,
+    signal_across_sets_tables, sweep_tables, tau_claims_tables,
 };
 pub use tau_control::RationalityPlot;
 pub use trajectory::trajectories;
@@ -203,12 +204,13 @@ fn rlhf_frames(out: &Outputs, v: &mut Vec<Outcome>) -> Result<RlhfFrames, Figure
 }
 
 /// The robotic-control tables: the runs table of every set, Tables 1–4 and the quadratic
-/// table, the τ claims, and what PPO receives from each reward model.
+/// table, the τ claims, and what PPO receives from each reward model, per set and across sets.
 fn robotic_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, FigureError> {
     let mut v = runs_tables(out, f)?;
     v.extend(paper_tables(out, f)?);
     v.extend(tau_claims_tables(out, f)?);
     v.extend(reward_signal_tables(out, f)?);
+    v.extend(signal_across_sets_tables(out, f)?);
     Ok(v)
 }
 

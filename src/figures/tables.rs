@@ -143,6 +143,34 @@ pub fn reward_signal_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome
     })
 }
 
+/// Per task with Pref and an adaptive method in two or more sets, the comparison across sets
+/// ([`super::signal_across_sets`]): `figures/table_signal_across_sets_<task>.md`, the frame in
+/// `data/table_signal_across_sets_<task>.parquet`.
+pub fn signal_across_sets_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, FigureError> {
+    use super::rlhf::{distinct, env_order};
+    use super::signal_across_sets::{signal_across_sets_doc, signal_across_sets_frame};
+    let name = "One task's adaptive-vs-Pref comparison across the study's sets";
+    let mut v = vec![];
+    for env in env_order(distinct(&f.updates, "env")) {
+        let mut frame = signal_across_sets_frame(&f.curves, &f.stages, &f.updates, &env)?;
+        if distinct(&frame, "set").len() < 2 {
+            continue;
+        }
+        let doc = signal_across_sets_doc(&frame, &env, &out.data_dir)?;
+        v.push(write_table(
+            name,
+            out.figure_dir.join(format!("table_signal_across_sets_{env}.md")),
+            &doc,
+            Some((
+                &mut frame,
+                out.data_dir.join(format!("table_signal_across_sets_{env}.parquet")),
+                provenance(name, &env),
+            )),
+        )?);
+    }
+    Ok(v)
+}
+
 /// Tables 1–2 (the two tuning criteria) of every sweep under `<data>/sweeps/`.
 pub fn sweep_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     let root = out.data_dir.join("sweeps");

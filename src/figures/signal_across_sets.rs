@@ -1,0 +1,193 @@
+//! One task's adaptive-vs-Pref comparison across the study's sets, side by side (beyond the
+//! paper): does a return gap seen at the paper's settings survive a change of settings, and does
+//! the change that removes it also remove the reward-model difference that came with it?
+//!
+//! Each row is an adaptive method's [`super::reward_signal`] row in one set (its late-window
+//! ratios and differences against the Pref of the same set, loop and task), with Pref's own final
+//! return and seed count beside it. Sets come in the plan's order ([`ExperimentSet::ALL`]), then
+//! any other set by name; a set without Pref on the task has nothing to compare and is left out.
+//! Different sets are different seeds' runs: a row's interval is about its own set only.
+
+use polars::prelude::*;
+
+use super::reward_signal::{REWARD_SIGNAL_NUMERIC, reward_signal_frame};
+use super::rlhf::{distinct, select};
+use super::style::method_label;
+use super::table::{Align, Table, TableDoc};
+use crate::experiments::ExperimentSet;
+use crate::rlhf::Method;
+use crate::store::{num_column, str_column};
+
+/// What a set changes against Table 1's runs (`seg1`), in a few words.
+pub fn set_change(set: &str) -> &'static str {
+    match crate::ident::parse::<ExperimentSet>(set) {
+        Ok(ExperimentSet::Seg1) => "none: the paper's Table 5 settings",
+        Ok(ExperimentSet::Seg1Accuracy) => "the paper's Table 6 settings",
+        Ok(ExperimentSet::Rho0) => "other ρ0",
+        Ok(ExperimentSet::Seg25) => "segments of 25 steps",
+        Ok(ExperimentSet::Seg25Accuracy) => "segments of 25 steps, Table 6 settings",
+        Ok(ExperimentSet::Remedy) => "r̂ shifted non-negative on live steps",
+        Ok(ExperimentSet::Noisy) => "a noisy teacher (β = 1, mistakes 0.1)",
+        Ok(ExperimentSet::Matched) => "Ada-Pref with Pref's epochs and learning rate",
+        Ok(ExperimentSet::Standardize) => "r̂ standardised per rollout, both losses",
+        Err(_) => "see the runs' config.toml",
+    }
+}
+
+/// The sets of `df`'s `set` column in the plan's order, then the others by name.
+fn plan_order(df: &DataFrame) -> Vec<String> {
+    let present = distinct(df, "set");
+    let mut sets: Vec<String> =
+        ExperimentSet::ALL.iter().map(|s| s.as_str().to_string()).filter(|s| present.contains(s)).collect();
+    sets.extend(present.into_iter().filter(|s| crate::ident::parse::<ExperimentSet>(s).is_err()));
+    sets
+}
+
+/// Per set of the plan with Pref and an adaptive method on `env`: `set`, `loop`, `method`, the
+/// set's `budget` (timesteps), `pref_seeds`, `pref_final_return` and the adaptive row's
+/// [`REWARD_SIGNAL_NUMERIC`] columns.
+///
+/// # Errors
+/// A frame without the expected columns.
+pub fn signal_across_sets_frame(
+    curves: &DataFrame,
+    stages: &DataFrame,
+    updates: &DataFrame,
+    env: &str,
+) -> PolarsResult<DataFrame> {
+    let (mut set_c, mut loop_c, mut method_c) = (vec![], vec![], vec![]);
+    let (mut budget_c, mut pref_seeds, mut pref_final) = (vec![], vec![], vec![]);
+    let mut num: Vec<Vec<f64>> = vec![vec![]; REWARD_SIGNAL_NUMERIC.len()];
+    let empty = [curves, stages, updates].iter().any(|d| d.height() == 0);
+    for set in if empty { vec![] } else { plan_order(&select(updates, "", env, "")?) } {
+        let f = reward_signal_frame(curves, stages, updates, &set)?;
+        let mask = f.column("env")?.str()?.equal(env);
+        let f = f.filter(&mask)?;
+        let (lp, method) = (str_column(&f, "loop")?, str_column(&f, "method")?);
+        let (seeds, finals) = (num_column(&f, "seeds")?, num_column(&f, "final_return")?);
+        let budget =
+            num_column(&select(curves, &set, env, "")?, "budget")?.into_iter().fold(f64::NAN, f64::max);
+        for i in 0..f.height() {
+            let pref = (0..f.height()).find(|&j| lp[j] == lp[i] && method[j] == Method::Pref.as_str());
+            let Some(j) = pref.filter(|_| method[i] != Method::Pref.as_str()) else { continue };
+            set_c.push(set.clone());
+            loop_c.push(lp[i].clone());
+            method_c.push(method[i].clone());
+            budget_c.push(budget);
+            pref_seeds.push(seeds[j]);
+            pref_final.push(finals[j]);
+            for (c, name) in num.iter_mut().zip(REWARD_SIGNAL_NUMERIC) {
+                c.push(num_column(&f, name)?[i]);
+            }
+        }
+    }
+    let mut cols = vec![
+        Column::new("set".into(), set_c),
+        Column::new("loop".into(), loop_c),
+        Column::new("method".into(), method_c),
+        Column::new("budget".into(), budget_c),
+        Column::new("pref_seeds".into(), pref_seeds),
+        Column::new("pref_final_return".into(), pref_final),
+    ];
+    cols.extend(REWARD_SIGNAL_NUMERIC.iter().zip(num).map(|(n, v)| Column::new((*n).into(), v)));
+    DataFrame::new_infer_height(cols)
+}
+
+/// A [`signal_across_sets_frame`] as a [`Table`].
+///
+/// # Errors
+/// A frame without the expected columns.
+pub fn signal_across_sets_table(f: &DataFrame) -> PolarsResult<Table> {
+    use Align::{Left as L, Right as R};
+    let mut out = Table::new(&[
+        ("set", L),
+        ("what changes", L),
+        ("loop", L),
+        ("method", L),
+        ("seeds (Pref, adaptive) × timesteps", R),
+        ("Pref final", R),
+        ("adaptive final", R),
+        ("Δ final [95% CI]", R),
+        ("r̂ slope ÷ Pref's", R),
+        ("value loss ÷ Pref's", R),
+        ("Δ explained variance [95% CI]", R),
+        ("Δ accuracy [95% CI]", R),
+    ]);
+    let (set, lp, method) = (str_column(f, "set")?, str_column(f, "loop")?, str_column(f, "method")?);
+    let g = |c: &str, i: usize| -> PolarsResult<f64> { Ok(num_column(f, c)?[i]) };
+    let num = |x: f64, k: usize| if x.is_nan() { "–".to_string() } else { format!("{x:.k$}") };
+    for i in 0..f.height() {
+        let ci = |m: &str, lo: &str, hi: &str, scale: f64, k: usize| -> PolarsResult<String> {
+            let (m, lo, hi) = (scale * g(m, i)?, scale * g(lo, i)?, scale * g(hi, i)?);
+            Ok(if m.is_nan() { "–".into() } else { format!("{m:+.k$} [{lo:+.k$}, {hi:+.k$}]") })
+        };
+        let budget = g("budget", i)?;
+        out.row(vec![
+            set[i].clone(),
+            set_change(&set[i]).to_string(),
+            lp[i].clone(),
+            method_label(&method[i]).to_string(),
+            format!("{}, {} × {}M", g("pref_seeds", i)?, g("seeds", i)?, num(budget / 1e6, 0)),
+            num(g("pref_final_return", i)?, 0),
+            num(g("final_return", i)?, 0),
+            ci("final_diff", "final_lo", "final_hi", 1.0, 0)?,
+            num(g("slope_ratio", i)?, 2),
+            num(g("value_loss_ratio", i)?, 2),
+            ci("ev_diff", "ev_lo", "ev_hi", 1.0, 3)?,
+            ci("accuracy_diff", "accuracy_lo", "accuracy_hi", 100.0, 2)?,
+        ]);
+    }
+    Ok(out)
+}
+
+/// The whole document for `env`, with its caption.
+///
+/// # Errors
+/// A frame without the expected columns.
+pub fn signal_across_sets_doc(
+    f: &DataFrame,
+    env: &str,
+    data_dir: &std::path::Path,
+) -> PolarsResult<TableDoc> {
+    let caption = format!(
+        "{env}: each adaptive method against Pref in every set of `{}/rlhf/` that has both (beyond the paper). \
+         Final return: the mean over seeds of each seed's mean of its last {} evaluations; Δ = adaptive − Pref \
+         with the 95% interval of a two-sample bootstrap over that set's seeds. Over each run's last third of \
+         timesteps: the ratio of median r̂ slopes on the true reward and of median PPO value losses, and the \
+         differences in explained variance and test accuracy (see `table_signal_<set>`). Each set is its own \
+         runs: compare the rows, not seeds across them.",
+        data_dir.display(),
+        crate::stats::FINAL_EVALS,
+    );
+    Ok(TableDoc::captioned(caption, signal_across_sets_table(f)?))
+}
+
+/// The comparison across sets for each of `envs`, rebuilt from the run directories under
+/// `<data_dir>/rlhf/`, as one markdown document (for a notebook cell; nothing is written); a task
+/// with fewer than two sets to compare says so.
+///
+/// # Errors
+/// A run that cannot be read.
+pub fn signal_across_sets_markdown(
+    data_dir: &std::path::Path,
+    envs: &[&str],
+) -> Result<String, super::FigureError> {
+    let runs = super::rlhf::rlhf_runs(&data_dir.join("rlhf"))?;
+    let curves = super::rlhf::rlhf_curves_frame(&runs)?;
+    let stages = super::rlhf::rlhf_stages_frame(&runs)?;
+    let updates = super::rlhf::rlhf_updates_frame(&runs)?;
+    let mut md = String::new();
+    for env in envs {
+        let f = signal_across_sets_frame(&curves, &stages, &updates, env)?;
+        if distinct(&f, "set").len() < 2 {
+            md.push_str(&format!(
+                "{env}: fewer than two sets under {}/rlhf with Pref and an adaptive method yet.\n\n",
+                data_dir.display()
+            ));
+        } else {
+            md.push_str(&signal_across_sets_doc(&f, env, data_dir)?.markdown());
+            md.push('\n');
+        }
+    }
+    Ok(md)
+}
