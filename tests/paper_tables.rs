@@ -145,7 +145,12 @@ fn pairs(seed: u64) -> Vec<DataFrame> {
         let mut c = tags("seg1", "ant", method, seed, t.len());
         c.push(Column::new("true_diff".into(), t.clone()));
         c.push(Column::new("learned_diff".into(), learned));
+        // τ* as the solver would have it, except on the 10 pairs of 41..=50, where the solver
+        // stopped 0.2 short of it (more than 1% of τmax − τ0 = 0.9).
+        let exact: Vec<f32> =
+            t.iter().zip(&tau).map(|(&d, &x)| if (41.0..=50.0).contains(&d) { x + 0.2 } else { x }).collect();
         c.push(Column::new("tau".into(), tau));
+        c.push(Column::new("tau_exact".into(), exact));
         out.push(DataFrame::new_infer_height(c).unwrap());
     }
     out
@@ -170,6 +175,9 @@ fn tau_claims_measure_the_bound_shares_the_rise_with_strength_and_the_relative_g
     assert!((g("rel_gap_weak_diff") - weak).abs() < 1e-5, "{}", g("rel_gap_weak_diff"));
     assert!((g("rel_gap_strong_diff") - strong).abs() < 1e-5, "{}", g("rel_gap_strong_diff"));
     assert!((g("gap_strong_pref") - 90.5).abs() < 1e-4 && (g("gap_weak_ada") - 1.435).abs() < 1e-4);
+    // The solver's fit: 10 of 100 pairs 0.2 off τ*, so a mean gap of 0.02 and 10% off.
+    assert!((g("solver_gap") - 0.02).abs() < 1e-6 && (g("solver_off") - 0.10).abs() < 1e-9, "{f}");
+    assert!((g("solver_off_max") - 0.10).abs() < 1e-9);
     let verdicts = |c: &str| f.column(c).unwrap().str().unwrap().get(0).unwrap().to_string();
     assert_eq!(
         (verdicts("tau_verdict"), verdicts("gap_verdict")),

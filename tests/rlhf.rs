@@ -167,6 +167,53 @@ fn rlhf_run_writes_stage_metrics_beside_ppos_frames() {
 }
 
 #[test]
+fn the_pairs_frame_sets_each_solved_tau_beside_the_exact_one() {
+    use adapref::rlhf::{RlhfConfig, run, write_run};
+    let config = RlhfConfig {
+        ppo: PpoConfig {
+            env: EnvName::Hopper,
+            total_timesteps: 512,
+            n_steps: 256,
+            n_epochs: 1,
+            eval_every: 512,
+            eval_episodes: 1,
+            ..PpoConfig::default()
+        },
+        reward_model: RewardModelConfig { batch_size: 4, epochs: 1, ..RewardModelConfig::default() },
+        ..RlhfConfig::default()
+    };
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("seg1").join("run");
+    let files = write_run(&dir, &config, &run(&config, |_, _| {}).unwrap()).unwrap();
+    adapref::store::mark_done(&dir, &files).unwrap();
+    let runs = adapref::figures::rlhf::rlhf_runs(root.path()).unwrap();
+    let f = adapref::figures::rlhf::rlhf_pairs_frame(&runs).unwrap();
+    let col = |c: &str| -> Vec<f64> {
+        f.column(c)
+            .unwrap()
+            .cast(&polars::prelude::DataType::Float64)
+            .unwrap()
+            .f64()
+            .unwrap()
+            .into_no_null_iter()
+            .collect()
+    };
+    let (d, tau, exact) = (col("learned_diff"), col("tau"), col("tau_exact"));
+    assert!(!d.is_empty());
+    // Ada-Pref's linear form: τ* = clip(|d| / c(ρ0), τ0, τmax), here τ0 0.1, τmax 1, ρ0 0.1.
+    let c = adapref::loss::active_logit(0.1);
+    for i in 0..d.len() {
+        let want = (d[i].abs() / c).clamp(0.1, 1.0);
+        assert!((exact[i] - want).abs() < 1e-6, "pair {i}: τ* {} vs {want}", exact[i]);
+        assert!((0.1 - 1e-6..=1.0 + 1e-6).contains(&tau[i]), "pair {i}: τ {} outside the domain", tau[i]);
+    }
+    // The run's 3 projected Newton steps from τ = 1 land near τ* on average (the paper-scale
+    // runs with these bounds: 0.001–0.009).
+    let gap = d.iter().enumerate().map(|(i, _)| (tau[i] - exact[i]).abs()).sum::<f64>() / d.len() as f64;
+    assert!(gap < 0.02, "mean |τ − τ*| = {gap}");
+}
+
+#[test]
 fn strength_bins_are_equal_count_and_ordered() {
     use adapref::rlhf::{PairRecord, strength_bins};
     let pairs: Vec<PairRecord> = (0..10)

@@ -195,17 +195,33 @@ pub fn rlhf_updates_frame(runs: &[RunMeta]) -> Result<DataFrame, StoreError> {
     })
 }
 
-/// The tags and `stage, true_diff, learned_diff, tau` of the last recorded stage of every run
-/// that stored pairs: the data of Figures 4 and 7.
+/// The tags and `stage, true_diff, learned_diff, tau, tau_exact` of the last recorded stage of
+/// every run that stored pairs: the data of Figures 4 and 7. `tau_exact` is the exact minimiser
+/// τ* of the run's adaptive loss at the pair's learned difference
+/// ([`crate::loss::AdaptiveLoss::solve_exact`]), beside the `tau` its solver found (NaN for Pref).
 pub fn rlhf_pairs_frame(runs: &[RunMeta]) -> Result<DataFrame, StoreError> {
-    stack(runs, file::PAIRS, |_, df| {
+    stack(runs, file::PAIRS, |run, df| {
         use col::rlhf_pair as P;
         let stage = df.column(P::STAGE)?.clone();
         let last = stage.u32()?.max().unwrap_or(0);
         let df = df.filter(&stage.u32()?.equal(last))?;
         // Kept as stored (stage u32, the rest f32): the frame is large.
         let cols = [P::STAGE, P::TRUE_DIFF, P::LEARNED_DIFF, P::TAU].map(|name| df.column(name).cloned());
-        DataFrame::new_infer_height(cols.into_iter().collect::<PolarsResult<Vec<_>>>()?)
+        let mut cols = cols.into_iter().collect::<PolarsResult<Vec<_>>>()?;
+        let loss = run
+            .config
+            .reward_model
+            .adaptive_loss()
+            .map_err(|e| PolarsError::ComputeError(format!("{}: {e}", run.dir.display()).into()))?;
+        let learned = df.column(P::LEARNED_DIFF)?.f32()?;
+        let exact: Vec<f32> = match loss {
+            None => vec![f32::NAN; df.height()],
+            Some(l) => {
+                learned.iter().map(|d| d.map_or(f32::NAN, |d| l.solve_exact(d.into()).tau as f32)).collect()
+            }
+        };
+        cols.push(Column::new("tau_exact".into(), exact));
+        DataFrame::new_infer_height(cols)
     })
 }
 

@@ -23,6 +23,11 @@
 //!   the other way, else inconclusive.
 //! - τ shape has no single number to pass or fail, so its shares are reported beside the
 //!   paper's.
+//!
+//! Beside the claims, how far the run's τ solver (the paper's projected Newton, eq. 8–9, a fixed
+//! number of steps from τ = 1) left each pair from the exact minimiser τ* of `ℓ(d, ·)` (eq. 4)
+//! (`clip(|d| / c(ρ0), τ0, τmax)` for the linear form): a τ far from τ* would make the loss the
+//! runs trained with differ from the loss the paper analyses.
 
 use std::collections::BTreeMap;
 
@@ -38,11 +43,27 @@ use crate::store::num_column;
 /// The paper's shares of τ at τ0 and at τmax (Ant, Ada-Pref; read off Figure 4's histogram).
 pub const PAPER_SHARES: (f64, f64) = (0.10, 0.60);
 
-/// One run's test pairs and its τ bounds.
+/// A pair's τ counts as off the exact τ* when they differ by more than this fraction of
+/// `τmax − τ0`.
+pub const SOLVER_TOLERANCE: f64 = 0.01;
+
+/// One run's test pairs, the exact τ* of each, and its τ bounds.
 struct SeedPairs {
     pairs: Vec<PairRecord>,
+    tau_exact: Vec<f64>,
     tau0: f64,
     tau_max: f64,
+}
+
+impl SeedPairs {
+    /// The mean of `|τ − τ*|` over the pairs, and the share of pairs where it exceeds
+    /// [`SOLVER_TOLERANCE`] of `τmax − τ0`.
+    fn solver_gap(&self) -> (f64, f64) {
+        let gaps: Vec<f64> =
+            self.pairs.iter().zip(&self.tau_exact).map(|(p, &x)| (p.tau as f64 - x).abs()).collect();
+        let tol = SOLVER_TOLERANCE * (self.tau_max - self.tau0);
+        (mean(&gaps), gaps.iter().filter(|&&g| g > tol).count() as f64 / gaps.len() as f64)
+    }
 }
 
 fn by_seed(pairs: &DataFrame, set: &str, env: &str, method: &str) -> PolarsResult<Vec<SeedPairs>> {
@@ -50,16 +71,22 @@ fn by_seed(pairs: &DataFrame, set: &str, env: &str, method: &str) -> PolarsResul
     if d.height() == 0 {
         return Ok(vec![]);
     }
-    let cols = ["seed", "true_diff", "learned_diff", "tau", "tau0", "tau_max"];
-    let [seed, t, l, tau, t0, tm]: [Vec<f64>; 6] = cols
+    let cols = ["seed", "true_diff", "learned_diff", "tau", "tau_exact", "tau0", "tau_max"];
+    let [seed, t, l, tau, exact, t0, tm]: [Vec<f64>; 7] = cols
         .map(|c| num_column(&d, c))
         .into_iter()
         .collect::<PolarsResult<Vec<_>>>()?
         .try_into()
-        .expect("six");
+        .expect("seven");
     let mut out: BTreeMap<u64, SeedPairs> = BTreeMap::new();
     for i in 0..d.height() {
-        let e = out.entry(seed[i] as u64).or_insert(SeedPairs { pairs: vec![], tau0: t0[i], tau_max: tm[i] });
+        let e = out.entry(seed[i] as u64).or_insert(SeedPairs {
+            pairs: vec![],
+            tau_exact: vec![],
+            tau0: t0[i],
+            tau_max: tm[i],
+        });
+        e.tau_exact.push(exact[i]);
         e.pairs.push(PairRecord { true_diff: t[i] as f32, learned_diff: l[i] as f32, tau: tau[i] as f32 });
     }
     Ok(out.into_values().collect())
@@ -120,13 +147,15 @@ pub const TAU_CLAIMS_NUMERIC: [&str; 23] = [
 /// Per task and adaptive method of `set` with Pref beside it in the pairs frame
 /// ([`super::rlhf::rlhf_pairs_frame`]): the three claims' statistics and verdicts (`env`,
 /// `method`, `tau_verdict`, `gap_verdict`, [`TAU_CLAIMS_NUMERIC`], `rel_gap_strong_diff`
-/// with `_lo` / `_hi`).
+/// with `_lo` / `_hi`, then the solver's fit: `solver_gap`, the mean over seeds of each seed's
+/// mean `|τ − τ*|`, and `solver_off` / `solver_off_max`, the mean and worst seed's share of pairs
+/// off τ* by more than [`SOLVER_TOLERANCE`] of `τmax − τ0`).
 ///
 /// # Errors
 /// A frame without the expected columns.
 pub fn tau_claims_frame(pairs: &DataFrame, set: &str) -> PolarsResult<DataFrame> {
     let (mut env_c, mut method_c, mut tv, mut gv) = (vec![], vec![], vec![], vec![]);
-    let mut num: Vec<Vec<f64>> = vec![vec![]; TAU_CLAIMS_NUMERIC.len() + 3];
+    let mut num: Vec<Vec<f64>> = vec![vec![]; TAU_CLAIMS_NUMERIC.len() + 6];
     let envs = super::rlhf::env_order(super::rlhf::distinct(&select(pairs, set, "", "")?, "env"));
     for env in envs {
         let pref = by_seed(pairs, set, &env, Method::Pref.as_str())?;
@@ -177,6 +206,7 @@ pub fn tau_claims_frame(pairs: &DataFrame, set: &str) -> PolarsResult<DataFrame>
             let mean_bin = |k: usize| {
                 mean(&taus.iter().map(|t| t.get(k).copied().unwrap_or(f64::NAN)).collect::<Vec<_>>())
             };
+            let solver: Vec<(f64, f64)> = ada.iter().map(SeedPairs::solver_gap).collect();
             let cells = [
                 ada.len() as f64,
                 mean(&ada.iter().map(|s| s.pairs.len() as f64).collect::<Vec<_>>()),
@@ -204,6 +234,9 @@ pub fn tau_claims_frame(pairs: &DataFrame, set: &str) -> PolarsResult<DataFrame>
                 strong,
                 sci.lo,
                 sci.hi,
+                mean(&solver.iter().map(|g| g.0).collect::<Vec<_>>()),
+                mean(&solver.iter().map(|g| g.1).collect::<Vec<_>>()),
+                solver.iter().map(|g| g.1).fold(f64::NAN, f64::max),
             ];
             tv.push(
                 if rci.lo > 0.0 {
@@ -242,6 +275,9 @@ pub fn tau_claims_frame(pairs: &DataFrame, set: &str) -> PolarsResult<DataFrame>
         "rel_gap_strong_diff",
         "rel_gap_strong_lo",
         "rel_gap_strong_hi",
+        "solver_gap",
+        "solver_off",
+        "solver_off_max",
     ]);
     cols.extend(names.zip(num).map(|(n, v)| Column::new(n.into(), v)));
     DataFrame::new_infer_height(cols)
@@ -270,11 +306,14 @@ pub fn tau_claims_table(f: &DataFrame) -> PolarsResult<Table> {
         ("Δ relative gap, weakest [95% CI]", R),
         ("Δ relative gap, strongest [95% CI]", R),
         ("verdict (gaps)", L),
+        ("solver: mean distance to τ*", R),
+        ("solver: pairs off τ* (worst seed)", R),
     ]);
     let s = |c: &str| crate::store::str_column(f, c);
     let (env, method, tv, gv) = (s("env")?, s("method")?, s("tau_verdict")?, s("gap_verdict")?);
     let g = |c: &str, i: usize| -> PolarsResult<f64> { Ok(num_column(f, c)?[i]) };
     let pct = |x: f64| if x.is_nan() { "–".to_string() } else { format!("{:.0}%", 100.0 * x) };
+    let pct1 = |x: f64| if x.is_nan() { "–".to_string() } else { format!("{:.1}%", 100.0 * x) };
     for i in 0..f.height() {
         let ci = |m: &str, lo: &str, hi: &str, pctg: bool| -> PolarsResult<String> {
             let (m, lo, hi) = (g(m, i)?, g(lo, i)?, g(hi, i)?);
@@ -303,6 +342,8 @@ pub fn tau_claims_table(f: &DataFrame) -> PolarsResult<Table> {
             ci("rel_gap_weak_diff", "rel_gap_weak_lo", "rel_gap_weak_hi", false)?,
             ci("rel_gap_strong_diff", "rel_gap_strong_lo", "rel_gap_strong_hi", false)?,
             gv[i].clone(),
+            format!("{:.4}", g("solver_gap", i)?),
+            format!("{} ({})", pct1(g("solver_off", i)?), pct1(g("solver_off_max", i)?)),
         ]);
     }
     Ok(out)
@@ -319,8 +360,12 @@ pub fn tau_claims_caption(set: &str, data_dir: &std::path::Path) -> String {
          a 95% interval. Gaps: the mean learned reward difference per bin (raw, as the paper draws it); \
          relative gap: divided by the seed's mean over all its pairs, so the two reward models' scales \
          cancel; Δ = adaptive − Pref with the 95% interval of a two-sample bootstrap over seeds. The paper \
-         claims Δ < 0 on the weakest bin and Δ > 0 on the strongest. Verdicts: see `figures::tau_claims`.",
-        data_dir.display()
+         claims Δ < 0 on the weakest bin and Δ > 0 on the strongest. Solver: the τ the run's solver found \
+         (the paper's projected Newton) against the exact minimiser τ* at the same learned difference; mean \
+         distance between τ and τ* over pairs, mean over seeds, and the share of pairs off τ* by more than {:.0}% of (τmax − τ0). \
+         Verdicts: see `figures::tau_claims`.",
+        data_dir.display(),
+        100.0 * SOLVER_TOLERANCE
     )
 }
 

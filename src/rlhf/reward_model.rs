@@ -93,11 +93,20 @@ impl RewardModelConfig {
                 expected: "a finite number > 0",
             });
         }
-        match self.method {
-            Method::Pref => Ok(()),
-            Method::AdaPref => self.adaptive.with_regularizer(Regularizer::Linear).build().map(|_| ()),
-            Method::AdaPrefQuad => self.adaptive.with_regularizer(Regularizer::Quadratic).build().map(|_| ()),
-        }
+        self.adaptive_loss().map(|_| ())
+    }
+
+    /// The adaptive loss this method trains with (`adaptive` with the method's regulariser), or
+    /// `None` for Pref.
+    ///
+    /// # Errors
+    /// An invalid adaptive configuration.
+    pub fn adaptive_loss(&self) -> Result<Option<AdaptiveLoss>, ConfigError> {
+        Ok(match self.method {
+            Method::Pref => None,
+            Method::AdaPref => Some(self.adaptive.with_regularizer(Regularizer::Linear).build()?),
+            Method::AdaPrefQuad => Some(self.adaptive.with_regularizer(Regularizer::Quadratic).build()?),
+        })
     }
 }
 
@@ -199,11 +208,7 @@ impl RewardModel {
         rng: &mut Rng,
     ) -> Result<Self, ConfigError> {
         config.validate()?;
-        let adaptive = match config.method {
-            Method::Pref => None,
-            Method::AdaPref => Some(config.adaptive.with_regularizer(Regularizer::Linear).build()?),
-            Method::AdaPrefQuad => Some(config.adaptive.with_regularizer(Regularizer::Quadratic).build()?),
-        };
+        let adaptive = config.adaptive_loss()?;
         let sizes = [obs_dim + act_dim, config.hidden, config.hidden, 1];
         let mut net = Mlp::orthogonal(&sizes, 1.0, 1.0, rng).with_activation(Activation::Relu);
         for s in net.layers.clone() {
