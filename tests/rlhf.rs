@@ -136,10 +136,9 @@ fn malformed_rlhf_config_names_the_offending_key() {
     assert_eq!(toml::from_str::<adapref::rlhf::RlhfConfig>(&text).unwrap(), config);
 }
 
-#[test]
-fn rlhf_run_writes_stage_metrics_beside_ppos_frames() {
-    use adapref::rlhf::{RlhfConfig, run, write_run};
-    let config = RlhfConfig {
+/// A whole RLHF run of two 256-step rollouts on Hopper: seconds.
+fn tiny_run_config() -> adapref::rlhf::RlhfConfig {
+    adapref::rlhf::RlhfConfig {
         ppo: PpoConfig {
             env: EnvName::Hopper,
             total_timesteps: 512,
@@ -150,8 +149,14 @@ fn rlhf_run_writes_stage_metrics_beside_ppos_frames() {
             ..PpoConfig::default()
         },
         reward_model: RewardModelConfig { batch_size: 4, epochs: 1, ..RewardModelConfig::default() },
-        ..RlhfConfig::default()
-    };
+        ..adapref::rlhf::RlhfConfig::default()
+    }
+}
+
+#[test]
+fn rlhf_run_writes_stage_metrics_beside_ppos_frames() {
+    use adapref::rlhf::{run, write_run};
+    let config = tiny_run_config();
     let r = run(&config, |_, _| {}).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let files = write_run(dir.path(), &config, &r).unwrap();
@@ -168,20 +173,8 @@ fn rlhf_run_writes_stage_metrics_beside_ppos_frames() {
 
 #[test]
 fn the_pairs_frame_sets_each_solved_tau_beside_the_exact_one() {
-    use adapref::rlhf::{RlhfConfig, run, write_run};
-    let config = RlhfConfig {
-        ppo: PpoConfig {
-            env: EnvName::Hopper,
-            total_timesteps: 512,
-            n_steps: 256,
-            n_epochs: 1,
-            eval_every: 512,
-            eval_episodes: 1,
-            ..PpoConfig::default()
-        },
-        reward_model: RewardModelConfig { batch_size: 4, epochs: 1, ..RewardModelConfig::default() },
-        ..RlhfConfig::default()
-    };
+    use adapref::rlhf::{run, write_run};
+    let config = tiny_run_config();
     let root = tempfile::tempdir().unwrap();
     let dir = root.path().join("seg1").join("run");
     let files = write_run(&dir, &config, &run(&config, |_, _| {}).unwrap()).unwrap();

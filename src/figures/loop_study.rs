@@ -15,6 +15,7 @@ use std::path::Path;
 
 use polars::prelude::*;
 
+use super::cells::fixed;
 use super::rlhf::{RunMeta, loop_label, rlhf_curves_frame, rlhf_runs, rlhf_stages_frame, runs_table_frame};
 use super::table::{Align, Block, Table, TableDoc};
 use super::{FigureError, Outcome, Outputs, provenance, write_table};
@@ -116,10 +117,6 @@ pub fn run_diagnostics(dir: &Path) -> Result<RunDiagnostics, StoreError> {
     })
 }
 
-fn fmt(x: f64, digits: usize) -> String {
-    if x.is_nan() { "–".into() } else { format!("{x:.digits$}") }
-}
-
 fn method_name(r: &RunMeta) -> String {
     serde_json::to_value(r.config.reward_model.method)
         .ok()
@@ -157,7 +154,7 @@ pub fn diagnostics_table(runs: &[RunMeta]) -> Result<(DataFrame, Table), StoreEr
         (vec![], vec![], vec![], vec![], vec![]);
     for ((env, lp, m, seed), d) in &rows {
         let end = if env == "hopper" { ending(d.final_eval_length) } else { "–" };
-        let pair = |a: (f64, f64), k: usize| format!("{} → {}", fmt(a.0, k), fmt(a.1, k));
+        let pair = |a: (f64, f64), k: usize| format!("{} → {}", fixed(a.0, k), fixed(a.1, k));
         md.row(vec![
             env.clone(),
             lp.clone(),
@@ -241,8 +238,8 @@ pub fn offset_table(root: &Path) -> Result<(DataFrame, Table), StoreError> {
         let d = |f: fn(&RunDiagnostics) -> f64| mean(runs.iter().map(|(_, d)| f(d)));
         let mut row = vec![format!("{c}"), runs.len().to_string()];
         row.extend(crate::stats::summary_cells(&s));
-        row.push(format!("{} → {}", fmt(d(|d| d.train_length.0), 0), fmt(d(|d| d.train_length.1), 0)));
-        row.push(fmt(d(|d| d.final_eval_length), 0));
+        row.push(format!("{} → {}", fixed(d(|d| d.train_length.0), 0), fixed(d(|d| d.train_length.1), 0)));
+        row.push(fixed(d(|d| d.final_eval_length), 0));
         md.row(row);
         c_col.push(c);
         seeds.push(runs.len() as u32);

@@ -4,6 +4,7 @@
 //! [`regenerate`] rebuilds every figure whose data exists and reports the others as missing;
 //! `cargo run --release` calls it.
 
+mod cells;
 mod fig1_loss_shape;
 mod fig2_curves;
 mod fig3_criteria;

@@ -28,6 +28,7 @@
 
 use polars::prelude::*;
 
+use super::cells::signed_ci;
 use super::rlhf::{select, summarise_curves};
 use super::style::method_label;
 use super::table::{Align, Table, TableDoc};
@@ -370,11 +371,6 @@ pub fn paper_table_frame(
     ];
     cols.extend(PAPER_TABLE_NUMERIC.iter().zip(num).map(|(n, v)| Column::new((*n).into(), v)));
     DataFrame::new_infer_height(cols)
-}
-
-/// `x [lo, hi]` with a sign, or a dash.
-fn signed_ci(x: f64, lo: f64, hi: f64, digits: usize) -> String {
-    if x.is_nan() { "–".into() } else { format!("{x:+.digits$} [{lo:+.digits$}, {hi:+.digits$}]") }
 }
 
 /// A [`paper_table_frame`] as a [`Table`].

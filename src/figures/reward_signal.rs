@@ -26,6 +26,7 @@ use std::collections::BTreeMap;
 
 use polars::prelude::*;
 
+use super::cells::{FrameRow, fixed};
 use super::rlhf::{distinct, env_order, select};
 use super::style::method_label;
 use super::table::{Align, Table, TableDoc};
@@ -250,29 +251,24 @@ pub fn reward_signal_table(f: &DataFrame) -> PolarsResult<Table> {
     ]);
     let s = |c: &str| crate::store::str_column(f, c);
     let (env, lp, method) = (s("env")?, s("loop")?, s("method")?);
-    let g = |c: &str, i: usize| -> PolarsResult<f64> { Ok(num_column(f, c)?[i]) };
-    let num = |x: f64, k: usize| if x.is_nan() { "–".to_string() } else { format!("{x:.k$}") };
     for i in 0..f.height() {
-        let ci = |m: &str, lo: &str, hi: &str, scale: f64, k: usize| -> PolarsResult<String> {
-            let (m, lo, hi) = (scale * g(m, i)?, scale * g(lo, i)?, scale * g(hi, i)?);
-            Ok(if m.is_nan() { "–".into() } else { format!("{m:+.k$} [{lo:+.k$}, {hi:+.k$}]") })
-        };
-        let acc = g("accuracy", i)?;
+        let r = FrameRow { frame: f, i };
+        let acc = r.get("accuracy")?;
         out.row(vec![
             env[i].clone(),
             lp[i].clone(),
             method_label(&method[i]).to_string(),
-            format!("{}", g("seeds", i)?),
-            num(g("slope", i)?, 2),
-            num(g("slope_ratio", i)?, 2),
+            format!("{}", r.get("seeds")?),
+            fixed(r.get("slope")?, 2),
+            fixed(r.get("slope_ratio")?, 2),
             if acc.is_nan() { "–".into() } else { format!("{:.2}%", 100.0 * acc) },
-            ci("accuracy_diff", "accuracy_lo", "accuracy_hi", 100.0, 2)?,
-            num(g("value_loss", i)?, 0),
-            num(g("value_loss_ratio", i)?, 2),
-            num(g("explained_variance", i)?, 3),
-            ci("ev_diff", "ev_lo", "ev_hi", 1.0, 3)?,
-            num(g("final_return", i)?, 0),
-            ci("final_diff", "final_lo", "final_hi", 1.0, 0)?,
+            r.ci("accuracy_diff", "accuracy_lo", "accuracy_hi", 100.0, 2)?,
+            fixed(r.get("value_loss")?, 0),
+            fixed(r.get("value_loss_ratio")?, 2),
+            fixed(r.get("explained_variance")?, 3),
+            r.ci("ev_diff", "ev_lo", "ev_hi", 1.0, 3)?,
+            fixed(r.get("final_return")?, 0),
+            r.ci("final_diff", "final_lo", "final_hi", 1.0, 0)?,
         ]);
     }
     Ok(out)

@@ -10,6 +10,7 @@
 
 use polars::prelude::*;
 
+use super::cells::{FrameRow, fixed};
 use super::reward_signal::{REWARD_SIGNAL_NUMERIC, reward_signal_frame};
 use super::rlhf::{distinct, select};
 use super::style::method_label;
@@ -114,27 +115,21 @@ pub fn signal_across_sets_table(f: &DataFrame) -> PolarsResult<Table> {
         ("Δ accuracy [95% CI]", R),
     ]);
     let (set, lp, method) = (str_column(f, "set")?, str_column(f, "loop")?, str_column(f, "method")?);
-    let g = |c: &str, i: usize| -> PolarsResult<f64> { Ok(num_column(f, c)?[i]) };
-    let num = |x: f64, k: usize| if x.is_nan() { "–".to_string() } else { format!("{x:.k$}") };
     for i in 0..f.height() {
-        let ci = |m: &str, lo: &str, hi: &str, scale: f64, k: usize| -> PolarsResult<String> {
-            let (m, lo, hi) = (scale * g(m, i)?, scale * g(lo, i)?, scale * g(hi, i)?);
-            Ok(if m.is_nan() { "–".into() } else { format!("{m:+.k$} [{lo:+.k$}, {hi:+.k$}]") })
-        };
-        let budget = g("budget", i)?;
+        let r = FrameRow { frame: f, i };
         out.row(vec![
             set[i].clone(),
             set_change(&set[i]).to_string(),
             lp[i].clone(),
             method_label(&method[i]).to_string(),
-            format!("{}, {} × {}M", g("pref_seeds", i)?, g("seeds", i)?, num(budget / 1e6, 0)),
-            num(g("pref_final_return", i)?, 0),
-            num(g("final_return", i)?, 0),
-            ci("final_diff", "final_lo", "final_hi", 1.0, 0)?,
-            num(g("slope_ratio", i)?, 2),
-            num(g("value_loss_ratio", i)?, 2),
-            ci("ev_diff", "ev_lo", "ev_hi", 1.0, 3)?,
-            ci("accuracy_diff", "accuracy_lo", "accuracy_hi", 100.0, 2)?,
+            format!("{}, {} × {}M", r.get("pref_seeds")?, r.get("seeds")?, fixed(r.get("budget")? / 1e6, 0)),
+            fixed(r.get("pref_final_return")?, 0),
+            fixed(r.get("final_return")?, 0),
+            r.ci("final_diff", "final_lo", "final_hi", 1.0, 0)?,
+            fixed(r.get("slope_ratio")?, 2),
+            fixed(r.get("value_loss_ratio")?, 2),
+            r.ci("ev_diff", "ev_lo", "ev_hi", 1.0, 3)?,
+            r.ci("accuracy_diff", "accuracy_lo", "accuracy_hi", 100.0, 2)?,
         ]);
     }
     Ok(out)

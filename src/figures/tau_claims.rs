@@ -33,6 +33,7 @@ use std::collections::BTreeMap;
 
 use polars::prelude::*;
 
+use super::cells::signed_ci;
 use super::rlhf::{STRENGTH_BINS, select};
 use super::style::method_label;
 use super::table::{Align, Table, TableDoc};
@@ -322,7 +323,7 @@ pub fn tau_claims_table(f: &DataFrame) -> PolarsResult<Table> {
             } else if pctg {
                 format!("{:.1}% [{:.1}, {:.1}]", 100.0 * m, 100.0 * lo, 100.0 * hi)
             } else {
-                format!("{m:+.2} [{lo:+.2}, {hi:+.2}]")
+                signed_ci(m, lo, hi, 2)
             })
         };
         out.row(vec![
