@@ -242,7 +242,11 @@ fn the_paper_plan_runs_the_tables_first_with_their_own_settings() {
         .map(count),
         [70, 60, 10, 30, 30, 10, 10, 10, 10]
     );
-    assert!(runs[runs.len() - 20..].iter().all(|r| matches!(r.set, S::Matched | S::Standardize)));
+    // The HalfCheetah diagnostics come right after Table 1's and Table 2's runs, the quadratic row
+    // and ρ0 (70 + 60 + 10): standardised r̂ first, then the matched optimiser.
+    assert!(runs[140..150].iter().all(|r| r.set == S::Standardize), "{}", runs[140].name);
+    assert!(runs[150..160].iter().all(|r| r.set == S::Matched));
+    assert!(runs[160..].iter().all(|r| !matches!(r.set, S::Matched | S::Standardize)));
     assert!(
         runs[..60].iter().all(|r| r.set == S::Seg1 && r.config.reward_model.method != Method::AdaPrefQuad)
     );

@@ -6,12 +6,13 @@
 //! 2. `seg1-acc`: the same with the Table 6 hyperparameters (Table 2; paper scale);
 //! 3. Ada-Pref-Quad on Ant in `seg1` (Figure 7, the quadratic table), and `rho0`: Ada-Pref on
 //!    Ant at ρ0 = 0.3 and 0.5 (ρ0 = 0.1 is in `seg1`) for Figure 8;
-//! 4. `seg25` and `seg25-acc`: segments of 25 steps (Appendix D, Tables 3–4);
-//! 5. `remedy`: Hopper with the loop study's remedy, a labelled ablation (paper scale);
-//! 6. `noisy`: HalfCheetah with a B-Pref noisy teacher, beyond the paper (paper scale);
-//! 7. `matched` and `standardize`: two diagnostics of HalfCheetah's Table 1 row, beyond the
-//!    paper (paper scale): Ada-Pref with Pref's reward-model optimiser, and both losses with r̂
-//!    standardised before PPO.
+//! 4. `standardize` and `matched`: two diagnostics of HalfCheetah's reversed Table 1 row, beyond
+//!    the paper (paper scale): both losses with r̂ standardised before PPO, and Ada-Pref with
+//!    Pref's reward-model optimiser. They come before the other tables' replicates because they
+//!    decide what the main result means;
+//! 5. `seg25` and `seg25-acc`: segments of 25 steps (Appendix D, Tables 3–4);
+//! 6. `remedy`: Hopper with the loop study's remedy, a labelled ablation (paper scale);
+//! 7. `noisy`: HalfCheetah with a B-Pref noisy teacher, beyond the paper (paper scale).
 //!
 //! Every run uses the paper's Table 5 hyperparameters ([`crate::rlhf::presets::paper`]) except
 //! the `-acc` sets, which use Table 6's.
@@ -135,32 +136,36 @@ pub fn figure_runs(scale: Scale) -> Vec<PlannedRun> {
             b.side_seeds.iter().map(|&seed| run(ExperimentSet::Rho0, EnvName::Ant, Method::AdaPref, seed, v)),
         );
     }
-    out.extend(every_task(ExperimentSet::Seg25, &b.side_seeds, seg25(Criterion::BestReturn)));
-    if b.extended {
-        out.extend(every_task(ExperimentSet::Seg25Accuracy, &b.side_seeds, seg25(Criterion::BestAccuracy)));
-        let beyond = |set, env, change: fn(&mut RlhfConfig)| {
-            let mut runs = vec![];
-            for &seed in &b.side_seeds {
-                for m in both {
-                    let mut r = run(set, env, m, seed, main(Criterion::BestReturn));
-                    change(&mut r.config);
-                    runs.push(r);
-                }
+    let beyond = |set, env, change: fn(&mut RlhfConfig)| {
+        let mut runs = vec![];
+        for &seed in &b.side_seeds {
+            for m in both {
+                let mut r = run(set, env, m, seed, main(Criterion::BestReturn));
+                change(&mut r.config);
+                runs.push(r);
             }
-            runs
-        };
-        out.extend(beyond(ExperimentSet::Remedy, EnvName::Hopper, |c| {
-            c.reward_model.transform = RewardTransform::ShiftLiveNonnegative;
-        }));
-        out.extend(beyond(ExperimentSet::Noisy, EnvName::HalfCheetah, |c| {
-            c.reward_model.teacher = TeacherConfig::noisy();
+        }
+        runs
+    };
+    if b.extended {
+        // The diagnostics of Table 1's reversed HalfCheetah row come before the other tables'
+        // replicates: they decide what the main result means.
+        out.extend(beyond(ExperimentSet::Standardize, EnvName::HalfCheetah, |c| {
+            c.reward_model.transform = RewardTransform::Standardize;
         }));
         out.extend(beyond(ExperimentSet::Matched, EnvName::HalfCheetah, |c| {
             let pref = paper(c.ppo.env, Method::Pref, Criterion::BestReturn, c.ppo.seed).reward_model;
             (c.reward_model.epochs, c.reward_model.lr) = (pref.epochs, pref.lr);
         }));
-        out.extend(beyond(ExperimentSet::Standardize, EnvName::HalfCheetah, |c| {
-            c.reward_model.transform = RewardTransform::Standardize;
+    }
+    out.extend(every_task(ExperimentSet::Seg25, &b.side_seeds, seg25(Criterion::BestReturn)));
+    if b.extended {
+        out.extend(every_task(ExperimentSet::Seg25Accuracy, &b.side_seeds, seg25(Criterion::BestAccuracy)));
+        out.extend(beyond(ExperimentSet::Remedy, EnvName::Hopper, |c| {
+            c.reward_model.transform = RewardTransform::ShiftLiveNonnegative;
+        }));
+        out.extend(beyond(ExperimentSet::Noisy, EnvName::HalfCheetah, |c| {
+            c.reward_model.teacher = TeacherConfig::noisy();
         }));
     }
     out
