@@ -200,3 +200,40 @@ fn tau_claims_measure_the_bound_shares_the_rise_with_strength_and_the_relative_g
     assert_eq!(f.column("gap_verdict").unwrap().str().unwrap().get(0), Some("reversed"));
     assert!(tau_claims_table(&f).unwrap().markdown().contains("| reversed |"));
 }
+
+#[test]
+fn the_quadratic_form_has_no_share_at_tau_max_and_its_own_tau_range() {
+    // The same pairs labelled Ada-Pref-Quad: no τmax, so no share at it; τ0's share stands.
+    let df = stack(
+        (0..4)
+            .flat_map(pairs)
+            .map(|mut d| {
+                let m = d.column("method").unwrap().str().unwrap().get(0).unwrap().to_string();
+                let quad = if m == "ada-pref" { "ada-pref-quad" } else { "pref" };
+                d.with_column(Column::new("method".into(), vec![quad; d.height()])).unwrap();
+                if quad == "ada-pref-quad" {
+                    // Unbounded above: the strongest 40 pairs reach τ = τ* = 30.
+                    for c in ["tau", "tau_exact"] {
+                        let v: Vec<f32> = d.column(c).unwrap().f32().unwrap().into_no_null_iter().collect();
+                        let lifted: Vec<f32> = v.iter().map(|&t| if t == 1.0 { 30.0 } else { t }).collect();
+                        d.with_column(Column::new(c.into(), lifted)).unwrap();
+                    }
+                }
+                d
+            })
+            .collect(),
+    );
+    let f = tau_claims_frame(&df, "seg1").unwrap();
+    assert_eq!(f.column("method").unwrap().str().unwrap().get(0), Some("ada-pref-quad"));
+    let g = |c: &str| f.column(c).unwrap().f64().unwrap().get(0).unwrap();
+    assert!(g("at_tau_max").is_nan() && (g("at_tau0") - 0.20).abs() < 1e-9, "{f}");
+    // Its τ range is the largest τ* less τ0 (29.9, not τmax − τ0 = 0.9): the 10 pairs 0.2 off τ*
+    // are within 1% of it, so none counts as off; the mean distance is unchanged.
+    assert!(g("solver_off") == 0.0 && (g("solver_gap") - 0.02).abs() < 1e-6, "{f}");
+    assert!(
+        tau_claims_table(&f)
+            .unwrap()
+            .markdown()
+            .contains("| ant | Ada-Pref-Quad | 4 | 20.0% [20.0, 20.0] | – | – |")
+    );
+}

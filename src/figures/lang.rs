@@ -400,7 +400,7 @@ impl Plot for ConfidencePlot<'_> {
         let body = with_footer(root, self.title, &footer)?;
         let panels = body.split_evenly((1, 2));
         let (t0, t1) = range(taus.iter().copied());
-        tau_histogram(&panels[0], &taus, (t0, t1), (t0, t1), None, self.method)?;
+        tau_histogram(&panels[0], &taus, (t0, t1), (t0, t1), &[], self.method)?;
         let as_levels: Vec<super::tau_control::TauLevel> =
             levels.iter().map(|l| (f64::from(l.0), l.1, l.2, l.3)).collect();
         let series: Vec<(&str, RGBColor, bool, &[super::tau_control::TauLevel])> = vec![

@@ -351,15 +351,11 @@ impl LearningCurvesPlot<'_> {
         let d = select(self.curves, self.set, "", "").unwrap_or_default();
         let budget = num_column(&d, "budget").unwrap_or_default().into_iter().fold(0.0, f64::max);
         let seg = num_column(&d, "segment_len").unwrap_or_default().first().copied().unwrap_or(1.0);
-        let mut seeds = num_column(&d, "seed").unwrap_or_default();
-        seeds.sort_by(f64::total_cmp);
-        seeds.dedup();
         format!(
-            "Top: mean over {} seeds of EMA(α = {EMA_ALPHA})-smoothed returns (20 deterministic episodes, true \
-             reward), band ± 1 std over seeds (the paper's).  Bottom: each seed's best evaluation, sorted (solid, \
-             the paper's percentile plot), and its final return, the mean of its last {FINAL_EVALS} evaluations \
-             (dashed).  Budget {:.2}M timesteps, segment length {seg}.",
-            seeds.len(),
+            "Top: mean over each method's seeds (counted in the legend) of EMA(α = {EMA_ALPHA})-smoothed returns \
+             (20 deterministic episodes, true reward), band ± 1 std over seeds (the paper's).  Bottom: each \
+             seed's best evaluation, sorted (solid, the paper's percentile plot), and its final return, the mean \
+             of its last {FINAL_EVALS} evaluations (dashed).  Budget {:.2}M timesteps, segment length {seg}.",
             budget / 1e6
         )
     }
@@ -504,29 +500,35 @@ impl Plot for TauAnalysisPlot<'_> {
             s.dedup();
             s.len()
         };
+        // The quadratic form has no upper bound: its histogram spans τ0 to the largest τ.
+        let quadratic = self.adaptive == crate::rlhf::Method::AdaPrefQuad.as_str();
+        let upper = if quadratic { taus.iter().copied().fold(tau0, f64::max) } else { tau_max };
         let tol = 1e-3 * (tau_max - tau0);
         let share = |at: f64| {
             100.0 * taus.iter().filter(|t| (**t - at).abs() <= tol).count() as f64 / taus.len().max(1) as f64
         };
+        let shares = if quadratic {
+            format!("τ at τ0: {:.0}%; the quadratic form has no τmax", share(tau0))
+        } else {
+            format!(
+                "τ at τ0: {:.0}%, at τmax: {:.0}% (the paper's Ant: ~10% and ~60%)",
+                share(tau0),
+                share(tau_max)
+            )
+        };
         let footer = format!(
             "{} test pairs of the last reward-model stage, pooled over {seeds} seeds; strength bins are \
-             quintiles of the true reward difference (winner − loser). τ at τ0: {:.0}%, at τmax: {:.0}% (the \
-             paper's Ant: ~10% and ~60%).",
+             quintiles of the true reward difference (winner − loser). {shares}.",
             taus.len(),
-            share(tau0),
-            share(tau_max),
         );
         let body = with_footer(root, self.title, &footer)?;
         let panels = body.split_evenly((1, 3));
-        let pad = 0.04 * (tau_max - tau0);
-        tau_histogram(
-            &panels[0],
-            &taus,
-            (tau0, tau_max),
-            (tau0 - pad, tau_max + pad),
-            Some((tau0, tau_max)),
-            self.adaptive,
-        )?;
+        let pad = 0.04 * (upper - tau0);
+        let mut marks = vec![(tau0, "τ0")];
+        if !quadratic {
+            marks.push((tau_max, "τmax"));
+        }
+        tau_histogram(&panels[0], &taus, (tau0, upper), (tau0 - pad, upper + pad), &marks, self.adaptive)?;
         let c = method_colour(self.adaptive);
         // Strength vs τ.
         let bins = pair_bins(self.pairs, self.set, self.env, self.adaptive, STRENGTH_BINS).map_err(e)?;

@@ -276,7 +276,7 @@ pub(crate) fn tau_histogram<DB: DrawingBackend>(
     taus: &[f64],
     bins_over: (f64, f64),
     x_range: (f64, f64),
-    bounds: Option<(f64, f64)>,
+    marks: &[(f64, &str)],
     method: &str,
 ) -> Result<(), String> {
     let nb = 30;
@@ -303,8 +303,8 @@ pub(crate) fn tau_histogram<DB: DrawingBackend>(
             Rectangle::new([(x, 0.0), (x + w, s)], c.mix(0.7).filled())
         }))
         .map_err(e)?;
-    if let Some((tau0, tau_max)) = bounds {
-        for (x, name) in [(tau0, "τ0"), (tau_max, "τmax")] {
+    if !marks.is_empty() {
+        for &(x, name) in marks {
             chart
                 .draw_series(LineSeries::new([(x, 0.0), (x, ymax)], BLACK.mix(0.6).stroke_width(1)))
                 .map_err(e)?

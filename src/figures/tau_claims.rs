@@ -53,16 +53,30 @@ struct SeedPairs {
     pairs: Vec<PairRecord>,
     tau_exact: Vec<f64>,
     tau0: f64,
-    tau_max: f64,
+    /// τmax; `None` for the quadratic form, which has no upper bound.
+    tau_max: Option<f64>,
 }
 
 impl SeedPairs {
+    /// The width of the τ this run could reach: `τmax − τ0`, or for the quadratic form the
+    /// largest exact τ* less τ0.
+    fn span(&self) -> f64 {
+        self.tau_max.unwrap_or_else(|| self.tau_exact.iter().copied().fold(self.tau0, f64::max)) - self.tau0
+    }
+
+    /// The share of pairs whose τ lies within 0.1% of [`SeedPairs::span`] of `at`.
+    fn share_at(&self, at: f64) -> f64 {
+        let tol = 1e-3 * self.span();
+        self.pairs.iter().filter(|p| (p.tau as f64 - at).abs() <= tol).count() as f64
+            / self.pairs.len() as f64
+    }
+
     /// The mean of `|τ − τ*|` over the pairs, and the share of pairs where it exceeds
-    /// [`SOLVER_TOLERANCE`] of `τmax − τ0`.
+    /// [`SOLVER_TOLERANCE`] of [`SeedPairs::span`].
     fn solver_gap(&self) -> (f64, f64) {
         let gaps: Vec<f64> =
             self.pairs.iter().zip(&self.tau_exact).map(|(p, &x)| (p.tau as f64 - x).abs()).collect();
-        let tol = SOLVER_TOLERANCE * (self.tau_max - self.tau0);
+        let tol = SOLVER_TOLERANCE * self.span();
         (mean(&gaps), gaps.iter().filter(|&&g| g > tol).count() as f64 / gaps.len() as f64)
     }
 }
@@ -85,7 +99,7 @@ fn by_seed(pairs: &DataFrame, set: &str, env: &str, method: &str) -> PolarsResul
             pairs: vec![],
             tau_exact: vec![],
             tau0: t0[i],
-            tau_max: tm[i],
+            tau_max: (method != Method::AdaPrefQuad.as_str()).then_some(tm[i]),
         });
         e.tau_exact.push(exact[i]);
         e.pairs.push(PairRecord { true_diff: t[i] as f32, learned_diff: l[i] as f32, tau: tau[i] as f32 });
@@ -150,7 +164,8 @@ pub const TAU_CLAIMS_NUMERIC: [&str; 23] = [
 /// `method`, `tau_verdict`, `gap_verdict`, [`TAU_CLAIMS_NUMERIC`], `rel_gap_strong_diff`
 /// with `_lo` / `_hi`, then the solver's fit: `solver_gap`, the mean over seeds of each seed's
 /// mean `|τ − τ*|`, and `solver_off` / `solver_off_max`, the mean and worst seed's share of pairs
-/// off τ* by more than [`SOLVER_TOLERANCE`] of `τmax − τ0`).
+/// off τ* by more than [`SOLVER_TOLERANCE`] of `τmax − τ0` (for the quadratic form, which has no
+/// τmax and no share at it, of the largest τ* less τ0)).
 ///
 /// # Errors
 /// A frame without the expected columns.
@@ -165,13 +180,8 @@ pub fn tau_claims_frame(pairs: &DataFrame, set: &str) -> PolarsResult<DataFrame>
             if ada.is_empty() || pref.is_empty() {
                 continue;
             }
-            let share = |s: &SeedPairs, at: f64| {
-                let tol = 1e-3 * (s.tau_max - s.tau0);
-                s.pairs.iter().filter(|p| (p.tau as f64 - at).abs() <= tol).count() as f64
-                    / s.pairs.len() as f64
-            };
-            let at0: Vec<f64> = ada.iter().map(|s| share(s, s.tau0)).collect();
-            let atm: Vec<f64> = ada.iter().map(|s| share(s, s.tau_max)).collect();
+            let at0: Vec<f64> = ada.iter().map(|s| s.share_at(s.tau0)).collect();
+            let atm: Vec<f64> = ada.iter().map(|s| s.tau_max.map_or(f64::NAN, |m| s.share_at(m))).collect();
             let ci = |v: &[f64], seed| bootstrap_ci(&[v.to_vec()], mean, BOOTSTRAP_REPS, LEVEL, seed);
             let bins = |s: &SeedPairs| strength_bins(&s.pairs, STRENGTH_BINS);
             let ada_bins: Vec<_> = ada.iter().map(bins).collect();
@@ -354,7 +364,7 @@ pub fn tau_claims_table(f: &DataFrame) -> PolarsResult<Table> {
 pub fn tau_claims_caption(set: &str, data_dir: &std::path::Path) -> String {
     format!(
         "The paper's claims about τ (Section 5.1, Figure 4: Ant), tested per seed on the last reward-model \
-         stage's test pairs of `{}/rlhf/{set}/`. At τ0 / τmax: each seed's share of τ within 0.1% of (τmax − τ0) \
+         stage's test pairs of `{}/rlhf/{set}/`. At τ0 / τmax: each seed's share of τ within 0.1% of the τ range (τmax − τ0; for Ada-Pref-Quad, which has no τmax, the largest τ* − τ0) \
          of the bound; mean over seeds, 95% bootstrap interval; the paper's shares are read off its Ant \
          histogram (~10% / ~60%). Strength bins: 5 equal-count bins of the true reward difference. Spearman \
          ρ(bin, τ): per seed, the rank correlation of the bin index with the bin's mean τ; mean over seeds with \
@@ -363,7 +373,7 @@ pub fn tau_claims_caption(set: &str, data_dir: &std::path::Path) -> String {
          cancel; Δ = adaptive − Pref with the 95% interval of a two-sample bootstrap over seeds. The paper \
          claims Δ < 0 on the weakest bin and Δ > 0 on the strongest. Solver: the τ the run's solver found \
          (the paper's projected Newton) against the exact minimiser τ* at the same learned difference; mean \
-         distance between τ and τ* over pairs, mean over seeds, and the share of pairs off τ* by more than {:.0}% of (τmax − τ0). \
+         distance between τ and τ* over pairs, mean over seeds, and the share of pairs off τ* by more than {:.0}% of the τ range. \
          Verdicts: see `figures::tau_claims`.",
         data_dir.display(),
         100.0 * SOLVER_TOLERANCE
