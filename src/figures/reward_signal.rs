@@ -218,13 +218,18 @@ pub fn reward_signal_frame(
             }
         }
     }
-    let mut cols = vec![
+    let tags = vec![
         Column::new("env".into(), env_c),
         Column::new("loop".into(), loop_c),
         Column::new("method".into(), method_c),
     ];
-    cols.extend(REWARD_SIGNAL_NUMERIC.iter().zip(num).map(|(n, v)| Column::new((*n).into(), v)));
-    DataFrame::new_infer_height(cols)
+    with_signal_columns(tags, num)
+}
+
+/// `tags` followed by the [`REWARD_SIGNAL_NUMERIC`] columns, one vector each, as a frame.
+pub(super) fn with_signal_columns(mut tags: Vec<Column>, num: Vec<Vec<f64>>) -> PolarsResult<DataFrame> {
+    tags.extend(REWARD_SIGNAL_NUMERIC.iter().zip(num).map(|(n, v)| Column::new((*n).into(), v)));
+    DataFrame::new_infer_height(tags)
 }
 
 /// A [`reward_signal_frame`] as a [`Table`].

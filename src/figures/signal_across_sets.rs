@@ -11,7 +11,7 @@
 use polars::prelude::*;
 
 use super::cells::{FrameRow, fixed};
-use super::reward_signal::{REWARD_SIGNAL_NUMERIC, reward_signal_frame};
+use super::reward_signal::{REWARD_SIGNAL_NUMERIC, reward_signal_frame, with_signal_columns};
 use super::rlhf::{distinct, select};
 use super::style::method_label;
 use super::table::{Align, Table, TableDoc};
@@ -66,6 +66,8 @@ pub fn signal_across_sets_frame(
         let f = f.filter(&mask)?;
         let (lp, method) = (str_column(&f, "loop")?, str_column(&f, "method")?);
         let (seeds, finals) = (num_column(&f, "seeds")?, num_column(&f, "final_return")?);
+        let numeric: Vec<Vec<f64>> =
+            REWARD_SIGNAL_NUMERIC.iter().map(|n| num_column(&f, n)).collect::<PolarsResult<_>>()?;
         let budget =
             num_column(&select(curves, &set, env, "")?, "budget")?.into_iter().fold(f64::NAN, f64::max);
         for i in 0..f.height() {
@@ -77,12 +79,12 @@ pub fn signal_across_sets_frame(
             budget_c.push(budget);
             pref_seeds.push(seeds[j]);
             pref_final.push(finals[j]);
-            for (c, name) in num.iter_mut().zip(REWARD_SIGNAL_NUMERIC) {
-                c.push(num_column(&f, name)?[i]);
+            for (c, values) in num.iter_mut().zip(&numeric) {
+                c.push(values[i]);
             }
         }
     }
-    let mut cols = vec![
+    let tags = vec![
         Column::new("set".into(), set_c),
         Column::new("loop".into(), loop_c),
         Column::new("method".into(), method_c),
@@ -90,8 +92,7 @@ pub fn signal_across_sets_frame(
         Column::new("pref_seeds".into(), pref_seeds),
         Column::new("pref_final_return".into(), pref_final),
     ];
-    cols.extend(REWARD_SIGNAL_NUMERIC.iter().zip(num).map(|(n, v)| Column::new((*n).into(), v)));
-    DataFrame::new_infer_height(cols)
+    with_signal_columns(tags, num)
 }
 
 /// A [`signal_across_sets_frame`] as a [`Table`].
