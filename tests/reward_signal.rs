@@ -234,6 +234,15 @@ fn across_sets_each_set_keeps_its_own_pref_in_the_plans_order() {
     assert_eq!(col(&f, "pref_final_return"), [1015.0, 2010.0, 20.0]);
     let d = col(&f, "final_diff");
     assert!((d[0] + 100.0).abs() < 1e-9 && d[1].abs() < 1e-9 && (d[2] - 20.0).abs() < 1e-9, "{d:?}");
+    // How much each set moved the gap against the first set (seg1, −100): +100 and +120, with
+    // intervals around them; the first set has nothing to be moved from.
+    assert_eq!(adapref::store::str_column(&f, "baseline_set").unwrap(), ["seg1"; 3]);
+    let (did, lo, hi) = (col(&f, "did"), col(&f, "did_lo"), col(&f, "did_hi"));
+    assert!(did[0].is_nan() && lo[0].is_nan() && hi[0].is_nan(), "{did:?}");
+    assert!((did[1] - 100.0).abs() < 1e-9 && (did[2] - 120.0).abs() < 1e-9, "{did:?}");
+    for k in 1..3 {
+        assert!(lo[k] < did[k] && did[k] < hi[k] && hi[k] - lo[k] < 60.0, "{k}: [{}, {}]", lo[k], hi[k]);
+    }
     // Standardised r̂: the slopes and value losses are Pref's, ratio 1; seg1's are its own.
     assert_eq!(col(&f, "slope_ratio")[1], 1.0);
     assert!((col(&f, "value_loss_ratio")[0] - 4.0).abs() < 1e-12);
@@ -246,5 +255,6 @@ fn across_sets_each_set_keeps_its_own_pref_in_the_plans_order() {
         ),
         "{md}"
     );
+    assert!(md.contains("| -100 [") && md.contains("| +100 [") && md.contains("| +120 ["), "{md}");
     assert!(signal_across_sets_frame(&c, &s, &u, "ant").unwrap().height() == 0, "no runs on that task");
 }

@@ -6,8 +6,10 @@
 //!
 //! - the **scale** of r̂ against the true reward: the slope `a` of the least-squares line
 //!   `r̂ ≈ a·r + b` over a rollout's live steps ([`crate::rlhf::OffsetFit`]), the median over the
-//!   window's stages (a rollout whose true rewards barely vary gives a slope without meaning). Ada-Pref's r̂ is `d` where its loss sees `d/τ`, so with τ up to τmax its
-//!   scale can exceed Pref's by up to τmax;
+//!   window's stages (a rollout whose true rewards barely vary gives a slope without meaning),
+//!   measured on r̂ as the model predicts it, before any [`crate::rlhf::RewardTransform`]. Ada-Pref's
+//!   r̂ is `d` where its loss sees `d/τ`, so with τ up to τmax its scale can exceed Pref's by up to
+//!   τmax;
 //! - the reward model's **test accuracy**, averaged over the window's stages;
 //! - PPO's **value loss** and **explained variance** `1 − Var(R − V)/Var(R)`, averaged over the
 //!   window's updates: how well the critic predicts returns of that r̂. PPO normalises
@@ -113,6 +115,22 @@ fn seeds(
             })
         })
         .collect())
+}
+
+/// Each seed's final return for `method` on `env` in `set`, over the seeds that
+/// [`reward_signal_frame`] counts (those present in all three frames), in seed order.
+///
+/// # Errors
+/// A frame without the expected columns.
+pub(super) fn seed_final_returns(
+    curves: &DataFrame,
+    stages: &DataFrame,
+    updates: &DataFrame,
+    set: &str,
+    env: &str,
+    method: &str,
+) -> PolarsResult<Vec<f64>> {
+    Ok(seeds(curves, stages, updates, set, env, method)?.iter().map(|s| s.final_return).collect())
 }
 
 /// One row's [`REWARD_SIGNAL_NUMERIC`] cells: `rows`' means and, when `pref` has seeds, the
@@ -284,7 +302,8 @@ pub fn reward_signal_caption(set: &str, data_dir: &std::path::Path) -> String {
     format!(
         "What PPO receives from each reward model (beyond the paper), runs of `{}/rlhf/{set}/`, over each \
          run's last third of timesteps. r̂ slope on r: the least-squares slope of the predicted on the true \
-         reward over a rollout's live steps, median over the window's stages (the reward model's scale). Test \
+         reward over a rollout's live steps, before any transform (`standardize`), median over the window's \
+         stages (the reward model's own scale). Test \
          accuracy: mean over the window's stages. PPO value loss and explained variance (1 − Var(R − V) / \
          Var(R)): mean over the window's updates. Final return: the mean of the last {FINAL_EVALS} \
          evaluations. Over seeds: the median for slope and value loss (a seed that stands still has a \

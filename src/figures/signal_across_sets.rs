@@ -7,16 +7,23 @@
 //! return and seed count beside it. Sets come in the plan's order ([`ExperimentSet::ALL`]), then
 //! any other set by name; a set without Pref on the task has nothing to compare and is left out.
 //! Different sets are different seeds' runs: a row's interval is about its own set only.
+//!
+//! Whether a set's change moved the gap is its own statistic: the row's Δ final minus the Δ final
+//! of the method's first row (for the study, `seg1`, the paper's settings), a difference in
+//! differences with a four-sample bootstrap interval ([`difference_in_differences_ci`]).
 
 use polars::prelude::*;
 
 use super::cells::{FrameRow, fixed};
-use super::reward_signal::{REWARD_SIGNAL_NUMERIC, reward_signal_frame, with_signal_columns};
+use super::reward_signal::{
+    REWARD_SIGNAL_NUMERIC, reward_signal_frame, seed_final_returns, with_signal_columns,
+};
 use super::rlhf::{distinct, select};
 use super::style::method_label;
 use super::table::{Align, Table, TableDoc};
 use crate::experiments::ExperimentSet;
 use crate::rlhf::Method;
+use crate::stats::{BOOTSTRAP_REPS, Interval, LEVEL, difference_in_differences_ci};
 use crate::store::{num_column, str_column};
 
 /// What a set changes against Table 1's runs (`seg1`), in a few words.
@@ -45,8 +52,9 @@ fn plan_order(df: &DataFrame) -> Vec<String> {
 }
 
 /// Per set of the plan with Pref and an adaptive method on `env`: `set`, `loop`, `method`, the
-/// set's `budget` (timesteps), `pref_seeds`, `pref_final_return` and the adaptive row's
-/// [`REWARD_SIGNAL_NUMERIC`] columns.
+/// set's `budget` (timesteps), `pref_seeds`, `pref_final_return`, the adaptive row's
+/// [`REWARD_SIGNAL_NUMERIC`] columns, and `baseline_set` with `did`, `did_lo`, `did_hi`: the row's
+/// `final_diff` minus that of the method's first row, and its interval (NaN on that first row).
 ///
 /// # Errors
 /// A frame without the expected columns.
@@ -60,6 +68,8 @@ pub fn signal_across_sets_frame(
     let (mut budget_c, mut pref_seeds, mut pref_final) = (vec![], vec![], vec![]);
     let mut num: Vec<Vec<f64>> = vec![vec![]; REWARD_SIGNAL_NUMERIC.len()];
     let empty = [curves, stages, updates].iter().any(|d| d.height() == 0);
+    // Per row, each seed's final return: (adaptive, Pref).
+    let mut seed_finals: Vec<(Vec<f64>, Vec<f64>)> = vec![];
     for set in if empty { vec![] } else { plan_order(&select(updates, "", env, "")?) } {
         let f = reward_signal_frame(curves, stages, updates, &set)?;
         let mask = f.column("env")?.str()?.equal(env);
@@ -73,6 +83,15 @@ pub fn signal_across_sets_frame(
         for i in 0..f.height() {
             let pref = (0..f.height()).find(|&j| lp[j] == lp[i] && method[j] == Method::Pref.as_str());
             let Some(j) = pref.filter(|_| method[i] != Method::Pref.as_str()) else { continue };
+            let by_loop = |d: &DataFrame| -> PolarsResult<DataFrame> {
+                let mask = d.column("loop")?.str()?.equal(lp[i].as_str());
+                d.filter(&mask)
+            };
+            let (c, s, u) = (by_loop(curves)?, by_loop(stages)?, by_loop(updates)?);
+            seed_finals.push((
+                seed_final_returns(&c, &s, &u, &set, env, &method[i])?,
+                seed_final_returns(&c, &s, &u, &set, env, Method::Pref.as_str())?,
+            ));
             set_c.push(set.clone());
             loop_c.push(lp[i].clone());
             method_c.push(method[i].clone());
@@ -84,6 +103,21 @@ pub fn signal_across_sets_frame(
             }
         }
     }
+    let (mut baseline_c, mut did) = (vec![], [vec![], vec![], vec![]]);
+    for i in 0..set_c.len() {
+        let first = (0..i).find(|&j| method_c[j] == method_c[i]);
+        baseline_c.push(set_c[first.unwrap_or(i)].clone());
+        let (d, ci) = match first {
+            Some(j) => {
+                let ((x2, y2), (x1, y1)) = (&seed_finals[i], &seed_finals[j]);
+                difference_in_differences_ci(x2, y2, x1, y1, BOOTSTRAP_REPS, LEVEL, 34)
+            }
+            None => (f64::NAN, Interval { lo: f64::NAN, hi: f64::NAN }),
+        };
+        for (c, x) in did.iter_mut().zip([d, ci.lo, ci.hi]) {
+            c.push(x);
+        }
+    }
     let tags = vec![
         Column::new("set".into(), set_c),
         Column::new("loop".into(), loop_c),
@@ -92,7 +126,14 @@ pub fn signal_across_sets_frame(
         Column::new("pref_seeds".into(), pref_seeds),
         Column::new("pref_final_return".into(), pref_final),
     ];
-    with_signal_columns(tags, num)
+    let f = with_signal_columns(tags, num)?;
+    let [d, lo, hi] = did;
+    f.hstack(&[
+        Column::new("baseline_set".into(), baseline_c),
+        Column::new("did".into(), d),
+        Column::new("did_lo".into(), lo),
+        Column::new("did_hi".into(), hi),
+    ])
 }
 
 /// A [`signal_across_sets_frame`] as a [`Table`].
@@ -110,6 +151,7 @@ pub fn signal_across_sets_table(f: &DataFrame) -> PolarsResult<Table> {
         ("Pref final", R),
         ("adaptive final", R),
         ("Δ final [95% CI]", R),
+        ("Δ final − first set's Δ [95% CI]", R),
         ("r̂ slope ÷ Pref's", R),
         ("value loss ÷ Pref's", R),
         ("Δ explained variance [95% CI]", R),
@@ -127,6 +169,7 @@ pub fn signal_across_sets_table(f: &DataFrame) -> PolarsResult<Table> {
             fixed(r.get("pref_final_return")?, 0),
             fixed(r.get("final_return")?, 0),
             r.ci("final_diff", "final_lo", "final_hi", 1.0, 0)?,
+            r.ci("did", "did_lo", "did_hi", 1.0, 0)?,
             fixed(r.get("slope_ratio")?, 2),
             fixed(r.get("value_loss_ratio")?, 2),
             r.ci("ev_diff", "ev_lo", "ev_hi", 1.0, 3)?,
@@ -148,8 +191,12 @@ pub fn signal_across_sets_doc(
     let caption = format!(
         "{env}: each adaptive method against Pref in every set of `{}/rlhf/` that has both (beyond the paper). \
          Final return: the mean over seeds of each seed's mean of its last {} evaluations; Δ = adaptive − Pref \
-         with the 95% interval of a two-sample bootstrap over that set's seeds. Over each run's last third of \
-         timesteps: the ratio of median r̂ slopes on the true reward and of median PPO value losses, and the \
+         with the 95% interval of a two-sample bootstrap over that set's seeds. Δ final − first set's Δ: how \
+         much the set's change moved the gap, against the method's first row (`seg1` in the study), with the \
+         95% interval of a four-sample bootstrap (the groups taken as independent; where two share runs, the \
+         interval is wider than it need be). Over each run's last third of \
+         timesteps: the ratio of median r̂ slopes on the true reward (r̂ as the model predicts it, before any \
+         transform) and of median PPO value losses, and the \
          differences in explained variance and test accuracy (see `table_signal_<set>`). Each set is its own \
          runs: compare the rows, not seeds across them.",
         data_dir.display(),

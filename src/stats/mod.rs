@@ -13,8 +13,8 @@ pub mod welch;
 
 pub use paper::{PaperReturn, best_of_k, best_per_seed, paper_return, seed_mean_curve};
 pub use robust::{
-    Interval, bootstrap_ci, difference_ci, final_return, iqm, mean, mean_se, median,
-    probability_of_improvement, probability_of_improvement_ci,
+    Interval, bootstrap_ci, difference_ci, difference_in_differences_ci, final_return, iqm, mean, mean_se,
+    median, probability_of_improvement, probability_of_improvement_ci,
 };
 pub use welch::{Welch, student_t_two_sided, welch_t_test};
 
