@@ -117,19 +117,19 @@ fn seeds(
         .collect())
 }
 
-/// Each seed's final return for `method` on `env` in `set`, over the seeds that
-/// [`reward_signal_frame`] counts (those present in all three frames), in seed order.
+/// Each seed's final return for `method` on `env` in `set`, from the `[curves, stages, updates]`
+/// frames, over the seeds that [`reward_signal_frame`] counts (those present in all three), in
+/// seed order.
 ///
 /// # Errors
 /// A frame without the expected columns.
 pub(super) fn seed_final_returns(
-    curves: &DataFrame,
-    stages: &DataFrame,
-    updates: &DataFrame,
+    frames: [&DataFrame; 3],
     set: &str,
     env: &str,
     method: &str,
 ) -> PolarsResult<Vec<f64>> {
+    let [curves, stages, updates] = frames;
     Ok(seeds(curves, stages, updates, set, env, method)?.iter().map(|s| s.final_return).collect())
 }
 

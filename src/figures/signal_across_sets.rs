@@ -89,8 +89,8 @@ pub fn signal_across_sets_frame(
             };
             let (c, s, u) = (by_loop(curves)?, by_loop(stages)?, by_loop(updates)?);
             seed_finals.push((
-                seed_final_returns(&c, &s, &u, &set, env, &method[i])?,
-                seed_final_returns(&c, &s, &u, &set, env, Method::Pref.as_str())?,
+                seed_final_returns([&c, &s, &u], &set, env, &method[i])?,
+                seed_final_returns([&c, &s, &u], &set, env, Method::Pref.as_str())?,
             ));
             set_c.push(set.clone());
             loop_c.push(lp[i].clone());
