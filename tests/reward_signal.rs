@@ -73,6 +73,15 @@ fn frames(runs: &[Run]) -> (DataFrame, DataFrame, DataFrame) {
     (stack(c), stack(s), stack(u))
 }
 
+/// `df` with the runs of `set` given another budget.
+fn with_budget(mut df: DataFrame, set: &str, budget: u64) -> DataFrame {
+    let sets = adapref::store::str_column(&df, "set").unwrap();
+    let old: Vec<u64> = df.column("budget").unwrap().u64().unwrap().into_no_null_iter().collect();
+    let new: Vec<u64> = sets.iter().zip(old).map(|(s, b)| if s == set { budget } else { b }).collect();
+    df.with_column(Column::new("budget".into(), new)).unwrap();
+    df
+}
+
 fn col(f: &DataFrame, c: &str) -> Vec<f64> {
     f.column(c).unwrap().cast(&DataType::Float64).unwrap().f64().unwrap().into_no_null_iter().collect()
 }
@@ -224,7 +233,13 @@ fn across_sets_each_set_keeps_its_own_pref_in_the_plans_order() {
         runs.push(other("custom", "pref", seed, 10.0 + x));
         runs.push(other("custom", "ada-pref", seed, 30.0 + x));
     }
+    // The set outside the plan ran for 1M timesteps: its gap is compared with no 3M set's.
     let (c, s, u) = frames(&runs);
+    let (c, s, u) = (
+        with_budget(c, "custom", 1_000_000),
+        with_budget(s, "custom", 1_000_000),
+        with_budget(u, "custom", 1_000_000),
+    );
     let f = signal_across_sets_frame(&c, &s, &u, "half-cheetah").unwrap();
     assert_eq!(adapref::store::str_column(&f, "set").unwrap(), ["seg1", "standardize", "custom"]);
     assert_eq!(adapref::store::str_column(&f, "method").unwrap(), ["ada-pref"; 3]);
@@ -234,19 +249,20 @@ fn across_sets_each_set_keeps_its_own_pref_in_the_plans_order() {
     assert_eq!(col(&f, "pref_final_return"), [1015.0, 2010.0, 20.0]);
     let d = col(&f, "final_diff");
     assert!((d[0] + 100.0).abs() < 1e-9 && d[1].abs() < 1e-9 && (d[2] - 20.0).abs() < 1e-9, "{d:?}");
-    // How much each set moved the gap against the first set (seg1, −100): +100 and +120, with
-    // intervals around them; the first set has nothing to be moved from.
-    assert_eq!(adapref::store::str_column(&f, "baseline_set").unwrap(), ["seg1"; 3]);
+    // How much `standardize` moved the gap against the first 3M set (seg1, −100): +100, with an
+    // interval around it. The first set has nothing to be moved from, and neither has the first
+    // (only) 1M set.
+    assert_eq!(adapref::store::str_column(&f, "baseline_set").unwrap(), ["seg1", "seg1", "custom"]);
     let (did, lo, hi) = (col(&f, "did"), col(&f, "did_lo"), col(&f, "did_hi"));
-    assert!(did[0].is_nan() && lo[0].is_nan() && hi[0].is_nan(), "{did:?}");
-    assert!((did[1] - 100.0).abs() < 1e-9 && (did[2] - 120.0).abs() < 1e-9, "{did:?}");
-    for k in 1..3 {
-        assert!(lo[k] < did[k] && did[k] < hi[k] && hi[k] - lo[k] < 60.0, "{k}: [{}, {}]", lo[k], hi[k]);
+    for k in [0, 2] {
+        assert!(did[k].is_nan() && lo[k].is_nan() && hi[k].is_nan(), "{k}: {did:?}");
     }
+    assert!((did[1] - 100.0).abs() < 1e-9, "{did:?}");
+    assert!(lo[1] < did[1] && did[1] < hi[1] && hi[1] - lo[1] < 60.0, "[{}, {}]", lo[1], hi[1]);
     // Standardised r̂: the slopes and value losses are Pref's, ratio 1; seg1's are its own.
     assert_eq!(col(&f, "slope_ratio")[1], 1.0);
     assert!((col(&f, "value_loss_ratio")[0] - 4.0).abs() < 1e-12);
-    assert_eq!(col(&f, "budget"), [BUDGET; 3]);
+    assert_eq!(col(&f, "budget"), [BUDGET, BUDGET, 1e6]);
     let md =
         signal_across_sets_doc(&f, "half-cheetah", std::path::Path::new("data/paper")).unwrap().markdown();
     assert!(
@@ -255,6 +271,6 @@ fn across_sets_each_set_keeps_its_own_pref_in_the_plans_order() {
         ),
         "{md}"
     );
-    assert!(md.contains("| -100 [") && md.contains("| +100 [") && md.contains("| +120 ["), "{md}");
+    assert!(md.contains("| -100 [") && md.contains("| +100 ["), "{md}");
     assert!(signal_across_sets_frame(&c, &s, &u, "ant").unwrap().height() == 0, "no runs on that task");
 }

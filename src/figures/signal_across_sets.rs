@@ -9,8 +9,9 @@
 //! Different sets are different seeds' runs: a row's interval is about its own set only.
 //!
 //! Whether a set's change moved the gap is its own statistic: the row's Δ final minus the Δ final
-//! of the method's first row (for the study, `seg1`, the paper's settings), a difference in
-//! differences with a four-sample bootstrap interval ([`difference_in_differences_ci`]).
+//! of the method's first row with the same budget (for the study's 3M sets, `seg1`, the paper's
+//! settings; for its 1M sets, `seg25`), a difference in differences with a four-sample bootstrap
+//! interval ([`difference_in_differences_ci`]). Final returns at other budgets are not compared.
 
 use polars::prelude::*;
 
@@ -54,7 +55,8 @@ fn plan_order(df: &DataFrame) -> Vec<String> {
 /// Per set of the plan with Pref and an adaptive method on `env`: `set`, `loop`, `method`, the
 /// set's `budget` (timesteps), `pref_seeds`, `pref_final_return`, the adaptive row's
 /// [`REWARD_SIGNAL_NUMERIC`] columns, and `baseline_set` with `did`, `did_lo`, `did_hi`: the row's
-/// `final_diff` minus that of the method's first row, and its interval (NaN on that first row).
+/// `final_diff` minus that of the method's first row with the same budget, and its interval (NaN
+/// on that first row).
 ///
 /// # Errors
 /// A frame without the expected columns.
@@ -105,7 +107,7 @@ pub fn signal_across_sets_frame(
     }
     let (mut baseline_c, mut did) = (vec![], [vec![], vec![], vec![]]);
     for i in 0..set_c.len() {
-        let first = (0..i).find(|&j| method_c[j] == method_c[i]);
+        let first = (0..i).find(|&j| method_c[j] == method_c[i] && budget_c[j] == budget_c[i]);
         baseline_c.push(set_c[first.unwrap_or(i)].clone());
         let (d, ci) = match first {
             Some(j) => {
@@ -192,7 +194,8 @@ pub fn signal_across_sets_doc(
         "{env}: each adaptive method against Pref in every set of `{}/rlhf/` that has both (beyond the paper). \
          Final return: the mean over seeds of each seed's mean of its last {} evaluations; Δ = adaptive − Pref \
          with the 95% interval of a two-sample bootstrap over that set's seeds. Δ final − first set's Δ: how \
-         much the set's change moved the gap, against the method's first row (`seg1` in the study), with the \
+         much the set's change moved the gap, against the method's first row with the same timesteps (`seg1` \
+         for the study's 3M sets, `seg25` for its 1M sets), with the \
          95% interval of a four-sample bootstrap (the groups taken as independent; where two share runs, the \
          interval is wider than it need be). Over each run's last third of \
          timesteps: the ratio of median r̂ slopes on the true reward (r̂ as the model predicts it, before any \
