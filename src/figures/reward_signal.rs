@@ -117,22 +117,6 @@ fn seeds(
         .collect())
 }
 
-/// Each seed's final return for `method` on `env` in `set`, from the `[curves, stages, updates]`
-/// frames, over the seeds that [`reward_signal_frame`] counts (those present in all three), in
-/// seed order.
-///
-/// # Errors
-/// A frame without the expected columns.
-pub(super) fn seed_final_returns(
-    frames: [&DataFrame; 3],
-    set: &str,
-    env: &str,
-    method: &str,
-) -> PolarsResult<Vec<f64>> {
-    let [curves, stages, updates] = frames;
-    Ok(seeds(curves, stages, updates, set, env, method)?.iter().map(|s| s.final_return).collect())
-}
-
 /// One row's [`REWARD_SIGNAL_NUMERIC`] cells: `rows`' means and, when `pref` has seeds, the
 /// comparisons with it (NaN otherwise).
 fn signal_cells(rows: &[SeedSignal], pref: &[SeedSignal]) -> [f64; 17] {
@@ -207,7 +191,21 @@ pub fn reward_signal_frame(
     updates: &DataFrame,
     set: &str,
 ) -> PolarsResult<DataFrame> {
+    Ok(reward_signal_rows(curves, stages, updates, set)?.0)
+}
+
+/// The [`reward_signal_frame`] and, per row, the final return of each of its seeds, in seed order.
+///
+/// # Errors
+/// A frame without the expected columns.
+pub(super) fn reward_signal_rows(
+    curves: &DataFrame,
+    stages: &DataFrame,
+    updates: &DataFrame,
+    set: &str,
+) -> PolarsResult<(DataFrame, Vec<Vec<f64>>)> {
     let (mut env_c, mut loop_c, mut method_c) = (vec![], vec![], vec![]);
+    let mut seed_finals = vec![];
     let mut num: Vec<Vec<f64>> = vec![vec![]; REWARD_SIGNAL_NUMERIC.len()];
     let empty = [curves, stages, updates].iter().any(|d| d.height() == 0);
     let mut loops = if empty { vec![] } else { distinct(&select(updates, set, "", "")?, "loop") };
@@ -230,6 +228,7 @@ pub fn reward_signal_frame(
                 env_c.push(env.clone());
                 loop_c.push(lp.clone());
                 method_c.push(m.as_str().to_string());
+                seed_finals.push(rows.iter().map(|s| s.final_return).collect());
                 for (c, x) in num.iter_mut().zip(cells) {
                     c.push(x);
                 }
@@ -241,7 +240,7 @@ pub fn reward_signal_frame(
         Column::new("loop".into(), loop_c),
         Column::new("method".into(), method_c),
     ];
-    with_signal_columns(tags, num)
+    Ok((with_signal_columns(tags, num)?, seed_finals))
 }
 
 /// `tags` followed by the [`REWARD_SIGNAL_NUMERIC`] columns, one vector each, as a frame.

@@ -16,9 +16,7 @@
 use polars::prelude::*;
 
 use super::cells::{FrameRow, fixed};
-use super::reward_signal::{
-    REWARD_SIGNAL_NUMERIC, reward_signal_frame, seed_final_returns, with_signal_columns,
-};
+use super::reward_signal::{REWARD_SIGNAL_NUMERIC, reward_signal_rows, with_signal_columns};
 use super::rlhf::{distinct, select};
 use super::style::method_label;
 use super::table::{Align, Table, TableDoc};
@@ -73,8 +71,15 @@ pub fn signal_across_sets_frame(
     // Per row, each seed's final return: (adaptive, Pref).
     let mut seed_finals: Vec<(Vec<f64>, Vec<f64>)> = vec![];
     for set in if empty { vec![] } else { plan_order(&select(updates, "", env, "")?) } {
-        let f = reward_signal_frame(curves, stages, updates, &set)?;
+        let (f, finals_all) = reward_signal_rows(curves, stages, updates, &set)?;
         let mask = f.column("env")?.str()?.equal(env);
+        // Each kept row's seed finals, in the filtered frame's order.
+        let finals_env: Vec<&Vec<f64>> = finals_all
+            .iter()
+            .zip(mask.iter())
+            .filter(|(_, keep)| *keep == Some(true))
+            .map(|(v, _)| v)
+            .collect();
         let f = f.filter(&mask)?;
         let (lp, method) = (str_column(&f, "loop")?, str_column(&f, "method")?);
         let (seeds, finals) = (num_column(&f, "seeds")?, num_column(&f, "final_return")?);
@@ -85,15 +90,7 @@ pub fn signal_across_sets_frame(
         for i in 0..f.height() {
             let pref = (0..f.height()).find(|&j| lp[j] == lp[i] && method[j] == Method::Pref.as_str());
             let Some(j) = pref.filter(|_| method[i] != Method::Pref.as_str()) else { continue };
-            let by_loop = |d: &DataFrame| -> PolarsResult<DataFrame> {
-                let mask = d.column("loop")?.str()?.equal(lp[i].as_str());
-                d.filter(&mask)
-            };
-            let (c, s, u) = (by_loop(curves)?, by_loop(stages)?, by_loop(updates)?);
-            seed_finals.push((
-                seed_final_returns([&c, &s, &u], &set, env, &method[i])?,
-                seed_final_returns([&c, &s, &u], &set, env, Method::Pref.as_str())?,
-            ));
+            seed_finals.push((finals_env[i].clone(), finals_env[j].clone()));
             set_c.push(set.clone());
             loop_c.push(lp[i].clone());
             method_c.push(method[i].clone());
