@@ -224,7 +224,7 @@ fn the_paper_plan_runs_the_tables_first_with_their_own_settings() {
     use adapref::envs::EnvName;
     use adapref::experiments::{ExperimentSet as S, Scale, figure_runs};
     use adapref::rlhf::presets::{Criterion, paper};
-    use adapref::rlhf::{Method, RewardTransform};
+    use adapref::rlhf::{Method, RewardTransform, SegmentCut};
     let runs = figure_runs(Scale::Paper);
     let count = |set: S| runs.iter().filter(|r| r.set == set).count();
     assert_eq!(
@@ -234,19 +234,23 @@ fn the_paper_plan_runs_the_tables_first_with_their_own_settings() {
             S::Rho0,
             S::Seg25,
             S::Seg25Accuracy,
+            S::Seg25Episode,
             S::Remedy,
             S::Noisy,
             S::Matched,
             S::Standardize
         ]
         .map(count),
-        [70, 60, 10, 30, 30, 10, 10, 10, 10]
+        [70, 60, 10, 30, 30, 30, 10, 10, 10, 10]
     );
     // The HalfCheetah diagnostics come right after Table 1's and Table 2's runs, the quadratic row
     // and ρ0 (70 + 60 + 10): standardised r̂ first, then the matched optimiser.
     assert!(runs[140..150].iter().all(|r| r.set == S::Standardize), "{}", runs[140].name);
     assert!(runs[150..160].iter().all(|r| r.set == S::Matched));
     assert!(runs[160..].iter().all(|r| !matches!(r.set, S::Matched | S::Standardize)));
+    // Tables 3 and 4 (segments across episodes) before the other reading, inside episodes.
+    assert!(runs[160..190].iter().all(|r| r.set == S::Seg25));
+    assert!(runs[220..250].iter().all(|r| r.set == S::Seg25Episode));
     assert!(
         runs[..60].iter().all(|r| r.set == S::Seg1 && r.config.reward_model.method != Method::AdaPrefQuad)
     );
@@ -278,8 +282,16 @@ fn the_paper_plan_runs_the_tables_first_with_their_own_settings() {
                 r.name
             );
         }
-        let seg25 = matches!(r.set, S::Seg25 | S::Seg25Accuracy);
+        let seg25 = matches!(r.set, S::Seg25 | S::Seg25Accuracy | S::Seg25Episode);
         assert_eq!(rm.segment_len, if seg25 { 25 } else { 1 }, "{}", r.name);
+        // Segments of 25 steps are cut across episode boundaries, but in `seg25-episode`.
+        let across = matches!(r.set, S::Seg25 | S::Seg25Accuracy);
+        assert_eq!(
+            rm.segment_cut,
+            if across { SegmentCut::Rollout } else { SegmentCut::Episode },
+            "{}",
+            r.name
+        );
         assert_eq!(c.ppo.total_timesteps, if seg25 { 1_000_000 } else { 3_000_000 }, "{}", r.name);
         let transform = match r.set {
             S::Remedy => RewardTransform::ShiftLiveNonnegative,

@@ -341,6 +341,46 @@ fn malformed_teacher_setting_is_an_error_naming_the_key() {
     assert!(e.contains("mistakes"), "{e}");
 }
 
+/// The same short episodes cut across their boundaries give a full stage: the rollout's
+/// `⌊n / 25⌋` segments split in halves, every minibatch's pairs labelled and tested (the
+/// segment-25 sets' cut, which lets Hopper's first rollouts train the model).
+#[test]
+fn a_rollout_cut_gives_short_episodes_segments_to_learn_from() {
+    use adapref::rlhf::SegmentCut;
+    let mut ro = random_rollout();
+    let n = ro.dones.len();
+    ro.dones = (0..n).map(|t| t % 5 == 4).collect();
+    let rm = RewardModelConfig {
+        segment_len: 25,
+        segment_cut: SegmentCut::Rollout,
+        batch_size: 4,
+        ..RewardModelConfig::default()
+    };
+    let mut m = RewardModel::new(rm, ro.obs_dim, ro.act_dim, &mut Rng::new(0)).unwrap();
+    let s = m.train_stage(&ro, &mut Rng::new(1));
+    // 2048 steps: 81 segments, a test half of 40, ten minibatches of 4 with C(4, 2) pairs each.
+    assert_eq!(n, 2048);
+    assert_eq!(s.test_pairs, 60, "{s:?}");
+    assert!(s.test_accuracy.is_finite() && s.train_loss.is_finite(), "{s:?}");
+}
+
+/// Every run made before `segment_cut` existed cut segments inside episodes: a config without
+/// the key reads as that, so the committed runs keep their meaning and are never rerun.
+#[test]
+fn a_config_without_segment_cut_reads_as_the_episode_cut_of_earlier_runs() {
+    use adapref::rlhf::{RlhfConfig, SegmentCut};
+    let c: RlhfConfig = toml::from_str("[reward_model]\nsegment_len = 25\n").unwrap();
+    assert_eq!(c.reward_model.segment_cut, SegmentCut::Episode);
+    let mut across = c.clone();
+    across.reward_model.segment_cut = SegmentCut::Rollout;
+    let text = toml::to_string(&across).unwrap();
+    assert!(text.contains("segment_cut = \"rollout\""), "{text}");
+    assert_eq!(toml::from_str::<RlhfConfig>(&text).unwrap(), across, "round trip");
+    let e =
+        toml::from_str::<RlhfConfig>("[reward_model]\nsegment_cut = \"random\"\n").unwrap_err().to_string();
+    assert!(e.contains("random"), "{e}");
+}
+
 /// A stage whose segments cannot fit inside any episode has no pairs: its metrics are NaN,
 /// not a misleading 0% accuracy, and averages skip it.
 #[test]

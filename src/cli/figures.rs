@@ -117,7 +117,8 @@ pub fn run_figures(args: &FiguresArgs) -> Result<(), CliError> {
     if let Some(scale) = args.rerun {
         let (jobs, total) = crate::experiments::figure_jobs(scale, &out.data_dir)?;
         eprintln!(
-            "--rerun {scale:?}: {total} runs, {} done, {} to run, {} at a time (logs in each run's log.txt)",
+            "--rerun {scale:?}: {total} runs, {} finished or held by another live process, {} to run, {} at a \
+             time (logs in each run's log.txt)",
             total - jobs.len(),
             jobs.len(),
             args.jobs.max(1)

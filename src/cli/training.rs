@@ -173,6 +173,11 @@ pub struct RmOverrides {
     /// Steps per segment (1 as in the main tables, 25 as in Appendix D).
     #[arg(long)]
     pub segment_len: Option<usize>,
+    /// How rollouts are cut into segments: `episode` (inside episodes, the default) or
+    /// `rollout` (across episode boundaries; the segment-25 sets' choice, so that short Hopper
+    /// episodes still give segments).
+    #[arg(long, value_parser = super::ident::<crate::rlhf::SegmentCut>())]
+    pub segment_cut: Option<crate::rlhf::SegmentCut>,
     /// Noisy teacher: rationality β of Bradley–Terry label sampling (absent: deterministic).
     #[arg(long)]
     pub teacher_beta: Option<f64>,
@@ -224,6 +229,7 @@ impl RmOverrides {
         set(&mut rm.adaptive.rho0, self.rho0);
         set(&mut rm.batch_size, self.batch_size);
         set(&mut rm.segment_len, self.segment_len);
+        set(&mut rm.segment_cut, self.segment_cut);
         if self.teacher_beta.is_some() {
             rm.teacher.beta = self.teacher_beta;
         }

@@ -10,7 +10,9 @@
 //!    the paper (paper scale): both losses with r̂ standardised before PPO, and Ada-Pref with
 //!    Pref's reward-model optimiser. They come before the other tables' replicates because they
 //!    decide what the main result means;
-//! 5. `seg25` and `seg25-acc`: segments of 25 steps (Appendix D, Tables 3–4);
+//! 5. `seg25` and `seg25-acc`: segments of 25 steps cut across episode boundaries (Appendix D,
+//!    Tables 3–4), then `seg25-episode`, the same as `seg25` with segments cut inside episodes
+//!    (beyond the paper; [`SegmentCut`] says why the cut matters);
 //! 6. `remedy`: Hopper with the loop study's remedy, a labelled ablation (paper scale);
 //! 7. `noisy`: HalfCheetah with a B-Pref noisy teacher, beyond the paper (paper scale).
 //!
@@ -21,7 +23,7 @@ use super::{ExperimentSet, Scale};
 use crate::envs::EnvName;
 use crate::rlhf::presets::{Criterion, paper};
 use crate::rlhf::teacher::TeacherConfig;
-use crate::rlhf::{Method, RewardTransform, RlhfConfig};
+use crate::rlhf::{Method, RewardTransform, RlhfConfig, SegmentCut};
 
 /// One planned run.
 #[derive(Clone, Debug, PartialEq)]
@@ -85,6 +87,7 @@ struct Variant {
     criterion: Criterion,
     steps: usize,
     segment_len: usize,
+    segment_cut: SegmentCut,
     rho0: Option<f64>,
 }
 
@@ -99,6 +102,7 @@ pub fn figure_runs(scale: Scale) -> Vec<PlannedRun> {
             c.ppo.eval_episodes = 2;
         }
         c.reward_model.segment_len = v.segment_len;
+        c.reward_model.segment_cut = v.segment_cut;
         if let Some(r) = v.rho0 {
             c.reward_model.adaptive.rho0 = r;
         }
@@ -111,8 +115,20 @@ pub fn figure_runs(scale: Scale) -> Vec<PlannedRun> {
         };
         PlannedRun { set, name, config: make(env, m, seed, v) }
     };
-    let main = |criterion| Variant { criterion, steps: b.steps, segment_len: 1, rho0: None };
-    let seg25 = |criterion| Variant { criterion, steps: b.seg25_steps, segment_len: 25, rho0: None };
+    let main = |criterion| Variant {
+        criterion,
+        steps: b.steps,
+        segment_len: 1,
+        segment_cut: SegmentCut::Episode,
+        rho0: None,
+    };
+    let seg25 = |criterion, segment_cut| Variant {
+        criterion,
+        steps: b.seg25_steps,
+        segment_len: 25,
+        segment_cut,
+        rho0: None,
+    };
     let both = [Method::Pref, Method::AdaPref];
     let every_task = |set, seeds: &[u64], v: Variant| {
         let mut out = vec![];
@@ -158,9 +174,16 @@ pub fn figure_runs(scale: Scale) -> Vec<PlannedRun> {
             (c.reward_model.epochs, c.reward_model.lr) = (pref.epochs, pref.lr);
         }));
     }
-    out.extend(every_task(ExperimentSet::Seg25, &b.side_seeds, seg25(Criterion::BestReturn)));
+    let across = SegmentCut::Rollout;
+    out.extend(every_task(ExperimentSet::Seg25, &b.side_seeds, seg25(Criterion::BestReturn, across)));
     if b.extended {
-        out.extend(every_task(ExperimentSet::Seg25Accuracy, &b.side_seeds, seg25(Criterion::BestAccuracy)));
+        let inside = seg25(Criterion::BestReturn, SegmentCut::Episode);
+        out.extend(every_task(
+            ExperimentSet::Seg25Accuracy,
+            &b.side_seeds,
+            seg25(Criterion::BestAccuracy, across),
+        ));
+        out.extend(every_task(ExperimentSet::Seg25Episode, &b.side_seeds, inside));
         out.extend(beyond(ExperimentSet::Remedy, EnvName::Hopper, |c| {
             c.reward_model.transform = RewardTransform::ShiftLiveNonnegative;
         }));

@@ -29,11 +29,15 @@ identity! {
         Seg1Accuracy = "seg1-acc",
         /// Ada-Pref on Ant at other ρ0 (ρ0 = 0.1 is in `seg1`): Figure 8.
         Rho0 = "rho0",
-        /// Pref and Ada-Pref on every task with segments of 25 steps, the Table 5
-        /// hyperparameters (Appendix D: Figure 2 bottom, Table 3).
+        /// Pref and Ada-Pref on every task with segments of 25 steps cut across episode
+        /// boundaries, the Table 5 hyperparameters (Appendix D: Figure 2 bottom, Table 3).
         Seg25 = "seg25",
         /// The same with the Table 6 hyperparameters: Table 4. Paper scale only.
         Seg25Accuracy = "seg25-acc",
+        /// Beyond the paper: `seg25` with segments cut inside episodes, the other reading of
+        /// Appendix D (see [`crate::rlhf::SegmentCut`]); on Hopper its reward model sees almost
+        /// no pair. Paper scale only.
+        Seg25Episode = "seg25-episode",
         /// Beyond the paper: Hopper with the loop study's remedy (predicted rewards shifted so
         /// that live steps are non-negative), Table 5 settings. Paper scale only.
         Remedy = "remedy",

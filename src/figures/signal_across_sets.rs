@@ -33,6 +33,7 @@ pub fn set_change(set: &str) -> &'static str {
         Ok(ExperimentSet::Rho0) => "other ρ0",
         Ok(ExperimentSet::Seg25) => "segments of 25 steps",
         Ok(ExperimentSet::Seg25Accuracy) => "segments of 25 steps, Table 6 settings",
+        Ok(ExperimentSet::Seg25Episode) => "segments of 25 steps cut inside episodes",
         Ok(ExperimentSet::Remedy) => "r̂ shifted non-negative on live steps",
         Ok(ExperimentSet::Noisy) => "a noisy teacher (β = 1, mistakes 0.1)",
         Ok(ExperimentSet::Matched) => "Ada-Pref with Pref's epochs and learning rate",

@@ -62,9 +62,16 @@ fn set_settings(set: &str) -> &'static str {
         Ok(ExperimentSet::Seg1 | ExperimentSet::Rho0) => "the paper's Table 5 hyperparameters",
         Ok(ExperimentSet::Seg1Accuracy) => "the paper's Table 6 hyperparameters",
         Ok(ExperimentSet::Seg25) => {
-            "the paper's Table 5 hyperparameters, chosen for segment length 1, with segments of 25 steps"
+            "the paper's Table 5 hyperparameters, chosen for segment length 1, with segments of 25 steps cut across \
+             episode boundaries"
         }
-        Ok(ExperimentSet::Seg25Accuracy) => "the paper's Table 6 hyperparameters, with segments of 25 steps",
+        Ok(ExperimentSet::Seg25Accuracy) => {
+            "the paper's Table 6 hyperparameters, with segments of 25 steps cut across episode boundaries"
+        }
+        Ok(ExperimentSet::Seg25Episode) => {
+            "the paper's Table 5 hyperparameters, with segments of 25 steps cut inside episodes (beyond the paper: \
+             the other reading of Appendix D; short Hopper episodes then give almost no segment)"
+        }
         Ok(ExperimentSet::Remedy) => {
             "the paper's Table 5 hyperparameters, with the loop study's remedy beyond the paper: predicted rewards \
              shifted so that live steps are non-negative"

@@ -21,6 +21,7 @@ pub use protocol::{ActionInput, LabelReward, OffsetFit, Relabel, RewardTransform
 pub use reward_model::{
     LearnedReward, Method, PairRecord, RewardModel, RewardModelConfig, StageMetrics, ece,
 };
+pub use teacher::SegmentCut;
 
 use crate::ppo::{PpoConfig, TrainResult};
 use crate::rng::Rng;

@@ -7,7 +7,7 @@ use ndarray::{Array2, ArrayView2, Axis};
 use serde::{Deserialize, Serialize};
 
 use super::protocol::{ActionInput, LabelReward, OffsetFit, Relabel, RewardTransform};
-use super::teacher::{Label, Segment, TeacherConfig, label_pairs, segments, split_half};
+use super::teacher::{Label, Segment, SegmentCut, TeacherConfig, label_pairs, segments, split_half};
 use crate::loss::math::sigmoid;
 use crate::loss::{
     AdaptiveConfig, AdaptiveLoss, ConfigError, Regularizer, TauSolver, bradley_terry, bradley_terry_grad,
@@ -45,6 +45,9 @@ pub struct RewardModelConfig {
     pub batch_size: usize,
     /// Steps per segment. Default 1.
     pub segment_len: usize,
+    /// How the rollout is cut into segments: `episode` (inside episodes, the default) or
+    /// `rollout` (across episode boundaries, the segment-25 sets' choice; see [`SegmentCut`]).
+    pub segment_cut: SegmentCut,
     /// Hidden width. Default 64.
     pub hidden: usize,
     /// The synthetic teacher of the training labels. Default: the paper's perfect teacher.
@@ -120,6 +123,7 @@ impl Default for RewardModelConfig {
             lr: 1e-3,
             batch_size: 64,
             segment_len: 1,
+            segment_cut: SegmentCut::default(),
             hidden: 64,
             teacher: TeacherConfig::default(),
             relabel: Relabel::default(),
@@ -348,7 +352,7 @@ impl RewardModel {
         record: bool,
     ) -> (StageMetrics, Vec<PairRecord>) {
         let mut records = vec![];
-        let segs = segments(&ro.dones, self.config.segment_len);
+        let segs = segments(&ro.dones, self.config.segment_len, self.config.segment_cut);
         let (train, test) = split_half(&segs, rng);
         let x = self.inputs(ro);
         let truth = self.label_rewards(ro);

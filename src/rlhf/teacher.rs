@@ -8,6 +8,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::ident::identity;
+
 use crate::loss::ConfigError;
 use crate::loss::math::sigmoid;
 use crate::rng::Rng;
@@ -143,10 +145,38 @@ pub struct Segment {
     pub len: usize,
 }
 
-/// Cuts a rollout into segments of `len` steps that never cross an episode boundary
-/// (`dones[t]`: the episode ended after step t); a shorter tail of an episode is dropped.
-pub fn segments(dones: &[bool], len: usize) -> Vec<Segment> {
+identity! {
+    /// How a rollout is cut into segments of `segment_len` steps. The two agree for segments of
+    /// one step; for longer ones they differ only where an episode ends inside the rollout.
+    ///
+    /// The paper does not say (Appendix D: "we split the segments … into a training set and a
+    /// testing set"), and the authors' published code has segments of one step only. On Hopper
+    /// the choice decides the experiment: random Hopper episodes last about 12 steps in PyBullet
+    /// (SPEC §4), so a cut inside episodes leaves the first rollouts with no 25-step segment and
+    /// the reward model untrained, and the policy can then learn to fall at once and never leave
+    /// that state. The paper's Table 3 Hopper returns (883, 1026) need pairs from the start, so the
+    /// segment-25 sets use [`SegmentCut::Rollout`].
+    #[derive(Default)]
+    pub enum SegmentCut: "segment cut" {
+        /// Segments inside one episode each: an episode's tail shorter than a segment is dropped
+        /// (every run made before this option existed).
+        #[default]
+        Episode = "episode",
+        /// The rollout's steps in consecutive blocks, across episode boundaries
+        /// (`⌊2048 / 25⌋ = 81` segments per rollout, the last 23 steps dropped).
+        Rollout = "rollout",
+    }
+}
+
+/// Cuts a rollout into segments of `len` steps as `cut` says (`dones[t]`: the episode ended
+/// after step t). [`SegmentCut::Episode`]: segments never cross an episode boundary, and a
+/// shorter tail of an episode is dropped; [`SegmentCut::Rollout`]: consecutive blocks of the
+/// whole rollout.
+pub fn segments(dones: &[bool], len: usize, cut: SegmentCut) -> Vec<Segment> {
     assert!(len > 0, "segment length must be positive");
+    if cut == SegmentCut::Rollout {
+        return (0..dones.len() / len).map(|k| Segment { start: k * len, len }).collect();
+    }
     let mut out = vec![];
     let mut start = 0;
     for (t, &done) in dones.iter().enumerate() {
@@ -253,10 +283,10 @@ mod tests {
     }
 
     #[test]
-    fn segments_never_cross_an_episode_boundary() {
+    fn segments_cut_by_episode_never_cross_an_episode_boundary() {
         // Episodes end after steps 4 and 6.
         let dones = [false, false, false, false, true, false, true, false, false, false];
-        let s = segments(&dones, 2);
+        let s = segments(&dones, 2, SegmentCut::Episode);
         assert_eq!(
             s,
             vec![
@@ -266,10 +296,26 @@ mod tests {
                 Segment { start: 7, len: 2 }
             ]
         );
-        assert_eq!(segments(&dones, 1).len(), 10);
-        for seg in segments(&dones, 3) {
+        assert_eq!(segments(&dones, 1, SegmentCut::Episode).len(), 10);
+        for seg in segments(&dones, 3, SegmentCut::Episode) {
             assert!(!dones[seg.start..seg.start + seg.len - 1].iter().any(|&d| d), "{seg:?}");
         }
+    }
+
+    #[test]
+    fn segments_cut_by_rollout_tile_it_across_episode_boundaries() {
+        let dones = [false, false, false, false, true, false, true, false, false, false];
+        let starts =
+            |len| segments(&dones, len, SegmentCut::Rollout).iter().map(|s| s.start).collect::<Vec<_>>();
+        // Blocks of 3 from step 0; the block 3..6 holds the end of the first episode (step 4).
+        assert_eq!(starts(3), vec![0, 3, 6]);
+        assert_eq!(starts(2), vec![0, 2, 4, 6, 8]);
+        // Episodes of 5 steps and segments of 25: inside episodes nothing fits, a rollout cut
+        // still gives ⌊2048 / 25⌋ segments, and for one-step segments the cuts agree.
+        let short: Vec<bool> = (0..2048).map(|t| t % 5 == 4).collect();
+        assert!(segments(&short, 25, SegmentCut::Episode).is_empty());
+        assert_eq!(segments(&short, 25, SegmentCut::Rollout).len(), 81);
+        assert_eq!(segments(&short, 1, SegmentCut::Rollout), segments(&short, 1, SegmentCut::Episode));
     }
 
     #[test]
