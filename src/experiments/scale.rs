@@ -7,13 +7,14 @@ identity! {
     pub enum Scale: "scale" {
         /// 20,480 timesteps, 2 seeds (2 evaluation episodes): minutes, for a first look and CI.
         Quick = "quick",
-        /// 1M timesteps, 3 seeds (2 for `rho0` and `seg25`): the runs committed under `data/rlhf/`.
+        /// 1M timesteps, 3 seeds (2 for `rho0` and `seg25`): the scale of the runs committed under
+        /// `data/rlhf/`, which this port's original loop made (so a rerun there refuses them).
         Reduced = "reduced",
         /// The paper's protocol: 3M timesteps and 10 seeds for `seg1` and `seg1-acc` (Tables 1–2,
-        /// the quadratic table); 5 seeds for `rho0`, `remedy` and `noisy` (3M) and for `seg25`
-        /// and `seg25-acc` (1M, Tables 3–4), and for the HalfCheetah diagnostics `matched` and
-        /// `standardize` (3M). Only this scale plans `seg1-acc`, `seg25-acc`, `remedy`, `noisy`,
-        /// `matched` and `standardize`.
+        /// the quadratic table); 5 seeds for `rho0`, `remedy` and `noisy` (3M), for `seg25`,
+        /// `seg25-acc` and `seg25-episode` (1M, Tables 3–4), and for the HalfCheetah diagnostics
+        /// `matched` and `standardize` (3M). Only this scale plans `seg1-acc`, `seg25-acc`,
+        /// `seg25-episode`, `remedy`, `noisy`, `matched` and `standardize`.
         Paper = "paper",
     }
 }
