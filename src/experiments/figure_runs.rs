@@ -174,15 +174,15 @@ pub fn figure_runs(scale: Scale) -> Vec<PlannedRun> {
             (c.reward_model.epochs, c.reward_model.lr) = (pref.epochs, pref.lr);
         }));
     }
-    let across = SegmentCut::Rollout;
-    out.extend(every_task(ExperimentSet::Seg25, &b.side_seeds, seg25(Criterion::BestReturn, across)));
+    // Tables 3–4 cut segments across episode boundaries; `seg25-episode` is the other reading.
+    let (table3, table4, inside) = (
+        seg25(Criterion::BestReturn, SegmentCut::Rollout),
+        seg25(Criterion::BestAccuracy, SegmentCut::Rollout),
+        seg25(Criterion::BestReturn, SegmentCut::Episode),
+    );
+    out.extend(every_task(ExperimentSet::Seg25, &b.side_seeds, table3));
     if b.extended {
-        let inside = seg25(Criterion::BestReturn, SegmentCut::Episode);
-        out.extend(every_task(
-            ExperimentSet::Seg25Accuracy,
-            &b.side_seeds,
-            seg25(Criterion::BestAccuracy, across),
-        ));
+        out.extend(every_task(ExperimentSet::Seg25Accuracy, &b.side_seeds, table4));
         out.extend(every_task(ExperimentSet::Seg25Episode, &b.side_seeds, inside));
         out.extend(beyond(ExperimentSet::Remedy, EnvName::Hopper, |c| {
             c.reward_model.transform = RewardTransform::ShiftLiveNonnegative;
