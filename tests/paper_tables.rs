@@ -178,6 +178,8 @@ fn tau_claims_measure_the_bound_shares_the_rise_with_strength_and_the_relative_g
     // The solver's fit: 10 of 100 pairs 0.2 off τ*, so a mean gap of 0.02 and 10% off.
     assert!((g("solver_gap") - 0.02).abs() < 1e-6 && (g("solver_off") - 0.10).abs() < 1e-9, "{f}");
     assert!((g("solver_off_max") - 0.10).abs() < 1e-9);
+    // τ spans its whole range across the bins (0.1 to 1).
+    assert!((g("tau_spread") - 1.0).abs() < 1e-6, "{}", g("tau_spread"));
     let verdicts = |c: &str| f.column(c).unwrap().str().unwrap().get(0).unwrap().to_string();
     assert_eq!(
         (verdicts("tau_verdict"), verdicts("gap_verdict")),
@@ -199,6 +201,37 @@ fn tau_claims_measure_the_bound_shares_the_rise_with_strength_and_the_relative_g
     let f = tau_claims_frame(&swapped, "seg1").unwrap();
     assert_eq!(f.column("gap_verdict").unwrap().str().unwrap().get(0), Some("reversed"));
     assert!(tau_claims_table(&f).unwrap().markdown().contains("| reversed |"));
+}
+
+#[test]
+fn a_tau_pinned_at_tau0_is_flat_in_strength_though_its_ranks_rise() {
+    // τ at τ0 on every pair but the strongest, 0.005 above it: every seed's bin means are
+    // 0.1, 0.1, 0.1, 0.1, 0.10025, so ρ = 0.71 on each seed (an interval above 0), for a spread
+    // of 0.00025 / 0.9 of the τ range.
+    let df = stack(
+        (0..4)
+            .flat_map(pairs)
+            .map(|mut d| {
+                if d.column("method").unwrap().str().unwrap().get(0) == Some("ada-pref") {
+                    let t: Vec<f32> =
+                        d.column("true_diff").unwrap().f32().unwrap().into_no_null_iter().collect();
+                    let tau: Vec<f32> = t.iter().map(|&x| if x == 100.0 { 0.105 } else { 0.1 }).collect();
+                    for c in ["tau", "tau_exact"] {
+                        d.with_column(Column::new(c.into(), tau.clone())).unwrap();
+                    }
+                }
+                d
+            })
+            .collect(),
+    );
+    let f = tau_claims_frame(&df, "seg1").unwrap();
+    let g = |c: &str| f.column(c).unwrap().f64().unwrap().get(0).unwrap();
+    assert!((g("spearman") - 0.5f64.sqrt()).abs() < 1e-9 && g("spearman_lo") > 0.0, "{f}");
+    assert!((g("tau_spread") - 0.00025 / 0.9).abs() < 1e-6, "{}", g("tau_spread"));
+    assert_eq!(f.column("tau_verdict").unwrap().str().unwrap().get(0), Some("flat"));
+    assert!(
+        tau_claims_table(&f).unwrap().markdown().contains("| 0.0% | +0.71 [+0.71, +0.71] | 0 of 4 | flat |")
+    );
 }
 
 #[test]

@@ -17,8 +17,12 @@
 //!
 //! Verdicts:
 //!
-//! - τ vs strength: reproduced if the interval of `ρ_s` lies above 0, reversed if below 0,
-//!   else inconclusive.
+//! - τ vs strength: **flat** if τ hardly moves across the bins, whatever `ρ_s` says: each
+//!   seed's spread, `(max_k τ̄_k − min_k τ̄_k) / (τmax − τ0)` over its bin means `τ̄_k`, is below
+//!   [`FLAT_TOLERANCE`] on average over seeds. Else reproduced if the interval of `ρ_s` lies
+//!   above 0, reversed if below 0, and inconclusive otherwise. (Ranks ignore size: with τ
+//!   pinned at τ0 and a handful of strong pairs a hair above it, `ρ_s` is 0.71 on every seed,
+//!   an interval above 0 for a rise of a thousandth of the τ range.)
 //! - Gaps: reproduced if `Δg̃_1` lies below 0 **and** `Δg̃_5` above 0, reversed if both lie
 //!   the other way, else inconclusive.
 //! - τ shape has no single number to pass or fail, so its shares are reported beside the
@@ -47,6 +51,10 @@ pub const PAPER_SHARES: (f64, f64) = (0.10, 0.60);
 /// A pair's τ counts as off the exact τ* when they differ by more than this fraction of
 /// `τmax − τ0`.
 pub const SOLVER_TOLERANCE: f64 = 0.01;
+
+/// τ counts as flat in strength when its bin means span less than this fraction of
+/// `τmax − τ0` (mean over seeds): the τ-vs-strength verdict is then `flat`.
+pub const FLAT_TOLERANCE: f64 = 0.01;
 
 /// One run's test pairs, the exact τ* of each, and its τ bounds.
 struct SeedPairs {
@@ -165,13 +173,14 @@ pub const TAU_CLAIMS_NUMERIC: [&str; 23] = [
 /// with `_lo` / `_hi`, then the solver's fit: `solver_gap`, the mean over seeds of each seed's
 /// mean `|τ − τ*|`, and `solver_off` / `solver_off_max`, the mean and worst seed's share of pairs
 /// off τ* by more than [`SOLVER_TOLERANCE`] of `τmax − τ0` (for the quadratic form, which has no
-/// τmax and no share at it, of the largest τ* less τ0)).
+/// τmax and no share at it, of the largest τ* less τ0)), and `tau_spread`, the mean over seeds
+/// of the spread of the bin means of τ as a fraction of the τ range (see the module's verdicts).
 ///
 /// # Errors
 /// A frame without the expected columns.
 pub fn tau_claims_frame(pairs: &DataFrame, set: &str) -> PolarsResult<DataFrame> {
     let (mut env_c, mut method_c, mut tv, mut gv) = (vec![], vec![], vec![], vec![]);
-    let mut num: Vec<Vec<f64>> = vec![vec![]; TAU_CLAIMS_NUMERIC.len() + 6];
+    let mut num: Vec<Vec<f64>> = vec![vec![]; TAU_CLAIMS_NUMERIC.len() + 7];
     let envs = super::rlhf::env_order(super::rlhf::distinct(&select(pairs, set, "", "")?, "env"));
     for env in envs {
         let pref = by_seed(pairs, set, &env, Method::Pref.as_str())?;
@@ -188,6 +197,18 @@ pub fn tau_claims_frame(pairs: &DataFrame, set: &str) -> PolarsResult<DataFrame>
             let taus: Vec<Vec<f64>> = ada_bins.iter().map(|b| b.iter().map(|x| x.1).collect()).collect();
             let rho: Vec<f64> = taus.iter().map(|t| spearman_with_index(t)).filter(|r| !r.is_nan()).collect();
             let increasing = taus.iter().filter(|t| t.windows(2).all(|w| w[1] > w[0])).count();
+            let spread = mean(
+                &taus
+                    .iter()
+                    .zip(&ada)
+                    .map(|(t, s)| {
+                        let (lo, hi) = t
+                            .iter()
+                            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+                        (hi - lo) / s.span()
+                    })
+                    .collect::<Vec<_>>(),
+            );
             let rel = |s: &SeedPairs, k: usize| {
                 let all = mean(&s.pairs.iter().map(|p| p.learned_diff as f64).collect::<Vec<_>>());
                 bins(s).get(k).map_or(f64::NAN, |b| b.2 / all)
@@ -248,9 +269,12 @@ pub fn tau_claims_frame(pairs: &DataFrame, set: &str) -> PolarsResult<DataFrame>
                 mean(&solver.iter().map(|g| g.0).collect::<Vec<_>>()),
                 mean(&solver.iter().map(|g| g.1).collect::<Vec<_>>()),
                 solver.iter().map(|g| g.1).fold(f64::NAN, f64::max),
+                spread,
             ];
             tv.push(
-                if rci.lo > 0.0 {
+                if spread < FLAT_TOLERANCE {
+                    "flat"
+                } else if rci.lo > 0.0 {
                     "reproduced"
                 } else if rci.hi < 0.0 {
                     "reversed"
@@ -289,6 +313,7 @@ pub fn tau_claims_frame(pairs: &DataFrame, set: &str) -> PolarsResult<DataFrame>
         "solver_gap",
         "solver_off",
         "solver_off_max",
+        "tau_spread",
     ]);
     cols.extend(names.zip(num).map(|(n, v)| Column::new(n.into(), v)));
     DataFrame::new_infer_height(cols)
@@ -309,6 +334,7 @@ pub fn tau_claims_table(f: &DataFrame) -> PolarsResult<Table> {
         ("at τmax: ours [95% CI]", R),
         ("at τmax: paper", R),
         ("mean τ: weakest → strongest bin", R),
+        ("spread of bin means ÷ τ range", R),
         ("Spearman ρ(bin, τ) [95% CI]", R),
         ("increasing seeds", R),
         ("verdict (τ vs strength)", L),
@@ -345,6 +371,7 @@ pub fn tau_claims_table(f: &DataFrame) -> PolarsResult<Table> {
             ci("at_tau_max", "at_tau_max_lo", "at_tau_max_hi", true)?,
             pct(g("paper_at_tau_max", i)?),
             format!("{:.3} → {:.3}", g("tau_weakest", i)?, g("tau_strongest", i)?),
+            pct1(g("tau_spread", i)?),
             ci("spearman", "spearman_lo", "spearman_hi", false)?,
             format!("{} of {}", g("increasing_seeds", i)?, g("seeds", i)?),
             tv[i].clone(),
@@ -368,7 +395,8 @@ pub fn tau_claims_caption(set: &str, data_dir: &std::path::Path) -> String {
          of the bound; mean over seeds, 95% bootstrap interval; the paper's shares are read off its Ant \
          histogram (~10% / ~60%). Strength bins: 5 equal-count bins of the true reward difference. Spearman \
          ρ(bin, τ): per seed, the rank correlation of the bin index with the bin's mean τ; mean over seeds with \
-         a 95% interval. Gaps: the mean learned reward difference per bin (raw, as the paper draws it); \
+         a 95% interval. Spread: per seed, the largest minus the smallest bin mean of τ, divided by the τ range, \
+         mean over seeds; below {:.0}% the τ-vs-strength verdict is `flat`, whatever the ranks say. Gaps: the mean learned reward difference per bin (raw, as the paper draws it); \
          relative gap: divided by the seed's mean over all its pairs, so the two reward models' scales \
          cancel; Δ = adaptive − Pref with the 95% interval of a two-sample bootstrap over seeds. The paper \
          claims Δ < 0 on the weakest bin and Δ > 0 on the strongest. Solver: the τ the run's solver found \
@@ -376,6 +404,7 @@ pub fn tau_claims_caption(set: &str, data_dir: &std::path::Path) -> String {
          distance between τ and τ* over pairs, mean over seeds, and the share of pairs off τ* by more than {:.0}% of the τ range. \
          Verdicts: see `figures::tau_claims`.",
         data_dir.display(),
+        100.0 * FLAT_TOLERANCE,
         100.0 * SOLVER_TOLERANCE
     )
 }
