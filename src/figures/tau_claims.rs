@@ -18,8 +18,8 @@
 //! Verdicts:
 //!
 //! - τ vs strength: **flat** if τ hardly moves across the bins, whatever `ρ_s` says: each
-//!   seed's spread, `(max_k τ̄_k − min_k τ̄_k) / (τmax − τ0)` over its bin means `τ̄_k`, is below
-//!   [`FLAT_TOLERANCE`] on average over seeds. Else reproduced if the interval of `ρ_s` lies
+//!   seed's spread, `(max_k τ̄_k − min_k τ̄_k)` over its bin means `τ̄_k` divided by the τ range
+//!   (as for the shares), is below [`FLAT_TOLERANCE`] on average over seeds. Else reproduced if the interval of `ρ_s` lies
 //!   above 0, reversed if below 0, and inconclusive otherwise. (Ranks ignore size: with τ
 //!   pinned at τ0 and a handful of strong pairs a hair above it, `ρ_s` is 0.71 on every seed,
 //!   an interval above 0 for a rise of a thousandth of the τ range.)
@@ -52,8 +52,8 @@ pub const PAPER_SHARES: (f64, f64) = (0.10, 0.60);
 /// `τmax − τ0`.
 pub const SOLVER_TOLERANCE: f64 = 0.01;
 
-/// τ counts as flat in strength when its bin means span less than this fraction of
-/// `τmax − τ0` (mean over seeds): the τ-vs-strength verdict is then `flat`.
+/// τ counts as flat in strength when its bin means span less than this fraction of the τ
+/// range (mean over seeds): the τ-vs-strength verdict is then `flat`.
 pub const FLAT_TOLERANCE: f64 = 0.01;
 
 /// One run's test pairs, the exact τ* of each, and its τ bounds.
