@@ -237,11 +237,12 @@ fn the_paper_plan_runs_the_tables_first_with_their_own_settings() {
             S::Seg25Episode,
             S::Remedy,
             S::Noisy,
+            S::NoisyRho0,
             S::Matched,
             S::Standardize
         ]
         .map(count),
-        [70, 60, 10, 30, 30, 30, 10, 10, 10, 10]
+        [70, 60, 10, 30, 30, 30, 10, 10, 10, 10, 10]
     );
     // The HalfCheetah diagnostics come right after Table 1's and Table 2's runs, the quadratic row
     // and ρ0 (70 + 60 + 10): standardised r̂ first, then the matched optimiser.
@@ -251,6 +252,9 @@ fn the_paper_plan_runs_the_tables_first_with_their_own_settings() {
     // Tables 3 and 4 (segments across episodes) before the other reading, inside episodes.
     assert!(runs[160..190].iter().all(|r| r.set == S::Seg25));
     assert!(runs[220..250].iter().all(|r| r.set == S::Seg25Episode));
+    // The noisy teacher at ρ0 0.1 came after the study's first 270 runs, so it runs last.
+    assert_eq!(runs.len(), 280);
+    assert!(runs[270..].iter().all(|r| r.set == S::NoisyRho0));
     assert!(
         runs[..60].iter().all(|r| r.set == S::Seg1 && r.config.reward_model.method != Method::AdaPrefQuad)
     );
@@ -274,13 +278,12 @@ fn the_paper_plan_runs_the_tables_first_with_their_own_settings() {
             r.name
         );
         if m != Method::Pref && r.set != S::Rho0 {
-            assert_eq!(
-                rm.adaptive,
-                paper(env, m, criterion, seed).reward_model.adaptive,
-                "{}/{}",
-                r.set,
-                r.name
-            );
+            // `noisy-rho0` changes ρ0 alone.
+            let mut adaptive = paper(env, m, criterion, seed).reward_model.adaptive;
+            if r.set == S::NoisyRho0 {
+                adaptive.rho0 = 0.1;
+            }
+            assert_eq!(rm.adaptive, adaptive, "{}/{}", r.set, r.name);
         }
         let seg25 = matches!(r.set, S::Seg25 | S::Seg25Accuracy | S::Seg25Episode);
         assert_eq!(rm.segment_len, if seg25 { 25 } else { 1 }, "{}", r.name);
@@ -299,14 +302,14 @@ fn the_paper_plan_runs_the_tables_first_with_their_own_settings() {
             _ => RewardTransform::None,
         };
         assert_eq!(rm.transform, transform, "{}/{}", r.set, r.name);
-        assert_eq!(!rm.teacher.is_perfect(), r.set == S::Noisy, "{}", r.name);
+        assert_eq!(!rm.teacher.is_perfect(), matches!(r.set, S::Noisy | S::NoisyRho0), "{}", r.name);
         if r.set == S::Remedy {
             assert_eq!(env, EnvName::Hopper);
         }
         if matches!(r.set, S::Matched | S::Standardize) {
             assert_eq!(env, EnvName::HalfCheetah);
         }
-        if r.set == S::Noisy {
+        if matches!(r.set, S::Noisy | S::NoisyRho0) {
             assert_eq!((env, rm.teacher.beta, rm.teacher.mistake), (EnvName::HalfCheetah, Some(1.0), 0.1));
         }
     }

@@ -14,7 +14,9 @@
 //!    Tables 3–4), then `seg25-episode`, the same as `seg25` with segments cut inside episodes
 //!    (beyond the paper; [`SegmentCut`] says why the cut matters);
 //! 6. `remedy`: Hopper with the loop study's remedy, a labelled ablation (paper scale);
-//! 7. `noisy`: HalfCheetah with a B-Pref noisy teacher, beyond the paper (paper scale).
+//! 7. `noisy`: HalfCheetah with a B-Pref noisy teacher, beyond the paper (paper scale), then
+//!    `noisy-rho0`: the same with Ada-Pref at ρ0 = 0.1, where its τ can leave τ0 under that
+//!    teacher (see [`ExperimentSet::NoisyRho0`]).
 //!
 //! Every run uses the paper's Table 5 hyperparameters ([`crate::rlhf::presets::paper`]) except
 //! the `-acc` sets, which use Table 6's.
@@ -24,6 +26,10 @@ use crate::envs::EnvName;
 use crate::rlhf::presets::{Criterion, paper};
 use crate::rlhf::teacher::TeacherConfig;
 use crate::rlhf::{Method, RewardTransform, RlhfConfig, SegmentCut};
+
+/// Ada-Pref's ρ0 in `noisy-rho0`: c(0.1) = 0.94 lies below ln 9 = 2.20, the largest logit a
+/// teacher that flips 10% of its labels supports, so τ can leave τ0.
+pub const NOISY_RHO0: f64 = 0.1;
 
 /// One planned run.
 #[derive(Clone, Debug, PartialEq)]
@@ -38,13 +44,13 @@ pub struct PlannedRun {
 
 /// The budgets and seeds of a scale.
 struct Budget {
-    /// Timesteps of the main runs (`seg1`, `seg1-acc`, `rho0`, `remedy`, `noisy`, `matched`,
-    /// `standardize`).
+    /// Timesteps of the main runs (`seg1`, `seg1-acc`, `rho0`, `remedy`, `noisy`, `noisy-rho0`,
+    /// `matched`, `standardize`).
     steps: usize,
     /// Seeds of `seg1` and `seg1-acc`.
     seeds: Vec<u64>,
-    /// Seeds of the side studies (`rho0`, `seg25`, `seg25-acc`, `remedy`, `noisy`, `matched`,
-    /// `standardize`).
+    /// Seeds of the side studies (`rho0`, `seg25`, `seg25-acc`, `remedy`, `noisy`, `noisy-rho0`,
+    /// `matched`, `standardize`).
     side_seeds: Vec<u64>,
     /// Timesteps of `seg25` and `seg25-acc`.
     seg25_steps: usize,
@@ -189,6 +195,12 @@ pub fn figure_runs(scale: Scale) -> Vec<PlannedRun> {
         }));
         out.extend(beyond(ExperimentSet::Noisy, EnvName::HalfCheetah, |c| {
             c.reward_model.teacher = TeacherConfig::noisy();
+        }));
+        out.extend(beyond(ExperimentSet::NoisyRho0, EnvName::HalfCheetah, |c| {
+            c.reward_model.teacher = TeacherConfig::noisy();
+            if c.reward_model.method != Method::Pref {
+                c.reward_model.adaptive.rho0 = NOISY_RHO0;
+            }
         }));
     }
     out

@@ -11,10 +11,10 @@ identity! {
         /// `data/rlhf/`, which this port's original loop made (so a rerun there refuses them).
         Reduced = "reduced",
         /// The paper's protocol: 3M timesteps and 10 seeds for `seg1` and `seg1-acc` (Tables 1–2,
-        /// the quadratic table); 5 seeds for `rho0`, `remedy` and `noisy` (3M), for `seg25`,
+        /// the quadratic table); 5 seeds for `rho0`, `remedy`, `noisy` and `noisy-rho0` (3M), for `seg25`,
         /// `seg25-acc` and `seg25-episode` (1M, Tables 3–4), and for the HalfCheetah diagnostics
         /// `matched` and `standardize` (3M). Only this scale plans `seg1-acc`, `seg25-acc`,
-        /// `seg25-episode`, `remedy`, `noisy`, `matched` and `standardize`.
+        /// `seg25-episode`, `remedy`, `noisy`, `noisy-rho0`, `matched` and `standardize`.
         Paper = "paper",
     }
 }
@@ -45,6 +45,11 @@ identity! {
         /// Beyond the paper: HalfCheetah with a noisy teacher (B-Pref: rationality β = 1,
         /// mistake rate 0.1), Table 5 settings. Paper scale only.
         Noisy = "noisy",
+        /// Beyond the paper: `noisy` with Ada-Pref at ρ0 = 0.1 (Pref as in `noisy`). At `noisy`'s
+        /// ρ0 = 0.5, τ can leave τ0 only at logits above c(0.5) = 2.98, beyond any the noisy
+        /// teacher's labels support (ln 9 = 2.20), so τ stays at τ0; c(0.1) = 0.94 lets it move.
+        /// Paper scale only.
+        NoisyRho0 = "noisy-rho0",
         /// A diagnostic of HalfCheetah's Table 1 row: Ada-Pref with Pref's reward-model optimiser
         /// (Table 5's Pref epochs and learning rate, its own τmax and ρ0), beside Pref, so the
         /// loss is compared without the paper's per-method tuning. Paper scale only.

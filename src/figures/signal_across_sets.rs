@@ -36,6 +36,7 @@ pub fn set_change(set: &str) -> &'static str {
         Ok(ExperimentSet::Seg25Episode) => "segments of 25 steps cut inside episodes",
         Ok(ExperimentSet::Remedy) => "r̂ shifted non-negative on live steps",
         Ok(ExperimentSet::Noisy) => "a noisy teacher (β = 1, mistakes 0.1)",
+        Ok(ExperimentSet::NoisyRho0) => "a noisy teacher, Ada-Pref at ρ0 0.1",
         Ok(ExperimentSet::Matched) => "Ada-Pref with Pref's epochs and learning rate",
         Ok(ExperimentSet::Standardize) => "r̂ standardised per rollout, both losses",
         Err(_) => "see the runs' config.toml",

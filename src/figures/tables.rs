@@ -80,6 +80,10 @@ fn set_settings(set: &str) -> &'static str {
             "the paper's Table 5 hyperparameters, with a noisy B-Pref teacher beyond the paper: rationality β = 1, \
              mistake rate 0.1"
         }
+        Ok(ExperimentSet::NoisyRho0) => {
+            "the paper's Table 5 hyperparameters, with a noisy B-Pref teacher beyond the paper (rationality β = 1, \
+             mistake rate 0.1) and Ada-Pref at ρ0 = 0.1 instead of 0.5, so that its τ can leave τ0"
+        }
         Ok(ExperimentSet::Matched) => {
             "a diagnostic beyond the paper: Table 5 hyperparameters, except that Ada-Pref's reward model uses Pref's \
              epochs and learning rate"
