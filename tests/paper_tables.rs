@@ -156,6 +156,25 @@ fn pairs(seed: u64) -> Vec<DataFrame> {
     out
 }
 
+/// The four seeds of [`pairs`], each frame first passed with its method to `change`, stacked.
+fn pairs_changed(mut change: impl FnMut(&str, &mut DataFrame)) -> DataFrame {
+    stack(
+        (0..4)
+            .flat_map(pairs)
+            .map(|mut d| {
+                let m = d.column("method").unwrap().str().unwrap().get(0).unwrap().to_string();
+                change(&m, &mut d);
+                d
+            })
+            .collect(),
+    )
+}
+
+/// A float column of one frame of [`pairs`].
+fn f32s(d: &DataFrame, c: &str) -> Vec<f32> {
+    d.column(c).unwrap().f32().unwrap().into_no_null_iter().collect()
+}
+
 #[test]
 fn tau_claims_measure_the_bound_shares_the_rise_with_strength_and_the_relative_gaps() {
     let df = stack((0..4).flat_map(pairs).collect());
@@ -186,18 +205,11 @@ fn tau_claims_measure_the_bound_shares_the_rise_with_strength_and_the_relative_g
         ("reproduced".into(), "reproduced".into())
     );
     // Swap the two methods' gaps: the gap claim reverses.
-    let swapped = stack(
-        (0..4)
-            .flat_map(pairs)
-            .map(|mut d| {
-                let m = d.column("method").unwrap().str().unwrap().get(0).unwrap().to_string();
-                let t: Vec<f32> = d.column("true_diff").unwrap().f32().unwrap().into_no_null_iter().collect();
-                let l: Vec<f32> = t.iter().map(|&x| if m == "pref" { x * x / 100.0 } else { x }).collect();
-                d.with_column(Column::new("learned_diff".into(), l)).unwrap();
-                d
-            })
-            .collect(),
-    );
+    let swapped = pairs_changed(|m, d| {
+        let l: Vec<f32> =
+            f32s(d, "true_diff").iter().map(|&x| if m == "pref" { x * x / 100.0 } else { x }).collect();
+        d.with_column(Column::new("learned_diff".into(), l)).unwrap();
+    });
     let f = tau_claims_frame(&swapped, "seg1").unwrap();
     assert_eq!(f.column("gap_verdict").unwrap().str().unwrap().get(0), Some("reversed"));
     assert!(tau_claims_table(&f).unwrap().markdown().contains("| reversed |"));
@@ -208,22 +220,15 @@ fn a_tau_pinned_at_tau0_is_flat_in_strength_though_its_ranks_rise() {
     // τ at τ0 on every pair but the strongest, 0.005 above it: every seed's bin means are
     // 0.1, 0.1, 0.1, 0.1, 0.10025, so ρ = 0.71 on each seed (an interval above 0), for a spread
     // of 0.00025 / 0.9 of the τ range.
-    let df = stack(
-        (0..4)
-            .flat_map(pairs)
-            .map(|mut d| {
-                if d.column("method").unwrap().str().unwrap().get(0) == Some("ada-pref") {
-                    let t: Vec<f32> =
-                        d.column("true_diff").unwrap().f32().unwrap().into_no_null_iter().collect();
-                    let tau: Vec<f32> = t.iter().map(|&x| if x == 100.0 { 0.105 } else { 0.1 }).collect();
-                    for c in ["tau", "tau_exact"] {
-                        d.with_column(Column::new(c.into(), tau.clone())).unwrap();
-                    }
-                }
-                d
-            })
-            .collect(),
-    );
+    let df = pairs_changed(|m, d| {
+        if m == "ada-pref" {
+            let tau: Vec<f32> =
+                f32s(d, "true_diff").iter().map(|&x| if x == 100.0 { 0.105 } else { 0.1 }).collect();
+            for c in ["tau", "tau_exact"] {
+                d.with_column(Column::new(c.into(), tau.clone())).unwrap();
+            }
+        }
+    });
     let f = tau_claims_frame(&df, "seg1").unwrap();
     let g = |c: &str| f.column(c).unwrap().f64().unwrap().get(0).unwrap();
     assert!((g("spearman") - 0.5f64.sqrt()).abs() < 1e-9 && g("spearman_lo") > 0.0, "{f}");
@@ -237,25 +242,16 @@ fn a_tau_pinned_at_tau0_is_flat_in_strength_though_its_ranks_rise() {
 #[test]
 fn the_quadratic_form_has_no_share_at_tau_max_and_its_own_tau_range() {
     // The same pairs labelled Ada-Pref-Quad: no τmax, so no share at it; τ0's share stands.
-    let df = stack(
-        (0..4)
-            .flat_map(pairs)
-            .map(|mut d| {
-                let m = d.column("method").unwrap().str().unwrap().get(0).unwrap().to_string();
-                let quad = if m == "ada-pref" { "ada-pref-quad" } else { "pref" };
-                d.with_column(Column::new("method".into(), vec![quad; d.height()])).unwrap();
-                if quad == "ada-pref-quad" {
-                    // Unbounded above: the strongest 40 pairs reach τ = τ* = 30.
-                    for c in ["tau", "tau_exact"] {
-                        let v: Vec<f32> = d.column(c).unwrap().f32().unwrap().into_no_null_iter().collect();
-                        let lifted: Vec<f32> = v.iter().map(|&t| if t == 1.0 { 30.0 } else { t }).collect();
-                        d.with_column(Column::new(c.into(), lifted)).unwrap();
-                    }
-                }
-                d
-            })
-            .collect(),
-    );
+    let df = pairs_changed(|m, d| {
+        if m == "ada-pref" {
+            d.with_column(Column::new("method".into(), vec!["ada-pref-quad"; d.height()])).unwrap();
+            // Unbounded above: the strongest 40 pairs reach τ = τ* = 30.
+            for c in ["tau", "tau_exact"] {
+                let lifted: Vec<f32> = f32s(d, c).iter().map(|&t| if t == 1.0 { 30.0 } else { t }).collect();
+                d.with_column(Column::new(c.into(), lifted)).unwrap();
+            }
+        }
+    });
     let f = tau_claims_frame(&df, "seg1").unwrap();
     assert_eq!(f.column("method").unwrap().str().unwrap().get(0), Some("ada-pref-quad"));
     let g = |c: &str| f.column(c).unwrap().f64().unwrap().get(0).unwrap();

@@ -11,10 +11,11 @@ identity! {
         /// `data/rlhf/`, which this port's original loop made (so a rerun there refuses them).
         Reduced = "reduced",
         /// The paper's protocol: 3M timesteps and 10 seeds for `seg1` and `seg1-acc` (Tables 1–2,
-        /// the quadratic table); 5 seeds for `rho0`, `remedy`, `noisy` and `noisy-rho0` (3M), for `seg25`,
-        /// `seg25-acc` and `seg25-episode` (1M, Tables 3–4), and for the HalfCheetah diagnostics
-        /// `matched` and `standardize` (3M). Only this scale plans `seg1-acc`, `seg25-acc`,
-        /// `seg25-episode`, `remedy`, `noisy`, `noisy-rho0`, `matched` and `standardize`.
+        /// the quadratic table); 5 seeds for `rho0`, `remedy`, `noisy` and `noisy-rho0` (3M),
+        /// for `seg25`, `seg25-acc` and `seg25-episode` (1M, Tables 3–4), and for the HalfCheetah
+        /// diagnostics `matched` and `standardize` (3M). Only this scale plans `seg1-acc`,
+        /// `seg25-acc`, `seg25-episode`, `remedy`, `noisy`, `noisy-rho0`, `matched` and
+        /// `standardize`.
         Paper = "paper",
     }
 }

@@ -18,11 +18,12 @@
 //! Verdicts:
 //!
 //! - τ vs strength: **flat** if τ hardly moves across the bins, whatever `ρ_s` says: each
-//!   seed's spread, `(max_k τ̄_k − min_k τ̄_k)` over its bin means `τ̄_k` divided by the τ range
-//!   (as for the shares), is below [`FLAT_TOLERANCE`] on average over seeds. Else reproduced if the interval of `ρ_s` lies
-//!   above 0, reversed if below 0, and inconclusive otherwise. (Ranks ignore size: with τ
-//!   pinned at τ0 and a handful of strong pairs a hair above it, `ρ_s` is 0.71 on every seed,
-//!   an interval above 0 for a rise of a thousandth of the τ range.)
+//!   seed's spread, `max_k τ̄_k − min_k τ̄_k` over its bin means `τ̄_k` divided by the τ range
+//!   (as for the shares), is below [`FLAT_TOLERANCE`] on average over seeds. Else reproduced
+//!   if the interval of `ρ_s` lies above 0, reversed if below 0, and inconclusive otherwise.
+//!   (Ranks ignore size: with τ pinned at τ0 and a handful of strong pairs a hair above it,
+//!   `ρ_s` is 0.71 on every seed, an interval above 0 for a rise of a thousandth of the τ
+//!   range.)
 //! - Gaps: reproduced if `Δg̃_1` lies below 0 **and** `Δg̃_5` above 0, reversed if both lie
 //!   the other way, else inconclusive.
 //! - τ shape has no single number to pass or fail, so its shares are reported beside the
@@ -197,18 +198,11 @@ pub fn tau_claims_frame(pairs: &DataFrame, set: &str) -> PolarsResult<DataFrame>
             let taus: Vec<Vec<f64>> = ada_bins.iter().map(|b| b.iter().map(|x| x.1).collect()).collect();
             let rho: Vec<f64> = taus.iter().map(|t| spearman_with_index(t)).filter(|r| !r.is_nan()).collect();
             let increasing = taus.iter().filter(|t| t.windows(2).all(|w| w[1] > w[0])).count();
-            let spread = mean(
-                &taus
-                    .iter()
-                    .zip(&ada)
-                    .map(|(t, s)| {
-                        let (lo, hi) = t
-                            .iter()
-                            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
-                        (hi - lo) / s.span()
-                    })
-                    .collect::<Vec<_>>(),
-            );
+            let range = |t: &[f64]| {
+                t.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+                    - t.iter().copied().fold(f64::INFINITY, f64::min)
+            };
+            let spread = mean(&taus.iter().zip(&ada).map(|(t, s)| range(t) / s.span()).collect::<Vec<_>>());
             let rel = |s: &SeedPairs, k: usize| {
                 let all = mean(&s.pairs.iter().map(|p| p.learned_diff as f64).collect::<Vec<_>>());
                 bins(s).get(k).map_or(f64::NAN, |b| b.2 / all)
