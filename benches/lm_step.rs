@@ -43,7 +43,7 @@ fn bench(c: &mut Criterion) {
     group.throughput(Throughput::Elements(tokens));
     group.sample_size(20);
     for method in [DpoMethod::Dpo, DpoMethod::AdaDpo] {
-        let loss = DpoConfig { method, ..DpoConfig::default() }.build().unwrap();
+        let loss = DpoConfig::default().with_method(method).build().unwrap();
         let mut policy = Some(reference.clone());
         let mut optim = AdamConfig::new().init();
         group.bench_function(format!("preference_step/{method:?}"), |bench| {

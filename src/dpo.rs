@@ -48,7 +48,8 @@ pub struct DpoConfig {
     pub beta: f64,
     /// ε, the assumed label-flip rate of cDPO and robust DPO, in [0, 0.5). Default 0.
     pub label_smoothing: f64,
-    /// τ0, τmax, ρ0 and the solver of Ada-DPO (regulariser set by `method`). Default τ0 = 0.1,
+    /// τ0, τmax, ρ0, the solver and the regulariser of Ada-DPO (the regulariser must be the
+    /// method's: [`DpoConfig::with_method`] sets both). Default τ0 = 0.1,
     /// τmax = 5, ρ0 = 0.1, Newton K = 5 from τ = 1 (the paper's DPO runs).
     pub adaptive: AdaptiveConfig,
 }
@@ -103,7 +104,29 @@ pub struct DpoMetrics {
     pub tau: Vec<f64>,
 }
 
+impl DpoMethod {
+    /// The regulariser this method trains with (`None` for the losses without τ).
+    pub fn regularizer(self) -> Option<Regularizer> {
+        match self {
+            DpoMethod::AdaDpo => Some(Regularizer::Linear),
+            DpoMethod::AdaDpoQuad => Some(Regularizer::Quadratic),
+            _ => None,
+        }
+    }
+}
+
 impl DpoConfig {
+    /// This config with `method`, and `adaptive.regularizer` the method's own, so the config
+    /// states what the run trains (a config that contradicts its method fails
+    /// [`DpoConfig::build`]).
+    pub fn with_method(mut self, method: DpoMethod) -> Self {
+        self.method = method;
+        if let Some(r) = method.regularizer() {
+            self.adaptive = self.adaptive.with_regularizer(r);
+        }
+        self
+    }
+
     /// Validates into a [`DpoLoss`].
     ///
     /// # Errors
@@ -115,11 +138,11 @@ impl DpoConfig {
         if !(self.label_smoothing >= 0.0 && self.label_smoothing < 0.5) {
             return Err(DpoConfigError::LabelSmoothing { value: self.label_smoothing });
         }
-        let adaptive = match self.method {
-            DpoMethod::AdaDpo => Some(self.adaptive.with_regularizer(Regularizer::Linear).build()?),
-            DpoMethod::AdaDpoQuad => Some(self.adaptive.with_regularizer(Regularizer::Quadratic).build()?),
-            _ => None,
-        };
+        let adaptive = self
+            .method
+            .regularizer()
+            .map(|r| self.adaptive.build_for("loss.adaptive.regularizer", self.method.as_str(), r))
+            .transpose()?;
         Ok(DpoLoss { config: self, adaptive })
     }
 }
@@ -301,7 +324,7 @@ mod tests {
             ),
         ];
         for (method, formula) in cases {
-            let loss = DpoConfig { method, beta, label_smoothing: eps, adaptive }.build().unwrap();
+            let loss = DpoConfig { method, beta, label_smoothing: eps, adaptive }.with_method(method).build().unwrap();
             let (l, m) = loss.forward(t(&pc, &device), t(&pr, &device), t(&rc, &device), t(&rr, &device));
             let want = h.iter().map(|&x| formula(x)).sum::<f64>() / 3.0;
             let got = to_host(&l)[0];
@@ -352,5 +375,21 @@ mod tests {
         .build()
         .unwrap_err();
         assert!(e.to_string().contains("tau0 = -1"));
+    }
+
+    #[test]
+    fn a_config_that_misstates_its_methods_regulariser_is_refused() {
+        let quad = DpoConfig::default().with_method(DpoMethod::AdaDpoQuad);
+        assert_eq!(quad.adaptive.regularizer, Regularizer::Quadratic);
+        assert!(quad.build().is_ok());
+        let wrong = DpoConfig { method: DpoMethod::AdaDpoQuad, ..DpoConfig::default() };
+        let e = wrong.build().unwrap_err().to_string();
+        assert!(
+            e.contains("loss.adaptive.regularizer = \"linear\" contradicts method = \"ada-dpo-quad\"")
+                && e.contains("expected loss.adaptive.regularizer = \"quadratic\""),
+            "{e}"
+        );
+        // The losses without τ ignore the adaptive block.
+        assert!(DpoConfig { method: DpoMethod::Ipo, ..quad }.build().is_ok());
     }
 }

@@ -82,6 +82,24 @@ fn table1_puts_the_papers_statistic_and_first_million_accuracy_beside_the_publis
     assert_eq!(col("grid_cells"), [12.0, 72.0]);
     let null = col("null_selection_gain")[1];
     assert!(null > 0.0 && null <= 20.0, "{null}");
+    // Every Ada-Pref seed beats every Pref seed by 500: of the C(10, 5) = 252 label splits only
+    // the observed one and its mirror reach |ΔR̂|, so p = 2/252; of the 2⁵ sign flips of the five
+    // seed pairs, 2 of 32. Holm over the table's three tests: 3 · 2/252.
+    let p = 2.0 / 252.0;
+    assert!((col("paper_gain_p")[1] - p).abs() < 1e-12 && (col("final_gain_p")[1] - p).abs() < 1e-12);
+    assert!((col("accuracy_gain_p")[1] - p).abs() < 1e-12);
+    assert!((col("paper_gain_paired_p")[1] - 2.0 / 32.0).abs() < 1e-12);
+    assert!((col("paper_gain_holm")[1] - 3.0 * p).abs() < 1e-12);
+    // The inverted interval of a constant shift of 500: the shifts the test does not reject lie
+    // strictly around 500 and exclude 0.
+    let (lo, hi) = (col("paper_gain_lo")[1], col("paper_gain_hi")[1]);
+    assert!(lo > 400.0 && lo < 500.0 && hi > 500.0 && hi < 600.0, "[{lo}, {hi}]");
+    // Every seed peaks at its last evaluation: the time chosen on half the seeds is the right
+    // one, so the held-out estimate is the paper's statistic and its optimism 0.
+    assert!(col("optimism").iter().all(|o| o.abs() < 1e-9), "{:?}", col("optimism"));
+    assert!(col("held_out_gain")[1] - 500.0 < 1e-9);
+    // Ant's seeds are not bimodal: no success counts.
+    assert!(col("success_k").iter().all(|k| k.is_nan()));
     let verdict = adapref::store::str_column(&f, "verdict").unwrap();
     assert_eq!(verdict, ["", "reproduced"]);
     let doc = paper_table_doc(t1, &f, std::path::Path::new("data/paper")).unwrap().markdown();
@@ -118,6 +136,51 @@ fn a_gain_below_the_published_one_is_not_reproduced() {
     let get = |c: &str| f.column(c).unwrap().f64().unwrap().get(1).unwrap();
     assert!(get("paper_gain_lo") < 0.0 && get("paper_gain_hi") < get("published_gain"), "{f}");
     assert_eq!(f.column("verdict").unwrap().str().unwrap().get(1), Some("not reproduced"));
+}
+
+#[test]
+fn hopper_rows_count_the_seeds_that_learn_with_exact_intervals_and_fishers_test() {
+    // Pref: seeds 0 and 1 hop (episodes of 900 steps at the end), 2–4 collapse to 5 steps;
+    // Ada-Pref: all five hop. Returns follow the lengths.
+    let mut curves = vec![];
+    for method in ["pref", "ada-pref"] {
+        for seed in 0..5u64 {
+            let learns = method == "ada-pref" || seed < 2;
+            let t: Vec<f64> = (1..=10).map(|k| 100_000.0 * k as f64).collect();
+            let len: Vec<f64> = t.iter().map(|_| if learns { 900.0 } else { 5.0 }).collect();
+            let r: Vec<f64> = len.iter().map(|l| 2.0 * l + seed as f64).collect();
+            let mut c = tags("seg1", "hopper", method, seed, t.len());
+            c.push(Column::new("timesteps".into(), t));
+            c.push(Column::new("mean_return".into(), r));
+            c.push(Column::new("mean_length".into(), len));
+            curves.push(DataFrame::new_infer_height(c).unwrap());
+        }
+    }
+    let curves = stack(curves);
+    let mut stages = vec![];
+    for method in ["pref", "ada-pref"] {
+        for seed in 0..5u64 {
+            let mut s = tags("seg1", "hopper", method, seed, 1);
+            s.push(Column::new("timesteps".into(), vec![500_000.0]));
+            s.push(Column::new("test_accuracy".into(), vec![0.9]));
+            stages.push(DataFrame::new_infer_height(s).unwrap());
+        }
+    }
+    let stages = stack(stages);
+    let f = paper_table_frame(&curves, &stages, &PAPER_TABLES[0]).unwrap();
+    let get = |c: &str| -> Vec<f64> {
+        f.column(c).unwrap().cast(&DataType::Float64).unwrap().f64().unwrap().into_no_null_iter().collect()
+    };
+    assert_eq!(get("success_k"), [2.0, 5.0]);
+    // scipy.stats.binomtest(2, 5).proportion_ci() = (0.05274495052631566, 0.8533672003653274);
+    // binomtest(5, 5): (0.47817624989501856, 1.0).
+    let (lo, hi) = (get("success_lo"), get("success_hi"));
+    assert!((lo[0] - 0.052_744_950_526_315_66).abs() < 1e-9 && (hi[0] - 0.853_367_200_365_327_4).abs() < 1e-9);
+    assert!((lo[1] - 0.478_176_249_895_018_56).abs() < 1e-9 && hi[1] == 1.0);
+    // scipy.stats.fisher_exact([[5, 0], [2, 3]]).pvalue = 0.16666666666666666.
+    assert!((get("success_p")[1] - 1.0 / 6.0).abs() < 1e-9, "{f}");
+    let doc = paper_table_doc(&PAPER_TABLES[0], &f, std::path::Path::new("data/paper")).unwrap().markdown();
+    assert!(doc.contains("| 2 of 5 [5%, 85%] |") && doc.contains("| 5 of 5 [48%, 100%] |"), "{doc}");
 }
 
 /// Pairs of one seed: true differences 1..=100; Pref's learned gap is linear in them, the
@@ -235,7 +298,7 @@ fn a_tau_pinned_at_tau0_is_flat_in_strength_though_its_ranks_rise() {
     assert!((g("tau_spread") - 0.00025 / 0.9).abs() < 1e-6, "{}", g("tau_spread"));
     assert_eq!(f.column("tau_verdict").unwrap().str().unwrap().get(0), Some("flat"));
     assert!(
-        tau_claims_table(&f).unwrap().markdown().contains("| 0.0% | +0.71 [+0.71, +0.71] | 0 of 4 | flat |")
+        tau_claims_table(&f).unwrap().markdown().contains("| 0.0% | +0.71 [+0.71, +0.71] | <0.001 (<0.001) | 0 of 4 | flat |")
     );
 }
 

@@ -109,7 +109,7 @@ pub fn dpo_config(a: &DpoArgs) -> Result<crate::lang::train::LangConfig, CliErro
         None => crate::lang::train::LangConfig::default(),
     };
     if let Some(m) = a.method {
-        c.loss.method = m;
+        c.loss = c.loss.with_method(m);
     }
     if let Some(s) = a.seed {
         c.seed = s;

@@ -287,7 +287,7 @@ pub fn run_rlhf(args: &RlhfArgs) -> Result<(), CliError> {
         config.ppo.env = e;
     }
     if let Some(m) = args.method {
-        config.reward_model.method = m;
+        config.reward_model = config.reward_model.with_method(m);
     }
     if let Some(s) = args.steps {
         config.ppo.total_timesteps = s;

@@ -47,7 +47,7 @@ pub fn tiny(method: DpoMethod, seed: u64) -> LangConfig {
     c.eval.every = 10;
     c.eval.win_prompts = 16;
     c.eval.max_new_tokens = 48;
-    c.loss.method = method;
+    c.loss = c.loss.with_method(method);
     c
 }
 
@@ -70,7 +70,7 @@ pub fn study_runs(scale: Scale) -> Vec<LangRun> {
             Scale::Quick => tiny(m, seed),
             _ => LangConfig {
                 seed,
-                loss: crate::dpo::DpoConfig { method: m, ..Default::default() },
+                loss: crate::dpo::DpoConfig::default().with_method(m),
                 ..Default::default()
             },
         };

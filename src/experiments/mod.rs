@@ -7,10 +7,13 @@
 //! - [`sweep`]: a grid of reward-model settings × seeds as idempotent jobs and the paper's two
 //!   tuning criteria over its results (the table is drawn a floor above, `figures::sweep_table`).
 //! - [`jobs`]: a typed [`Job`] (run directory + command), a local process pool, shell lines.
+//! - [`restate`]: a one-off correction of committed runs' metadata (the quadratic runs' stated
+//!   regulariser), rewriting no number.
 
 mod figure_runs;
 pub mod jobs;
 mod lang_study;
+pub mod restate;
 mod scale;
 pub mod sweep;
 

@@ -69,8 +69,8 @@ impl SweepGrid {
                             for &seed in &self.seeds {
                                 let mut config = self.base.clone();
                                 config.ppo.seed = seed;
+                                config.reward_model = config.reward_model.with_method(method);
                                 let rm = &mut config.reward_model;
-                                rm.method = method;
                                 rm.epochs = epochs;
                                 rm.lr = lr;
                                 if let (Some(tm), Some(r)) = (tm, r) {
@@ -129,7 +129,7 @@ pub fn pending_jobs(dir: &Path, grid: &SweepGrid) -> Result<(Vec<Job>, usize), S
 
 /// Per setting, over its seeds: the paper's return (the maximum of the seed-mean evaluation
 /// curve, `return`), the final return (mean of each seed's last 5 evaluations, its mean,
-/// bootstrap interval and IQM), and the mean reward-model test accuracy over the first
+/// Student-t interval and IQM), and the mean reward-model test accuracy over the first
 /// `accuracy_fraction` of the budget (the paper averages over the first 1M of 3M steps).
 pub fn summarise(dir: &Path, accuracy_fraction: f64) -> Result<DataFrame, StoreError> {
     let grid: SweepGrid = crate::store::read_json(&dir.join(file::GRID), "a sweep grid")?;
@@ -201,7 +201,7 @@ pub struct CriterionRow {
     pub ret: f64,
     /// Its final return: mean over seeds of each seed's last 5 evaluations.
     pub final_return: f64,
-    /// The 95% bootstrap interval of `final_return`.
+    /// The 95% Student-t interval of `final_return`.
     pub final_ci: crate::stats::Interval,
     /// The IQM of the seeds' final returns.
     pub final_iqm: f64,

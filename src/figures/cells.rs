@@ -39,4 +39,14 @@ impl FrameRow<'_> {
     pub fn ci(&self, m: &str, lo: &str, hi: &str, scale: f64, digits: usize) -> PolarsResult<String> {
         Ok(signed_ci(scale * self.get(m)?, scale * self.get(lo)?, scale * self.get(hi)?, digits))
     }
+
+    /// [`FrameRow::ci`] followed by the two-sided p of column `p`: `x [lo, hi], p 0.012`.
+    ///
+    /// # Errors
+    /// A missing column.
+    pub fn ci_p(&self, m: &str, lo: &str, hi: &str, p: &str, scale: f64, digits: usize) -> PolarsResult<String> {
+        let ci = self.ci(m, lo, hi, scale, digits)?;
+        let p = self.get(p)?;
+        Ok(if p.is_nan() { ci } else { format!("{ci}, p {}", crate::stats::p_value(p)) })
+    }
 }

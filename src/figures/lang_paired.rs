@@ -2,8 +2,14 @@
 //! SFT reference), on the test split, in each data condition, at the defaults and after each
 //! loss's own sweep is chosen on validation (DPO over β, Ada-DPO over ρ0, by the mean validation
 //! win rate over the sweep's seeds). Per metric: both means, the mean paired difference
-//! Ada-DPO − DPO with its standard error, its 95% percentile bootstrap interval (10,000
-//! resamples of the seeds) and the paired t-test's two-sided p.
+//! Ada-DPO − DPO with its standard error and its 95% paired Student-t interval, the two-sided p
+//! of the exact paired sign-flip test over seeds (all `2^n` swaps: [`crate::stats::paired_means`]),
+//! its Holm adjustment over the table's family (every row), and the paired t-test's p beside it.
+//!
+//! Verdict ([`crate::stats::Verdict`], the paper's claim being that Ada-DPO does better):
+//! reproduced / reversed where the sign-flip p < 0.05 with the difference above / below 0, else
+//! inconclusive; KL has no claimed direction and no verdict. With 5 seeds the smallest sign-flip p
+//! is 2/32 = 0.0625: the comparisons chosen on validation (5 seeds) cannot decide anything.
 
 use std::collections::BTreeMap;
 
@@ -13,7 +19,7 @@ use super::lang::{MIXED, ONE_BETA, Sweep, select_in};
 use super::stats::mean_se;
 use super::table::{Align, Table};
 use crate::dpo::DpoMethod;
-use crate::stats::{BOOTSTRAP_REPS, LEVEL, bootstrap_ci, mean, student_t_two_sided};
+use crate::stats::{Claim, LEVEL, Verdict, holm, mean, paired_means, student_t_two_sided, t_interval};
 use crate::store::{num_column, num_columns, str_column};
 
 /// The compared metrics (columns of the runs frame) and their labels.
@@ -52,14 +58,16 @@ fn runs_by_seed(
     Ok((label, rs.iter().map(|&i| (seed[i] as u64, i)).collect()))
 }
 
-/// One row per (condition, selection, metric): `condition, selection, metric, seeds,
-/// dpo_setting, ada_setting, dpo, ada, diff, diff_se, ci_lo, ci_hi, p`.
+/// One row per (condition, selection, metric): `condition, selection, metric, verdict, seeds,
+/// dpo_setting, ada_setting, dpo, ada, diff, diff_se, ci_lo, ci_hi` (paired t interval),
+/// `perm_p` (exact sign flip), `holm_p` (over every row) and `p` (paired t).
 pub fn lang_paired_frame(runs: &DataFrame) -> PolarsResult<DataFrame> {
     let keys: Vec<&str> = PAIRED_METRICS.iter().map(|m| m.0).collect();
     let v = num_columns(runs, &keys)?;
     let mut text: [Vec<String>; 5] = Default::default();
     let mut seeds = vec![];
-    let mut nums: [Vec<f64>; 7] = Default::default();
+    let mut nums: [Vec<f64>; 8] = Default::default();
+    let mut verdicts = vec![];
     for condition in [ONE_BETA, MIXED] {
         for (selection, tuned) in [("defaults", false), ("chosen on validation (win rate)", true)] {
             let (ds, d) = runs_by_seed(runs, condition, DpoMethod::Dpo.as_str(), tuned)?;
@@ -72,7 +80,15 @@ pub fn lang_paired_frame(runs: &DataFrame) -> PolarsResult<DataFrame> {
             for (k, (_, label)) in PAIRED_METRICS.iter().enumerate() {
                 let diffs: Vec<f64> = paired.iter().map(|&(i, j)| v[k][j] - v[k][i]).collect();
                 let (m, se) = mean_se(&diffs);
-                let ci = bootstrap_ci(std::slice::from_ref(&diffs), mean, BOOTSTRAP_REPS, LEVEL, 0x1A_6D);
+                let ci = t_interval(&diffs, LEVEL);
+                let (ada, dpo): (Vec<f64>, Vec<f64>) = paired.iter().map(|&(i, j)| (v[k][j], v[k][i])).unzip();
+                let perm = paired_means(&ada, &dpo, 0x1A_6D).p();
+                let claimed = !PAIRED_METRICS[k].0.ends_with("kl");
+                verdicts.push(if claimed {
+                    Verdict::of(m, perm, ci, Claim::direction(true)).as_str().to_string()
+                } else {
+                    String::new()
+                });
                 let p =
                     if se > 0.0 { student_t_two_sided(m / se, diffs.len() as f64 - 1.0) } else { f64::NAN };
                 for (col, s) in text.iter_mut().zip([condition, selection, label, &ds, &a_s]) {
@@ -82,17 +98,19 @@ pub fn lang_paired_frame(runs: &DataFrame) -> PolarsResult<DataFrame> {
                 let means = |idx: usize| {
                     mean(&paired.iter().map(|p| v[k][if idx == 0 { p.0 } else { p.1 }]).collect::<Vec<_>>())
                 };
-                for (col, x) in nums.iter_mut().zip([means(0), means(1), m, se, ci.lo, ci.hi, p]) {
+                for (col, x) in nums.iter_mut().zip([means(0), means(1), m, se, ci.lo, ci.hi, perm, p]) {
                     col.push(x);
                 }
             }
         }
     }
     let [c, s, m, ds, a_s] = text;
-    let [d, a, diff, se, lo, hi, p] = nums;
+    let [d, a, diff, se, lo, hi, perm, p] = nums;
+    let adjusted = holm(&perm);
     df!(
-        "condition" => c, "selection" => s, "metric" => m, "seeds" => seeds, "dpo_setting" => ds, "ada_setting" => a_s,
-        "dpo" => d, "ada" => a, "diff" => diff, "diff_se" => se, "ci_lo" => lo, "ci_hi" => hi, "p" => p,
+        "condition" => c, "selection" => s, "metric" => m, "verdict" => verdicts, "seeds" => seeds,
+        "dpo_setting" => ds, "ada_setting" => a_s, "dpo" => d, "ada" => a, "diff" => diff, "diff_se" => se,
+        "ci_lo" => lo, "ci_hi" => hi, "perm_p" => perm, "holm_p" => adjusted, "p" => p,
     )
 }
 
@@ -107,12 +125,15 @@ pub fn lang_paired_table(f: &DataFrame) -> PolarsResult<Table> {
         ("DPO", R),
         ("Ada-DPO", R),
         ("Ada-DPO − DPO", R),
-        ("95% CI", R),
+        ("95% CI (paired t)", R),
+        ("sign-flip p (Holm)", R),
+        ("verdict", L),
         ("p (paired t)", R),
     ]);
     let (c, s, m) = (str_column(f, "condition")?, str_column(f, "selection")?, str_column(f, "metric")?);
     let (ds, a_s) = (str_column(f, "dpo_setting")?, str_column(f, "ada_setting")?);
-    let v = num_columns(f, &["seeds", "dpo", "ada", "diff", "diff_se", "ci_lo", "ci_hi", "p"])?;
+    let v = num_columns(f, &["seeds", "dpo", "ada", "diff", "diff_se", "ci_lo", "ci_hi", "perm_p", "holm_p", "p"])?;
+    let verdict = str_column(f, "verdict")?;
     for i in 0..f.height() {
         let share = !(m[i].starts_with("gold diff") || m[i].starts_with("KL"));
         let (k, unit) = if share { (100.0, " pt") } else { (1.0, "") };
@@ -126,7 +147,9 @@ pub fn lang_paired_table(f: &DataFrame) -> PolarsResult<Table> {
             format!("{} ({})", val(v[2][i]), a_s[i]),
             format!("{:+.2} ± {:.2}{unit}", k * v[3][i], k * v[4][i]),
             format!("[{:+.2}, {:+.2}]", k * v[5][i], k * v[6][i]),
-            crate::stats::p_value(v[7][i]),
+            format!("{} ({})", crate::stats::p_value(v[7][i]), crate::stats::p_value(v[8][i])),
+            if verdict[i].is_empty() { "–".into() } else { verdict[i].clone() },
+            crate::stats::p_value(v[9][i]),
         ]);
     }
     Ok(t)
@@ -161,7 +184,14 @@ mod tests {
         // Seed 0: 0.62 − 0.60, seed 1: 0.75 − 0.70.
         assert!((diff[0] - 0.035).abs() < 1e-12, "{diff:?}");
         let (lo, hi) = (num_column(&f, "ci_lo").unwrap()[0], num_column(&f, "ci_hi").unwrap()[0]);
-        assert!(lo >= 0.02 - 1e-12 && hi <= 0.05 + 1e-12 && lo <= hi);
+        // The paired t interval: 0.035 ± t_{0.975, 1} · 0.015 (t = 12.706204736174698, scipy).
+        assert!((lo - (0.035 - 12.706_204_736_174_698 * 0.015)).abs() < 1e-9, "{lo}");
+        assert!((hi - (0.035 + 12.706_204_736_174_698 * 0.015)).abs() < 1e-9, "{hi}");
+        // Two pairs: 4 sign patterns, and only the two extremes reach |0.035|: p = 1/2, and no
+        // verdict is possible.
+        assert!((num_column(&f, "perm_p").unwrap()[0] - 0.5).abs() < 1e-12);
+        assert_eq!(str_column(&f, "verdict").unwrap()[0], "inconclusive");
+        assert_eq!(str_column(&f, "verdict").unwrap()[4], "", "KL has no claimed direction");
         let (label, rows) = runs_by_seed(&runs, ONE_BETA, "dpo", true).unwrap();
         assert_eq!((label.as_str(), rows.len()), ("β = 0.2", 1));
     }

@@ -5,35 +5,45 @@
 //! the robust way:
 //!
 //! - **return, paper's way**: `max_t mean_s R_s(t)`, the maximum over evaluation times of the
-//!   seed-mean curve, ± the std over seeds at that time ([`crate::stats::paper_return`]);
+//!   seed-mean curve, ± the std over seeds at that time ([`crate::stats::paper_return`]), and
+//!   beside it the **held-out-time estimate** (the time chosen on half the seeds, scored on the
+//!   other half, averaged over splits: [`crate::stats::held_out_max_mean`]); their difference is
+//!   the statistic's optimism;
 //! - **accuracy, paper's way**: each seed's mean reward-model test accuracy over the stages of
 //!   its first 1M timesteps (Appendix C.1), averaged over seeds;
-//! - **return, robust way**: the final return (mean of the last 5 evaluations) with a 95%
-//!   bootstrap interval and its IQM ([`crate::stats::summarise`]).
+//! - **return, robust way**: the final return (mean of the last 5 evaluations) with its 95%
+//!   Student-t interval and its IQM ([`crate::stats::summarise`]);
+//! - **seeds that learn** on tasks whose seeds split into clusters ([`BIMODAL_TASKS`]): the
+//!   count with a final mean episode length of at least [`SUCCESS_LENGTH`] steps, with its
+//!   Clopper–Pearson interval.
 //!
-//! An adaptive row adds the gain over Pref:
+//! An adaptive row adds the gain over Pref, each difference with the two-sided p of the exact
+//! label-permutation test over seeds ([`crate::stats::two_sample`]: all 184,756 splits of 10 + 10
+//! seeds), its Holm-adjusted p over the table's family (every such test in the table), the 95%
+//! interval found by inverting that test, and the paired sign-flip p (seed `i` of both methods
+//! shares its initial policy and first rollout: [`crate::stats::paired`]):
 //!
-//! - **ΔR̂** = paper statistic(Ada) − paper statistic(Pref), with the 95% interval of a
-//!   two-sample bootstrap over seeds ([`crate::stats::difference_ci`]), next to the
-//!   published gain;
-//! - **Δ final** with its interval, the probability of improvement and Welch's p;
-//! - **Δ accuracy** with its interval.
+//! - **ΔR̂** = paper statistic(Ada) − paper statistic(Pref), next to the published gain, and the
+//!   held-out ΔR̂;
+//! - **Δ final**, the probability of improvement and Welch's p;
+//! - **Δ accuracy**;
+//! - on [`BIMODAL_TASKS`], Fisher's exact p of the two success counts.
 //!
-//! The return verdict is mechanical ([`Verdict::of`]):
-//!
-//! - reproduced when the paper-statistic interval lies above 0;
-//! - reversed when it lies below 0;
-//! - not reproduced when it lies below the published gain;
-//! - inconclusive otherwise.
+//! The return verdict is [`crate::stats::Verdict::of`] on ΔR̂: reproduced / reversed where its
+//! permutation p < 0.05 in / against the paper's direction, not reproduced where its interval
+//! lies below the paper's gain, inconclusive otherwise.
 
 use polars::prelude::*;
 
 use super::cells::signed_ci;
-use super::rlhf::{select, summarise_curves};
+use super::rlhf::{final_lengths, select, summarise_curves};
 use super::style::method_label;
 use super::table::{Align, Table, TableDoc};
 use crate::rlhf::Method;
-use crate::stats::{BOOTSTRAP_REPS, Interval, LEVEL, difference_ci, mean, p_value, paper_return};
+use crate::stats::{
+    Claim, Count, LEVEL, aligned_rows, clopper_pearson, compare, compare_means, fisher_exact, held_out_max_mean,
+    holm, mean, p_value,
+};
 use crate::store::num_column;
 
 /// One row the paper published: task, method, return, preference accuracy (%).
@@ -163,42 +173,22 @@ pub const SELECTION_REPS: usize = 500;
 /// Timesteps over which the paper averages the reward model's accuracy (Appendix C.1).
 pub const ACCURACY_WINDOW: f64 = 1_000_000.0;
 
-/// What an adaptive row's return gain says about the paper's claim.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Verdict {
-    /// The interval of the gain lies above 0.
-    Reproduced,
-    /// The interval lies below the published gain (and reaches or crosses 0).
-    NotReproduced,
-    /// The interval lies below 0.
-    Reversed,
-    /// The interval holds 0 and the published gain.
-    Inconclusive,
-}
+/// Tasks whose seeds split into two clusters (Hopper: seeds that collapse to 4–9-step episodes,
+/// seeds that hop or stand for most of the 1000-step limit): their rows report success counts.
+pub const BIMODAL_TASKS: [&str; 1] = ["hopper"];
 
-impl Verdict {
-    /// The verdict on a gain with interval `ci` against the `published` gain.
-    pub fn of(ci: Interval, published: f64) -> Self {
-        if ci.lo > 0.0 {
-            Verdict::Reproduced
-        } else if ci.hi < 0.0 {
-            Verdict::Reversed
-        } else if ci.hi < published {
-            Verdict::NotReproduced
-        } else {
-            Verdict::Inconclusive
-        }
-    }
+/// A seed *learns* when its final mean episode length (mean of its last 5 evaluations) is at
+/// least this many steps. Fixed from the committed 3M-step Hopper runs (80 seeds over every
+/// set): their final lengths fall in a cluster at 4–9 steps (the collapse), a sparse middle
+/// (18–244) and a cluster from 484 to the 1000-step limit; the widest gap above the collapse is
+/// 244 → 484, and 400 sits in it. Surviving 400 of 1000 steps is also what no collapsed policy
+/// does. Counting "return ≥ 1500" instead would split the upper cluster (seeds that stand at
+/// ~1000 for 1000 steps, seeds that hop at 1300–1600).
+pub const SUCCESS_LENGTH: f64 = 400.0;
 
-    /// Its name in tables.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Verdict::Reproduced => "reproduced",
-            Verdict::NotReproduced => "not reproduced",
-            Verdict::Reversed => "reversed",
-            Verdict::Inconclusive => "inconclusive",
-        }
-    }
+/// The `(k, n)` success count of seeds by their final lengths.
+fn success_count(lengths: &std::collections::BTreeMap<u64, f64>) -> Count {
+    Count::reaching(&lengths.values().copied().collect::<Vec<_>>(), SUCCESS_LENGTH)
 }
 
 /// Each seed's mean test accuracy over its stages up to `window` timesteps, by seed.
@@ -225,34 +215,62 @@ fn accuracy_by_seed(
 }
 
 /// The numeric columns of [`paper_table_frame`], in order.
-pub const PAPER_TABLE_NUMERIC: [&str; 26] = [
+pub const PAPER_TABLE_NUMERIC: [&str; 41] = [
     "seeds",
     "budget",
     "published_return",
     "published_accuracy",
     "paper_return",
     "paper_return_std",
+    "held_out_return",
+    "optimism",
     "accuracy_1m",
     "final_return",
     "final_ci_lo",
     "final_ci_hi",
     "final_iqm",
+    "success_k",
+    "success_lo",
+    "success_hi",
     "published_gain",
     "paper_gain",
     "paper_gain_lo",
     "paper_gain_hi",
+    "paper_gain_p",
+    "paper_gain_holm",
+    "paper_gain_paired_p",
+    "held_out_gain",
     "final_gain",
     "final_gain_lo",
     "final_gain_hi",
+    "final_gain_p",
+    "final_gain_holm",
+    "final_gain_paired_p",
     "poi",
     "welch_p",
     "published_accuracy_gain",
     "accuracy_gain",
     "accuracy_gain_lo",
     "accuracy_gain_hi",
+    "accuracy_gain_p",
+    "accuracy_gain_holm",
+    "success_p",
     "grid_cells",
     "null_selection_gain",
 ];
+
+/// The columns of [`PAPER_TABLE_NUMERIC`] whose p-values form a table's family (Holm), each with
+/// the column its adjusted p goes to.
+const FAMILY: [(&str, &str); 3] = [
+    ("paper_gain_p", "paper_gain_holm"),
+    ("final_gain_p", "final_gain_holm"),
+    ("accuracy_gain_p", "accuracy_gain_holm"),
+];
+
+/// Rows as slices.
+fn as_rows(r: &[Vec<f64>]) -> Vec<&[f64]> {
+    r.iter().map(Vec::as_slice).collect()
+}
 
 /// One paper table from the curves and stages frames ([`super::rlhf::rlhf_curves_frame`],
 /// [`super::rlhf::rlhf_stages_frame`]): a row per published row that has runs, with
@@ -271,16 +289,17 @@ pub fn paper_table_frame(
     let (mut env, mut method, mut verdict, mut loops) = (vec![], vec![], vec![], vec![]);
     let mut num: Vec<Vec<f64>> = vec![vec![]; PAPER_TABLE_NUMERIC.len()];
     let nan = f64::NAN;
+    let pref_name = Method::Pref.as_str();
     for row in table.published {
         // A task appears once both of its methods have runs.
-        let Some(pref) = summarise_curves(curves, table.set, row.env, Method::Pref.as_str())? else {
+        let Some(pref) = summarise_curves(curves, table.set, row.env, pref_name)? else {
             continue;
         };
         if summarise_curves(curves, table.set, row.env, table.adaptive)?.is_none() {
             continue;
         }
         let Some(s) = summarise_curves(curves, table.set, row.env, row.method)? else { continue };
-        let adaptive = row.method != Method::Pref.as_str();
+        let adaptive = row.method != pref_name;
         let budget = num_column(&select(curves, table.set, row.env, row.method)?, "budget")?
             .into_iter()
             .fold(0.0, f64::max);
@@ -288,40 +307,65 @@ pub fn paper_table_frame(
         let pref_curves: Vec<&[(f64, f64)]> = pref.curves.iter().map(Vec::as_slice).collect();
         let sum = crate::stats::summarise(&own, adaptive.then_some(pref_curves.as_slice()));
         let acc = accuracy_by_seed(stages, table.set, row.env, row.method, ACCURACY_WINDOW)?;
+        let own_rows = aligned_rows(&own);
+        let held = held_out_max_mean(&own_rows.iter().map(Vec::as_slice).collect::<Vec<_>>());
+        let paper_best = sum.paper.map_or(nan, |p| p.best);
+        let bimodal = BIMODAL_TASKS.contains(&row.env);
+        let lengths =
+            if bimodal { final_lengths(curves, table.set, row.env, row.method)? } else { Default::default() };
+        let success = bimodal.then(|| success_count(&lengths));
+        let sci = success.map(|c| clopper_pearson(c, LEVEL));
         let mut cells = vec![
             s.curves.len() as f64,
             budget,
             row.ret,
             row.acc,
-            sum.paper.map_or(nan, |p| p.best),
+            paper_best,
             sum.paper.map_or(nan, |p| p.std),
+            held,
+            paper_best - held,
             100.0 * mean(&acc),
             sum.final_mean,
             sum.final_ci.lo,
             sum.final_ci.hi,
             sum.final_iqm,
+            success.map_or(nan, |c| c.k as f64),
+            sci.map_or(nan, |c| c.lo),
+            sci.map_or(nan, |c| c.hi),
         ];
-        let base = table.published.iter().find(|b| b.env == row.env && b.method == Method::Pref.as_str());
+        let base = table.published.iter().find(|b| b.env == row.env && b.method == pref_name);
         let mut v = String::new();
         match (sum.versus, base) {
             (Some(vs), Some(base)) => {
-                let paper_stat = |c: &[Vec<(f64, f64)>]| {
-                    let r: Vec<&[(f64, f64)]> = c.iter().map(Vec::as_slice).collect();
-                    paper_return(&r).map_or(nan, |p| p.best)
-                };
-                let (gain, gci) =
-                    difference_ci(&s.curves, &pref.curves, paper_stat, BOOTSTRAP_REPS, LEVEL, 11);
+                let pairs = s.seeds == pref.seeds;
+                // Both methods' curves at the times all their seeds reached.
+                let both: Vec<&[(f64, f64)]> = own.iter().chain(&pref_curves).copied().collect();
+                let mut rows = aligned_rows(&both);
+                let pref_rows = rows.split_off(own.len());
+                let published_gain = row.ret - base.ret;
+                let gain = compare(&as_rows(&rows), &as_rows(&pref_rows), Claim::gain(published_gain), pairs, 11);
+                let pref_held = held_out_max_mean(&pref_rows.iter().map(Vec::as_slice).collect::<Vec<_>>());
+                let ada_held = held_out_max_mean(&rows.iter().map(Vec::as_slice).collect::<Vec<_>>());
                 let finals = |c: &[Vec<(f64, f64)>]| -> Vec<f64> {
                     c.iter().map(|c| crate::stats::final_return(c, crate::stats::FINAL_EVALS)).collect()
                 };
-                let (fa, fp) = (finals(&s.curves), finals(&pref.curves));
-                let (fgain, fci) = difference_ci(&fa, &fp, mean, BOOTSTRAP_REPS, LEVEL, 12);
-                let acc_pref =
-                    accuracy_by_seed(stages, table.set, row.env, Method::Pref.as_str(), ACCURACY_WINDOW)?;
-                let (again, aci) = if acc.is_empty() || acc_pref.is_empty() {
-                    (nan, Interval { lo: nan, hi: nan })
+                let fin =
+                    compare_means(&finals(&s.curves), &finals(&pref.curves), Claim::direction(true), pairs, 13);
+                let acc_pref = accuracy_by_seed(stages, table.set, row.env, pref_name, ACCURACY_WINDOW)?;
+                let pct = |v: &[f64]| v.iter().map(|a| 100.0 * a).collect::<Vec<_>>();
+                let (a, b) = (pct(&acc), pct(&acc_pref));
+                let accuracy = if a.is_empty() || b.is_empty() {
+                    crate::stats::Comparison::NONE
                 } else {
-                    difference_ci(&acc, &acc_pref, |v| 100.0 * mean(v), BOOTSTRAP_REPS, LEVEL, 13)
+                    let claim = Claim::gain(row.acc - base.acc);
+                    // Stage accuracies pair by seed only where both methods have every seed.
+                    compare_means(&a, &b, claim, false, 15)
+                };
+                let success_p = if bimodal {
+                    let p = final_lengths(curves, table.set, row.env, pref_name)?;
+                    fisher_exact(success_count(&lengths), success_count(&p))
+                } else {
+                    nan
                 };
                 // What the larger grid alone adds to the headline gain, if settings were
                 // exchangeable with ours: each side's best of its grid minus its best of one.
@@ -331,37 +375,55 @@ pub fn paper_table_frame(
                         - crate::stats::best_of_k(&r, 1, SELECTION_REPS, seed + 1)
                 };
                 let null_gain = lift(&s.curves, grid_cells(row.env, row.method), 31)
-                    - lift(&pref.curves, grid_cells(row.env, Method::Pref.as_str()), 33);
-                let published_gain = row.ret - base.ret;
-                v = Verdict::of(gci, published_gain).as_str().to_string();
+                    - lift(&pref.curves, grid_cells(row.env, pref_name), 33);
+                v = gain.verdict.as_str().to_string();
                 cells.extend([
                     published_gain,
-                    gain,
-                    gci.lo,
-                    gci.hi,
-                    fgain,
-                    fci.lo,
-                    fci.hi,
+                    gain.diff,
+                    gain.ci.lo,
+                    gain.ci.hi,
+                    gain.p,
+                    nan,
+                    gain.paired_p,
+                    ada_held - pref_held,
+                    fin.diff,
+                    fin.ci.lo,
+                    fin.ci.hi,
+                    fin.p,
+                    nan,
+                    fin.paired_p,
                     vs.poi,
                     vs.welch.p,
                     row.acc - base.acc,
-                    again,
-                    aci.lo,
-                    aci.hi,
+                    accuracy.diff,
+                    accuracy.ci.lo,
+                    accuracy.ci.hi,
+                    accuracy.p,
+                    nan,
+                    success_p,
                     grid_cells(row.env, row.method) as f64,
                     null_gain,
                 ]);
             }
-            _ => cells.extend([nan; 13].into_iter().chain([grid_cells(row.env, row.method) as f64, nan])),
+            _ => cells.extend([nan; 23].into_iter().chain([grid_cells(row.env, row.method) as f64, nan])),
         }
         env.push(row.env.to_string());
         method.push(row.method.to_string());
         loops
             .push(super::rlhf::distinct(&select(curves, table.set, row.env, row.method)?, "loop").join(", "));
         verdict.push(v);
+        debug_assert_eq!(cells.len(), PAPER_TABLE_NUMERIC.len());
         for (c, x) in num.iter_mut().zip(cells) {
             c.push(x);
         }
+    }
+    // Holm over every permutation test of the table.
+    let col = |name: &str| PAPER_TABLE_NUMERIC.iter().position(|n| *n == name).expect("a paper-table column");
+    let family: Vec<f64> = FAMILY.iter().flat_map(|(p, _)| num[col(p)].clone()).collect();
+    let adjusted = holm(&family);
+    let rows = env.len();
+    for (k, (_, h)) in FAMILY.iter().enumerate() {
+        num[col(h)] = adjusted[k * rows..(k + 1) * rows].to_vec();
     }
     let mut cols = vec![
         Column::new("env".into(), env),
@@ -371,6 +433,18 @@ pub fn paper_table_frame(
     ];
     cols.extend(PAPER_TABLE_NUMERIC.iter().zip(num).map(|(n, v)| Column::new((*n).into(), v)));
     DataFrame::new_infer_height(cols)
+}
+
+/// How many p-values a paper-table frame's family holds (for captions).
+///
+/// # Errors
+/// A frame without the expected columns.
+pub fn family_size(f: &DataFrame) -> PolarsResult<usize> {
+    let mut n = 0;
+    for (p, _) in FAMILY {
+        n += num_column(f, p)?.iter().filter(|x| !x.is_nan()).count();
+    }
+    Ok(n)
 }
 
 /// A [`paper_table_frame`] as a [`Table`].
@@ -385,18 +459,27 @@ pub fn paper_table_table(f: &DataFrame) -> PolarsResult<Table> {
         ("seeds", R),
         ("return: paper", R),
         ("return: ours, paper's statistic", R),
+        ("held-out time (optimism)", R),
         ("accuracy: paper", R),
         ("accuracy: ours, first 1M", R),
-        ("final return [95% CI]", R),
+        ("final return [95% t CI]", R),
         ("final IQM", R),
+        ("seeds that learn [95% CI]", R),
         ("ΔR̂ vs Pref: paper", R),
         ("ΔR̂ vs Pref: ours [95% CI]", R),
+        ("ΔR̂ p (Holm)", R),
+        ("ΔR̂ paired p", R),
         ("verdict (return)", L),
+        ("ΔR̂ held-out", R),
         ("Δ final [95% CI]", R),
+        ("Δ final p (Holm)", R),
+        ("Δ final paired p", R),
         ("P(> Pref)", R),
         ("Welch p", R),
         ("Δ accuracy: paper", R),
         ("Δ accuracy: ours [95% CI]", R),
+        ("Δ accuracy p (Holm)", R),
+        ("learn: Fisher p", R),
         ("paper's grid", R),
         ("ΔR̂ from the grid alone (null)", R),
     ]);
@@ -410,24 +493,43 @@ pub fn paper_table_table(f: &DataFrame) -> PolarsResult<Table> {
     for i in 0..f.height() {
         let g = |name: &str| c[col(name)][i];
         let dash_or = |x: f64, s: String| if x.is_nan() { "–".to_string() } else { s };
+        let with_holm = |p: &str, h: &str| dash_or(g(p), format!("{} ({})", p_value(g(p)), p_value(g(h))));
         out.row(vec![
             env[i].clone(),
             method_label(&method[i]).to_string(),
             format!("{}", g("seeds")),
             format!("{:.2}", g("published_return")),
             dash_or(g("paper_return"), format!("{:.0} ± {:.0}", g("paper_return"), g("paper_return_std"))),
+            dash_or(g("held_out_return"), format!("{:.0} ({:+.0})", g("held_out_return"), g("optimism"))),
             format!("{:.2}%", g("published_accuracy")),
             dash_or(g("accuracy_1m"), format!("{:.2}%", g("accuracy_1m"))),
             format!("{:.0} [{:.0}, {:.0}]", g("final_return"), g("final_ci_lo"), g("final_ci_hi")),
             format!("{:.0}", g("final_iqm")),
+            dash_or(
+                g("success_k"),
+                format!(
+                    "{} of {} [{:.0}%, {:.0}%]",
+                    g("success_k"),
+                    g("seeds"),
+                    100.0 * g("success_lo"),
+                    100.0 * g("success_hi")
+                ),
+            ),
             dash_or(g("published_gain"), format!("{:+.0}", g("published_gain"))),
             signed_ci(g("paper_gain"), g("paper_gain_lo"), g("paper_gain_hi"), 0),
+            with_holm("paper_gain_p", "paper_gain_holm"),
+            dash_or(g("paper_gain_paired_p"), p_value(g("paper_gain_paired_p"))),
             if verdict[i].is_empty() { "–".into() } else { verdict[i].clone() },
+            dash_or(g("held_out_gain"), format!("{:+.0}", g("held_out_gain"))),
             signed_ci(g("final_gain"), g("final_gain_lo"), g("final_gain_hi"), 0),
+            with_holm("final_gain_p", "final_gain_holm"),
+            dash_or(g("final_gain_paired_p"), p_value(g("final_gain_paired_p"))),
             dash_or(g("poi"), format!("{:.2}", g("poi"))),
             dash_or(g("welch_p"), p_value(g("welch_p"))),
             dash_or(g("published_accuracy_gain"), format!("{:+.2}", g("published_accuracy_gain"))),
             signed_ci(g("accuracy_gain"), g("accuracy_gain_lo"), g("accuracy_gain_hi"), 2),
+            with_holm("accuracy_gain_p", "accuracy_gain_holm"),
+            dash_or(g("success_p"), p_value(g("success_p"))),
             format!("{}", g("grid_cells")),
             dash_or(g("null_selection_gain"), format!("{:+.0}", g("null_selection_gain"))),
         ]);
@@ -455,12 +557,19 @@ pub fn paper_table_caption(
          deterministic evaluation episodes every 10k timesteps. The paper: 10 seeds, 3M timesteps. \
          Return, paper's statistic: the maximum over evaluation times of the seed-mean curve ± the std over seeds \
          at that time (the authors' `eval_utils.py`; biased upward, a maximum over about 300 noisy means). \
+         Held-out time: the evaluation time chosen on half the seeds and scored on the other half, averaged \
+         over every split; in brackets the paper's statistic minus it, its optimism. \
          Accuracy: each seed's mean reward-model test accuracy over the stages of its first 1M timesteps, \
-         averaged over seeds. Final return: each seed's mean of its last 5 evaluations; mean with a 95% \
-         bootstrap interval, and the IQM. ΔR̂: the paper's statistic of the adaptive method minus Pref's, with \
-         the 95% interval of a two-sample bootstrap over seeds (10,000 resamples); Δ final and Δ accuracy \
-         likewise. Verdict: reproduced if the ΔR̂ interval lies above 0, reversed if below 0, not reproduced if \
-         below the paper's gain, else inconclusive. P(> Pref): probability that a seed ends above a Pref seed; \
+         averaged over seeds. Final return: each seed's mean of its last 5 evaluations; mean with its 95% \
+         Student-t interval, and the IQM. Seeds that learn ({}): seeds whose final mean episode length \
+         is at least {} of the 1000 steps, with the exact Clopper–Pearson interval of the rate, and Fisher's \
+         exact p between the methods. ΔR̂: the paper's statistic of the adaptive method minus Pref's; Δ final \
+         and Δ accuracy likewise of the means. Each difference has the two-sided p of the exact label-permutation \
+         test over seeds (every split of the pooled seeds; Holm-adjusted over the table's family of {} tests in \
+         brackets) and the 95% interval found by inverting it (the shifts the test does not reject: coverage \
+         at least 95% when one method is the other shifted); paired p: the sign-flip test pairing seed i of both \
+         methods (same initial policy and first rollout). ΔR̂ held-out: the difference of the held-out \
+         estimates. Verdict: {}. P(> Pref): probability that a seed ends above a Pref seed; \
          Welch p: two-sided Welch t-test of the final returns. Paper's grid: how many settings \
          the paper chose each method's row from by its headline (Appendix C.1); ΔR̂ from the grid alone: what \
          choosing the best of that many settings adds to the adaptive method's headline gain if every \
@@ -478,6 +587,10 @@ pub fn paper_table_caption(
         },
         range(&seeds),
         steps(&budget).into_iter().collect::<Vec<_>>().join(" / "),
+        BIMODAL_TASKS.join(", "),
+        SUCCESS_LENGTH,
+        family_size(f)?,
+        crate::stats::RULE,
     ))
 }
 
@@ -535,15 +648,6 @@ pub fn paper_tables_markdown(data_dir: &std::path::Path) -> Result<String, super
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn verdict_needs_the_interval_to_clear_zero_or_the_published_gain() {
-        let ci = |lo, hi| Interval { lo, hi };
-        assert_eq!(Verdict::of(ci(10.0, 300.0), 150.0), Verdict::Reproduced);
-        assert_eq!(Verdict::of(ci(-300.0, -10.0), 150.0), Verdict::Reversed);
-        assert_eq!(Verdict::of(ci(-300.0, 100.0), 150.0), Verdict::NotReproduced);
-        assert_eq!(Verdict::of(ci(-300.0, 200.0), 150.0), Verdict::Inconclusive);
-    }
 
     #[test]
     fn published_tables_pair_every_adaptive_row_with_a_pref_row() {

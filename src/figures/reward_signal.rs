@@ -20,8 +20,8 @@
 //! Over seeds, the slope and the value loss are medians (a seed whose robot stands still has a
 //! meaningless slope in the thousands), the rest means. An adaptive row sets each of these
 //! against the Pref row of the same set and task: the ratio of median slopes and of median value
-//! losses, and adaptive − Pref for accuracy, explained variance and final return with the 95% interval of a two-sample bootstrap over seeds
-//! ([`crate::stats::difference_ci`]). These are associations across two groups of seeds, not
+//! losses, and adaptive − Pref for accuracy, explained variance and final return with the 95% interval of the inverted
+//! label-permutation test over seeds ([`crate::stats::compare_means`]). These are associations across two groups of seeds, not
 //! causes; the `matched` and `standardize` sets of the paper-scale plan test the causes.
 
 use std::collections::BTreeMap;
@@ -33,7 +33,7 @@ use super::rlhf::{distinct, env_order, select};
 use super::style::method_label;
 use super::table::{Align, Table, TableDoc};
 use crate::rlhf::Method;
-use crate::stats::{BOOTSTRAP_REPS, FINAL_EVALS, Interval, LEVEL, difference_ci, mean, median};
+use crate::stats::{Claim, FINAL_EVALS, Interval, compare_means, mean, median};
 use crate::store::num_column;
 
 /// The late window starts at this fraction of a run's budget (the last third).
@@ -119,22 +119,23 @@ fn seeds(
 
 /// One row's [`REWARD_SIGNAL_NUMERIC`] cells: `rows`' means and, when `pref` has seeds, the
 /// comparisons with it (NaN otherwise).
-fn signal_cells(rows: &[SeedSignal], pref: &[SeedSignal]) -> [f64; 17] {
+fn signal_cells(rows: &[SeedSignal], pref: &[SeedSignal]) -> [f64; 20] {
     let col = |v: &[SeedSignal], f: fn(&SeedSignal) -> f64| -> Vec<f64> { v.iter().map(f).collect() };
     let avg = |v: &[SeedSignal], f: fn(&SeedSignal) -> f64| mean(&col(v, f));
     let compare = !pref.is_empty();
     let diff = |f: fn(&SeedSignal) -> f64, seed| {
         if compare {
-            difference_ci(&col(rows, f), &col(pref, f), mean, BOOTSTRAP_REPS, LEVEL, seed)
+            let c = compare_means(&col(rows, f), &col(pref, f), Claim::direction(true), false, seed);
+            (c.diff, c.ci, c.p)
         } else {
-            (f64::NAN, Interval { lo: f64::NAN, hi: f64::NAN })
+            (f64::NAN, Interval { lo: f64::NAN, hi: f64::NAN }, f64::NAN)
         }
     };
     let med = |v: &[SeedSignal], f: fn(&SeedSignal) -> f64| median(&col(v, f));
     let ratio = |f: fn(&SeedSignal) -> f64| if compare { med(rows, f) / med(pref, f) } else { f64::NAN };
-    let (acc, acc_ci) = diff(|s| s.accuracy, 31);
-    let (ev, ev_ci) = diff(|s| s.explained_variance, 32);
-    let (fin, fin_ci) = diff(|s| s.final_return, 33);
+    let (acc, acc_ci, acc_p) = diff(|s| s.accuracy, 31);
+    let (ev, ev_ci, ev_p) = diff(|s| s.explained_variance, 32);
+    let (fin, fin_ci, fin_p) = diff(|s| s.final_return, 33);
     [
         rows.len() as f64,
         med(rows, |s| s.slope),
@@ -153,11 +154,14 @@ fn signal_cells(rows: &[SeedSignal], pref: &[SeedSignal]) -> [f64; 17] {
         fin,
         fin_ci.lo,
         fin_ci.hi,
+        acc_p,
+        ev_p,
+        fin_p,
     ]
 }
 
 /// The numeric columns of [`reward_signal_frame`], in order.
-pub const REWARD_SIGNAL_NUMERIC: [&str; 17] = [
+pub const REWARD_SIGNAL_NUMERIC: [&str; 20] = [
     "seeds",
     "slope",
     "accuracy",
@@ -175,6 +179,9 @@ pub const REWARD_SIGNAL_NUMERIC: [&str; 17] = [
     "final_diff",
     "final_lo",
     "final_hi",
+    "accuracy_p",
+    "ev_p",
+    "final_p",
 ];
 
 /// Per task and method of `set` with rows in the curves, stages ([`super::rlhf::rlhf_stages_frame`])
@@ -284,13 +291,13 @@ pub fn reward_signal_table(f: &DataFrame) -> PolarsResult<Table> {
             fixed(r.get("slope")?, 2),
             fixed(r.get("slope_ratio")?, 2),
             if acc.is_nan() { "–".into() } else { format!("{:.2}%", 100.0 * acc) },
-            r.ci("accuracy_diff", "accuracy_lo", "accuracy_hi", 100.0, 2)?,
+            r.ci_p("accuracy_diff", "accuracy_lo", "accuracy_hi", "accuracy_p", 100.0, 2)?,
             fixed(r.get("value_loss")?, 0),
             fixed(r.get("value_loss_ratio")?, 2),
             fixed(r.get("explained_variance")?, 3),
-            r.ci("ev_diff", "ev_lo", "ev_hi", 1.0, 3)?,
+            r.ci_p("ev_diff", "ev_lo", "ev_hi", "ev_p", 1.0, 3)?,
             fixed(r.get("final_return")?, 0),
-            r.ci("final_diff", "final_lo", "final_hi", 1.0, 0)?,
+            r.ci_p("final_diff", "final_lo", "final_hi", "final_p", 1.0, 0)?,
         ]);
     }
     Ok(out)
@@ -307,7 +314,8 @@ pub fn reward_signal_caption(set: &str, data_dir: &std::path::Path) -> String {
          Var(R)): mean over the window's updates. Final return: the mean of the last {FINAL_EVALS} \
          evaluations. Over seeds: the median for slope and value loss (a seed that stands still has a \
          meaningless slope), else the mean; ratios are of the medians; Δ = adaptive − Pref with \
-         the 95% interval of a two-sample bootstrap over seeds. Associations across seeds, not causes: see \
+         the 95% interval of the inverted label-permutation test over seeds and that test's two-sided p (exact: every \
+         split of the pooled seeds). Associations across seeds, not causes: see \
          `figures::reward_signal`.",
         data_dir.display()
     )

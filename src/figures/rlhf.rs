@@ -125,14 +125,43 @@ pub fn loop_label(config: &RlhfConfig) -> String {
     label
 }
 
-/// `set, env, method, seed, segment_len, rho0, tau0, tau_max, budget, timesteps, mean_return`:
-/// every evaluation (on the true reward) of every run.
+/// `set, env, method, seed, segment_len, rho0, tau0, tau_max, budget, timesteps, mean_return,
+/// mean_length`: every evaluation (on the true reward) of every run.
 pub fn rlhf_curves_frame(runs: &[RunMeta]) -> Result<DataFrame, StoreError> {
     stack(runs, file::EVALS, |_, df| {
         let t = df.column(col::TIMESTEPS)?.cast(&DataType::Float64)?;
         let r = df.column(col::eval::MEAN_RETURN)?.clone();
-        DataFrame::new_infer_height(vec![t.with_name("timesteps".into()), r.with_name("mean_return".into())])
+        let l = df.column(col::eval::MEAN_LENGTH)?.cast(&DataType::Float64)?;
+        DataFrame::new_infer_height(vec![
+            t.with_name("timesteps".into()),
+            r.with_name("mean_return".into()),
+            l.with_name("mean_length".into()),
+        ])
     })
+}
+
+/// Each seed's final mean episode length (the mean over its last [`FINAL_EVALS`] evaluations
+/// of their mean episode lengths) for `method` on `env` in `set`, by seed.
+///
+/// # Errors
+/// A frame without the expected columns.
+pub fn final_lengths(df: &DataFrame, set: &str, env: &str, method: &str) -> PolarsResult<BTreeMap<u64, f64>> {
+    let d = select(df, set, env, method)?;
+    if d.height() == 0 {
+        return Ok(BTreeMap::new());
+    }
+    let (seeds, t, l) = (num_column(&d, "seed")?, num_column(&d, "timesteps")?, num_column(&d, "mean_length")?);
+    let mut per_seed: BTreeMap<u64, Vec<(f64, f64)>> = BTreeMap::new();
+    for ((&s, &t), &l) in seeds.iter().zip(&t).zip(&l) {
+        per_seed.entry(s as u64).or_default().push((t, l));
+    }
+    Ok(per_seed
+        .into_iter()
+        .map(|(s, mut pts)| {
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            (s, crate::stats::final_return(&pts, FINAL_EVALS))
+        })
+        .collect())
 }
 
 /// The tags and `timesteps, test_accuracy, test_ece, tau_mean, tau_at_min, tau_at_max,
@@ -262,6 +291,8 @@ pub struct CurveSummary {
     pub paper: Option<crate::stats::PaperReturn>,
     /// Each seed's raw evaluations `(timesteps, mean return)`, by seed.
     pub curves: Vec<Vec<(f64, f64)>>,
+    /// The seeds of [`CurveSummary::curves`], ascending.
+    pub seeds: Vec<u64>,
 }
 
 /// Summarises the evaluation curves of `method` on `env` in `set` of a [`rlhf_curves_frame`]
@@ -302,6 +333,7 @@ pub fn summarise_curves(
         finals,
         bests: crate::stats::best_per_seed(&raw),
         paper: crate::stats::paper_return(&raw),
+        seeds: per_seed.keys().copied().collect(),
         curves: per_seed.into_values().collect(),
     }))
 }

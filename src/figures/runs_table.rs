@@ -13,7 +13,7 @@ use crate::rlhf::Method;
 use crate::store::{num_column, num_columns, str_column};
 
 /// Per set, task, method, ρ0 and loop ([`super::rlhf::loop_label`]): both kinds of statistics
-/// ([`crate::stats::summarise`]: the paper's headline, and the final return with its bootstrap
+/// ([`crate::stats::summarise`]: the paper's headline, and the final return with its Student-t
 /// interval and IQM; an adaptive row also against the Pref row of the same task and loop:
 /// probability of improvement and Welch's p), the mean reward-model test accuracy, and the
 /// last stage's mean τ and share at τmax (NaN for Pref): one row per group, in the paper's order.

@@ -10,8 +10,8 @@
 //!
 //! Whether a set's change moved the gap is its own statistic: the row's Δ final minus the Δ final
 //! of the method's first row with the same budget (for the study's 3M sets, `seg1`, the paper's
-//! settings; for its 1M sets, `seg25`), a difference in differences with a four-sample bootstrap
-//! interval ([`difference_in_differences_ci`]). Final returns at other budgets are not compared.
+//! settings; for its 1M sets, `seg25`), a difference in differences with its Welch–Satterthwaite
+//! t interval over the four groups ([`difference_in_differences_t`]). Final returns at other budgets are not compared.
 
 use polars::prelude::*;
 
@@ -22,7 +22,7 @@ use super::style::method_label;
 use super::table::{Align, Table, TableDoc};
 use crate::experiments::ExperimentSet;
 use crate::rlhf::Method;
-use crate::stats::{BOOTSTRAP_REPS, Interval, LEVEL, difference_in_differences_ci};
+use crate::stats::{Interval, LEVEL, difference_in_differences_t};
 use crate::store::{num_column, str_column};
 
 /// What a set changes against Table 1's runs (`seg1`), in a few words.
@@ -111,7 +111,7 @@ pub fn signal_across_sets_frame(
         let (d, ci) = match first {
             Some(j) => {
                 let ((x2, y2), (x1, y1)) = (&seed_finals[i], &seed_finals[j]);
-                difference_in_differences_ci(x2, y2, x1, y1, BOOTSTRAP_REPS, LEVEL, 34)
+                difference_in_differences_t(x2, y2, x1, y1, LEVEL)
             }
             None => (f64::NAN, Interval { lo: f64::NAN, hi: f64::NAN }),
         };
@@ -169,12 +169,12 @@ pub fn signal_across_sets_table(f: &DataFrame) -> PolarsResult<Table> {
             format!("{}, {} × {}M", r.get("pref_seeds")?, r.get("seeds")?, fixed(r.get("budget")? / 1e6, 0)),
             fixed(r.get("pref_final_return")?, 0),
             fixed(r.get("final_return")?, 0),
-            r.ci("final_diff", "final_lo", "final_hi", 1.0, 0)?,
+            r.ci_p("final_diff", "final_lo", "final_hi", "final_p", 1.0, 0)?,
             r.ci("did", "did_lo", "did_hi", 1.0, 0)?,
             fixed(r.get("slope_ratio")?, 2),
             fixed(r.get("value_loss_ratio")?, 2),
-            r.ci("ev_diff", "ev_lo", "ev_hi", 1.0, 3)?,
-            r.ci("accuracy_diff", "accuracy_lo", "accuracy_hi", 100.0, 2)?,
+            r.ci_p("ev_diff", "ev_lo", "ev_hi", "ev_p", 1.0, 3)?,
+            r.ci_p("accuracy_diff", "accuracy_lo", "accuracy_hi", "accuracy_p", 100.0, 2)?,
         ]);
     }
     Ok(out)
@@ -192,10 +192,11 @@ pub fn signal_across_sets_doc(
     let caption = format!(
         "{env}: each adaptive method against Pref in every set of `{}/rlhf/` that has both (beyond the paper). \
          Final return: the mean over seeds of each seed's mean of its last {} evaluations; Δ = adaptive − Pref \
-         with the 95% interval of a two-sample bootstrap over that set's seeds. Δ final − first set's Δ: how \
+         with the 95% interval of the inverted label-permutation test over that set's seeds and its two-sided p \
+         (likewise for Δ explained variance and Δ accuracy). Δ final − first set's Δ: how \
          much the set's change moved the gap, against the method's first row with the same timesteps (`seg1` \
          for the study's 3M sets, `seg25` for its 1M sets), with the \
-         95% interval of a four-sample bootstrap (the groups taken as independent; where two share runs, the \
+         95% Welch–Satterthwaite t interval over the four groups (taken as independent; where two share runs, the \
          interval is wider than it need be). Over each run's last third of \
          timesteps: the ratio of median r̂ slopes on the true reward (r̂ as the model predicts it, before any \
          transform) and of median PPO value losses, and the \

@@ -17,7 +17,7 @@ pub fn write_sweep_table(dir: &Path, accuracy_fraction: f64) -> Result<TableDoc,
     let rows = criteria(&summary).map_err(pol)?;
     let grid: SweepGrid = crate::store::read_json(&dir.join(file::GRID), "a sweep grid")?;
     let caption = format!(
-        "{} — {} timesteps per run. Return (the paper's, which criterion 1 maximises): the maximum over evaluation times of the seed-mean curve. Final: each seed's mean of its last 5 evaluations; mean over seeds [95% bootstrap interval] and IQM. Accuracy: reward-model test accuracy over the first {:.0}% of the budget.",
+        "{} — {} timesteps per run. Return (the paper's, which criterion 1 maximises): the maximum over evaluation times of the seed-mean curve. Final: each seed's mean of its last 5 evaluations; mean over seeds [95% Student-t interval] and IQM. Accuracy: reward-model test accuracy over the first {:.0}% of the budget.",
         grid.base.ppo.env.as_str(),
         grid.base.ppo.total_timesteps,
         100.0 * accuracy_fraction

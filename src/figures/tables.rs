@@ -271,8 +271,13 @@ pub fn lang_paired_table(out: &Outputs, l: &LangFrames) -> Result<Outcome, Figur
     let caption = "Ada-DPO against DPO on the test split, paired by seed (the same data, split and SFT reference), in \
          each data condition: at the default settings (β = 0.1, ρ0 = 0.1), and with each loss's setting chosen by \
          its mean validation win rate over its sweep (DPO over β, Ada-DPO over ρ0; the chosen setting is named). \
-         The difference is Ada-DPO − DPO (percentage points for shares) ± its standard error over seeds, its 95% \
-         percentile bootstrap interval (10,000 resamples of the seeds) and the paired t-test's two-sided p.";
+         The difference is Ada-DPO − DPO (percentage points for shares) ± its standard error over seeds and its 95% \
+         paired Student-t interval; sign-flip p: the two-sided p of the exact paired sign-flip test over seeds (all \
+         2^n swaps of the two methods within a seed), Holm-adjusted over the table's family (every row) in \
+         brackets; the paired t-test's p beside it. Verdict (the paper claims Ada-DPO does better; KL has no \
+         claimed direction): reproduced / reversed where the sign-flip p < 0.05 with the difference above / \
+         below 0, else inconclusive. With 5 seeds the smallest possible sign-flip p is 2/32 = 0.0625, so the \
+         comparisons chosen on validation cannot reach a verdict.";
     let doc = TableDoc::captioned(caption, super::lang_paired::lang_paired_table(&frame)?);
     write_table(
         name,

@@ -2,30 +2,38 @@
 //! on the last reward-model stage's test pairs:
 //!
 //! 1. **τ shape**: about 60% of the τ sit at τmax and about 10% at τ0. We report each seed's
-//!    share at each bound (within 0.1% of τmax − τ0), as a mean over seeds with a 95% bootstrap
-//!    interval.
+//!    share at each bound (within 0.1% of τmax − τ0), as a mean over seeds with its 95%
+//!    Student-t interval cut to [0, 1].
 //! 2. **τ vs strength**: τ rises with the preference strength, i.e. the true reward difference
 //!    in 5 equal-count bins. Per seed we take the Spearman correlation `ρ_s` between the bin
-//!    index and the bin's mean τ, then report its mean over seeds with a 95% interval, and how
-//!    many seeds are strictly increasing.
+//!    index and the bin's mean τ, then report its mean over seeds with its 95% t interval, the
+//!    one-sample t-test of "mean ρ_s = 0" over seeds (a claim about one method, not a difference
+//!    between two: with 5 seeds an exact sign-flip test could never reach p < 0.05, its smallest
+//!    p being 2/32), and how many seeds are strictly increasing.
 //! 3. **Gaps vs strength**: on ambiguous pairs Ada-Pref learns smaller reward gaps than Pref,
 //!    and on clear pairs larger ones. The two reward models have their own scales, so each
 //!    seed's bin gaps are divided by that seed's mean gap over all its pairs:
 //!    `g̃_k = mean_{bin k} d / mean_all d`. We report `g̃_1` (weakest bin) and `g̃_5` (strongest),
-//!    each as adaptive minus Pref with the 95% interval of a two-sample bootstrap over seeds.
+//!    each as adaptive minus Pref with the two-sided p of the exact label-permutation test over
+//!    seeds and the 95% interval found by inverting it ([`crate::stats::two_sample`]).
 //!    The raw gaps, as the paper draws them, sit beside these.
 //!
 //! Verdicts:
 //!
 //! - τ vs strength: **flat** if τ hardly moves across the bins, whatever `ρ_s` says: each
 //!   seed's spread, `max_k τ̄_k − min_k τ̄_k` over its bin means `τ̄_k` divided by the τ range
-//!   (as for the shares), is below [`FLAT_TOLERANCE`] on average over seeds. Else reproduced
-//!   if the interval of `ρ_s` lies above 0, reversed if below 0, and inconclusive otherwise.
+//!   (as for the shares), is below [`FLAT_TOLERANCE`] on average over seeds. Else the rule of
+//!   [`crate::stats::Verdict`] on the t-test of `ρ_s` (claimed rise): reproduced where
+//!   p < 0.05 and the mean `ρ_s` > 0, reversed where p < 0.05 and it is < 0, inconclusive
+//!   otherwise.
 //!   (Ranks ignore size: with τ pinned at τ0 and a handful of strong pairs a hair above it,
 //!   `ρ_s` is 0.71 on every seed, an interval above 0 for a rise of a thousandth of the τ
 //!   range.)
-//! - Gaps: reproduced if `Δg̃_1` lies below 0 **and** `Δg̃_5` above 0, reversed if both lie
-//!   the other way, else inconclusive.
+//! - Gaps: reproduced if the test of `Δg̃_1` is reproduced (p < 0.05, below 0) **and** that
+//!   of `Δg̃_5` (p < 0.05, above 0), reversed if both are reversed, else inconclusive.
+//!
+//! The table's family for Holm's adjustment is every test in it (`ρ_s`, `Δg̃_1`, `Δg̃_5` of every
+//! row); the adjusted p-values sit beside the raw ones.
 //! - τ shape has no single number to pass or fail, so its shares are reported beside the
 //!   paper's.
 //!
@@ -43,7 +51,7 @@ use super::rlhf::{STRENGTH_BINS, select};
 use super::style::method_label;
 use super::table::{Align, Table, TableDoc};
 use crate::rlhf::{Method, PairRecord, strength_bins};
-use crate::stats::{BOOTSTRAP_REPS, Interval, LEVEL, bootstrap_ci, difference_ci, mean};
+use crate::stats::{Claim, Interval, LEVEL, Verdict, holm, mean, one_sample_t_p, t_interval, two_sample_means};
 use crate::store::num_column;
 
 /// The paper's shares of τ at τ0 and at τmax (Ant, Ada-Pref; read off Figure 4's histogram).
@@ -168,6 +176,11 @@ pub const TAU_CLAIMS_NUMERIC: [&str; 23] = [
     "rel_gap_weak_hi",
 ];
 
+/// The tests' columns of [`tau_claims_frame`], after the solver's: the raw two-sided p of
+/// `ρ_s` (one-sample t), `Δg̃_1` and `Δg̃_5` (label permutation), then each Holm-adjusted.
+pub const TAU_CLAIMS_TESTS: [&str; 6] =
+    ["spearman_p", "rel_gap_weak_p", "rel_gap_strong_p", "spearman_holm", "rel_gap_weak_holm", "rel_gap_strong_holm"];
+
 /// Per task and adaptive method of `set` with Pref beside it in the pairs frame
 /// ([`super::rlhf::rlhf_pairs_frame`]): the three claims' statistics and verdicts (`env`,
 /// `method`, `tau_verdict`, `gap_verdict`, [`TAU_CLAIMS_NUMERIC`], `rel_gap_strong_diff`
@@ -181,7 +194,7 @@ pub const TAU_CLAIMS_NUMERIC: [&str; 23] = [
 /// A frame without the expected columns.
 pub fn tau_claims_frame(pairs: &DataFrame, set: &str) -> PolarsResult<DataFrame> {
     let (mut env_c, mut method_c, mut tv, mut gv) = (vec![], vec![], vec![], vec![]);
-    let mut num: Vec<Vec<f64>> = vec![vec![]; TAU_CLAIMS_NUMERIC.len() + 7];
+    let mut num: Vec<Vec<f64>> = vec![vec![]; TAU_CLAIMS_NUMERIC.len() + 7 + TAU_CLAIMS_TESTS.len()];
     let envs = super::rlhf::env_order(super::rlhf::distinct(&select(pairs, set, "", "")?, "env"));
     for env in envs {
         let pref = by_seed(pairs, set, &env, Method::Pref.as_str())?;
@@ -192,7 +205,12 @@ pub fn tau_claims_frame(pairs: &DataFrame, set: &str) -> PolarsResult<DataFrame>
             }
             let at0: Vec<f64> = ada.iter().map(|s| s.share_at(s.tau0)).collect();
             let atm: Vec<f64> = ada.iter().map(|s| s.tau_max.map_or(f64::NAN, |m| s.share_at(m))).collect();
-            let ci = |v: &[f64], seed| bootstrap_ci(&[v.to_vec()], mean, BOOTSTRAP_REPS, LEVEL, seed);
+            // A t interval cut to the range the quantity lives in (a share in [0, 1], a
+            // correlation in [−1, 1]): the true value is inside, so the cut loses no coverage.
+            let ci = |v: &[f64], lo: f64, hi: f64| {
+                let c = t_interval(v, LEVEL);
+                Interval { lo: c.lo.clamp(lo, hi), hi: c.hi.clamp(lo, hi) }
+            };
             let bins = |s: &SeedPairs| strength_bins(&s.pairs, STRENGTH_BINS);
             let ada_bins: Vec<_> = ada.iter().map(bins).collect();
             let taus: Vec<Vec<f64>> = ada_bins.iter().map(|b| b.iter().map(|x| x.1).collect()).collect();
@@ -214,21 +232,22 @@ pub fn tau_claims_frame(pairs: &DataFrame, set: &str) -> PolarsResult<DataFrame>
             let rel_diff = |k: usize, seed| {
                 let a: Vec<f64> = ada.iter().map(|s| rel(s, k)).collect();
                 let b: Vec<f64> = pref.iter().map(|s| rel(s, k)).collect();
-                difference_ci(&a, &b, mean, BOOTSTRAP_REPS, LEVEL, seed)
+                let t = two_sample_means(&a, &b, seed);
+                (t.observed, t.interval(LEVEL), t.p())
             };
-            let (weak, wci) = rel_diff(0, 21);
-            let (strong, sci) = rel_diff(last, 22);
-            let (rho_m, rci) = if rho.is_empty() {
-                (f64::NAN, Interval { lo: f64::NAN, hi: f64::NAN })
+            let (weak, wci, weak_p) = rel_diff(0, 21);
+            let (strong, sci, strong_p) = rel_diff(last, 22);
+            let (rho_m, rci, rho_p) = if rho.is_empty() {
+                (f64::NAN, Interval { lo: f64::NAN, hi: f64::NAN }, f64::NAN)
             } else {
-                (mean(&rho), ci(&rho, 23))
+                (mean(&rho), ci(&rho, -1.0, 1.0), one_sample_t_p(&rho))
             };
             let paper = if env == "ant" && adaptive == Method::AdaPref.as_str() {
                 PAPER_SHARES
             } else {
                 (f64::NAN, f64::NAN)
             };
-            let (c0, cm) = (ci(&at0, 24), ci(&atm, 25));
+            let (c0, cm) = (ci(&at0, 0.0, 1.0), ci(&atm, 0.0, 1.0));
             let mean_bin = |k: usize| {
                 mean(&taus.iter().map(|t| t.get(k).copied().unwrap_or(f64::NAN)).collect::<Vec<_>>())
             };
@@ -264,26 +283,28 @@ pub fn tau_claims_frame(pairs: &DataFrame, set: &str) -> PolarsResult<DataFrame>
                 mean(&solver.iter().map(|g| g.1).collect::<Vec<_>>()),
                 solver.iter().map(|g| g.1).fold(f64::NAN, f64::max),
                 spread,
+                rho_p,
+                weak_p,
+                strong_p,
+                f64::NAN,
+                f64::NAN,
+                f64::NAN,
             ];
             tv.push(
                 if spread < FLAT_TOLERANCE {
                     "flat"
-                } else if rci.lo > 0.0 {
-                    "reproduced"
-                } else if rci.hi < 0.0 {
-                    "reversed"
                 } else {
-                    "inconclusive"
+                    Verdict::of(rho_m, rho_p, rci, Claim::direction(true)).as_str()
                 }
                 .to_string(),
             );
+            let w = Verdict::of(weak, weak_p, wci, Claim::direction(false));
+            let st = Verdict::of(strong, strong_p, sci, Claim::direction(true));
             gv.push(
-                if wci.hi < 0.0 && sci.lo > 0.0 {
-                    "reproduced"
-                } else if wci.lo > 0.0 && sci.hi < 0.0 {
-                    "reversed"
-                } else {
-                    "inconclusive"
+                match (w, st) {
+                    (Verdict::Reproduced, Verdict::Reproduced) => "reproduced",
+                    (Verdict::Reversed, Verdict::Reversed) => "reversed",
+                    _ => "inconclusive",
                 }
                 .to_string(),
             );
@@ -293,6 +314,14 @@ pub fn tau_claims_frame(pairs: &DataFrame, set: &str) -> PolarsResult<DataFrame>
                 c.push(x);
             }
         }
+    }
+    // Holm over the table's family: the three tests of every row.
+    let first = TAU_CLAIMS_NUMERIC.len() + 7;
+    let rows = env_c.len();
+    let family: Vec<f64> = (0..3).flat_map(|k| num[first + k].clone()).collect();
+    let adjusted = holm(&family);
+    for k in 0..3 {
+        num[first + 3 + k] = adjusted[k * rows..(k + 1) * rows].to_vec();
     }
     let mut cols = vec![
         Column::new("env".into(), env_c),
@@ -308,7 +337,7 @@ pub fn tau_claims_frame(pairs: &DataFrame, set: &str) -> PolarsResult<DataFrame>
         "solver_off",
         "solver_off_max",
         "tau_spread",
-    ]);
+    ]).chain(TAU_CLAIMS_TESTS);
     cols.extend(names.zip(num).map(|(n, v)| Column::new(n.into(), v)));
     DataFrame::new_infer_height(cols)
 }
@@ -330,12 +359,15 @@ pub fn tau_claims_table(f: &DataFrame) -> PolarsResult<Table> {
         ("mean τ: weakest → strongest bin", R),
         ("spread of bin means ÷ τ range", R),
         ("Spearman ρ(bin, τ) [95% CI]", R),
+        ("ρ t-test p (Holm)", R),
         ("increasing seeds", R),
         ("verdict (τ vs strength)", L),
         ("raw gap, weakest bin: Pref / adaptive", R),
         ("raw gap, strongest bin: Pref / adaptive", R),
         ("Δ relative gap, weakest [95% CI]", R),
+        ("weakest p (Holm)", R),
         ("Δ relative gap, strongest [95% CI]", R),
+        ("strongest p (Holm)", R),
         ("verdict (gaps)", L),
         ("solver: mean distance to τ*", R),
         ("solver: pairs off τ* (worst seed)", R),
@@ -356,6 +388,14 @@ pub fn tau_claims_table(f: &DataFrame) -> PolarsResult<Table> {
                 signed_ci(m, lo, hi, 2)
             })
         };
+        let holm_cell = |p: &str, h: &str| -> PolarsResult<String> {
+            let (p, h) = (g(p, i)?, g(h, i)?);
+            Ok(if p.is_nan() {
+                "–".into()
+            } else {
+                format!("{} ({})", crate::stats::p_value(p), crate::stats::p_value(h))
+            })
+        };
         out.row(vec![
             env[i].clone(),
             method_label(&method[i]).to_string(),
@@ -367,12 +407,15 @@ pub fn tau_claims_table(f: &DataFrame) -> PolarsResult<Table> {
             format!("{:.3} → {:.3}", g("tau_weakest", i)?, g("tau_strongest", i)?),
             pct1(g("tau_spread", i)?),
             ci("spearman", "spearman_lo", "spearman_hi", false)?,
+            holm_cell("spearman_p", "spearman_holm")?,
             format!("{} of {}", g("increasing_seeds", i)?, g("seeds", i)?),
             tv[i].clone(),
             format!("{:.3} / {:.3}", g("gap_weak_pref", i)?, g("gap_weak_ada", i)?),
             format!("{:.3} / {:.3}", g("gap_strong_pref", i)?, g("gap_strong_ada", i)?),
             ci("rel_gap_weak_diff", "rel_gap_weak_lo", "rel_gap_weak_hi", false)?,
+            holm_cell("rel_gap_weak_p", "rel_gap_weak_holm")?,
             ci("rel_gap_strong_diff", "rel_gap_strong_lo", "rel_gap_strong_hi", false)?,
+            holm_cell("rel_gap_strong_p", "rel_gap_strong_holm")?,
             gv[i].clone(),
             format!("{:.4}", g("solver_gap", i)?),
             format!("{} ({})", pct1(g("solver_off", i)?), pct1(g("solver_off_max", i)?)),
@@ -386,20 +429,25 @@ pub fn tau_claims_caption(set: &str, data_dir: &std::path::Path) -> String {
     format!(
         "The paper's claims about τ (Section 5.1, Figure 4: Ant), tested per seed on the last reward-model \
          stage's test pairs of `{}/rlhf/{set}/`. At τ0 / τmax: each seed's share of τ within 0.1% of the τ range (τmax − τ0; for Ada-Pref-Quad, which has no τmax, the largest τ* − τ0) \
-         of the bound; mean over seeds, 95% bootstrap interval; the paper's shares are read off its Ant \
+         of the bound; mean over seeds, 95% Student-t interval cut to [0, 1]; the paper's shares are read off its Ant \
          histogram (~10% / ~60%). Strength bins: 5 equal-count bins of the true reward difference. Spearman \
          ρ(bin, τ): per seed, the rank correlation of the bin index with the bin's mean τ; mean over seeds with \
-         a 95% interval. Spread: per seed, the largest minus the smallest bin mean of τ, divided by the τ range, \
+         its 95% t interval and the two-sided p of the one-sample t-test over seeds. Spread: per seed, the largest minus the smallest bin mean of τ, divided by the τ range, \
          mean over seeds; below {:.0}% the τ-vs-strength verdict is `flat`, whatever the ranks say. Gaps: the mean learned reward difference per bin (raw, as the paper draws it); \
          relative gap: divided by the seed's mean over all its pairs, so the two reward models' scales \
-         cancel; Δ = adaptive − Pref with the 95% interval of a two-sample bootstrap over seeds. The paper \
-         claims Δ < 0 on the weakest bin and Δ > 0 on the strongest. Solver: the τ the run's solver found \
+         cancel; Δ = adaptive − Pref with the two-sided p of the exact label-permutation test over seeds and \
+         the 95% interval found by inverting it. The paper \
+         claims Δ < 0 on the weakest bin and Δ > 0 on the strongest. In brackets after each p: Holm-adjusted \
+         over the table's family (the three tests of every row). Solver: the τ the run's solver found \
          (the paper's projected Newton) against the exact minimiser τ* at the same learned difference; mean \
          distance between τ and τ* over pairs, mean over seeds, and the share of pairs off τ* by more than {:.0}% of the τ range. \
-         Verdicts: see `figures::tau_claims`.",
+         Verdicts: τ vs strength is `flat` when the spread is below the tolerance, else the rule on ρ's \
+         test (claimed rise); gaps are reproduced only when both bins' tests are reproduced (p < 0.05 in the \
+         claimed directions), reversed when both are reversed, else inconclusive. The rule: {}.",
         data_dir.display(),
         100.0 * FLAT_TOLERANCE,
-        100.0 * SOLVER_TOLERANCE
+        100.0 * SOLVER_TOLERANCE,
+        crate::stats::RULE
     )
 }
 

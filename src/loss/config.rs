@@ -17,6 +17,16 @@ pub enum Regularizer {
     Quadratic,
 }
 
+impl Regularizer {
+    /// Its name in configs (`linear`, `quadratic`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Regularizer::Linear => "linear",
+            Regularizer::Quadratic => "quadratic",
+        }
+    }
+}
+
 /// How τ is solved for each pair.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
@@ -95,6 +105,18 @@ pub enum ConfigError {
     /// The Newton start must be a positive number.
     #[error("tau_init = {value} must be > 0")]
     TauInitNotPositive { value: f64 },
+    /// A method that fixes its regulariser holds a config naming the other one: the config would
+    /// misstate what the run trains.
+    #[error(
+        "{name} = \"{regularizer}\" contradicts method = \"{method}\", which trains the {expected} \
+         regulariser; expected {name} = \"{expected}\""
+    )]
+    RegularizerContradictsMethod {
+        name: &'static str,
+        regularizer: &'static str,
+        method: &'static str,
+        expected: &'static str,
+    },
     /// Any other setting outside its range (for example the teacher's).
     #[error("{name} = {value} is outside its range; expected {expected}")]
     OutOfRange { name: &'static str, value: f64, expected: &'static str },
@@ -104,6 +126,29 @@ impl AdaptiveConfig {
     /// The configuration with another regulariser.
     pub fn with_regularizer(self, regularizer: Regularizer) -> Self {
         AdaptiveConfig { regularizer, ..self }
+    }
+
+    /// Builds the loss of a method that trains the `expected` regulariser (`method` names it,
+    /// `name` is this block's key in its config, e.g. `loss.adaptive.regularizer`).
+    ///
+    /// # Errors
+    /// [`ConfigError::RegularizerContradictsMethod`] when this configuration names the other
+    /// regulariser, else any error of [`AdaptiveConfig::build`].
+    pub fn build_for(
+        self,
+        name: &'static str,
+        method: &'static str,
+        expected: Regularizer,
+    ) -> Result<AdaptiveLoss, ConfigError> {
+        if self.regularizer != expected {
+            return Err(ConfigError::RegularizerContradictsMethod {
+                name,
+                regularizer: self.regularizer.as_str(),
+                method,
+                expected: expected.as_str(),
+            });
+        }
+        self.build()
     }
 
     /// The configuration with another solver.

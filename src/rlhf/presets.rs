@@ -57,7 +57,8 @@ pub fn paper(env: EnvName, method: Method, criterion: Criterion, seed: u64) -> R
             segment_len: 1,
             hidden: 64,
             ..RewardModelConfig::default()
-        },
+        }
+        .with_method(method),
         record_pairs_every: 0,
     }
 }
@@ -94,13 +95,11 @@ mod tests {
             for m in [Method::Pref, Method::AdaPref, Method::AdaPrefQuad] {
                 for cr in [Criterion::BestReturn, Criterion::BestAccuracy] {
                     let c = paper(env, m, cr, 1);
-                    assert!(
-                        c.reward_model
-                            .adaptive
-                            .with_regularizer(crate::loss::Regularizer::Linear)
-                            .build()
-                            .is_ok()
-                    );
+                    assert!(c.reward_model.validate().is_ok(), "{env:?} {m:?} {cr:?}");
+                    // The config states the regulariser the method trains.
+                    if let Some(r) = m.regularizer() {
+                        assert_eq!(c.reward_model.adaptive.regularizer, r);
+                    }
                 }
             }
         }

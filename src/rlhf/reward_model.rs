@@ -34,7 +34,8 @@ identity! {
 pub struct RewardModelConfig {
     /// Loss. Default Ada-Pref.
     pub method: Method,
-    /// τ0, τmax, ρ0 and the τ solver (regulariser set by `method`). Default τ0 0.1, τmax 1,
+    /// τ0, τmax, ρ0, the τ solver and the regulariser, which must be the method's
+    /// ([`RewardModelConfig::with_method`] sets both). Default τ0 0.1, τmax 1,
     /// ρ0 0.1, Newton K = 3 from τ = 1 (the paper's robotic-control setting).
     pub adaptive: AdaptiveConfig,
     /// Passes over the rollout's train half per stage. Default 5.
@@ -66,7 +67,29 @@ pub struct RewardModelConfig {
     pub transform: RewardTransform,
 }
 
+impl Method {
+    /// The regulariser this method trains with (`None` for Pref, which has no τ).
+    pub fn regularizer(self) -> Option<Regularizer> {
+        match self {
+            Method::Pref => None,
+            Method::AdaPref => Some(Regularizer::Linear),
+            Method::AdaPrefQuad => Some(Regularizer::Quadratic),
+        }
+    }
+}
+
 impl RewardModelConfig {
+    /// This config with `method`, and `adaptive.regularizer` the method's own, so the config
+    /// states what the run trains (a config that contradicts its method fails
+    /// [`RewardModelConfig::validate`]).
+    pub fn with_method(mut self, method: Method) -> Self {
+        self.method = method;
+        if let Some(r) = method.regularizer() {
+            self.adaptive = self.adaptive.with_regularizer(r);
+        }
+        self
+    }
+
     /// Checks every setting, naming the first bad one (the adaptive loss's own bounds included).
     ///
     /// # Errors
@@ -99,17 +122,16 @@ impl RewardModelConfig {
         self.adaptive_loss().map(|_| ())
     }
 
-    /// The adaptive loss this method trains with (`adaptive` with the method's regulariser), or
-    /// `None` for Pref.
+    /// The adaptive loss this method trains with (`adaptive`, whose regulariser must be the
+    /// method's), or `None` for Pref.
     ///
     /// # Errors
-    /// An invalid adaptive configuration.
+    /// An invalid adaptive configuration, or one whose regulariser contradicts the method.
     pub fn adaptive_loss(&self) -> Result<Option<AdaptiveLoss>, ConfigError> {
-        Ok(match self.method {
-            Method::Pref => None,
-            Method::AdaPref => Some(self.adaptive.with_regularizer(Regularizer::Linear).build()?),
-            Method::AdaPrefQuad => Some(self.adaptive.with_regularizer(Regularizer::Quadratic).build()?),
-        })
+        self.method
+            .regularizer()
+            .map(|r| self.adaptive.build_for("reward_model.adaptive.regularizer", self.method.as_str(), r))
+            .transpose()
     }
 }
 
@@ -510,6 +532,18 @@ impl RewardSource for LearnedReward {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_config_states_the_regulariser_its_method_trains() {
+        let quad = RewardModelConfig::default().with_method(Method::AdaPrefQuad);
+        assert_eq!(quad.adaptive.regularizer, Regularizer::Quadratic);
+        assert!(quad.validate().is_ok());
+        let wrong = RewardModelConfig { method: Method::AdaPrefQuad, ..RewardModelConfig::default() };
+        let e = wrong.validate().unwrap_err().to_string();
+        assert!(e.contains("reward_model.adaptive.regularizer = \"linear\" contradicts method = \"ada-pref-quad\""), "{e}");
+        // Pref has no τ: its adaptive block is not read.
+        assert!(RewardModelConfig { method: Method::Pref, ..quad }.validate().is_ok());
+    }
 
     #[test]
     fn ece_of_hand_made_cases() {

@@ -1,29 +1,55 @@
-//! Statistics of evaluation curves over seeds: the paper's own ([`paper`]: the maximum of the
-//! seed-mean curve, ± std over seeds, each seed's best evaluation) and the robust ones a careful
-//! reader wants beside them ([`robust`]: final return, interquartile mean, stratified-bootstrap
-//! confidence intervals, probability of improvement — the `rliable` methodology of Agarwal et
-//! al., 2021 — and [`welch`]'s t-test).
+//! Statistics of evaluation curves over seeds, and the tests that decide verdicts.
+//!
+//! - [`paper`]: the paper's own statistics (the maximum of the seed-mean curve, ± std over
+//!   seeds, each seed's best evaluation), and [`held_out`]: that maximum scored on seeds that
+//!   did not choose its time, so its optimism can be read off.
+//! - [`permutation`]: label-permutation and paired sign-flip tests of any difference between
+//!   two methods (the paper's statistic, final returns, accuracies), exact where enumeration is
+//!   affordable, and the interval found by inverting them — the tests every verdict rests on.
+//! - [`student`]: Student-t intervals of means (the per-method intervals) and Welch's test.
+//! - [`binary`]: success counts for tasks whose seeds split into clusters (Clopper–Pearson,
+//!   Fisher's exact test); [`multiplicity`]: Holm's adjustment over a table's family.
+//! - [`verdict`]: the rule that turns a test and an interval into reproduced / reversed / not
+//!   reproduced / inconclusive.
+//! - [`robust`]: final return, interquartile mean, probability of improvement (the `rliable`
+//!   methodology of Agarwal et al., 2021) and percentile-bootstrap intervals (kept for the
+//!   probability of improvement; `tests/verdict_coverage.rs` shows why no verdict rests on
+//!   them).
 //!
 //! A curve is one seed's evaluations as `(timesteps, mean return over its episodes)`, in time
 //! order.
 
+pub mod binary;
+pub mod held_out;
+pub mod multiplicity;
 pub mod paper;
+pub mod permutation;
 pub mod robust;
-pub mod welch;
+pub mod student;
+pub mod verdict;
 
-pub use paper::{PaperReturn, best_of_k, best_per_seed, paper_return, seed_mean_curve};
+pub use binary::{Count, clopper_pearson, fisher_exact};
+pub use held_out::held_out_max_mean;
+pub use multiplicity::holm;
+pub use paper::{PaperReturn, aligned_rows, best_of_k, best_per_seed, paper_return, seed_mean_curve};
+pub use permutation::{
+    Permutation, Splits, max_mean_difference, paired, paired_means, two_sample, two_sample_means,
+};
 pub use robust::{
-    Interval, bootstrap_ci, difference_ci, difference_in_differences_ci, final_return, iqm, mean, mean_se,
+    Interval, bootstrap_ci, difference_ci, final_return, iqm, mean, mean_se,
     median, probability_of_improvement, probability_of_improvement_ci,
 };
-pub use welch::{Welch, student_t_two_sided, welch_t_test};
+pub use student::{
+    Welch, difference_in_differences_t, one_sample_t_p, student_t_quantile, student_t_two_sided, t_interval, welch_interval, welch_t_test,
+};
+pub use verdict::{ALPHA, Claim, Comparison, RULE, Verdict, compare, compare_means};
 
 /// One seed's evaluations: `(timesteps, mean return)`.
 pub type Curve = [(f64, f64)];
 
 /// Evaluations averaged into a seed's final return.
 pub const FINAL_EVALS: usize = 5;
-/// Bootstrap resamples behind every interval.
+/// Bootstrap resamples behind the interval of the probability of improvement.
 pub const BOOTSTRAP_REPS: usize = 10_000;
 /// Confidence level of every interval.
 pub const LEVEL: f64 = 0.95;
@@ -37,7 +63,7 @@ pub struct Summary {
     pub paper: Option<PaperReturn>,
     /// Mean over seeds of the final return (mean of the last [`FINAL_EVALS`] evaluations).
     pub final_mean: f64,
-    /// Its 95% bootstrap interval over seeds.
+    /// Its 95% Student-t interval over seeds ([`t_interval`]).
     pub final_ci: Interval,
     /// Interquartile mean of the seeds' final returns.
     pub final_iqm: f64,
@@ -82,7 +108,7 @@ pub fn summarise(curves: &[&Curve], baseline: Option<&[&Curve]>) -> Summary {
         seeds: curves.len(),
         paper: paper_return(curves),
         final_mean: mean(&f),
-        final_ci: bootstrap_ci(std::slice::from_ref(&f), mean, BOOTSTRAP_REPS, LEVEL, 0),
+        final_ci: t_interval(&f, LEVEL),
         final_iqm: iqm(&f),
         versus,
     }
@@ -139,6 +165,6 @@ pub fn p_value(p: f64) -> String {
 pub const CAPTION: &str = "Paper: the maximum over evaluation times of the seed-mean curve (raw means of 20 \
      episodes), ± population std over seeds at that time, as the authors' `eval_utils.py` computes it (biased \
      upward: a maximum over noisy means). Final: each seed's mean of its last 5 evaluations; mean over seeds with \
-     a 95% bootstrap interval (10,000 resamples), and the interquartile mean. P(> baseline): probability that a \
+     its 95% Student-t interval, and the interquartile mean. P(> baseline): probability that a \
      seed of this method ends above a seed of the baseline (ties ½), with its bootstrap interval; Welch p: \
      two-sided Welch t-test of the final returns (rliable methodology, Agarwal et al. 2021).";

@@ -47,6 +47,28 @@ pub fn seed_mean_curve(curves: &[&Curve]) -> Vec<(f64, f64, f64)> {
     out
 }
 
+/// Each curve's values at the evaluation times every curve reached, in time order: the rows
+/// the permutation tests and the held-out estimate take ([`super::permutation`],
+/// [`super::held_out`]). The maximum over columns of these rows' mean is [`paper_return`].
+pub fn aligned_rows(curves: &[&Curve]) -> Vec<Vec<f64>> {
+    let mut count: BTreeMap<u64, usize> = BTreeMap::new();
+    for c in curves {
+        for &(t, _) in c.iter() {
+            *count.entry(t.to_bits()).or_default() += 1;
+        }
+    }
+    let mut times: Vec<f64> =
+        count.into_iter().filter(|(_, k)| *k == curves.len()).map(|(t, _)| f64::from_bits(t)).collect();
+    times.sort_by(f64::total_cmp);
+    curves
+        .iter()
+        .map(|c| {
+            let at: BTreeMap<u64, f64> = c.iter().map(|&(t, r)| (t.to_bits(), r)).collect();
+            times.iter().map(|t| at[&t.to_bits()]).collect()
+        })
+        .collect()
+}
+
 /// The headline return of `curves` (one per seed); `None` without a common evaluation time.
 pub fn paper_return(curves: &[&Curve]) -> Option<PaperReturn> {
     let mut best: Option<PaperReturn> = None;
@@ -125,5 +147,7 @@ mod tests {
         let p = paper_return(&[&a, &b]).unwrap();
         assert_eq!((p.best, p.at), (2.0, 10.0));
         assert!(paper_return(&[&a[1..], &b]).is_none());
+        // The aligned rows keep the common time only, and their max-of-mean is the headline.
+        assert_eq!(aligned_rows(&[&a, &b]), vec![vec![1.0], vec![3.0]]);
     }
 }

@@ -9,10 +9,9 @@
 //! - probability of improvement `P(X > Y) = (1/nm) Σ_ij [x_i > y_j] + ½ [x_i = y_j]` per task,
 //!   averaged over tasks (the Mann–Whitney U statistic over `nm`);
 //! - the difference of a statistic between two methods, `S(X) − S(Y)`, with the percentile
-//!   interval of a two-sample bootstrap (each method's seeds resampled on their own): for any
-//!   statistic of the seeds, including the paper's maximum of the seed-mean curve;
-//! - how much a change of settings moves that difference, `(X₂ − Y₂) − (X₁ − Y₁)` of means (a
-//!   difference in differences), with the percentile interval of a four-sample bootstrap.
+//!   interval of a two-sample bootstrap (each method's seeds resampled on their own). No verdict
+//!   rests on it any more: with 5–10 seeds it undercovers (`tests/verdict_coverage.rs` measures
+//!   it), and the tables use the inverted permutation test instead ([`super::permutation`]).
 
 use crate::rng::Rng;
 
@@ -172,42 +171,6 @@ pub fn difference_ci<T: Clone>(
     (stat(x) - stat(y), percentile_interval(stats, level))
 }
 
-/// How much a change moved a gap: `(mean(x2) − mean(y2)) − (mean(x1) − mean(y1))`, with its `level`
-/// percentile interval over `reps` bootstrap resamples from `seed`, each of the four groups (one
-/// value per seed) drawn with replacement from itself alone.
-///
-/// The groups are taken as independent. Where two of them share runs (the same configs and seeds
-/// in both settings), their difference varies less than the resampling assumes, and the interval
-/// is wider than it need be.
-///
-/// # Panics
-/// If a group is empty or `reps` is 0.
-pub fn difference_in_differences_ci(
-    x2: &[f64],
-    y2: &[f64],
-    x1: &[f64],
-    y1: &[f64],
-    reps: usize,
-    level: f64,
-    seed: u64,
-) -> (f64, Interval) {
-    let groups = [x2, y2, x1, y1];
-    assert!(
-        reps > 0 && groups.iter().all(|g| !g.is_empty()),
-        "a difference in differences needs four groups"
-    );
-    let gap = |g: [&[f64]; 4]| (mean(g[0]) - mean(g[1])) - (mean(g[2]) - mean(g[3]));
-    let mut rng = Rng::new(seed);
-    let mut draw = |v: &[f64]| -> Vec<f64> { (0..v.len()).map(|_| v[rng.below(v.len())]).collect() };
-    let stats = (0..reps)
-        .map(|_| {
-            let r: Vec<Vec<f64>> = groups.iter().map(|g| draw(g)).collect();
-            gap([&r[0], &r[1], &r[2], &r[3]])
-        })
-        .collect();
-    (gap(groups), percentile_interval(stats, level))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -227,21 +190,6 @@ mod tests {
         // Any statistic of whole items: the maximum of each group.
         let (d, _) = difference_ci(&x, &y, |v| v.iter().copied().fold(f64::MIN, f64::max), 10, 0.95, 3);
         assert_eq!(d, 10.0);
-    }
-
-    #[test]
-    fn a_difference_in_differences_is_the_change_of_the_gap_and_its_interval_covers_it() {
-        // Constant groups: the gap moves from −100 to 0, exactly.
-        let (d, c) = difference_in_differences_ci(&[5.0; 3], &[5.0; 4], &[1.0; 5], &[101.0; 2], 100, 0.95, 1);
-        assert_eq!((d, c.lo, c.hi), (100.0, 100.0, 100.0));
-        // Four samples of 0..39, shifted so the gap moves by +30: each half-width is ≈ 1.96 · 11.5 · √(4/40)
-        // ≈ 7.1 (four independent means, sd 11.5 each).
-        let base: Vec<f64> = (0..40).map(f64::from).collect();
-        let shift = |k: f64| -> Vec<f64> { base.iter().map(|v| v + k).collect() };
-        let (d, c) = difference_in_differences_ci(&shift(10.0), &base, &shift(-20.0), &base, 4000, 0.95, 2);
-        assert_eq!(d, 30.0);
-        assert!(c.lo > 0.0 && c.lo < 30.0 && c.hi > 30.0, "{c:?}");
-        assert!(((c.hi - c.lo) / 2.0 - 7.1).abs() < 1.0, "{c:?}");
     }
 
     #[test]
