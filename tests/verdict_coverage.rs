@@ -4,6 +4,9 @@
 //! identical methods at most about 5% of the time, and a real shift is detected at the power of a
 //! t-test on the same data. The percentile bootstrap the tables used before fails the same
 //! coverage check ([`the_percentile_bootstrap_fails_the_coverage_check`]), so the check can fail.
+//! (At 5 seeds the bootstrap runs narrow even for a plain mean: no t correction, a spread shrunk
+//! by √((n−1)/n). Under the null, "the interval holds 0" and "no verdict" are one event for the
+//! inverted test, so the shift scenarios are the ones that test the interval's construction.)
 //!
 //! Each draw runs [`adapref::stats::compare`], the function every return table calls per
 //! comparison (the paper's statistic on whole curves, and the final return), with 5 seeds per
@@ -64,7 +67,7 @@ struct Rates {
 
 fn simulate(
     reps: usize,
-    n: usize,
+    (n, m): (usize, usize),
     truth: f64,
     seed: u64,
     mut draw_x: impl FnMut(&mut Rng) -> Vec<f64>,
@@ -75,7 +78,7 @@ fn simulate(
     let claim = Claim::gain(150.0);
     for r in 0..reps {
         let x: Vec<Vec<f64>> = (0..n).map(|_| draw_x(&mut rng)).collect();
-        let y: Vec<Vec<f64>> = (0..n).map(|_| draw_y(&mut rng)).collect();
+        let y: Vec<Vec<f64>> = (0..m).map(|_| draw_y(&mut rng)).collect();
         let paper = compare(&rows(&x), &rows(&y), claim, false, r as u64);
         let (fx, fy): (Vec<f64>, Vec<f64>) =
             (x.iter().map(|c| final_of(c)).collect(), y.iter().map(|c| final_of(c)).collect());
@@ -97,7 +100,7 @@ fn simulate(
     };
     // `cargo test --release --test verdict_coverage -- --nocapture` prints what was measured.
     eprintln!(
-        "n = {n}, truth {truth}, {reps} draws: coverage paper {:.3} final {:.3}; decided (paper) {:.3}; \
+        "{n} + {m} seeds, truth {truth}, {reps} draws: coverage paper {:.3} final {:.3}; decided (paper) {:.3}; \
          reproduced (final) {:.3}, Welch {:.3}",
         r.cover_paper, r.cover_final, r.decided_paper, r.reproduced_final, r.welch_final
     );
@@ -106,7 +109,7 @@ fn simulate(
 
 #[test]
 fn under_the_null_intervals_cover_and_false_verdicts_stay_near_five_percent() {
-    let r = simulate(2000, 5, 0.0, 1, |g| learning_curve(g, 0.0), |g| learning_curve(g, 0.0));
+    let r = simulate(2000, (5, 5), 0.0, 1, |g| learning_curve(g, 0.0), |g| learning_curve(g, 0.0));
     // 2000 draws: a binomial standard error of 0.005 at 95%.
     assert!(r.cover_paper >= 0.93, "paper-statistic coverage {}", r.cover_paper);
     assert!(r.cover_final >= 0.93, "final-return coverage {}", r.cover_final);
@@ -117,7 +120,7 @@ fn under_the_null_intervals_cover_and_false_verdicts_stay_near_five_percent() {
 #[test]
 fn under_a_shift_intervals_cover_it_and_the_test_has_the_power_of_a_t_test() {
     // Every value of X moved by +400 (≈ 1.2 seed sd): both statistics move by exactly 400.
-    let r = simulate(1500, 5, 400.0, 2, |g| learning_curve(g, 400.0), |g| learning_curve(g, 0.0));
+    let r = simulate(1500, (5, 5), 400.0, 2, |g| learning_curve(g, 400.0), |g| learning_curve(g, 0.0));
     assert!(r.cover_paper >= 0.93, "paper-statistic coverage {}", r.cover_paper);
     assert!(r.cover_final >= 0.93, "final-return coverage {}", r.cover_final);
     // The permutation test is as powerful as Welch's t on these normal data, within 5 points, and
@@ -125,14 +128,19 @@ fn under_a_shift_intervals_cover_it_and_the_test_has_the_power_of_a_t_test() {
     assert!(r.welch_final > 0.3, "the scenario has power: Welch {}", r.welch_final);
     assert!(r.reproduced_final >= r.welch_final - 0.05, "permutation {} vs Welch {}", r.reproduced_final, r.welch_final);
     // With 8 seeds per method (12,870 splits), the same shift is detected more often.
-    let r8 = simulate(300, 8, 400.0, 3, |g| learning_curve(g, 400.0), |g| learning_curve(g, 0.0));
+    let r8 = simulate(300, (8, 8), 400.0, 3, |g| learning_curve(g, 400.0), |g| learning_curve(g, 0.0));
     assert!(r8.cover_paper >= 0.91 && r8.cover_final >= 0.91, "8 seeds: {} {}", r8.cover_paper, r8.cover_final);
     assert!(r8.reproduced_final > r.reproduced_final, "8 seeds {} vs 5 {}", r8.reproduced_final, r.reproduced_final);
+    // Groups of unequal size (4 + 6: 210 splits), where the statistic's coefficient in the shift
+    // and the smallest p differ from the balanced case: the intervals still cover.
+    let r46 = simulate(4000, (4, 6), 400.0, 6, |g| learning_curve(g, 400.0), |g| learning_curve(g, 0.0));
+    assert!(r46.cover_paper >= 0.93 && r46.cover_final >= 0.93, "4 + 6: {} {}", r46.cover_paper, r46.cover_final);
+    assert!(r46.reproduced_final >= r46.welch_final - 0.05, "4 + 6: {} vs Welch {}", r46.reproduced_final, r46.welch_final);
 }
 
 #[test]
 fn bimodal_seeds_under_the_null_give_no_more_false_verdicts_and_success_counts_keep_their_level() {
-    let r = simulate(2000, 5, 0.0, 4, |g| bimodal_curve(g, 0.5), |g| bimodal_curve(g, 0.5));
+    let r = simulate(2000, (5, 5), 0.0, 4, |g| bimodal_curve(g, 0.5), |g| bimodal_curve(g, 0.5));
     assert!(r.cover_paper >= 0.93 && r.cover_final >= 0.93, "coverage {} {}", r.cover_paper, r.cover_final);
     assert!(r.decided_paper <= 0.065, "false verdicts {}", r.decided_paper);
     // Success counts of 10 seeds at a learning rate of 0.4: Clopper–Pearson covers it at least 95%
@@ -153,8 +161,9 @@ fn bimodal_seeds_under_the_null_give_no_more_false_verdicts_and_success_counts_k
 
 /// The machinery the tables used before: the percentile interval of a two-sample bootstrap of the
 /// paper's statistic, with the verdict "reproduced / reversed where the interval excludes 0".
-/// Under the same null it covers well under 93% and declares far more than 5%: the coverage
-/// assertions above would fail on it.
+/// Under the same null it covers well under 93% and declares far more than 5% (at 5 seeds a
+/// percentile bootstrap runs narrow for a plain mean too): the coverage assertions above would
+/// fail on it.
 #[test]
 fn the_percentile_bootstrap_fails_the_coverage_check() {
     let mut rng = Rng::new(1);

@@ -215,7 +215,7 @@ fn accuracy_by_seed(
 }
 
 /// The numeric columns of [`paper_table_frame`], in order.
-pub const PAPER_TABLE_NUMERIC: [&str; 41] = [
+pub const PAPER_TABLE_NUMERIC: [&str; 44] = [
     "seeds",
     "budget",
     "published_return",
@@ -257,6 +257,9 @@ pub const PAPER_TABLE_NUMERIC: [&str; 41] = [
     "success_p",
     "grid_cells",
     "null_selection_gain",
+    "paper_gain_p_se",
+    "final_gain_p_se",
+    "accuracy_gain_p_se",
 ];
 
 /// The columns of [`PAPER_TABLE_NUMERIC`] whose p-values form a table's family (Holm), each with
@@ -403,9 +406,12 @@ pub fn paper_table_frame(
                     success_p,
                     grid_cells(row.env, row.method) as f64,
                     null_gain,
+                    gain.p_se,
+                    fin.p_se,
+                    accuracy.p_se,
                 ]);
             }
-            _ => cells.extend([nan; 23].into_iter().chain([grid_cells(row.env, row.method) as f64, nan])),
+            _ => cells.extend([nan; 23].into_iter().chain([grid_cells(row.env, row.method) as f64, nan, nan, nan, nan])),
         }
         env.push(row.env.to_string());
         method.push(row.method.to_string());
@@ -493,7 +499,12 @@ pub fn paper_table_table(f: &DataFrame) -> PolarsResult<Table> {
     for i in 0..f.height() {
         let g = |name: &str| c[col(name)][i];
         let dash_or = |x: f64, s: String| if x.is_nan() { "–".to_string() } else { s };
-        let with_holm = |p: &str, h: &str| dash_or(g(p), format!("{} ({})", p_value(g(p)), p_value(g(h))));
+        // A Monte Carlo p (more splits than enumeration affords) carries its standard error.
+        let with_holm = |p: &str, h: &str| {
+            let se = g(&format!("{p}_se"));
+            let err = if se > 0.0 { format!(" ± {se:.3}") } else { String::new() };
+            dash_or(g(p), format!("{}{err} ({})", p_value(g(p)), p_value(g(h))))
+        };
         out.row(vec![
             env[i].clone(),
             method_label(&method[i]).to_string(),
@@ -565,8 +576,8 @@ pub fn paper_table_caption(
          is at least {} of the 1000 steps, with the exact Clopper–Pearson interval of the rate, and Fisher's \
          exact p between the methods. ΔR̂: the paper's statistic of the adaptive method minus Pref's; Δ final \
          and Δ accuracy likewise of the means. Each difference has the two-sided p of the exact label-permutation \
-         test over seeds (every split of the pooled seeds; Holm-adjusted over the table's family of {} tests in \
-         brackets) and the 95% interval found by inverting it (the shifts the test does not reject: coverage \
+         test over seeds (every split of the pooled seeds up to 200,000 splits, else 20,000 random ones with the p's \
+         standard error after ±; Holm-adjusted over the table's family of {} tests in brackets) and the 95% interval found by inverting it (the shifts the test does not reject: coverage \
          at least 95% when one method is the other shifted); paired p: the sign-flip test pairing seed i of both \
          methods (same initial policy and first rollout). ΔR̂ held-out: the difference of the held-out \
          estimates. Verdict: {}. P(> Pref): probability that a seed ends above a Pref seed; \

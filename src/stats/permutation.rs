@@ -27,9 +27,10 @@
 //!   its maximum too, a split's statistic is linear in `δ`: `Δ_π(δ) = D_π − δ c_π` with
 //!   `c_π = k_π/n − (n − k_π)/m` (`k_π` the `X` items in the first group). One enumeration
 //!   serves every `δ`. With exact enumeration the interval covers a true shift with
-//!   probability at least `level` for any distribution and any number of seeds — the
-//!   non-smooth maximum included, where a percentile bootstrap has no such promise
-//!   (`tests/verdict_coverage.rs` measures both).
+//!   probability at least `level` for any distribution and any number of seeds, the
+//!   non-smooth maximum included. A percentile bootstrap has no such promise: at 5–10 seeds it
+//!   runs narrow even for a plain mean, with no t correction and a spread shrunk by
+//!   `√((n−1)/n)` (`tests/verdict_coverage.rs` measures both).
 //!
 //! Reference: Good, *Permutation, Parametric, and Bootstrap Tests of Hypotheses* (2005),
 //! §3.3 (two-sample), §3.6 (confidence intervals by inversion).
@@ -104,7 +105,8 @@ impl Permutation {
         }
     }
 
-    /// The smallest p any data could give (`2/N` for `N` exact splits): at or above `1 − level`,
+    /// The smallest p any data could give: for `N` exact splits, `2/N` when both groups have the
+    /// same size (the observed split and its mirror) and `1/N` otherwise; at or above `1 − level`,
     /// no difference can be declared at that level.
     pub fn min_p(&self) -> f64 {
         match self.splits {
@@ -116,12 +118,18 @@ impl Permutation {
         }
     }
 
-    /// The `level` interval for the shift `δ`: `{δ : p(δ) > 1 − level}`, its ends found by
-    /// stepping out from `Δ` (doubling) until the test rejects, then bisecting. Infinite on a
-    /// side where no shift is rejected (too few splits for the level: see
+    /// The `level` interval for the shift `δ`: the shifts the test does not reject,
+    /// `{δ : p(δ) ≥ 1 − level}` (a test rejects where `p < 1 − level`, as
+    /// [`super::Verdict::of`] reads it), its ends found by stepping out from `Δ` (doubling) until
+    /// the test rejects, then bisecting. Each split reaches `|Δ − δ|` on a closed range of `δ`
+    /// around `Δ`, so `p(δ)` never rises away from `Δ` and the bisection finds the true ends.
+    /// Infinite on a side where no shift is rejected (too few splits for the level: see
     /// [`Permutation::min_p`]).
     pub fn interval(&self, level: f64) -> super::Interval {
-        let alpha = 1.0 - level;
+        // `1 − level` in floating point is 0.05000000000000004 for 0.95: a p of exactly 0.05
+        // (6 of 120 splits) must not be rejected here while the verdict keeps it.
+        let alpha = 1.0 - level - 1e-12;
+        let kept = |delta: f64| self.p_at(delta) >= alpha;
         let scale = self
             .d
             .iter()
@@ -129,13 +137,13 @@ impl Permutation {
             .fold(self.observed.abs(), f64::max)
             .max(1e-12);
         let end = |dir: f64| -> f64 {
-            if self.min_p() > alpha {
+            if self.min_p() >= alpha {
                 return dir * f64::INFINITY;
             }
             let (mut inside, mut step) = (self.observed, scale);
             let mut outside = self.observed + dir * step;
             let mut tries = 0;
-            while self.p_at(outside) > alpha {
+            while kept(outside) {
                 inside = outside;
                 step *= 2.0;
                 outside = self.observed + dir * step;
@@ -146,7 +154,7 @@ impl Permutation {
             }
             for _ in 0..60 {
                 let mid = 0.5 * (inside + outside);
-                if self.p_at(mid) > alpha {
+                if kept(mid) {
                     inside = mid;
                 } else {
                     outside = mid;
@@ -417,6 +425,25 @@ mod tests {
         let w = super::super::welch_interval(&x, &y, 0.95);
         let (a, b) = (ci.hi - ci.lo, w.hi - w.lo);
         assert!((a / b - 1.0).abs() < 0.2, "permutation {ci:?} vs Welch {w:?}");
+    }
+
+    #[test]
+    fn zero_leaves_the_interval_exactly_when_the_test_rejects_it() {
+        // 3 vs 7 seeds of small integers: ties put p on multiples of 1/120, 6/120 = 0.05 among
+        // them, which is not a rejection (p < 0.05) and must stay inside the interval.
+        let mut rng = Rng::new(21);
+        let (mut at_level, mut rejected) = (0, 0);
+        for _ in 0..300 {
+            let x: Vec<f64> = (0..3).map(|_| (rng.below(5) + 2) as f64).collect();
+            let y: Vec<f64> = (0..7).map(|_| rng.below(5) as f64).collect();
+            let t = two_sample_means(&x, &y, 0);
+            assert!((t.min_p() - 1.0 / 120.0).abs() < 1e-15, "unequal groups: the observed split alone");
+            let (p, ci) = (t.p(), t.interval(0.95));
+            assert_eq!(p < 0.05, !(ci.lo <= 0.0 && 0.0 <= ci.hi), "p {p}, {ci:?}, x {x:?}, y {y:?}");
+            at_level += usize::from((p - 0.05).abs() < 1e-12);
+            rejected += usize::from(p < 0.05);
+        }
+        assert!(at_level > 0 && rejected > 0, "the draws reach the level ({at_level}) and reject ({rejected})");
     }
 
     #[test]

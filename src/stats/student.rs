@@ -113,16 +113,17 @@ pub fn one_sample_t_p(v: &[f64]) -> f64 {
 /// The `level` Welch interval of `x̄ − ȳ`: `± t_{(1+level)/2, ν} · √(s²_x/n + s²_y/m)` with the
 /// Welch–Satterthwaite `ν`. NaN ends with fewer than two values on a side.
 pub fn welch_interval(x: &[f64], y: &[f64], level: f64) -> Interval {
-    let w = welch_t_test(x, y);
     let d = super::mean(x) - super::mean(y);
     if x.len() < 2 || y.len() < 2 {
         return Interval { lo: f64::NAN, hi: f64::NAN };
     }
-    if w.t.is_nan() {
+    let (sx, sy) = (super::mean_se(x).1, super::mean_se(y).1);
+    let se = (sx * sx + sy * sy).sqrt();
+    if se == 0.0 {
         return Interval { lo: d, hi: d };
     }
-    let se = d / w.t;
-    let h = student_t_quantile(0.5 + level / 2.0, w.df) * se.abs();
+    let df = welch_t_test(x, y).df;
+    let h = student_t_quantile(0.5 + level / 2.0, df) * se;
     Interval { lo: d - h, hi: d + h }
 }
 
@@ -177,6 +178,9 @@ mod tests {
         let w = welch_interval(&x, &y, 0.95);
         assert!(((w.lo + w.hi) / 2.0 - 4.0).abs() < 1e-12 && w.lo > 0.0);
         assert!(welch_t_test(&x, &y).p < 0.05);
+        // Equal means with spread: an interval centred on 0, not NaN.
+        let e = welch_interval(&[1.0, 3.0], &[0.0, 4.0], 0.95);
+        assert!(e.lo < 0.0 && e.hi > 0.0 && (e.lo + e.hi).abs() < 1e-12, "{e:?}");
         // One sample: 1..5 has t = 3 / (1.5811/√5) = 4.2426; scipy.stats.ttest_1samp(range(1, 6), 0).pvalue.
         assert!((one_sample_t_p(&[1.0, 2.0, 3.0, 4.0, 5.0]) - 0.013_235_599_563_682_69).abs() < 1e-9);
         assert_eq!((one_sample_t_p(&[0.7; 4]), one_sample_t_p(&[0.0; 3])), (0.0, 1.0));

@@ -92,6 +92,8 @@ pub struct Comparison {
     pub diff: f64,
     /// Two-sided label-permutation p.
     pub p: f64,
+    /// Its Monte Carlo standard error (0 when every split was enumerated).
+    pub p_se: f64,
     /// The inverted test's interval at [`LEVEL`].
     pub ci: Interval,
     /// The paired sign-flip p (NaN where the seeds do not pair).
@@ -105,6 +107,7 @@ impl Comparison {
     pub const NONE: Comparison = Comparison {
         diff: f64::NAN,
         p: f64::NAN,
+        p_se: f64::NAN,
         ci: Interval { lo: f64::NAN, hi: f64::NAN },
         paired_p: f64::NAN,
         verdict: Verdict::Inconclusive,
@@ -122,7 +125,7 @@ pub fn compare(x: &[&[f64]], y: &[&[f64]], claim: Claim, pairs: bool, seed: u64)
     let ci = t.interval(LEVEL);
     let p = t.p();
     let paired_p = if pairs && x.len() == y.len() { paired(x, y, seed ^ 0x9A1D).p() } else { f64::NAN };
-    Comparison { diff: t.observed, p, ci, paired_p, verdict: Verdict::of(t.observed, p, ci, claim) }
+    Comparison { diff: t.observed, p, p_se: t.p_se(), ci, paired_p, verdict: Verdict::of(t.observed, p, ci, claim) }
 }
 
 /// [`compare`] on one value per seed (differences of means).
@@ -150,5 +153,22 @@ mod tests {
         let fall = Claim::direction(false);
         assert_eq!(Verdict::of(-0.1, 0.001, ci(-0.2, -0.05), fall), Verdict::Reproduced);
         assert_eq!(Verdict::of(-0.1, 0.2, ci(-0.2, 0.05), fall), Verdict::Inconclusive);
+    }
+
+    #[test]
+    fn a_comparison_reports_its_monte_carlo_error_only_when_it_samples() {
+        let x: Vec<f64> = (0..5).map(|i| 10.0 + f64::from(i)).collect();
+        let y: Vec<f64> = (0..5).map(f64::from).collect();
+        // 5 + 5: all 252 splits; every x above every y, so p = 2/252 and a gain is reproduced.
+        let exact = compare_means(&x, &y, Claim::gain(3.0), true, 1);
+        assert_eq!((exact.p_se, exact.verdict), (0.0, Verdict::Reproduced));
+        assert!((exact.p - 2.0 / 252.0).abs() < 1e-12 && (exact.paired_p - 2.0 / 32.0).abs() < 1e-12);
+        // 13 + 13: C(26, 13) = 10,400,600 splits, so 20,000 are drawn and the p has an error.
+        let x: Vec<f64> = (0..13).map(|i| f64::from(i) + 0.5).collect();
+        let y: Vec<f64> = (0..13).map(f64::from).collect();
+        let mc = compare_means(&x, &y, Claim::gain(8.0), false, 1);
+        assert!(mc.p_se > 0.0 && mc.p_se < 0.005 && mc.p > 0.5, "{mc:?}");
+        assert!(mc.paired_p.is_nan(), "not paired");
+        assert_eq!(mc.verdict, Verdict::NotReproduced, "the interval lies below the claimed +8");
     }
 }
