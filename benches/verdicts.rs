@@ -15,7 +15,9 @@ fn seeds(rng: &mut Rng, shift: f64) -> Vec<Vec<f64>> {
     (0..10)
         .map(|_| {
             let b = 300.0 * rng.normal();
-            (0..300).map(|t| 2500.0 * (1.0 - (-(t as f64) / 60.0).exp()) + b + 150.0 * rng.normal() + shift).collect()
+            (0..300)
+                .map(|t| 2500.0 * (1.0 - (-(t as f64) / 60.0).exp()) + b + 150.0 * rng.normal() + shift)
+                .collect()
         })
         .collect()
 }
@@ -23,7 +25,8 @@ fn seeds(rng: &mut Rng, shift: f64) -> Vec<Vec<f64>> {
 fn bench(c: &mut Criterion) {
     let mut rng = Rng::new(1);
     let (x, y) = (seeds(&mut rng, 100.0), seeds(&mut rng, 0.0));
-    let (rx, ry): (Vec<&[f64]>, Vec<&[f64]>) = (x.iter().map(Vec::as_slice).collect(), y.iter().map(Vec::as_slice).collect());
+    let (rx, ry): (Vec<&[f64]>, Vec<&[f64]>) =
+        (x.iter().map(Vec::as_slice).collect(), y.iter().map(Vec::as_slice).collect());
     let max_mean = |g: &[Vec<f64>]| -> f64 {
         (0..300).map(|t| mean(&g.iter().map(|c| c[t]).collect::<Vec<_>>())).fold(f64::MIN, f64::max)
     };

@@ -1,11 +1,15 @@
 //! Dumps one PPO update for a side-by-side check against Stable-Baselines3
 //! (`benches/sb3/ppo_update_check.py`): the initial policy, one rollout of it on the true
-//! reward, and the policy after the update, as JSON.
+//! reward, the policy after the update, and the minibatch order of every epoch (replayed from
+//! the generator's state in the checkpoint written after the update, stepped back over the
+//! epochs' shuffles), as JSON.
 //!
 //! `cargo run --release --example ppo_update_dump -- ENV EPOCHS BATCH SEED OUT.json`
 
 use adapref::envs::EnvName;
-use adapref::ppo::{ActorCritic, PpoConfig, RecordedTrueReward, train};
+use adapref::ppo::{
+    ActorCritic, EvalMode, PpoConfig, RecordedTrueReward, shuffle_minibatches, train_resumable,
+};
 use adapref::rng::Rng;
 
 fn main() {
@@ -25,8 +29,28 @@ fn main() {
     // `train` draws the policy first from `Rng::new(seed)`.
     let init = ActorCritic::new(spec.obs_dim, spec.act_dim, config.hidden, &mut Rng::new(config.seed));
     let mut cap = RecordedTrueReward::default();
-    let result = train(&config, &mut cap, |_, _| {});
+    let mut after: Option<Rng> = None;
+    let result = train_resumable(
+        &config,
+        &mut cap,
+        None,
+        EvalMode::Inline,
+        |c| after = Some(c.rng.clone()),
+        |_, _| {},
+    )
+    .expect("a fresh run");
     let ro = cap.last.expect("one rollout");
+    // The update draws one `below` per swap of each epoch's shuffle and nothing else (no
+    // evaluation): step the generator back over them and shuffle again.
+    let n = ro.rewards.len();
+    let mut rng = after.expect("a checkpoint after the update").rewound((config.n_epochs * (n - 1)) as u64);
+    let mut order: Vec<usize> = (0..n).collect();
+    let orders: Vec<Vec<usize>> = (0..config.n_epochs)
+        .map(|_| {
+            shuffle_minibatches(&mut order, &mut rng);
+            order.clone()
+        })
+        .collect();
     let out = serde_json::json!({
         "config": config,
         "init": init,
@@ -40,6 +64,7 @@ fn main() {
         "obs_dim": spec.obs_dim,
         "act_dim": spec.act_dim,
         "update": result.updates[0],
+        "orders": orders,
     });
     std::fs::write(&a[4], serde_json::to_string(&out).unwrap()).expect("write");
 }

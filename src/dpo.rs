@@ -324,7 +324,10 @@ mod tests {
             ),
         ];
         for (method, formula) in cases {
-            let loss = DpoConfig { method, beta, label_smoothing: eps, adaptive }.with_method(method).build().unwrap();
+            let loss = DpoConfig { method, beta, label_smoothing: eps, adaptive }
+                .with_method(method)
+                .build()
+                .unwrap();
             let (l, m) = loss.forward(t(&pc, &device), t(&pr, &device), t(&rc, &device), t(&rr, &device));
             let want = h.iter().map(|&x| formula(x)).sum::<f64>() / 3.0;
             let got = to_host(&l)[0];

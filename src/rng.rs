@@ -44,6 +44,13 @@ impl Rng {
         ((self.next_u64() as u128 * n as u128) >> 64) as usize
     }
 
+    /// The generator as it was `draws` draws of [`Rng::next_u64`] ago: SplitMix64's state moves
+    /// by a fixed increment per draw, so the stream can be stepped back exactly (used to replay
+    /// the minibatch orders of an update from the checkpoint written after it).
+    pub fn rewound(&self, draws: u64) -> Rng {
+        Rng { state: self.state.wrapping_sub(draws.wrapping_mul(0x9E37_79B9_7F4A_7C15)) }
+    }
+
     /// A new generator for a sub-stream, e.g. one per environment.
     pub fn fork(&mut self) -> Rng {
         Rng::new(self.next_u64())
@@ -70,6 +77,16 @@ impl ndarray_rand::rand::RngCore for Rng {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_rewound_stream_repeats_its_draws() {
+        let mut a = Rng::new(7);
+        let start = a.clone();
+        let first: Vec<u64> = (0..5).map(|_| a.next_u64()).collect();
+        assert_eq!(a.rewound(5), start);
+        let mut b = a.rewound(5);
+        assert_eq!((0..5).map(|_| b.next_u64()).collect::<Vec<_>>(), first);
+    }
 
     #[test]
     fn same_seed_same_stream_and_moments_are_right() {

@@ -175,7 +175,9 @@ fn hopper_rows_count_the_seeds_that_learn_with_exact_intervals_and_fishers_test(
     // scipy.stats.binomtest(2, 5).proportion_ci() = (0.05274495052631566, 0.8533672003653274);
     // binomtest(5, 5): (0.47817624989501856, 1.0).
     let (lo, hi) = (get("success_lo"), get("success_hi"));
-    assert!((lo[0] - 0.052_744_950_526_315_66).abs() < 1e-9 && (hi[0] - 0.853_367_200_365_327_4).abs() < 1e-9);
+    assert!(
+        (lo[0] - 0.052_744_950_526_315_66).abs() < 1e-9 && (hi[0] - 0.853_367_200_365_327_4).abs() < 1e-9
+    );
     assert!((lo[1] - 0.478_176_249_895_018_56).abs() < 1e-9 && hi[1] == 1.0);
     // scipy.stats.fisher_exact([[5, 0], [2, 3]]).pvalue = 0.16666666666666666.
     assert!((get("success_p")[1] - 1.0 / 6.0).abs() < 1e-9, "{f}");
@@ -298,7 +300,10 @@ fn a_tau_pinned_at_tau0_is_flat_in_strength_though_its_ranks_rise() {
     assert!((g("tau_spread") - 0.00025 / 0.9).abs() < 1e-6, "{}", g("tau_spread"));
     assert_eq!(f.column("tau_verdict").unwrap().str().unwrap().get(0), Some("flat"));
     assert!(
-        tau_claims_table(&f).unwrap().markdown().contains("| 0.0% | +0.71 [+0.71, +0.71] | <0.001 (<0.001) | 0 of 4 | flat |")
+        tau_claims_table(&f)
+            .unwrap()
+            .markdown()
+            .contains("| 0.0% | +0.71 [+0.71, +0.71] | <0.001 (<0.001) | 0 of 4 | flat |")
     );
 }
 

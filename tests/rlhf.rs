@@ -9,8 +9,7 @@ use adapref::rlhf::{LearnedReward, Method, RewardModel, RewardModelConfig};
 use adapref::rng::Rng;
 
 fn model(method: Method, obs: usize, act: usize) -> RewardModel {
-    RewardModel::new(RewardModelConfig::default().with_method(method), obs, act, &mut Rng::new(1))
-        .unwrap()
+    RewardModel::new(RewardModelConfig::default().with_method(method), obs, act, &mut Rng::new(1)).unwrap()
 }
 
 #[test]
@@ -102,7 +101,8 @@ fn learned_reward_drives_ppo_end_to_end_for_each_method() {
             eval_episodes: 2,
             ..PpoConfig::default()
         };
-        let rm = RewardModelConfig { batch_size: 4, epochs: 1, ..RewardModelConfig::default() }.with_method(method);
+        let rm = RewardModelConfig { batch_size: 4, epochs: 1, ..RewardModelConfig::default() }
+            .with_method(method);
         let mut source =
             LearnedReward::new(RewardModel::new(rm, 15, 3, &mut Rng::new(0)).unwrap(), Rng::new(1));
         source.record_stages = vec![1];

@@ -126,16 +126,41 @@ fn under_a_shift_intervals_cover_it_and_the_test_has_the_power_of_a_t_test() {
     // The permutation test is as powerful as Welch's t on these normal data, within 5 points, and
     // the shift is large enough that both detect it often.
     assert!(r.welch_final > 0.3, "the scenario has power: Welch {}", r.welch_final);
-    assert!(r.reproduced_final >= r.welch_final - 0.05, "permutation {} vs Welch {}", r.reproduced_final, r.welch_final);
+    assert!(
+        r.reproduced_final >= r.welch_final - 0.05,
+        "permutation {} vs Welch {}",
+        r.reproduced_final,
+        r.welch_final
+    );
     // With 8 seeds per method (12,870 splits), the same shift is detected more often.
     let r8 = simulate(300, (8, 8), 400.0, 3, |g| learning_curve(g, 400.0), |g| learning_curve(g, 0.0));
-    assert!(r8.cover_paper >= 0.91 && r8.cover_final >= 0.91, "8 seeds: {} {}", r8.cover_paper, r8.cover_final);
-    assert!(r8.reproduced_final > r.reproduced_final, "8 seeds {} vs 5 {}", r8.reproduced_final, r.reproduced_final);
+    assert!(
+        r8.cover_paper >= 0.91 && r8.cover_final >= 0.91,
+        "8 seeds: {} {}",
+        r8.cover_paper,
+        r8.cover_final
+    );
+    assert!(
+        r8.reproduced_final > r.reproduced_final,
+        "8 seeds {} vs 5 {}",
+        r8.reproduced_final,
+        r.reproduced_final
+    );
     // Groups of unequal size (4 + 6: 210 splits), where the statistic's coefficient in the shift
     // and the smallest p differ from the balanced case: the intervals still cover.
     let r46 = simulate(4000, (4, 6), 400.0, 6, |g| learning_curve(g, 400.0), |g| learning_curve(g, 0.0));
-    assert!(r46.cover_paper >= 0.93 && r46.cover_final >= 0.93, "4 + 6: {} {}", r46.cover_paper, r46.cover_final);
-    assert!(r46.reproduced_final >= r46.welch_final - 0.05, "4 + 6: {} vs Welch {}", r46.reproduced_final, r46.welch_final);
+    assert!(
+        r46.cover_paper >= 0.93 && r46.cover_final >= 0.93,
+        "4 + 6: {} {}",
+        r46.cover_paper,
+        r46.cover_final
+    );
+    assert!(
+        r46.reproduced_final >= r46.welch_final - 0.05,
+        "4 + 6: {} vs Welch {}",
+        r46.reproduced_final,
+        r46.welch_final
+    );
 }
 
 #[test]
@@ -154,7 +179,9 @@ fn bimodal_seeds_under_the_null_give_no_more_false_verdicts_and_success_counts_k
         covered += usize::from(ci.lo <= 0.4 && 0.4 <= ci.hi);
         rejected += usize::from(fisher_exact(a, b) < 0.05);
     }
-    eprintln!("success counts, {reps} draws: Clopper–Pearson coverage {covered}, Fisher rejections {rejected}");
+    eprintln!(
+        "success counts, {reps} draws: Clopper–Pearson coverage {covered}, Fisher rejections {rejected}"
+    );
     assert!(covered as f64 / reps as f64 >= 0.95, "Clopper–Pearson coverage {covered} of {reps}");
     assert!(rejected as f64 / reps as f64 <= 0.05, "Fisher false rejections {rejected} of {reps}");
 }
@@ -180,7 +207,9 @@ fn the_percentile_bootstrap_fails_the_coverage_check() {
         decided += usize::from(ci.lo > 0.0 || ci.hi < 0.0);
     }
     let (cover, decide) = (covered as f64 / reps as f64, decided as f64 / reps as f64);
-    eprintln!("percentile bootstrap, n = 5, {reps} draws under the null: coverage {cover:.3}, decided {decide:.3}");
+    eprintln!(
+        "percentile bootstrap, n = 5, {reps} draws under the null: coverage {cover:.3}, decided {decide:.3}"
+    );
     assert!(cover < 0.93, "the old interval would pass the coverage check: {cover}");
     assert!(decide > 0.065, "the old verdicts would pass the false-verdict check: {decide}");
 }

@@ -5,10 +5,14 @@ wrote (adapref's initial policy, one rollout of it, the policy after adapref's u
 same weights and rollout into SB3's PPO (same hyperparameters), runs SB3's `train()` once, and
 prints how far the two updated policies are apart, next to how far each moved.
 
-With a full batch (BATCH = 2048) the update has no shuffling, so the two must agree to float
-rounding; with minibatches the orders differ and only the size of the step is comparable.
+The dump carries adapref's minibatch order for every epoch; SB3's `RolloutBuffer.get` is patched
+to yield its minibatches in that order instead of `np.random.permutation`'s, so with any batch
+size (the default 64: 32 minibatches × 10 epochs = 320 Adam steps) the two must agree to float
+rounding. A HalfCheetah rollout (1000-step episodes, never terminated) holds two time-limit
+truncations, whose bootstrap `γ V(s_T)` then enters the comparison.
 
-    python benches/sb3/ppo_update_check.py OUT.json [FIXTURE.json]
+    cargo run --release --example ppo_update_dump -- hopper 10 64 0 /tmp/hopper64.json
+    python benches/sb3/ppo_update_check.py /tmp/hopper64.json [FIXTURE.json]
 
 With FIXTURE.json, SB3's updated policy is also written in adapref's layout, for
 `tests/ppo_matches_sb3.rs`.
@@ -20,7 +24,29 @@ import gymnasium as gym
 import numpy as np
 import torch as th
 from stable_baselines3 import PPO
+from stable_baselines3.common.buffers import RolloutBuffer
 from stable_baselines3.common.logger import configure
+
+
+def replay_orders(buffer, orders):
+    """Makes `buffer.get` yield its minibatches in `orders` (one index list per epoch), as
+    SB3 2.3.2's `RolloutBuffer.get` does with its own `np.random.permutation`."""
+    pending = [np.asarray(o, dtype=np.int64) for o in orders]
+
+    def get(batch_size=None):
+        assert buffer.full
+        indices = pending.pop(0)
+        if not buffer.generator_ready:
+            for name in ["observations", "actions", "values", "log_probs", "advantages", "returns"]:
+                buffer.__dict__[name] = buffer.swap_and_flatten(buffer.__dict__[name])
+            buffer.generator_ready = True
+        size = buffer.buffer_size * buffer.n_envs
+        batch_size = size if batch_size is None else batch_size
+        for start in range(0, size, batch_size):
+            yield buffer._get_samples(indices[start:start + batch_size])
+
+    buffer.get = get
+    return pending
 
 
 def mlp_layers(mlp):
@@ -102,7 +128,9 @@ def main(path, fixture=None):
         start = True if t == 0 else bool(dones[t - 1])
         buf.add(obs[t][None], act[t][None], np.array([r]), np.array([start]), values[t:t + 1], log_prob[t:t + 1])
     buf.compute_returns_and_advantage(last_values=last_value, dones=np.array([dones[-1]]))
+    left = replay_orders(buf, d["orders"])
     model.train()
+    assert not left, f"SB3 ran {cfg['n_epochs'] - len(left)} epochs, adapref {cfg['n_epochs']}"
     after = flat(model.policy)
     sb3_final = to_adapref(model.policy, d["init"])
     # adapref's updated policy in SB3's layout.
@@ -112,7 +140,9 @@ def main(path, fixture=None):
     gap = np.linalg.norm(after - ours)
     n_ls = ad
     print(json.dumps({
-        "epochs": cfg["n_epochs"], "batch": cfg["batch_size"],
+        "env": cfg["env"], "epochs": cfg["n_epochs"], "batch": cfg["batch_size"],
+        "adam_steps": cfg["n_epochs"] * -(-len(rew) // cfg["batch_size"]),
+        "truncations": sum(t is not None for t in trunc),
         "sb3_step_norm": float(moved_sb3), "adapref_step_norm": float(moved_ours),
         "gap_norm": float(gap), "gap_over_step": float(gap / max(moved_sb3, 1e-12)),
         "sb3_value_loss": float(model.logger.name_to_value.get("train/value_loss")), "adapref_value_loss": d["update"]["value_loss"],
@@ -125,8 +155,8 @@ def main(path, fixture=None):
     }, indent=1))
     if fixture:
         json.dump({
-            "about": "SB3 2.3.2's PPO update of adapref's initial policy on adapref's first rollout "
-                     "(benches/sb3/ppo_update_check.py); tests/ppo_matches_sb3.rs",
+            "about": "SB3 2.3.2's PPO update of adapref's initial policy on adapref's first rollout, "
+                     "minibatches in adapref's order (benches/sb3/ppo_update_check.py); tests/ppo_matches_sb3.rs",
             "config": cfg,
             "rewards_sum": float(rew.sum()),
             "first_obs": d["obs"][:od],

@@ -31,8 +31,12 @@ fn restated_text(text: &str, section: &str) -> Option<String> {
     let header = format!("[{section}.adaptive]");
     let lines: Vec<&str> = text.lines().collect();
     let start = lines.iter().position(|l| l.trim() == header)?;
-    let end = lines[start + 1..].iter().position(|l| l.trim().starts_with('[')).map_or(lines.len(), |k| start + 1 + k);
-    let is_key = |l: &str| l.trim().strip_prefix("regularizer").is_some_and(|r| r.trim_start().starts_with('='));
+    let end = lines[start + 1..]
+        .iter()
+        .position(|l| l.trim().starts_with('['))
+        .map_or(lines.len(), |k| start + 1 + k);
+    let is_key =
+        |l: &str| l.trim().strip_prefix("regularizer").is_some_and(|r| r.trim_start().starts_with('='));
     let line = "regularizer = \"quadratic\"";
     let mut out: Vec<&str> = lines.clone();
     match (start + 1..end).find(|&i| is_key(lines[i])) {
@@ -74,14 +78,19 @@ pub fn restate_regularizer(root: &Path) -> Result<Vec<PathBuf>, StoreError> {
     let mut written = vec![];
     for path in found {
         let invalid = |message: String| StoreError::Invalid { path: path.clone(), message };
-        let text = std::fs::read_to_string(&path).map_err(|source| StoreError::Io { path: path.clone(), source })?;
+        let text =
+            std::fs::read_to_string(&path).map_err(|source| StoreError::Io { path: path.clone(), source })?;
         let before: toml::Table = toml::from_str(&text).map_err(|e| invalid(e.to_string()))?;
         let Some(section) = misstated(&before) else { continue };
-        let new = restated_text(&text, section).ok_or_else(|| invalid(format!("no [{section}.adaptive] block")))?;
+        let new =
+            restated_text(&text, section).ok_or_else(|| invalid(format!("no [{section}.adaptive] block")))?;
         let after: toml::Table = toml::from_str(&new).map_err(|e| invalid(e.to_string()))?;
         // Nothing but the one key may differ.
         let mut expected = before.clone();
-        if let Some(a) = expected[section].as_table_mut().and_then(|s| s.get_mut("adaptive")).and_then(|a| a.as_table_mut())
+        if let Some(a) = expected[section]
+            .as_table_mut()
+            .and_then(|s| s.get_mut("adaptive"))
+            .and_then(|a| a.as_table_mut())
         {
             a.insert("regularizer".into(), toml::Value::String("quadratic".into()));
         }
@@ -132,7 +141,10 @@ fn restate_frame(path: &Path, section: &str) -> Result<bool, StoreError> {
     write_parquet(&mut df, path, &prov)?;
     let (back, _) = read_parquet(path)?;
     if !back.equals_missing(&original) {
-        return Err(StoreError::Invalid { path: path.to_path_buf(), message: "rows changed on rewrite".into() });
+        return Err(StoreError::Invalid {
+            path: path.to_path_buf(),
+            message: "rows changed on rewrite".into(),
+        });
     }
     Ok(true)
 }
@@ -186,7 +198,10 @@ mod tests {
         let config: toml::Table = toml::from_str(text).unwrap();
         assert_eq!(misstated(&config), Some("loss"));
         let new = restated_text(text, "loss").unwrap();
-        assert_eq!(new, "[loss]\nmethod = \"ada-dpo-quad\"\n\n[loss.adaptive]\nregularizer = \"quadratic\"\ntau0 = 0.1\n");
+        assert_eq!(
+            new,
+            "[loss]\nmethod = \"ada-dpo-quad\"\n\n[loss.adaptive]\nregularizer = \"quadratic\"\ntau0 = 0.1\n"
+        );
         assert_eq!(misstated(&toml::from_str(&new).unwrap()), None);
     }
 }

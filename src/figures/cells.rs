@@ -44,7 +44,15 @@ impl FrameRow<'_> {
     ///
     /// # Errors
     /// A missing column.
-    pub fn ci_p(&self, m: &str, lo: &str, hi: &str, p: &str, scale: f64, digits: usize) -> PolarsResult<String> {
+    pub fn ci_p(
+        &self,
+        m: &str,
+        lo: &str,
+        hi: &str,
+        p: &str,
+        scale: f64,
+        digits: usize,
+    ) -> PolarsResult<String> {
         let ci = self.ci(m, lo, hi, scale, digits)?;
         let p = self.get(p)?;
         Ok(if p.is_nan() { ci } else { format!("{ci}, p {}", crate::stats::p_value(p)) })

@@ -81,7 +81,8 @@ pub fn lang_paired_frame(runs: &DataFrame) -> PolarsResult<DataFrame> {
                 let diffs: Vec<f64> = paired.iter().map(|&(i, j)| v[k][j] - v[k][i]).collect();
                 let (m, se) = mean_se(&diffs);
                 let ci = t_interval(&diffs, LEVEL);
-                let (ada, dpo): (Vec<f64>, Vec<f64>) = paired.iter().map(|&(i, j)| (v[k][j], v[k][i])).unzip();
+                let (ada, dpo): (Vec<f64>, Vec<f64>) =
+                    paired.iter().map(|&(i, j)| (v[k][j], v[k][i])).unzip();
                 let perm = paired_means(&ada, &dpo, 0x1A_6D).p();
                 let claimed = !PAIRED_METRICS[k].0.ends_with("kl");
                 verdicts.push(if claimed {
@@ -132,7 +133,10 @@ pub fn lang_paired_table(f: &DataFrame) -> PolarsResult<Table> {
     ]);
     let (c, s, m) = (str_column(f, "condition")?, str_column(f, "selection")?, str_column(f, "metric")?);
     let (ds, a_s) = (str_column(f, "dpo_setting")?, str_column(f, "ada_setting")?);
-    let v = num_columns(f, &["seeds", "dpo", "ada", "diff", "diff_se", "ci_lo", "ci_hi", "perm_p", "holm_p", "p"])?;
+    let v = num_columns(
+        f,
+        &["seeds", "dpo", "ada", "diff", "diff_se", "ci_lo", "ci_hi", "perm_p", "holm_p", "p"],
+    )?;
     let verdict = str_column(f, "verdict")?;
     for i in 0..f.height() {
         let share = !(m[i].starts_with("gold diff") || m[i].starts_with("KL"));

@@ -41,8 +41,8 @@ use super::style::method_label;
 use super::table::{Align, Table, TableDoc};
 use crate::rlhf::Method;
 use crate::stats::{
-    Claim, Count, LEVEL, aligned_rows, clopper_pearson, compare, compare_means, fisher_exact, held_out_max_mean,
-    holm, mean, p_value,
+    Claim, Count, LEVEL, aligned_rows, clopper_pearson, compare, compare_means, fisher_exact,
+    held_out_max_mean, holm, mean, p_value,
 };
 use crate::store::num_column;
 
@@ -346,14 +346,20 @@ pub fn paper_table_frame(
                 let mut rows = aligned_rows(&both);
                 let pref_rows = rows.split_off(own.len());
                 let published_gain = row.ret - base.ret;
-                let gain = compare(&as_rows(&rows), &as_rows(&pref_rows), Claim::gain(published_gain), pairs, 11);
+                let gain =
+                    compare(&as_rows(&rows), &as_rows(&pref_rows), Claim::gain(published_gain), pairs, 11);
                 let pref_held = held_out_max_mean(&pref_rows.iter().map(Vec::as_slice).collect::<Vec<_>>());
                 let ada_held = held_out_max_mean(&rows.iter().map(Vec::as_slice).collect::<Vec<_>>());
                 let finals = |c: &[Vec<(f64, f64)>]| -> Vec<f64> {
                     c.iter().map(|c| crate::stats::final_return(c, crate::stats::FINAL_EVALS)).collect()
                 };
-                let fin =
-                    compare_means(&finals(&s.curves), &finals(&pref.curves), Claim::direction(true), pairs, 13);
+                let fin = compare_means(
+                    &finals(&s.curves),
+                    &finals(&pref.curves),
+                    Claim::direction(true),
+                    pairs,
+                    13,
+                );
                 let acc_pref = accuracy_by_seed(stages, table.set, row.env, pref_name, ACCURACY_WINDOW)?;
                 let pct = |v: &[f64]| v.iter().map(|a| 100.0 * a).collect::<Vec<_>>();
                 let (a, b) = (pct(&acc), pct(&acc_pref));
@@ -411,7 +417,13 @@ pub fn paper_table_frame(
                     accuracy.p_se,
                 ]);
             }
-            _ => cells.extend([nan; 23].into_iter().chain([grid_cells(row.env, row.method) as f64, nan, nan, nan, nan])),
+            _ => cells.extend([nan; 23].into_iter().chain([
+                grid_cells(row.env, row.method) as f64,
+                nan,
+                nan,
+                nan,
+                nan,
+            ])),
         }
         env.push(row.env.to_string());
         method.push(row.method.to_string());

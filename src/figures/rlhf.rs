@@ -150,7 +150,8 @@ pub fn final_lengths(df: &DataFrame, set: &str, env: &str, method: &str) -> Pola
     if d.height() == 0 {
         return Ok(BTreeMap::new());
     }
-    let (seeds, t, l) = (num_column(&d, "seed")?, num_column(&d, "timesteps")?, num_column(&d, "mean_length")?);
+    let (seeds, t, l) =
+        (num_column(&d, "seed")?, num_column(&d, "timesteps")?, num_column(&d, "mean_length")?);
     let mut per_seed: BTreeMap<u64, Vec<(f64, f64)>> = BTreeMap::new();
     for ((&s, &t), &l) in seeds.iter().zip(&t).zip(&l) {
         per_seed.entry(s as u64).or_default().push((t, l));

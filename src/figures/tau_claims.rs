@@ -51,7 +51,9 @@ use super::rlhf::{STRENGTH_BINS, select};
 use super::style::method_label;
 use super::table::{Align, Table, TableDoc};
 use crate::rlhf::{Method, PairRecord, strength_bins};
-use crate::stats::{Claim, Interval, LEVEL, Verdict, holm, mean, one_sample_t_p, t_interval, two_sample_means};
+use crate::stats::{
+    Claim, Interval, LEVEL, Verdict, holm, mean, one_sample_t_p, t_interval, two_sample_means,
+};
 use crate::store::num_column;
 
 /// The paper's shares of τ at τ0 and at τmax (Ant, Ada-Pref; read off Figure 4's histogram).
@@ -178,8 +180,14 @@ pub const TAU_CLAIMS_NUMERIC: [&str; 23] = [
 
 /// The tests' columns of [`tau_claims_frame`], after the solver's: the raw two-sided p of
 /// `ρ_s` (one-sample t), `Δg̃_1` and `Δg̃_5` (label permutation), then each Holm-adjusted.
-pub const TAU_CLAIMS_TESTS: [&str; 6] =
-    ["spearman_p", "rel_gap_weak_p", "rel_gap_strong_p", "spearman_holm", "rel_gap_weak_holm", "rel_gap_strong_holm"];
+pub const TAU_CLAIMS_TESTS: [&str; 6] = [
+    "spearman_p",
+    "rel_gap_weak_p",
+    "rel_gap_strong_p",
+    "spearman_holm",
+    "rel_gap_weak_holm",
+    "rel_gap_strong_holm",
+];
 
 /// Per task and adaptive method of `set` with Pref beside it in the pairs frame
 /// ([`super::rlhf::rlhf_pairs_frame`]): the three claims' statistics and verdicts (`env`,
@@ -329,15 +337,19 @@ pub fn tau_claims_frame(pairs: &DataFrame, set: &str) -> PolarsResult<DataFrame>
         Column::new("tau_verdict".into(), tv),
         Column::new("gap_verdict".into(), gv),
     ];
-    let names = TAU_CLAIMS_NUMERIC.iter().copied().chain([
-        "rel_gap_strong_diff",
-        "rel_gap_strong_lo",
-        "rel_gap_strong_hi",
-        "solver_gap",
-        "solver_off",
-        "solver_off_max",
-        "tau_spread",
-    ]).chain(TAU_CLAIMS_TESTS);
+    let names = TAU_CLAIMS_NUMERIC
+        .iter()
+        .copied()
+        .chain([
+            "rel_gap_strong_diff",
+            "rel_gap_strong_lo",
+            "rel_gap_strong_hi",
+            "solver_gap",
+            "solver_off",
+            "solver_off_max",
+            "tau_spread",
+        ])
+        .chain(TAU_CLAIMS_TESTS);
     cols.extend(names.zip(num).map(|(n, v)| Column::new(n.into(), v)));
     DataFrame::new_infer_height(cols)
 }

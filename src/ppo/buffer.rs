@@ -41,6 +41,16 @@ pub fn bootstrap_truncation(reward: f64, gamma: f64, terminal_value: f64) -> f64
     reward + gamma * terminal_value
 }
 
+/// One epoch's minibatch order: the Fisher–Yates shuffle of `order` in place (the previous
+/// epoch's order is the start), `order[i] ↔ order[below(i + 1)]` for `i = n − 1 … 1`. SB3 draws
+/// a fresh `np.random.permutation` per epoch; only the distribution matters, and
+/// `benches/sb3/ppo_update_check.py` replays adapref's own orders inside SB3.
+pub fn shuffle_minibatches(order: &mut [usize], rng: &mut crate::rng::Rng) {
+    for i in (1..order.len()).rev() {
+        order.swap(i, rng.below(i + 1));
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

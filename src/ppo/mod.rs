@@ -17,7 +17,7 @@ mod policy;
 mod run;
 mod train;
 
-pub use buffer::{bootstrap_truncation, gae};
+pub use buffer::{bootstrap_truncation, gae, shuffle_minibatches};
 pub use checkpoint::{Checkpoint, ResumeError};
 pub use eval::{EvalMetrics, EvalMode, Evaluator, PendingEval, evaluate};
 pub use loss::{LossBatch, LossCoefficients, LossGradient, LossTerms, normalise_advantages, ppo_loss};

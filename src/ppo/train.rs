@@ -463,9 +463,7 @@ pub fn train_resumable(
         let bs = config.batch_size.min(n);
         for _ in 0..config.n_epochs {
             (kl_epoch, epoch_batches) = (0.0, 0);
-            for i in (1..n).rev() {
-                order.swap(i, rng.below(i + 1));
-            }
+            super::buffer::shuffle_minibatches(&mut order, &mut rng);
             for chunk in order.chunks(bs) {
                 let mb_obs = ro.obs.select(Axis(0), chunk);
                 let mb_actions = ro.actions.select(Axis(0), chunk);

@@ -540,7 +540,12 @@ mod tests {
         assert!(quad.validate().is_ok());
         let wrong = RewardModelConfig { method: Method::AdaPrefQuad, ..RewardModelConfig::default() };
         let e = wrong.validate().unwrap_err().to_string();
-        assert!(e.contains("reward_model.adaptive.regularizer = \"linear\" contradicts method = \"ada-pref-quad\""), "{e}");
+        assert!(
+            e.contains(
+                "reward_model.adaptive.regularizer = \"linear\" contradicts method = \"ada-pref-quad\""
+            ),
+            "{e}"
+        );
         // Pref has no τ: its adaptive block is not read.
         assert!(RewardModelConfig { method: Method::Pref, ..quad }.validate().is_ok());
     }

@@ -47,7 +47,8 @@ pub fn clopper_pearson(c: Count, level: f64) -> Interval {
     let a = (1.0 - level) / 2.0;
     let (k, n) = (c.k as f64, c.n as f64);
     let lo = if c.k == 0 { 0.0 } else { Beta::new(k, n - k + 1.0).expect("shapes > 0").inverse_cdf(a) };
-    let hi = if c.k == c.n { 1.0 } else { Beta::new(k + 1.0, n - k).expect("shapes > 0").inverse_cdf(1.0 - a) };
+    let hi =
+        if c.k == c.n { 1.0 } else { Beta::new(k + 1.0, n - k).expect("shapes > 0").inverse_cdf(1.0 - a) };
     Interval { lo, hi }
 }
 
@@ -58,11 +59,7 @@ pub fn fisher_exact(x: Count, y: Count) -> f64 {
     let hi = k.min(n1);
     let ln_p = |j: u64| ln_binomial(n1, j) + ln_binomial(n2, k - j) - ln_binomial(n1 + n2, k);
     let observed = ln_p(x.k);
-    let p: f64 = (lo..=hi)
-        .map(ln_p)
-        .filter(|l| *l <= observed + 1e-7_f64.ln_1p())
-        .map(f64::exp)
-        .sum();
+    let p: f64 = (lo..=hi).map(ln_p).filter(|l| *l <= observed + 1e-7_f64.ln_1p()).map(f64::exp).sum();
     p.min(1.0)
 }
 

@@ -36,11 +36,12 @@ pub use permutation::{
     Permutation, Splits, max_mean_difference, paired, paired_means, two_sample, two_sample_means,
 };
 pub use robust::{
-    Interval, bootstrap_ci, difference_ci, final_return, iqm, mean, mean_se,
-    median, probability_of_improvement, probability_of_improvement_ci,
+    Interval, bootstrap_ci, difference_ci, final_return, iqm, mean, mean_se, median,
+    probability_of_improvement, probability_of_improvement_ci,
 };
 pub use student::{
-    Welch, difference_in_differences_t, one_sample_t_p, student_t_quantile, student_t_two_sided, t_interval, welch_interval, welch_t_test,
+    Welch, difference_in_differences_t, one_sample_t_p, student_t_quantile, student_t_two_sided, t_interval,
+    welch_interval, welch_t_test,
 };
 pub use verdict::{ALPHA, Claim, Comparison, RULE, Verdict, compare, compare_means};
 

@@ -130,12 +130,7 @@ impl Permutation {
         // (6 of 120 splits) must not be rejected here while the verdict keeps it.
         let alpha = 1.0 - level - 1e-12;
         let kept = |delta: f64| self.p_at(delta) >= alpha;
-        let scale = self
-            .d
-            .iter()
-            .map(|d| d.abs())
-            .fold(self.observed.abs(), f64::max)
-            .max(1e-12);
+        let scale = self.d.iter().map(|d| d.abs()).fold(self.observed.abs(), f64::max).max(1e-12);
         let end = |dir: f64| -> f64 {
             if self.min_p() >= alpha {
                 return dir * f64::INFINITY;
@@ -443,7 +438,10 @@ mod tests {
             at_level += usize::from((p - 0.05).abs() < 1e-12);
             rejected += usize::from(p < 0.05);
         }
-        assert!(at_level > 0 && rejected > 0, "the draws reach the level ({at_level}) and reject ({rejected})");
+        assert!(
+            at_level > 0 && rejected > 0,
+            "the draws reach the level ({at_level}) and reject ({rejected})"
+        );
     }
 
     #[test]

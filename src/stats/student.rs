@@ -74,7 +74,13 @@ pub fn t_interval(v: &[f64], level: f64) -> Interval {
 /// the Welch–Satterthwaite `ν = se⁴ / Σ_g (s²_g / n_g)² / (n_g − 1)`. NaN ends when a group has
 /// fewer than two values. Where two groups share runs, their difference varies less than this
 /// assumes and the interval is wider than it need be.
-pub fn difference_in_differences_t(x2: &[f64], y2: &[f64], x1: &[f64], y1: &[f64], level: f64) -> (f64, Interval) {
+pub fn difference_in_differences_t(
+    x2: &[f64],
+    y2: &[f64],
+    x1: &[f64],
+    y1: &[f64],
+    level: f64,
+) -> (f64, Interval) {
     let m = super::mean;
     let d = (m(x2) - m(y2)) - (m(x1) - m(y1));
     let groups = [x2, y2, x1, y1];
@@ -170,7 +176,10 @@ mod tests {
         // scipy.stats.t.interval(0.95, 4, loc=3, scale=np.std([1,2,3,4,5], ddof=1)/np.sqrt(5))
         //   = (1.0367568385224393, 4.963243161477561)
         let c = t_interval(&[1.0, 2.0, 3.0, 4.0, 5.0], 0.95);
-        assert!((c.lo - 1.036_756_838_522_439_3).abs() < 1e-9 && (c.hi - 4.963_243_161_477_561).abs() < 1e-9, "{c:?}");
+        assert!(
+            (c.lo - 1.036_756_838_522_439_3).abs() < 1e-9 && (c.hi - 4.963_243_161_477_561).abs() < 1e-9,
+            "{c:?}"
+        );
         // t_{0.975, 9} = 2.2621571627409915 (scipy.stats.t.ppf(0.975, 9)).
         assert!((student_t_quantile(0.975, 9.0) - 2.262_157_162_740_991_5).abs() < 1e-9);
         // Welch's interval is centred on the difference and excludes 0 exactly when p < 0.05.

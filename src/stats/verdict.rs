@@ -125,7 +125,14 @@ pub fn compare(x: &[&[f64]], y: &[&[f64]], claim: Claim, pairs: bool, seed: u64)
     let ci = t.interval(LEVEL);
     let p = t.p();
     let paired_p = if pairs && x.len() == y.len() { paired(x, y, seed ^ 0x9A1D).p() } else { f64::NAN };
-    Comparison { diff: t.observed, p, p_se: t.p_se(), ci, paired_p, verdict: Verdict::of(t.observed, p, ci, claim) }
+    Comparison {
+        diff: t.observed,
+        p,
+        p_se: t.p_se(),
+        ci,
+        paired_p,
+        verdict: Verdict::of(t.observed, p, ci, claim),
+    }
 }
 
 /// [`compare`] on one value per seed (differences of means).
