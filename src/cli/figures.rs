@@ -134,6 +134,8 @@ pub fn run_figures(args: &FiguresArgs) -> Result<(), CliError> {
     let paper = Outputs { data_dir: out.data_dir.join("paper"), figure_dir: out.figure_dir.join("paper") };
     if args.data_dir.is_none() && args.rerun.is_none() && paper.data_dir.join("rlhf").is_dir() {
         outcomes.extend(regenerate_robotic(&paper)?);
+        // The authors' own code beside the study, where its peer runs are committed.
+        outcomes.extend(crate::figures::peer_tables(&paper, &out.data_dir.join("authors"))?);
     }
     let missing = print_outcomes(outcomes).len();
     if missing > 0 {

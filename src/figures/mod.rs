@@ -22,6 +22,7 @@ pub mod lang_paired;
 pub mod loop_study;
 pub mod paper_tables;
 pub mod parity;
+pub mod peer_authors;
 mod ppo_curves;
 mod render;
 pub mod reward_signal;
@@ -67,8 +68,8 @@ pub use style::{
     ADAPTIVE, BASELINE, FAMILY, Plot, QUADRATIC, method_colour, method_label, register_fonts, render_png_svg,
 };
 pub use tables::{
-    lang_methods_table, lang_mixed_table, lang_paired_table, paper_tables, reward_signal_tables, runs_tables,
-    signal_across_sets_tables, sweep_tables, tau_claims_tables,
+    lang_methods_table, lang_mixed_table, lang_paired_table, paper_tables, peer_tables, reward_signal_tables,
+    runs_tables, signal_across_sets_tables, sweep_tables, tau_claims_tables,
 };
 pub use tau_control::RationalityPlot;
 pub use trajectory::trajectories;

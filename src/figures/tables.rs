@@ -290,3 +290,30 @@ pub fn lang_paired_table(out: &Outputs, l: &LangFrames) -> Result<Outcome, Figur
         )),
     )
 }
+
+/// The authors' unchanged code beside ours ([`super::peer_authors`]): one table per budget of the
+/// authors' runs under `<authors_dir>/rlhf/`, against the runs under `<out.data_dir>/rlhf/`
+/// (`figures/paper/table_peer_authors_<budget>.md`, the frame beside the paper tables'). Nothing
+/// when there are no authors' runs.
+///
+/// # Errors
+/// A run that cannot be read, or a failed write.
+pub fn peer_tables(out: &Outputs, authors_dir: &std::path::Path) -> Result<Vec<Outcome>, FigureError> {
+    use super::peer_authors::{authors_curves_frame, peer_doc, peer_frame};
+    let authors = authors_curves_frame(authors_dir)?;
+    if authors.height() == 0 {
+        return Ok(vec![]);
+    }
+    let runs: Vec<_> = rlhf::rlhf_runs(&out.data_dir.join("rlhf"))?
+        .into_iter()
+        .filter(|r| r.set.as_str() == super::peer_authors::OURS_SET)
+        .collect();
+    let ours = rlhf::rlhf_curves_frame(&runs)?;
+    let name = "The authors' code beside ours, under one protocol";
+    per_set_tables(out, &authors, name, "table_peer_authors", |set| {
+        let frame = peer_frame(&authors, &ours, set)?;
+        let doc = peer_doc(&frame, set, authors_dir, &out.data_dir)?;
+        Ok((frame, doc))
+    })
+}
+

@@ -109,7 +109,7 @@ pub enum ConfigError {
     /// misstate what the run trains.
     #[error(
         "{name} = \"{regularizer}\" contradicts method = \"{method}\", which trains the {expected} \
-         regulariser; expected {name} = \"{expected}\""
+         regulariser; expected {name} = \"{expected}\" (`with_method` sets both)"
     )]
     RegularizerContradictsMethod {
         name: &'static str,

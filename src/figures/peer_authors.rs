@@ -1,0 +1,414 @@
+//! The authors' own code beside ours under one protocol: can "the method does not do what the
+//! paper says" be told from "this port differs from the paper's stack"?
+//!
+//! The authors' runs are their unchanged `robotic_control/` code on PyBullet 3.2.7
+//! (`benches/authors/run_authors.py`), converted to `data/authors/rlhf/<budget>/<task>-<method>-s<seed>/`
+//! `evals.parquet` (the same columns as ours). Ours are the paper-scale study's `seg1` runs
+//! (Table 5's settings, the authors' loop), read up to the same budget: a run's first `B`
+//! timesteps do not depend on its total (checked: a 300k Hopper run's evaluations equal the first
+//! 300k of its 3M run). Both evaluate 20 deterministic episodes every 10k timesteps (theirs at
+//! multiples of 10,000 steps, ours at the first rollout boundary past each multiple of 10,240).
+//!
+//! Per task and method, each stack's final return (mean of the last 5 evaluations within the
+//! budget) with its t interval, the paper's statistic within the budget, and on
+//! [`super::paper_tables::BIMODAL_TASKS`] the seeds that learn with their exact interval. Then
+//! ours − theirs:
+//!
+//! - the difference of final returns with the 95% interval of the inverted label-permutation
+//!   test and its two-sided p ([`crate::stats::compare_means`]);
+//! - **verdict**: `differs` (ours higher / lower) where p < 0.05; `equivalent within ±m` where
+//!   the two one-sided tests at 5% both reject, i.e. the 90% inverted interval lies inside
+//!   `±m`, with `m` = [`EQUIVALENCE_MARGIN`] × the authors' Pref mean final return on that task,
+//!   fixed before the runs; otherwise `undecided at this n`, with the largest difference the 95%
+//!   interval rules out. A non-significant difference is never called agreement.
+//!
+//! On adaptive rows, each stack's own gap Ada-Pref − Pref (final returns), with its interval and
+//! p, so the paper's claim can be read within the authors' stack itself.
+
+use std::path::{Path, PathBuf};
+
+use polars::prelude::*;
+
+use super::cells::signed_ci;
+use super::frames::{Tagged, stack};
+use super::paper_tables::{BIMODAL_TASKS, SUCCESS_LENGTH};
+use super::rlhf::select;
+use super::style::method_label;
+use super::table::{Align, Table, TableDoc};
+use crate::rlhf::Method;
+use crate::stats::{
+    Claim, Count, LEVEL, clopper_pearson, compare_means, final_return, mean, p_value, paper_return,
+    t_interval, two_sample_means,
+};
+use crate::store::{StoreError, file, num_column, str_column};
+
+/// The equivalence margin, as a share of the authors' Pref mean final return on the task.
+pub const EQUIVALENCE_MARGIN: f64 = 0.10;
+
+/// Our set the authors' runs are compared with (Table 5's settings, the authors' loop).
+pub const OURS_SET: &str = "seg1";
+
+/// One converted run of the authors' code.
+struct AuthorsRun {
+    dir: PathBuf,
+    set: String,
+    env: String,
+    method: String,
+    seed: u64,
+    budget: u64,
+}
+
+impl Tagged for AuthorsRun {
+    fn dir(&self) -> &Path {
+        &self.dir
+    }
+    fn tags(&self, rows: usize) -> Vec<Column> {
+        vec![
+            Column::new("set".into(), vec![self.set.as_str(); rows]),
+            Column::new("env".into(), vec![self.env.as_str(); rows]),
+            Column::new("method".into(), vec![self.method.as_str(); rows]),
+            Column::new("seed".into(), vec![self.seed; rows]),
+            Column::new("budget".into(), vec![self.budget; rows]),
+        ]
+    }
+}
+
+/// The runs under `<dir>/rlhf/<budget>/<task>-<method>-s<seed>/` that hold `evals.parquet`,
+/// their tags read from the frame's provenance (`task`, `method`, `seed`, `settings.rl_steps`).
+fn authors_runs(dir: &Path) -> Result<Vec<AuthorsRun>, StoreError> {
+    let root = dir.join("rlhf");
+    let mut out = vec![];
+    if !root.is_dir() {
+        return Ok(out);
+    }
+    let io = |p: &Path| {
+        let p = p.to_path_buf();
+        move |source| StoreError::Io { path: p.clone(), source }
+    };
+    let mut sets: Vec<PathBuf> = std::fs::read_dir(&root)
+        .map_err(io(&root))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+        .collect();
+    sets.sort();
+    for set in sets {
+        let mut runs: Vec<PathBuf> = std::fs::read_dir(&set)
+            .map_err(io(&set))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.join(file::EVALS).exists())
+            .collect();
+        runs.sort();
+        for dir in runs {
+            let path = dir.join(file::EVALS);
+            let p = crate::store::read_provenance(&path)?;
+            let bad = |what: &str| StoreError::Invalid { path: path.clone(), message: format!("provenance lacks {what}") };
+            let text = |k: &str| p[k].as_str().map(str::to_string).ok_or_else(|| bad(k));
+            out.push(AuthorsRun {
+                set: set.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+                env: text("task")?,
+                method: text("method")?,
+                seed: p["seed"].as_u64().ok_or_else(|| bad("seed"))?,
+                budget: p["settings"]["rl_steps"].as_u64().ok_or_else(|| bad("settings.rl_steps"))?,
+                dir,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// `set, env, method, seed, budget, timesteps, mean_return, mean_length` of every authors' run
+/// under `<dir>/rlhf/` (empty when there is none).
+///
+/// # Errors
+/// A run that cannot be read.
+pub fn authors_curves_frame(dir: &Path) -> Result<DataFrame, StoreError> {
+    stack(&authors_runs(dir)?, file::EVALS, |_, df| {
+        use crate::store::col;
+        DataFrame::new_infer_height(vec![
+            df.column(col::TIMESTEPS)?.cast(&DataType::Float64)?.with_name("timesteps".into()),
+            df.column(col::eval::MEAN_RETURN)?.clone().with_name("mean_return".into()),
+            df.column(col::eval::MEAN_LENGTH)?.cast(&DataType::Float64)?.with_name("mean_length".into()),
+        ])
+    })
+}
+
+/// One stack's seeds on a task and method up to `budget` timesteps: per seed, the curve and
+/// the final mean episode length.
+struct Seeds {
+    curves: Vec<Vec<(f64, f64)>>,
+    lengths: Vec<f64>,
+}
+
+impl Seeds {
+    fn read(df: &DataFrame, set: &str, env: &str, method: &str, budget: f64) -> PolarsResult<Self> {
+        let d = select(df, set, env, method)?;
+        let mut by: std::collections::BTreeMap<u64, Vec<(f64, f64, f64)>> = Default::default();
+        if d.height() > 0 {
+            let (s, t, r, l) = (
+                num_column(&d, "seed")?,
+                num_column(&d, "timesteps")?,
+                num_column(&d, "mean_return")?,
+                num_column(&d, "mean_length")?,
+            );
+            for i in 0..d.height() {
+                if t[i] <= budget {
+                    by.entry(s[i] as u64).or_default().push((t[i], r[i], l[i]));
+                }
+            }
+        }
+        let mut out = Seeds { curves: vec![], lengths: vec![] };
+        for mut pts in by.into_values() {
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            out.curves.push(pts.iter().map(|p| (p.0, p.1)).collect());
+            let l: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.2)).collect();
+            out.lengths.push(final_return(&l, crate::stats::FINAL_EVALS));
+        }
+        Ok(out)
+    }
+
+    fn finals(&self) -> Vec<f64> {
+        self.curves.iter().map(|c| final_return(c, crate::stats::FINAL_EVALS)).collect()
+    }
+
+    fn paper(&self) -> f64 {
+        let c: Vec<&[(f64, f64)]> = self.curves.iter().map(Vec::as_slice).collect();
+        paper_return(&c).map_or(f64::NAN, |p| p.best)
+    }
+}
+
+/// The numeric columns of [`peer_frame`], in order.
+pub const PEER_NUMERIC: [&str; 24] = [
+    "budget",
+    "authors_seeds",
+    "ours_seeds",
+    "authors_final",
+    "authors_lo",
+    "authors_hi",
+    "ours_final",
+    "ours_lo",
+    "ours_hi",
+    "authors_paper",
+    "ours_paper",
+    "authors_learn",
+    "ours_learn",
+    "diff",
+    "diff_lo",
+    "diff_hi",
+    "diff_p",
+    "margin",
+    "ruled_out",
+    "authors_gap",
+    "authors_gap_lo",
+    "authors_gap_hi",
+    "authors_gap_p",
+    "ours_gap",
+];
+
+/// The comparison of the authors' runs of budget `set` (`1m`, `300k`) with ours
+/// ([`OURS_SET`] in `ours`, an [`super::rlhf::rlhf_curves_frame`] with `mean_length`): one row
+/// per task and method the authors' runs hold, with `env`, `method`, `verdict` and
+/// [`PEER_NUMERIC`] (module doc), then `ours_gap_lo`, `ours_gap_hi`, `ours_gap_p` and the
+/// learners' intervals `authors_learn_lo/hi`, `ours_learn_lo/hi`.
+///
+/// # Errors
+/// A frame without the expected columns.
+pub fn peer_frame(authors: &DataFrame, ours: &DataFrame, set: &str) -> PolarsResult<DataFrame> {
+    let (mut env_c, mut method_c, mut verdict_c) = (vec![], vec![], vec![]);
+    let extra = ["ours_gap_lo", "ours_gap_hi", "ours_gap_p", "authors_learn_lo", "authors_learn_hi", "ours_learn_lo", "ours_learn_hi"];
+    let mut num: Vec<Vec<f64>> = vec![vec![]; PEER_NUMERIC.len() + extra.len()];
+    let nan = f64::NAN;
+    let mine = select(authors, set, "", "")?;
+    let envs = super::rlhf::env_order(super::rlhf::distinct(&mine, "env"));
+    for env in envs {
+        let budget = num_column(&select(&mine, "", &env, "")?, "budget")?.into_iter().fold(0.0, f64::max);
+        // Our evaluation at the budget falls on the first rollout boundary past it.
+        let ours_budget = (budget / 2048.0).ceil() * 2048.0;
+        let pref_a = Seeds::read(&mine, "", &env, Method::Pref.as_str(), budget)?;
+        let pref_o = Seeds::read(ours, OURS_SET, &env, Method::Pref.as_str(), ours_budget)?;
+        let margin = EQUIVALENCE_MARGIN * mean(&pref_a.finals()).abs();
+        for method in [Method::Pref.as_str(), Method::AdaPref.as_str()] {
+            let a = Seeds::read(&mine, "", &env, method, budget)?;
+            if a.curves.is_empty() {
+                continue;
+            }
+            let o = Seeds::read(ours, OURS_SET, &env, method, ours_budget)?;
+            let (fa, fo) = (a.finals(), o.finals());
+            let (ca, co) = (t_interval(&fa, LEVEL), t_interval(&fo, LEVEL));
+            let bimodal = BIMODAL_TASKS.contains(&env.as_str());
+            let learn = |s: &Seeds| Count::reaching(&s.lengths, SUCCESS_LENGTH);
+            let learn_ci = |s: &Seeds| {
+                if bimodal && !s.lengths.is_empty() {
+                    clopper_pearson(learn(s), LEVEL)
+                } else {
+                    crate::stats::Interval { lo: nan, hi: nan }
+                }
+            };
+            let (d, verdict, ruled) = if fo.is_empty() {
+                (crate::stats::Comparison::NONE, "no runs of ours".to_string(), nan)
+            } else {
+                let d = compare_means(&fo, &fa, Claim::direction(true), false, 41);
+                let tost = two_sample_means(&fo, &fa, 42).interval(1.0 - 2.0 * crate::stats::ALPHA);
+                let ruled = d.ci.lo.abs().max(d.ci.hi.abs());
+                let v = if d.p < crate::stats::ALPHA {
+                    format!("differs (ours {})", if d.diff > 0.0 { "higher" } else { "lower" })
+                } else if -margin < tost.lo && tost.hi < margin {
+                    format!("equivalent within ±{margin:.0}")
+                } else {
+                    "undecided at this n".to_string()
+                };
+                (d, v, ruled)
+            };
+            let adaptive = method != Method::Pref.as_str();
+            let gap = |x: &Seeds, y: &Seeds| {
+                if adaptive && !x.curves.is_empty() && !y.curves.is_empty() {
+                    compare_means(&x.finals(), &y.finals(), Claim::direction(true), false, 43)
+                } else {
+                    crate::stats::Comparison::NONE
+                }
+            };
+            let (ga, go) = (gap(&a, &pref_a), gap(&o, &pref_o));
+            let count = |s: &Seeds| if bimodal && !s.lengths.is_empty() { learn(s).k as f64 } else { nan };
+            let (la, lo) = (learn_ci(&a), learn_ci(&o));
+            let cells = [
+                budget,
+                fa.len() as f64,
+                fo.len() as f64,
+                mean(&fa),
+                ca.lo,
+                ca.hi,
+                mean(&fo),
+                co.lo,
+                co.hi,
+                a.paper(),
+                if o.curves.is_empty() { nan } else { o.paper() },
+                count(&a),
+                count(&o),
+                d.diff,
+                d.ci.lo,
+                d.ci.hi,
+                d.p,
+                margin,
+                ruled,
+                ga.diff,
+                ga.ci.lo,
+                ga.ci.hi,
+                ga.p,
+                go.diff,
+                go.ci.lo,
+                go.ci.hi,
+                go.p,
+                la.lo,
+                la.hi,
+                lo.lo,
+                lo.hi,
+            ];
+            for (c, x) in num.iter_mut().zip(cells) {
+                c.push(x);
+            }
+            env_c.push(env.clone());
+            method_c.push(method.to_string());
+            verdict_c.push(verdict);
+        }
+    }
+    let mut cols = vec![
+        Column::new("env".into(), env_c),
+        Column::new("method".into(), method_c),
+        Column::new("verdict".into(), verdict_c),
+    ];
+    cols.extend(PEER_NUMERIC.iter().chain(&extra).zip(num).map(|(n, v)| Column::new((*n).into(), v)));
+    DataFrame::new_infer_height(cols)
+}
+
+/// A [`peer_frame`] as a captioned table.
+///
+/// # Errors
+/// A frame without the expected columns.
+pub fn peer_doc(f: &DataFrame, set: &str, authors_dir: &Path, ours_dir: &Path) -> PolarsResult<TableDoc> {
+    use Align::{Left as L, Right as R};
+    let mut t = Table::new(&[
+        ("task", L),
+        ("method", L),
+        ("timesteps", R),
+        ("seeds: authors, ours", R),
+        ("final: authors [95% t CI]", R),
+        ("final: ours [95% t CI]", R),
+        ("paper's statistic: authors / ours", R),
+        ("seeds that learn: authors / ours", R),
+        ("ours − authors [95% CI]", R),
+        ("p", R),
+        ("verdict", L),
+        ("Ada-Pref − Pref, authors [95% CI], p", R),
+        ("Ada-Pref − Pref, ours [95% CI], p", R),
+    ]);
+    let (env, method, verdict) = (str_column(f, "env")?, str_column(f, "method")?, str_column(f, "verdict")?);
+    let g = |c: &str, i: usize| -> PolarsResult<f64> { Ok(num_column(f, c)?[i]) };
+    for i in 0..f.height() {
+        let learn = |k: &str, lo: &str, hi: &str, n: &str| -> PolarsResult<String> {
+            let k = g(k, i)?;
+            Ok(if k.is_nan() {
+                "–".into()
+            } else {
+                format!("{k} of {} [{:.0}%, {:.0}%]", g(n, i)?, 100.0 * g(lo, i)?, 100.0 * g(hi, i)?)
+            })
+        };
+        let gap = |m: &str, p: &str| -> PolarsResult<String> {
+            let x = g(m, i)?;
+            Ok(if x.is_nan() {
+                "–".into()
+            } else {
+                format!("{}, p {}", signed_ci(x, g(&format!("{m}_lo"), i)?, g(&format!("{m}_hi"), i)?, 0), p_value(g(p, i)?))
+            })
+        };
+        let v = if verdict[i].starts_with("undecided") && g("ruled_out", i)?.is_finite() {
+            format!("{}; |Δ| > {:.0} ruled out", verdict[i], g("ruled_out", i)?)
+        } else {
+            verdict[i].clone()
+        };
+        t.row(vec![
+            env[i].clone(),
+            method_label(&method[i]).to_string(),
+            {
+                let b = g("budget", i)?;
+                if b % 1e6 == 0.0 {
+                    format!("{}M", b / 1e6)
+                } else if b % 1e3 == 0.0 {
+                    format!("{}k", b / 1e3)
+                } else {
+                    format!("{b}")
+                }
+            },
+            format!("{}, {}", g("authors_seeds", i)?, g("ours_seeds", i)?),
+            format!("{:.0} [{:.0}, {:.0}]", g("authors_final", i)?, g("authors_lo", i)?, g("authors_hi", i)?),
+            format!("{:.0} [{:.0}, {:.0}]", g("ours_final", i)?, g("ours_lo", i)?, g("ours_hi", i)?),
+            format!("{:.0} / {:.0}", g("authors_paper", i)?, g("ours_paper", i)?),
+            format!(
+                "{} / {}",
+                learn("authors_learn", "authors_learn_lo", "authors_learn_hi", "authors_seeds")?,
+                learn("ours_learn", "ours_learn_lo", "ours_learn_hi", "ours_seeds")?
+            ),
+            signed_ci(g("diff", i)?, g("diff_lo", i)?, g("diff_hi", i)?, 0),
+            p_value(g("diff_p", i)?),
+            v,
+            gap("authors_gap", "authors_gap_p")?,
+            gap("ours_gap", "ours_gap_p")?,
+        ]);
+    }
+    let caption = format!(
+        "The authors' unchanged robotic-control code (`{}/rlhf/{set}/`, PyBullet 3.2.7, Table 5's settings; \
+         `benches/authors/run_authors.py`) beside ours (`{}/rlhf/{OURS_SET}/`, the same settings and the authors' \
+         loop, read up to the same timesteps), 20 deterministic evaluation episodes every 10k timesteps in both. \
+         Final: each seed's mean of its last 5 evaluations within the budget; mean with its 95% Student-t \
+         interval. Paper's statistic: the maximum over evaluation times of the seed-mean curve within the budget. \
+         Seeds that learn (Hopper): final mean episode length of at least {SUCCESS_LENGTH} steps, with the exact \
+         Clopper–Pearson interval. Ours − authors: the difference of final means with the 95% interval of the \
+         inverted label-permutation test and its two-sided p. Verdict: `differs` where p < 0.05; `equivalent \
+         within ±m` only where both one-sided tests reject at 5% (the 90% interval inside ±m, m = {:.0}% of the \
+         authors' Pref mean on the task, fixed before the runs); else `undecided at this n`, with the largest \
+         difference the 95% interval rules out. A non-significant difference is not agreement. Ada-Pref − Pref: \
+         each stack's own gap in final returns, its interval and p.",
+        authors_dir.display(),
+        ours_dir.display(),
+        100.0 * EQUIVALENCE_MARGIN,
+    );
+    Ok(TableDoc::captioned(caption, t))
+}

@@ -1,0 +1,99 @@
+//! The authors' code beside ours: their converted runs are read with the budget and tags their
+//! provenance states, ours are cut at the same budget, and a verdict needs a test: `differs`
+//! only where the permutation test rejects, `equivalent` only where both one-sided tests do, and
+//! a difference the seeds cannot decide is `undecided`, never agreement.
+
+use adapref::figures::peer_authors::{EQUIVALENCE_MARGIN, authors_curves_frame, peer_doc, peer_frame};
+use adapref::store::{str_column, write_parquet};
+use polars::prelude::*;
+
+mod common;
+use common::stack;
+
+/// An authors' run directory under `root/rlhf/<set>/` with evaluations `returns` at 10k, 20k, …
+fn authors_run(root: &std::path::Path, set: &str, env: &str, method: &str, seed: u64, returns: &[f64]) {
+    let dir = root.join("rlhf").join(set).join(format!("{env}-{method}-s{seed}"));
+    std::fs::create_dir_all(&dir).unwrap();
+    let t: Vec<u64> = (1..=returns.len() as u64).map(|k| 10_000 * k).collect();
+    let mut df = df!(
+        "timesteps" => t,
+        "eval/mean_return" => returns,
+        "eval/std_return" => vec![1.0; returns.len()],
+        "eval/mean_length" => vec![1000.0; returns.len()],
+    )
+    .unwrap();
+    let prov = serde_json::json!({
+        "task": env, "method": method, "seed": seed,
+        "settings": {"rl_steps": 10_000 * returns.len() as u64},
+    });
+    write_parquet(&mut df, &dir.join("evals.parquet"), &prov).unwrap();
+}
+
+/// Our curves for `method` on HalfCheetah, seed `s` at `base + 10 s` every 10,240 steps up to
+/// 200k, then 10,000 more: the part past the authors' 100k budget must not count.
+fn ours(method: &str, base: f64) -> DataFrame {
+    let mut frames = vec![];
+    for seed in 0..5u64 {
+        let t: Vec<f64> = (1..=20).map(|k| 10_240.0 * k as f64).collect();
+        let r: Vec<f64> = t.iter().map(|&t| if t <= 102_400.0 { base + 10.0 * seed as f64 } else { 1e4 }).collect();
+        let n = t.len();
+        frames.push(
+            DataFrame::new_infer_height(vec![
+                Column::new("set".into(), vec!["seg1"; n]),
+                Column::new("env".into(), vec!["half-cheetah"; n]),
+                Column::new("method".into(), vec![method; n]),
+                Column::new("seed".into(), vec![seed; n]),
+                Column::new("timesteps".into(), t),
+                Column::new("mean_return".into(), r),
+                Column::new("mean_length".into(), vec![1000.0; n]),
+            ])
+            .unwrap(),
+        );
+    }
+    stack(frames)
+}
+
+#[test]
+fn verdicts_need_a_test_and_our_runs_are_cut_at_the_authors_budget() {
+    let root = tempfile::tempdir().unwrap();
+    // The authors: Pref at 1000 + 10 s, Ada-Pref at 1500 + 10 s, 10 evaluations (100k steps).
+    for seed in 0..5u64 {
+        authors_run(root.path(), "100k", "half-cheetah", "pref", seed, &[1000.0 + 10.0 * seed as f64; 10]);
+        authors_run(root.path(), "100k", "half-cheetah", "ada-pref", seed, &[1500.0 + 10.0 * seed as f64; 10]);
+    }
+    let authors = authors_curves_frame(root.path()).unwrap();
+    assert_eq!(authors.height(), 100);
+    // Ours: Pref exactly the authors' (equivalent), Ada-Pref 500 lower (differs).
+    let ours = stack(vec![ours("pref", 1000.0), ours("ada-pref", 1000.0)]);
+    let f = peer_frame(&authors, &ours, "100k").unwrap();
+    let col = |c: &str| -> Vec<f64> { f.column(c).unwrap().f64().unwrap().into_no_null_iter().collect() };
+    assert_eq!(col("budget"), [100_000.0, 100_000.0]);
+    // Our evaluations past 102,400 (1e4) are outside the budget: the finals are 1020 each.
+    assert_eq!(col("ours_final"), [1020.0, 1020.0]);
+    assert_eq!(col("authors_final"), [1020.0, 1520.0]);
+    let verdict = str_column(&f, "verdict").unwrap();
+    let margin = EQUIVALENCE_MARGIN * 1020.0;
+    assert_eq!(verdict[0], format!("equivalent within ±{margin:.0}"), "{f}");
+    assert_eq!(verdict[1], "differs (ours lower)");
+    // Each stack's own gap: +500 for the authors, 0 for ours; 5 + 5 seeds give p = 2/252.
+    assert_eq!(col("authors_gap")[1], 500.0);
+    assert!((col("authors_gap_p")[1] - 2.0 / 252.0).abs() < 1e-12);
+    assert_eq!(col("ours_gap")[1], 0.0);
+    assert!(col("authors_gap")[0].is_nan(), "no gap on the Pref row");
+    let md = peer_doc(&f, "100k", root.path(), std::path::Path::new("data/paper")).unwrap().markdown();
+    assert!(md.contains("| half-cheetah | Ada-Pref | 100k | 5, 5 |") && md.contains("differs (ours lower)"), "{md}");
+}
+
+#[test]
+fn a_difference_the_seeds_cannot_decide_is_undecided_with_what_it_rules_out() {
+    let root = tempfile::tempdir().unwrap();
+    // Two authors' seeds far apart: no test can reject anything, and nothing is equivalent.
+    authors_run(root.path(), "100k", "half-cheetah", "pref", 0, &[500.0; 10]);
+    authors_run(root.path(), "100k", "half-cheetah", "pref", 1, &[1500.0; 10]);
+    let authors = authors_curves_frame(root.path()).unwrap();
+    let f = peer_frame(&authors, &ours("pref", 1000.0), "100k").unwrap();
+    let verdict = str_column(&f, "verdict").unwrap();
+    assert_eq!(verdict[0], "undecided at this n", "{f}");
+    let md = peer_doc(&f, "100k", root.path(), std::path::Path::new("data/paper")).unwrap().markdown();
+    assert!(md.contains("undecided at this n"), "{md}");
+}
