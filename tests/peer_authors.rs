@@ -35,7 +35,8 @@ fn ours(method: &str, base: f64) -> DataFrame {
     let mut frames = vec![];
     for seed in 0..5u64 {
         let t: Vec<f64> = (1..=20).map(|k| 10_240.0 * k as f64).collect();
-        let r: Vec<f64> = t.iter().map(|&t| if t <= 102_400.0 { base + 10.0 * seed as f64 } else { 1e4 }).collect();
+        let r: Vec<f64> =
+            t.iter().map(|&t| if t <= 102_400.0 { base + 10.0 * seed as f64 } else { 1e4 }).collect();
         let n = t.len();
         frames.push(
             DataFrame::new_infer_height(vec![
@@ -59,7 +60,14 @@ fn verdicts_need_a_test_and_our_runs_are_cut_at_the_authors_budget() {
     // The authors: Pref at 1000 + 10 s, Ada-Pref at 1500 + 10 s, 10 evaluations (100k steps).
     for seed in 0..5u64 {
         authors_run(root.path(), "100k", "half-cheetah", "pref", seed, &[1000.0 + 10.0 * seed as f64; 10]);
-        authors_run(root.path(), "100k", "half-cheetah", "ada-pref", seed, &[1500.0 + 10.0 * seed as f64; 10]);
+        authors_run(
+            root.path(),
+            "100k",
+            "half-cheetah",
+            "ada-pref",
+            seed,
+            &[1500.0 + 10.0 * seed as f64; 10],
+        );
     }
     let authors = authors_curves_frame(root.path()).unwrap();
     assert_eq!(authors.height(), 100);
@@ -81,7 +89,10 @@ fn verdicts_need_a_test_and_our_runs_are_cut_at_the_authors_budget() {
     assert_eq!(col("ours_gap")[1], 0.0);
     assert!(col("authors_gap")[0].is_nan(), "no gap on the Pref row");
     let md = peer_doc(&f, "100k", root.path(), std::path::Path::new("data/paper")).unwrap().markdown();
-    assert!(md.contains("| half-cheetah | Ada-Pref | 100k | 5, 5 |") && md.contains("differs (ours lower)"), "{md}");
+    assert!(
+        md.contains("| half-cheetah | Ada-Pref | 100k | 5, 5 |") && md.contains("differs (ours lower)"),
+        "{md}"
+    );
 }
 
 #[test]

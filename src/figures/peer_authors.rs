@@ -101,7 +101,10 @@ fn authors_runs(dir: &Path) -> Result<Vec<AuthorsRun>, StoreError> {
         for dir in runs {
             let path = dir.join(file::EVALS);
             let p = crate::store::read_provenance(&path)?;
-            let bad = |what: &str| StoreError::Invalid { path: path.clone(), message: format!("provenance lacks {what}") };
+            let bad = |what: &str| StoreError::Invalid {
+                path: path.clone(),
+                message: format!("provenance lacks {what}"),
+            };
             let text = |k: &str| p[k].as_str().map(str::to_string).ok_or_else(|| bad(k));
             out.push(AuthorsRun {
                 set: set.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
@@ -214,7 +217,15 @@ pub const PEER_NUMERIC: [&str; 24] = [
 /// A frame without the expected columns.
 pub fn peer_frame(authors: &DataFrame, ours: &DataFrame, set: &str) -> PolarsResult<DataFrame> {
     let (mut env_c, mut method_c, mut verdict_c) = (vec![], vec![], vec![]);
-    let extra = ["ours_gap_lo", "ours_gap_hi", "ours_gap_p", "authors_learn_lo", "authors_learn_hi", "ours_learn_lo", "ours_learn_hi"];
+    let extra = [
+        "ours_gap_lo",
+        "ours_gap_hi",
+        "ours_gap_p",
+        "authors_learn_lo",
+        "authors_learn_hi",
+        "ours_learn_lo",
+        "ours_learn_hi",
+    ];
     let mut num: Vec<Vec<f64>> = vec![vec![]; PEER_NUMERIC.len() + extra.len()];
     let nan = f64::NAN;
     let mine = select(authors, set, "", "")?;
@@ -356,7 +367,11 @@ pub fn peer_doc(f: &DataFrame, set: &str, authors_dir: &Path, ours_dir: &Path) -
             Ok(if x.is_nan() {
                 "–".into()
             } else {
-                format!("{}, p {}", signed_ci(x, g(&format!("{m}_lo"), i)?, g(&format!("{m}_hi"), i)?, 0), p_value(g(p, i)?))
+                format!(
+                    "{}, p {}",
+                    signed_ci(x, g(&format!("{m}_lo"), i)?, g(&format!("{m}_hi"), i)?, 0),
+                    p_value(g(p, i)?)
+                )
             })
         };
         let v = if verdict[i].starts_with("undecided") && g("ruled_out", i)?.is_finite() {
@@ -411,4 +426,30 @@ pub fn peer_doc(f: &DataFrame, set: &str, authors_dir: &Path, ours_dir: &Path) -
         100.0 * EQUIVALENCE_MARGIN,
     );
     Ok(TableDoc::captioned(caption, t))
+}
+
+/// Every comparison table of the authors' runs under `<authors_dir>/rlhf/` with ours under
+/// `<data_dir>/rlhf/`, as one markdown document (for a notebook cell; nothing is written), or a
+/// line saying there are no authors' runs yet.
+///
+/// # Errors
+/// A run that cannot be read.
+pub fn peer_tables_markdown(data_dir: &Path, authors_dir: &Path) -> Result<String, super::FigureError> {
+    let authors = authors_curves_frame(authors_dir)?;
+    if authors.height() == 0 {
+        return Ok(format!("No authors' runs under {}/rlhf/ yet.\n", authors_dir.display()));
+    }
+    let runs: Vec<_> =
+        super::rlhf::rlhf_runs(&data_dir.join("rlhf"))?.into_iter().filter(|r| r.set == OURS_SET).collect();
+    let ours = super::rlhf::rlhf_curves_frame(&runs)?;
+    let mut sets = str_column(&authors, "set")?;
+    sets.sort();
+    sets.dedup();
+    let mut md = String::new();
+    for set in sets {
+        let f = peer_frame(&authors, &ours, &set)?;
+        md.push_str(&peer_doc(&f, &set, authors_dir, data_dir)?.markdown());
+        md.push('\n');
+    }
+    Ok(md)
 }

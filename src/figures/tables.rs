@@ -316,4 +316,3 @@ pub fn peer_tables(out: &Outputs, authors_dir: &std::path::Path) -> Result<Vec<O
         Ok((frame, doc))
     })
 }
-
