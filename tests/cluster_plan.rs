@@ -2,7 +2,8 @@
 //! one command per pending job, GNU parallel runs them two at a time (`parallel -j2`), and a
 //! rerun of the planner then finds nothing to do; `--plan slurm` writes a job-array script whose
 //! task k runs job k (run here as Slurm would, with `SLURM_ARRAY_TASK_ID` set). `adapref table`
-//! gathers both. CI installs GNU parallel (`.ci/run`).
+//! gathers both. The GNU parallel test is ignored unless asked for (a fresh machine may lack
+//! the tool); CI installs it and runs it (`.ci/run`, `--include-ignored`).
 
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -27,6 +28,7 @@ fn lines(o: &std::process::Output) -> Vec<String> {
 }
 
 #[test]
+#[ignore = "needs GNU parallel (Debian package `parallel`): `.ci/run` installs it and runs the suite with --include-ignored"]
 fn a_plan_runs_through_gnu_parallel_and_a_rerun_finds_it_done() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("sweep one");
