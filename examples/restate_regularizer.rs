@@ -1,4 +1,4 @@
-//! The one-off correction of issue 30: the quadratic runs' configs and frame provenance under
+//! The one-off correction of the committed quadratic runs: their configs and frame provenance under
 //! a data folder state the regulariser they trained (`adapref::experiments::restate`).
 //!
 //!     cargo run --release --example restate_regularizer -- data
