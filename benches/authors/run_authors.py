@@ -156,6 +156,9 @@ def run_one(args, spec):
     if os.path.exists(os.path.join(dest, "evals.parquet")):
         print(f"{name} ({budget_name(steps)}): already converted, skipped", flush=True)
         return dest
+    if args.latest_start and time.strftime("%H:%M", time.gmtime()) > args.latest_start:
+        print(f"{name} ({budget_name(steps)}): not started, past --latest-start {args.latest_start} UTC", flush=True)
+        return dest
     scratch = os.path.join(args.work, budget_name(steps), name)
     subprocess.run(["rm", "-rf", scratch], check=True)
     os.makedirs(scratch)
@@ -196,16 +199,21 @@ def main():
     p.add_argument("--out", default="data/authors", help="where the converted frames go (default data/authors)")
     p.add_argument("--jobs", type=int, default=1, help="runs at a time (at most 2 on this machine)")
     p.add_argument("--commit", help="the authors' commit the --code folder was taken from (when it is not a git checkout)")
+    p.add_argument("--latest-start", metavar="HH:MM", help="start no run after this UTC time (a run cannot checkpoint: "
+                   "set it to the session's end minus a run's duration)")
     args = p.parse_args()
     if not os.path.exists(os.path.join(args.code, "train_rlhf.py")):
         sys.exit(f"--code {args.code}: no train_rlhf.py there; expected the authors' robotic_control/ folder")
+    if args.latest_start and not (len(args.latest_start) == 5 and args.latest_start[2] == ":"
+                                  and args.latest_start.replace(":", "").isdigit()):
+        sys.exit(f"--latest-start {args.latest_start!r}: expected HH:MM (UTC, zero-padded), e.g. 09:30")
     if not 1 <= args.jobs <= 2:
         sys.exit(f"--jobs {args.jobs}: expected 1 or 2 (two cores)")
     runs = [parse_run(r) for r in args.runs]
     args.code, args.work, args.out = (os.path.abspath(x) for x in (args.code, args.work, args.out))
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
         done = list(pool.map(lambda r: run_one(args, r), runs))
-    failed = sum(d is None for d in done)
+    failed = sum(d is None for d in done)  # runs not started for --latest-start are not failures
     sys.exit(1 if failed else 0)
 
 
