@@ -53,7 +53,9 @@ PACKAGES = ["numpy", "torch", "stable-baselines3", "gymnasium", "gym", "pybullet
 
 
 def budget_name(steps):
-    return f"{steps // 1_000_000}m" if steps % 1_000_000 == 0 else f"{steps // 1000}k"
+    if steps % 1_000_000 == 0:
+        return f"{steps // 1_000_000}m"
+    return f"{steps // 1000}k" if steps % 1000 == 0 else str(steps)
 
 
 def parse_run(spec):
