@@ -17,7 +17,7 @@
 //! | [`rng`] | a reproducible random stream per seed | — |
 //! | [`ident`] | identities: enums whose every variant has one name (serde, `as_str`, `Display`, `FromStr`) | — |
 //! | [`loss`] | Bradley–Terry, the adaptive loss (linear, quadratic), τ solvers, batch and tensor forms | §3.2–3.4, §3.6, App. A |
-//! | [`stats`] | the paper's statistics (max of the seed-mean curve, best per seed) and robust ones (final return, IQM, stratified bootstrap, probability of improvement, Welch) | §5.1 |
+//! | [`stats`] | the paper's statistics (max of the seed-mean curve, best per seed, its held-out-time estimate), the tests that decide verdicts (exact permutation and sign-flip tests, inverted intervals, Holm, Clopper–Pearson, Fisher, t intervals) and robust summaries (final return, IQM, probability of improvement) | §5.1 |
 //! | [`dpo`] | DPO, cDPO, robust DPO, IPO, SLiC-HF, Ada-DPO, Ada-DPO-Quad on log-probabilities | §3.5 |
 //! | [`envs`] | HalfCheetah, Ant, Hopper on rapier3d to PyBullet's definitions; ARS check | §5.1, App. C.1 |
 //! | [`nn`] | hand-written MLP (forward, backward, orthogonal init), Adam, grad clipping | — |
