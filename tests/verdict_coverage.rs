@@ -117,29 +117,32 @@ fn under_the_null_intervals_cover_and_false_verdicts_stay_near_five_percent() {
     assert!(r.reproduced_final <= 0.035, "false 'reproduced' (final, one direction) {}", r.reproduced_final);
 }
 
+/// Under a shift: both intervals cover it at least `min_cover` of the time, and the permutation
+/// test detects it about as often as Welch's t on the same data (within 5 points).
+fn assert_covers_with_the_power_of_welch(r: &Rates, min_cover: f64, label: &str) {
+    assert!(
+        r.cover_paper >= min_cover && r.cover_final >= min_cover,
+        "{label}: coverage {} / {}",
+        r.cover_paper,
+        r.cover_final
+    );
+    assert!(
+        r.reproduced_final >= r.welch_final - 0.05,
+        "{label}: permutation {} vs Welch {}",
+        r.reproduced_final,
+        r.welch_final
+    );
+}
+
 #[test]
 fn under_a_shift_intervals_cover_it_and_the_test_has_the_power_of_a_t_test() {
     // Every value of X moved by +400 (≈ 1.2 seed sd): both statistics move by exactly 400.
     let r = simulate(1500, (5, 5), 400.0, 2, |g| learning_curve(g, 400.0), |g| learning_curve(g, 0.0));
-    assert!(r.cover_paper >= 0.93, "paper-statistic coverage {}", r.cover_paper);
-    assert!(r.cover_final >= 0.93, "final-return coverage {}", r.cover_final);
-    // The permutation test is as powerful as Welch's t on these normal data, within 5 points, and
-    // the shift is large enough that both detect it often.
     assert!(r.welch_final > 0.3, "the scenario has power: Welch {}", r.welch_final);
-    assert!(
-        r.reproduced_final >= r.welch_final - 0.05,
-        "permutation {} vs Welch {}",
-        r.reproduced_final,
-        r.welch_final
-    );
-    // With 8 seeds per method (12,870 splits), the same shift is detected more often.
+    assert_covers_with_the_power_of_welch(&r, 0.93, "5 + 5");
+    // With 8 seeds per method (12,870 splits; 300 draws), the same shift is detected more often.
     let r8 = simulate(300, (8, 8), 400.0, 3, |g| learning_curve(g, 400.0), |g| learning_curve(g, 0.0));
-    assert!(
-        r8.cover_paper >= 0.91 && r8.cover_final >= 0.91,
-        "8 seeds: {} {}",
-        r8.cover_paper,
-        r8.cover_final
-    );
+    assert_covers_with_the_power_of_welch(&r8, 0.91, "8 + 8");
     assert!(
         r8.reproduced_final > r.reproduced_final,
         "8 seeds {} vs 5 {}",
@@ -149,18 +152,7 @@ fn under_a_shift_intervals_cover_it_and_the_test_has_the_power_of_a_t_test() {
     // Groups of unequal size (4 + 6: 210 splits), where the statistic's coefficient in the shift
     // and the smallest p differ from the balanced case: the intervals still cover.
     let r46 = simulate(4000, (4, 6), 400.0, 6, |g| learning_curve(g, 400.0), |g| learning_curve(g, 0.0));
-    assert!(
-        r46.cover_paper >= 0.93 && r46.cover_final >= 0.93,
-        "4 + 6: {} {}",
-        r46.cover_paper,
-        r46.cover_final
-    );
-    assert!(
-        r46.reproduced_final >= r46.welch_final - 0.05,
-        "4 + 6: {} vs Welch {}",
-        r46.reproduced_final,
-        r46.welch_final
-    );
+    assert_covers_with_the_power_of_welch(&r46, 0.93, "4 + 6");
 }
 
 #[test]
