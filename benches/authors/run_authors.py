@@ -151,6 +151,20 @@ def convert(run_dir, dest, provenance):
     write_frame(evals, os.path.join(dest, "evals.parquet"), provenance)
 
 
+def latest_start_at(hhmm, now):
+    """The moment (Unix seconds) HH:MM UTC names, resolved once at launch: the occurrence within 12
+    hours of `now`, so that a session running past midnight can say 01:20 at 23:50 (tomorrow's) and
+    a time just gone (01:20 at 01:25) is still past."""
+    h, m = int(hhmm[:2]), int(hhmm[3:])
+    day = now - now % 86400
+    at = day + h * 3600 + m * 60
+    if at < now - 12 * 3600:
+        at += 86400
+    elif at > now + 12 * 3600:
+        at -= 86400
+    return at
+
+
 def run_one(args, spec):
     task, method, seed, steps = spec
     name = f"{task}-{method}-s{seed}"
@@ -158,7 +172,7 @@ def run_one(args, spec):
     if os.path.exists(os.path.join(dest, "evals.parquet")):
         print(f"{name} ({budget_name(steps)}): already converted, skipped", flush=True)
         return dest
-    if args.latest_start and time.strftime("%H:%M", time.gmtime()) > args.latest_start:
+    if args.latest_start_at is not None and time.time() > args.latest_start_at:
         print(f"{name} ({budget_name(steps)}): not started, past --latest-start {args.latest_start} UTC", flush=True)
         return dest
     scratch = os.path.join(args.work, budget_name(steps), name)
@@ -209,6 +223,7 @@ def main():
     if args.latest_start and not (len(args.latest_start) == 5 and args.latest_start[2] == ":"
                                   and args.latest_start.replace(":", "").isdigit()):
         sys.exit(f"--latest-start {args.latest_start!r}: expected HH:MM (UTC, zero-padded), e.g. 09:30")
+    args.latest_start_at = latest_start_at(args.latest_start, time.time()) if args.latest_start else None
     if not 1 <= args.jobs <= 2:
         sys.exit(f"--jobs {args.jobs}: expected 1 or 2 (two cores)")
     runs = [parse_run(r) for r in args.runs]

@@ -41,7 +41,8 @@ pub struct ReportArgs {
 pub fn run_report(args: &ReportArgs) -> Result<(), CliError> {
     let out = Outputs { data_dir: args.data_dir.clone(), figure_dir: args.out.join("figures") };
     let missing = print_outcomes(regenerate(&out)?);
-    let index = crate::report::write_index(&args.out, &missing)?;
+    let report = crate::report::reproduction_report(&args.data_dir, "figures")?;
+    let index = crate::report::write_index(&args.out, &missing, Some(&report.html()))?;
     eprintln!("wrote {}", index.display());
     Ok(())
 }
@@ -129,13 +130,15 @@ pub fn run_figures(args: &FiguresArgs) -> Result<(), CliError> {
             super::experiments::dpo_study(scale, &out.data_dir.join("lang/runs"), args.jobs, None)?;
         }
     }
-    let mut outcomes = if args.rlhf_only { regenerate_robotic(&out)? } else { regenerate(&out)? };
-    // The main job also redraws the paper-scale robotic study when its runs are there.
-    let paper = Outputs { data_dir: out.data_dir.join("paper"), figure_dir: out.figure_dir.join("paper") };
-    if args.data_dir.is_none() && args.rerun.is_none() && paper.data_dir.join("rlhf").is_dir() {
-        outcomes.extend(regenerate_robotic(&paper)?);
-        // The authors' own code beside the study, where its peer runs are committed.
-        outcomes.extend(crate::figures::peer_tables(&paper, &out.data_dir.join("authors"))?);
+    let outcomes = if args.rlhf_only {
+        regenerate_robotic(&crate::figures::robotic_outputs(&out))?
+    } else {
+        regenerate(&out)?
+    };
+    let mut outcomes = outcomes;
+    if args.data_dir.is_none() && args.figure_dir.is_none() && args.rerun.is_none() && !args.rlhf_only {
+        // The reproduction report, at the root beside `data/` and `figures/`.
+        outcomes.push(crate::report::write_reproduction_report(&out.data_dir, std::path::Path::new("."))?);
     }
     let missing = print_outcomes(outcomes).len();
     if missing > 0 {

@@ -7,8 +7,9 @@ identity! {
     pub enum Scale: "scale" {
         /// 20,480 timesteps, 2 seeds (2 evaluation episodes): minutes, for a first look and CI.
         Quick = "quick",
-        /// 1M timesteps, 3 seeds (2 for `rho0` and `seg25`): the scale of the runs committed under
-        /// `data/rlhf/`, which this port's original loop made (so a rerun there refuses them).
+        /// 1M timesteps, 3 seeds (2 for `rho0` and `seg25`): a third of the paper's budget, for a
+        /// study in hours. (The port's first committed runs had this scale; the paper-scale
+        /// study superseded them, and git history keeps them up to commit 908e7a8.)
         Reduced = "reduced",
         /// The paper's protocol: 3M timesteps and 10 seeds for `seg1` and `seg1-acc` (Tables 1–2,
         /// the quadratic table); 5 seeds for `rho0`, `remedy`, `noisy` and `noisy-rho0` (3M),

@@ -116,8 +116,20 @@ impl RlhfFrames {
         Ok(frames)
     }
 
-    /// Reads the frames saved under `data_dir` by the main command (for notebooks: nothing is
-    /// written); a frame that was never saved is empty.
+    /// Reads the frames the main command saved under `data_dir`, or, when they were never saved
+    /// there but `<data_dir>/rlhf/` holds runs, builds and saves them once (as
+    /// [`RlhfFrames::load`]) so that later reads are quick.
+    pub fn read_or_build(data_dir: impl AsRef<std::path::Path>) -> Result<Self, FigureError> {
+        let d = data_dir.as_ref();
+        if d.join(format!("{}.parquet", RLHF_FRAMES[0])).exists() || !d.join("rlhf").is_dir() {
+            return Self::read(d);
+        }
+        let out = Outputs { data_dir: d.to_path_buf(), figure_dir: d.to_path_buf() };
+        Self::load(&out, &mut vec![])
+    }
+
+    /// Reads the frames saved under `data_dir` by the main command (nothing is written); a
+    /// frame that was never saved is empty.
     pub fn read(data_dir: impl AsRef<std::path::Path>) -> Result<Self, FigureError> {
         let d = data_dir.as_ref();
         Ok(RlhfFrames {

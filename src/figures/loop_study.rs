@@ -287,7 +287,7 @@ pub fn loop_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     let mut v = vec![];
     if runs.is_empty() && !root.join("offset").is_dir() {
         return Ok(vec![Outcome::Missing {
-            name: "Loop study tables (issue 13)",
+            name: "Loop study tables",
             needs: "runs under data/loop/ (`bash benches/loop_study.sh`)".into(),
         }]);
     }
@@ -328,8 +328,8 @@ pub fn loop_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
         let doc = TableDoc(vec![
             Block::Text(format!(
                 "Loop study, `data/loop/{set}/`. {about} Loop: `authors` = lagged relabelling, sampled action \
-                 input, buffer labels (the paper's code); `port` = fresh, clipped, env (this port before issue \
-                 13); `+…` = a remedy beyond the paper."
+                 input, buffer labels (the paper's code); `port` = fresh, clipped, env (this port's original \
+                 loop); `+…` = a remedy beyond the paper."
             )),
             Block::Text(crate::stats::CAPTION.to_string()),
             Block::Table(super::rlhf::runs_table_table(&frame).map_err(pol)?),

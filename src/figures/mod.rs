@@ -4,7 +4,7 @@
 //! [`regenerate`] rebuilds every figure whose data exists and reports the others as missing;
 //! `cargo run --release` calls it.
 
-mod cells;
+pub mod cells;
 mod fig1_loss_shape;
 mod fig2_curves;
 mod fig3_criteria;
@@ -167,7 +167,7 @@ pub fn ppo_curves(
         (1100, 420),
         &PpoCurvesPlot(&df),
     )?);
-    Ok(Some(FigureReport { name: "PPO learning curves on the true reward (issue 4)", files }))
+    Ok(Some(FigureReport { name: "PPO learning curves on the true reward", files }))
 }
 
 /// Writes a table document as markdown and HTML (and, when given, its frame as parquet) and
@@ -217,8 +217,7 @@ fn robotic_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, FigureE
 }
 
 /// Regenerates the robotic-control figures and tables only (Figures 2, 4, 7, 8 and
-/// [`robotic_tables`]) from the runs under `<data>/rlhf/`: the paper-scale study's
-/// (`data/paper` into `figures/paper`).
+/// [`robotic_tables`]) from the runs under `<data>/rlhf/`.
 pub fn regenerate_robotic(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     let mut v = vec![];
     let f = rlhf_frames(out, &mut v)?;
@@ -231,13 +230,24 @@ pub fn regenerate_robotic(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     Ok(v)
 }
 
-/// Regenerates every figure and table in paper order from the frames and runs under `data/`;
-/// a figure whose data is missing is reported as [`Outcome::Missing`], never drawn.
+/// The folder under `<data>/` and `<figures>/` that holds the committed paper-scale robotic study.
+pub const PAPER_STUDY: &str = "paper";
+
+/// Where the robotic-control study of `out` lives: `out` itself when `<data>/rlhf/` holds runs
+/// (a rerun's own folder, e.g. `data/quick`), else the committed paper-scale study, read from
+/// `<data>/paper/` and drawn into `<figures>/paper/` (the one generation of robotic results).
+pub fn robotic_outputs(out: &Outputs) -> Outputs {
+    if out.data_dir.join("rlhf").is_dir() {
+        return out.clone();
+    }
+    Outputs { data_dir: out.data_dir.join(PAPER_STUDY), figure_dir: out.figure_dir.join(PAPER_STUDY) }
+}
+
+/// Regenerates every figure and table in paper order from the frames and runs under `data/`
+/// (the robotic study from [`robotic_outputs`], the authors' peer runs from `<data>/authors/`
+/// beside it); a figure whose data is missing is reported as [`Outcome::Missing`], never drawn.
 pub fn regenerate(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     let mut v = vec![Outcome::Wrote(figure1(out, &LossShapeConfig::default())?)];
-    let f = rlhf_frames(out, &mut v)?;
-    v.push(figure2(out, &f, ExperimentSet::Seg1.as_str())?);
-    v.push(figure2(out, &f, ExperimentSet::Seg25.as_str())?);
     let mut lang_files = vec![];
     let l = LangFrames::load(out, &mut lang_files)?;
     if !lang_files.is_empty() {
@@ -247,19 +257,21 @@ pub fn regenerate(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
         }));
     }
     v.push(figure3(out, &l)?);
-    v.push(figure4(out, &f, "ant")?);
     v.push(figure5(out, &l)?);
     v.push(figure5_mixed(out, &l)?);
     v.push(figure6(out, &l)?);
-    v.extend(figure7(out, &f, "ant")?);
-    v.push(figure8(out, &f, "ant")?);
     v.push(figure8_language(out, &l)?);
     v.push(lang_methods_table(out, &l)?);
     v.push(lang_mixed_table(out, &l)?);
     v.push(figure_frontier(out, &l)?);
     v.push(lang_paired_table(out, &l)?);
     v.extend(sweep_tables(out)?);
-    v.extend(robotic_tables(out, &f)?);
+    let robotic = robotic_outputs(out);
+    v.extend(regenerate_robotic(&robotic)?);
+    if robotic.data_dir != out.data_dir {
+        // The authors' own code beside the study, where its peer runs are committed.
+        v.extend(peer_tables(&robotic, &out.data_dir.join("authors"))?);
+    }
     v.extend(loop_study::loop_tables(out)?);
     v.extend(trajectories(out)?);
     if let Some(r) = ppo_curves(out, None)? {

@@ -630,29 +630,28 @@ pub fn paper_table_doc(
 }
 
 /// Every paper table that has runs under `<data_dir>/rlhf/`, and the τ claims of `seg1`, as
-/// one markdown document, rebuilt from the run directories (for a notebook cell; nothing is
+/// one document, rebuilt from the run directories (for a notebook cell; nothing is
 /// written).
 ///
 /// # Errors
 /// A run that cannot be read.
-pub fn paper_tables_markdown(data_dir: &std::path::Path) -> Result<String, super::FigureError> {
+pub fn paper_tables_doc(data_dir: &std::path::Path) -> Result<super::table::TableDoc, super::FigureError> {
     let runs = super::rlhf::rlhf_runs(&data_dir.join("rlhf"))?;
     let curves = super::rlhf::rlhf_curves_frame(&runs)?;
     let stages = super::rlhf::rlhf_stages_frame(&runs)?;
-    let mut md = String::new();
+    let mut blocks = vec![];
     for t in &PAPER_TABLES {
         let f =
             if curves.height() > 0 { paper_table_frame(&curves, &stages, t)? } else { DataFrame::empty() };
         if f.height() == 0 {
-            md.push_str(&format!(
-                "{}: no runs under {}/rlhf/{} yet.\n\n",
+            blocks.push(super::table::Block::Text(format!(
+                "{}: no runs under {}/rlhf/{} yet.",
                 t.title,
                 data_dir.display(),
                 t.set
-            ));
+            )));
         } else {
-            md.push_str(&paper_table_doc(t, &f, data_dir)?.markdown());
-            md.push('\n');
+            blocks.extend(paper_table_doc(t, &f, data_dir)?.0);
         }
     }
     let pairs = super::rlhf::rlhf_pairs_frame(&runs)?;
@@ -663,9 +662,17 @@ pub fn paper_tables_markdown(data_dir: &std::path::Path) -> Result<String, super
         DataFrame::empty()
     };
     if f.height() > 0 {
-        md.push_str(&super::tau_claims::tau_claims_doc(&f, set, data_dir)?.markdown());
+        blocks.extend(super::tau_claims::tau_claims_doc(&f, set, data_dir)?.0);
     }
-    Ok(md)
+    Ok(super::table::TableDoc(blocks))
+}
+
+/// [`paper_tables_doc`] as markdown.
+///
+/// # Errors
+/// As [`paper_tables_doc`].
+pub fn paper_tables_markdown(data_dir: &std::path::Path) -> Result<String, super::FigureError> {
+    Ok(paper_tables_doc(data_dir)?.markdown())
 }
 
 #[cfg(test)]

@@ -429,15 +429,19 @@ pub fn peer_doc(f: &DataFrame, set: &str, authors_dir: &Path, ours_dir: &Path) -
 }
 
 /// Every comparison table of the authors' runs under `<authors_dir>/rlhf/` with ours under
-/// `<data_dir>/rlhf/`, as one markdown document (for a notebook cell; nothing is written), or a
+/// `<data_dir>/rlhf/`, as one document (for a notebook cell; nothing is written), or a
 /// line saying there are no authors' runs yet.
 ///
 /// # Errors
 /// A run that cannot be read.
-pub fn peer_tables_markdown(data_dir: &Path, authors_dir: &Path) -> Result<String, super::FigureError> {
+pub fn peer_tables_doc(
+    data_dir: &Path,
+    authors_dir: &Path,
+) -> Result<super::table::TableDoc, super::FigureError> {
     let authors = authors_curves_frame(authors_dir)?;
     if authors.height() == 0 {
-        return Ok(format!("No authors' runs under {}/rlhf/ yet.\n", authors_dir.display()));
+        let text = format!("No authors' runs under {}/rlhf/ yet.", authors_dir.display());
+        return Ok(super::table::TableDoc(vec![super::table::Block::Text(text)]));
     }
     let runs: Vec<_> =
         super::rlhf::rlhf_runs(&data_dir.join("rlhf"))?.into_iter().filter(|r| r.set == OURS_SET).collect();
@@ -445,11 +449,18 @@ pub fn peer_tables_markdown(data_dir: &Path, authors_dir: &Path) -> Result<Strin
     let mut sets = str_column(&authors, "set")?;
     sets.sort();
     sets.dedup();
-    let mut md = String::new();
+    let mut blocks = vec![];
     for set in sets {
         let f = peer_frame(&authors, &ours, &set)?;
-        md.push_str(&peer_doc(&f, &set, authors_dir, data_dir)?.markdown());
-        md.push('\n');
+        blocks.extend(peer_doc(&f, &set, authors_dir, data_dir)?.0);
     }
-    Ok(md)
+    Ok(super::table::TableDoc(blocks))
+}
+
+/// [`peer_tables_doc`] as markdown.
+///
+/// # Errors
+/// As [`peer_tables_doc`].
+pub fn peer_tables_markdown(data_dir: &Path, authors_dir: &Path) -> Result<String, super::FigureError> {
+    Ok(peer_tables_doc(data_dir, authors_dir)?.markdown())
 }

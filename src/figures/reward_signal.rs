@@ -330,28 +330,41 @@ pub fn reward_signal_doc(f: &DataFrame, set: &str, data_dir: &std::path::Path) -
 }
 
 /// The reward-signal tables of `sets` rebuilt from the run directories under
-/// `<data_dir>/rlhf/`, as one markdown document (for a notebook cell; nothing is written); a set
+/// `<data_dir>/rlhf/`, as one document (for a notebook cell; nothing is written); a set
 /// without runs says so.
 ///
 /// # Errors
 /// A run that cannot be read.
-pub fn reward_signal_markdown(
+pub fn reward_signal_doc_all(
     data_dir: &std::path::Path,
     sets: &[&str],
-) -> Result<String, super::FigureError> {
+) -> Result<super::table::TableDoc, super::FigureError> {
     let runs = super::rlhf::rlhf_runs(&data_dir.join("rlhf"))?;
     let curves = super::rlhf::rlhf_curves_frame(&runs)?;
     let stages = super::rlhf::rlhf_stages_frame(&runs)?;
     let updates = super::rlhf::rlhf_updates_frame(&runs)?;
-    let mut md = String::new();
+    let mut blocks = vec![];
     for set in sets {
         let f = reward_signal_frame(&curves, &stages, &updates, set)?;
         if f.height() == 0 {
-            md.push_str(&format!("No runs under {}/rlhf/{set} yet.\n\n", data_dir.display()));
+            blocks.push(super::table::Block::Text(format!(
+                "No runs under {}/rlhf/{set} yet.",
+                data_dir.display()
+            )));
         } else {
-            md.push_str(&reward_signal_doc(&f, set, data_dir)?.markdown());
-            md.push('\n');
+            blocks.extend(reward_signal_doc(&f, set, data_dir)?.0);
         }
     }
-    Ok(md)
+    Ok(super::table::TableDoc(blocks))
+}
+
+/// [`reward_signal_doc_all`] as markdown.
+///
+/// # Errors
+/// As [`reward_signal_doc_all`].
+pub fn reward_signal_markdown(
+    data_dir: &std::path::Path,
+    sets: &[&str],
+) -> Result<String, super::FigureError> {
+    Ok(reward_signal_doc_all(data_dir, sets)?.markdown())
 }

@@ -26,12 +26,21 @@ impl Session {
         Session { data_dir: data_dir.into() }
     }
 
-    /// The robotic-control frames (curves, stages, pairs), read now.
+    /// The robotic-control frames (curves, stages, pairs) of the study
+    /// [`super::robotic_outputs`] finds under `data_dir` (the paper-scale study in
+    /// `<data>/paper/`), read now; built from its runs on first use when the main command has
+    /// not saved them yet.
     ///
     /// # Errors
     /// A frame that exists but cannot be read.
     pub fn rlhf(&self) -> Result<RlhfFrames, FigureError> {
-        RlhfFrames::read(&self.data_dir)
+        RlhfFrames::read_or_build(self.robotic_dir())
+    }
+
+    /// The data folder of the robotic study the session reads (`<data>/paper` for `data/`).
+    pub fn robotic_dir(&self) -> PathBuf {
+        let out = super::Outputs { data_dir: self.data_dir.clone(), figure_dir: PathBuf::new() };
+        super::robotic_outputs(&out).data_dir
     }
 
     /// The language frames (runs, evaluations, pairs, case study), read now.

@@ -209,31 +209,41 @@ pub fn signal_across_sets_doc(
 }
 
 /// The comparison across sets for each of `envs`, rebuilt from the run directories under
-/// `<data_dir>/rlhf/`, as one markdown document (for a notebook cell; nothing is written); a task
+/// `<data_dir>/rlhf/`, as one document (for a notebook cell; nothing is written); a task
 /// with fewer than two sets to compare says so.
 ///
 /// # Errors
 /// A run that cannot be read.
-pub fn signal_across_sets_markdown(
+pub fn signal_across_sets_doc_all(
     data_dir: &std::path::Path,
     envs: &[&str],
-) -> Result<String, super::FigureError> {
+) -> Result<super::table::TableDoc, super::FigureError> {
     let runs = super::rlhf::rlhf_runs(&data_dir.join("rlhf"))?;
     let curves = super::rlhf::rlhf_curves_frame(&runs)?;
     let stages = super::rlhf::rlhf_stages_frame(&runs)?;
     let updates = super::rlhf::rlhf_updates_frame(&runs)?;
-    let mut md = String::new();
+    let mut blocks = vec![];
     for env in envs {
         let f = signal_across_sets_frame(&curves, &stages, &updates, env)?;
         if distinct(&f, "set").len() < 2 {
-            md.push_str(&format!(
-                "{env}: fewer than two sets under {}/rlhf with Pref and an adaptive method yet.\n\n",
+            blocks.push(super::table::Block::Text(format!(
+                "{env}: fewer than two sets under {}/rlhf with Pref and an adaptive method yet.",
                 data_dir.display()
-            ));
+            )));
         } else {
-            md.push_str(&signal_across_sets_doc(&f, env, data_dir)?.markdown());
-            md.push('\n');
+            blocks.extend(signal_across_sets_doc(&f, env, data_dir)?.0);
         }
     }
-    Ok(md)
+    Ok(super::table::TableDoc(blocks))
+}
+
+/// [`signal_across_sets_doc_all`] as markdown.
+///
+/// # Errors
+/// As [`signal_across_sets_doc_all`].
+pub fn signal_across_sets_markdown(
+    data_dir: &std::path::Path,
+    envs: &[&str],
+) -> Result<String, super::FigureError> {
+    Ok(signal_across_sets_doc_all(data_dir, envs)?.markdown())
 }

@@ -81,6 +81,25 @@ impl Table {
     }
 }
 
+/// Shows HTML in an evcxr notebook cell (evcxr renders what it prints between these markers).
+fn evcxr_html(html: &str) {
+    println!("EVCXR_BEGIN_CONTENT text/html\n{html}\nEVCXR_END_CONTENT");
+}
+
+impl Table {
+    /// Shows the table in an evcxr notebook as an HTML table.
+    pub fn evcxr_display(&self) {
+        evcxr_html(&self.html());
+    }
+}
+
+impl TableDoc {
+    /// Shows the document in an evcxr notebook as HTML: paragraphs, headings, images and tables.
+    pub fn evcxr_display(&self) {
+        evcxr_html(&self.html());
+    }
+}
+
 impl std::fmt::Display for Table {
     /// The markdown, with a final newline.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -91,10 +110,16 @@ impl std::fmt::Display for Table {
 /// One part of a table document.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Block {
-    /// A paragraph (a caption or a note; `code` and **bold** allowed).
+    /// A paragraph (a caption or a note; `code`, **bold** and `[links](target)` allowed).
     Text(String),
     /// A table.
     Table(Table),
+    /// A heading of level 1–4.
+    Heading(u8, String),
+    /// An image: its alternative text and its path relative to the document.
+    Image(String, String),
+    /// A bulleted list, one item per string (inline markup as in [`Block::Text`]).
+    Bullets(Vec<String>),
 }
 
 /// A table document: paragraphs and tables, in order (what one `figures/*.md` file holds).
@@ -115,6 +140,11 @@ impl TableDoc {
             .map(|b| match b {
                 Block::Text(t) => t.clone(),
                 Block::Table(t) => t.markdown(),
+                Block::Heading(level, t) => format!("{} {t}", "#".repeat(usize::from((*level).clamp(1, 4)))),
+                Block::Image(alt, src) => format!("![{alt}]({src})"),
+                Block::Bullets(items) => {
+                    items.iter().map(|i| format!("- {i}")).collect::<Vec<_>>().join("\n")
+                }
             })
             .collect();
         parts.join("\n\n") + "\n"
@@ -130,6 +160,25 @@ impl TableDoc {
                     let _ = writeln!(html, "<p>{}</p>", inline_html(&joined.join(" ")));
                 }
                 Block::Table(t) => html.push_str(&t.html()),
+                Block::Heading(level, t) => {
+                    let l = (*level).clamp(1, 4);
+                    let _ = writeln!(html, "<h{l}>{}</h{l}>", inline_html(t));
+                }
+                Block::Image(alt, src) => {
+                    let _ = writeln!(
+                        html,
+                        "<figure><img src=\"{0}\" alt=\"{1}\"><figcaption>{1}</figcaption></figure>",
+                        escape_html(src),
+                        escape_html(alt)
+                    );
+                }
+                Block::Bullets(items) => {
+                    html.push_str("<ul>\n");
+                    for i in items {
+                        let _ = writeln!(html, "<li>{}</li>", inline_html(i));
+                    }
+                    html.push_str("</ul>\n");
+                }
             }
         }
         html
@@ -153,14 +202,15 @@ pub fn escape_html(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
 
-/// A cell or paragraph as HTML: escaped, with `code` and **bold** marked up.
+/// A cell or paragraph as HTML: escaped, with `code`, **bold** and `[text](target)` links
+/// marked up.
 pub fn inline_html(s: &str) -> String {
     let mut out = String::new();
     for (i, part) in escape_html(s).split('`').enumerate() {
         if i % 2 == 1 {
             let _ = write!(out, "<code>{part}</code>");
         } else {
-            for (j, b) in part.split("**").enumerate() {
+            for (j, b) in links_html(part).split("**").enumerate() {
                 if j % 2 == 1 {
                     let _ = write!(out, "<b>{b}</b>");
                 } else {
@@ -169,6 +219,33 @@ pub fn inline_html(s: &str) -> String {
             }
         }
     }
+    out
+}
+
+/// Markdown links `[text](target)` in already escaped text as `<a href>`; any other bracket is
+/// left as it is.
+fn links_html(s: &str) -> String {
+    let mut out = String::new();
+    let mut rest = s;
+    while let Some(open) = rest.find('[') {
+        let after = &rest[open + 1..];
+        let link = after.find("](").and_then(|mid| {
+            let target = &after[mid + 2..];
+            target.find(')').map(|close| (&after[..mid], &target[..close], mid + 2 + close + 1))
+        });
+        match link {
+            Some((text, target, used)) if !text.contains('[') && !target.contains(' ') => {
+                out.push_str(&rest[..open]);
+                let _ = write!(out, "<a href=\"{target}\">{text}</a>");
+                rest = &after[used..];
+            }
+            _ => {
+                out.push_str(&rest[..=open]);
+                rest = after;
+            }
+        }
+    }
+    out.push_str(rest);
     out
 }
 
@@ -192,6 +269,24 @@ mod tests {
             "{html}"
         );
         assert!(html.contains("<td><code>a&lt;b</code></td><td class=\"num\"><b>1</b></td>"), "{html}");
+    }
+
+    #[test]
+    fn headings_images_lists_and_links_render_in_both_forms() {
+        let doc = TableDoc(vec![
+            Block::Heading(2, "Table 1".into()),
+            Block::Image("Figure 2".into(), "figures/paper/fig2.png".into()),
+            Block::Bullets(vec!["see [the table](figures/t.md)".into(), "a [bracket] alone".into()]),
+        ]);
+        assert_eq!(
+            doc.markdown(),
+            "## Table 1\n\n![Figure 2](figures/paper/fig2.png)\n\n- see [the table](figures/t.md)\n- a [bracket] alone\n"
+        );
+        let html = doc.html();
+        assert!(html.contains("<h2>Table 1</h2>"), "{html}");
+        assert!(html.contains("<img src=\"figures/paper/fig2.png\" alt=\"Figure 2\">"), "{html}");
+        assert!(html.contains("<li>see <a href=\"figures/t.md\">the table</a></li>"), "{html}");
+        assert!(html.contains("<li>a [bracket] alone</li>"), "{html}");
     }
 
     #[test]

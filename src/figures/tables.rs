@@ -182,16 +182,12 @@ pub fn signal_across_sets_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Ou
     Ok(v)
 }
 
-/// Tables 1–2 (the two tuning criteria) of every sweep under `<data>/sweeps/`.
+/// The two tuning criteria of every sweep under `<data>/sweeps/` (a user's own sweeps,
+/// `adapref sweep --env … --out data/sweeps/NAME`; none is committed: the paper's two criteria
+/// are Tables 1 and 2 of the paper-scale study). Nothing when there is no sweep.
 pub fn sweep_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     let root = out.data_dir.join("sweeps");
     let dirs = if root.is_dir() { crate::store::run_dirs(&root, file::GRID)? } else { vec![] };
-    if dirs.is_empty() {
-        return Ok(vec![Outcome::Missing {
-            name: "Tables 1–2: the two tuning criteria",
-            needs: "a sweep under data/sweeps/ (`adapref sweep --env … --out data/sweeps/NAME`)".into(),
-        }]);
-    }
     let mut v = vec![];
     for dir in dirs {
         let doc = sweep_table::write_sweep_table(&dir, 1.0 / 3.0)?;
