@@ -84,7 +84,13 @@ pub fn trajectories(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
         let Some(policy) = std::iter::once(saved.clone()).chain(run).find(|p| p.exists()) else {
             v.push(Outcome::Missing {
                 name,
-                needs: format!("{} or an RLHF run's policy.json", saved.display()),
+                needs: format!(
+                    "{} (see data/policies/README.md) or the seed-0 Ada-Pref run's policy.json under {}/seg1/ \
+                     (`adapref figures --rerun quick|reduced|paper --data-dir {}`)",
+                    saved.display(),
+                    root.display(),
+                    out.data_dir.display()
+                ),
             });
             continue;
         };
