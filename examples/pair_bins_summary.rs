@@ -2,9 +2,9 @@
 //! frames: `cargo run --release --example pair_bins_summary -- data`.
 fn main() {
     let data = std::env::args().nth(1).unwrap_or_else(|| "data".into());
-    let f = adapref::figures::RlhfFrames::read(&data).expect("frames");
+    let f = adapref::analysis::RlhfFrames::read(&data).expect("frames");
     for m in ["pref", "ada-pref", "ada-pref-quad"] {
-        let bins = adapref::figures::rlhf::pair_bins(&f.pairs, "seg1", "ant", m, 5).expect("bins");
+        let bins = adapref::analysis::pair_bins(&f.pairs, "seg1", "ant", m, 5).expect("bins");
         println!("{m}");
         for b in bins {
             println!("  strength {:8.3}  tau {:.3}  learned gap {:8.3}", b.0, b.1, b.2);

@@ -1,6 +1,6 @@
 //! Summarises PPO run directories: `cargo run --release --example ppo_summary -- RUNS_DIR`.
 //! Per finished run: final evaluation return, mean of the last 5 evaluations, training and
-//! evaluation wall-clock seconds, the last update's SPS ([`adapref::figures::summary::ppo_run_summary`]).
+//! evaluation wall-clock seconds, the last update's SPS ([`adapref::analysis::summary::ppo_run_summary`]).
 fn main() {
     // Print every row and column. SAFETY: set before any other thread exists.
     unsafe {
@@ -9,5 +9,5 @@ fn main() {
         std::env::set_var("POLARS_TABLE_WIDTH", "400");
     }
     let runs = std::path::PathBuf::from(std::env::args().nth(1).expect("usage: ppo_summary RUNS_DIR"));
-    println!("{}", adapref::figures::summary::ppo_run_summary(&runs).expect("run directories"));
+    println!("{}", adapref::analysis::summary::ppo_run_summary(&runs).expect("run directories"));
 }

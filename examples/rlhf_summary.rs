@@ -1,7 +1,7 @@
 //! Summarises RLHF run directories: `cargo run --release --example rlhf_summary -- RUNS_DIR`.
 //! Per finished run: final and best evaluation return, mean reward-model test accuracy and ECE
 //! over the run, mean τ and the shares at τ0 / τmax at the last stage
-//! ([`adapref::figures::summary::rlhf_run_summary`]).
+//! ([`adapref::analysis::summary::rlhf_run_summary`]).
 fn main() {
     // Print every row and column. SAFETY: set before any other thread exists.
     unsafe {
@@ -10,5 +10,5 @@ fn main() {
         std::env::set_var("POLARS_TABLE_WIDTH", "400");
     }
     let runs = std::path::PathBuf::from(std::env::args().nth(1).expect("usage: rlhf_summary RUNS_DIR"));
-    println!("{}", adapref::figures::summary::rlhf_run_summary(&runs).expect("run directories"));
+    println!("{}", adapref::analysis::summary::rlhf_run_summary(&runs).expect("run directories"));
 }

@@ -25,13 +25,15 @@
 //! | [`rlhf`] | teachers (perfect, B-Pref noisy), reward model, the online loop, presets | §5.1, App. C.1, D |
 //! | [`lang`] | preference data (TRL / HH-RLHF layout, JSON lines, parquet), a synthetic task with known strength, a burn transformer, SFT, the DPO family's training, held-out accuracy, win rate and τ | §5.2, App. C.2 |
 //! | [`experiments`] | the runs behind every table and figure at three scales, sweeps and the two criteria, a typed job and its process pool | §5.1–5.2 |
-//! | [`figures`] | one function per paper figure (plotters), frames in parquet, tables as markdown and HTML, inline notebook display | Figures 1–8 |
+//! | [`analysis`] | the study's frames, loaded one way for every consumer, and the statistics, claims and verdicts computed from them (Tables 1–4, the τ claims, the reward signal, the authors' code beside ours, the language comparisons) | §5, Tables 1–4 |
+//! | [`figures`] | one function per paper figure (plotters), tables as markdown and HTML, inline notebook display | Figures 1–8 |
 //! | [`report`] | the HTML report CI renders from the notebooks, figures and tables | — |
 //! | [`cli`] | the `adapref` command (`figures`, `report`, `tau`, `env`, `learnability`, `ppo`, `rlhf`, `sweep`, `table`, `dpo`, `dpo-study`, …) | — |
 //!
 //! Layers point down only (`tests/layers.rs`): store, rng, ident → loss, stats → dpo, envs,
 //! nn → ppo → rlhf, lang → experiments → figures → report → cli.
 
+pub mod analysis;
 pub mod cli;
 pub mod dpo;
 pub mod envs;

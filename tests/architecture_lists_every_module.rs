@@ -3,23 +3,13 @@
 
 use std::path::Path;
 
-fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
-    for e in std::fs::read_dir(dir).unwrap() {
-        let p = e.unwrap().path();
-        if p.is_dir() {
-            rust_files(&p, out);
-        } else if p.extension().is_some_and(|x| x == "rs") {
-            out.push(p);
-        }
-    }
-}
+mod common;
 
 #[test]
 fn architecture_md_names_every_source_file_and_module_folder() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let doc = std::fs::read_to_string(root.join("ARCHITECTURE.md")).unwrap();
-    let mut files = vec![];
-    rust_files(&root.join("src"), &mut files);
+    let files = common::rust_files(&root.join("src"));
     assert!(files.len() > 50, "found the sources ({})", files.len());
     let listed = |word: &str| {
         doc.split(|c: char| c.is_whitespace() || c == '`' || c == ',' || c == '(' || c == ')')

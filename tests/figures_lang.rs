@@ -3,11 +3,12 @@
 //! `adapref dpo-study` lays them out, their frames round-trip through parquet, and with no runs
 //! each figure is reported missing rather than drawn.
 
+use adapref::analysis::LangFrames;
 use adapref::dpo::DpoMethod;
 use adapref::experiments::tiny;
 use adapref::figures::{
-    LangFrames, Outcome, Outputs, figure_frontier, figure3, figure5, figure5_mixed, figure6,
-    figure8_language, lang_methods_table, lang_mixed_table,
+    Outcome, Outputs, figure_frontier, figure3, figure5, figure5_mixed, figure6, figure8_language,
+    lang_methods_table, lang_mixed_table,
 };
 use adapref::lang::synthetic::SyntheticConfig;
 use adapref::lang::train::{run, write_run};
@@ -24,7 +25,7 @@ fn wrote(o: Outcome) -> Vec<std::path::PathBuf> {
 fn language_figures_draw_from_runs_and_report_missing_without() {
     let root = tempfile::tempdir().unwrap();
     let out = Outputs { data_dir: root.path().join("data"), figure_dir: root.path().join("figures") };
-    let empty = LangFrames::load(&out, &mut vec![]).unwrap();
+    let empty = LangFrames::load(&out.data_dir, &mut vec![]).unwrap();
     for o in [
         figure3(&out, &empty),
         figure5(&out, &empty),
@@ -56,7 +57,7 @@ fn language_figures_draw_from_runs_and_report_missing_without() {
         write_run(&dir, &c, &r).unwrap();
     }
     let mut files = vec![];
-    let l = LangFrames::load(&out, &mut files).unwrap();
+    let l = LangFrames::load(&out.data_dir, &mut files).unwrap();
     assert_eq!(files.len(), 4, "runs, evals, pairs and cases frames: {files:?}");
     assert_eq!(l.runs.height(), 5);
     assert_eq!(l.pairs.height(), 5 * 300);
@@ -97,7 +98,7 @@ fn language_figures_draw_from_runs_and_report_missing_without() {
 /// every setting has, and report that setting's test numbers, Ada-DPO at the default β only.
 #[test]
 fn lang_runs_and_criteria_frames_follow_their_definitions() {
-    use adapref::figures::lang::{SPLIT_METRICS, lang_criteria_frame, lang_runs_frame};
+    use adapref::analysis::{SPLIT_METRICS, lang_criteria_frame, lang_runs_frame};
     use adapref::store::{num_column, str_column};
     use polars::prelude::*;
     let n = 5;

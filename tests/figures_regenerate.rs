@@ -128,14 +128,14 @@ fn ppo_curves_come_from_run_directories_and_redraw_from_their_frame() {
         write_run(&runs.join(format!("hopper-s{seed}")), &config, &r).unwrap();
     }
     // The per-run summary: one row per finished run, its last evaluation as `final_eval`.
-    let summary = adapref::figures::summary::ppo_run_summary(&runs).unwrap();
+    let summary = adapref::analysis::summary::ppo_run_summary(&runs).unwrap();
     assert_eq!(str_column(&summary, "run").unwrap(), ["hopper-s0", "hopper-s1"]);
     let (evals, _) = read_parquet(&runs.join("hopper-s1/evals.parquet")).unwrap();
     let last = *f64_column(&evals, "eval/mean_return").unwrap().last().unwrap();
     assert_eq!(f64_column(&summary, "final_eval").unwrap()[1], last);
     std::fs::remove_file(runs.join("hopper-s1/done.json")).unwrap();
     assert_eq!(
-        adapref::figures::summary::ppo_run_summary(&runs).unwrap().height(),
+        adapref::analysis::summary::ppo_run_summary(&runs).unwrap().height(),
         1,
         "unfinished runs are left out"
     );

@@ -2,8 +2,10 @@
 //! the curve statistics are the documented ones, and the main command reports missing data
 //! (failing only when asked to be strict).
 
-use adapref::figures::rlhf::{CurveSummary, ema, mean_se, pair_bins, runs_table, summarise_curves};
+use adapref::analysis::{CurveSummary, ema, pair_bins, summarise_curves};
+use adapref::figures::tables::runs::runs_table;
 use adapref::figures::{LearningCurvesPlot, Plot, SensitivityPlot, TauAnalysisPlot, render_png_svg};
+use adapref::stats::mean_se;
 use polars::prelude::*;
 
 mod common;

@@ -2,8 +2,10 @@
 //! statistic and the first-1M accuracy are recomputed here by hand, the published numbers sit
 //! beside them, and each verdict follows from an interval that clearly clears its threshold.
 
-use adapref::figures::paper_tables::{PAPER_TABLES, paper_table_doc, paper_table_frame};
-use adapref::figures::tau_claims::{tau_claims_frame, tau_claims_table};
+use adapref::analysis::paper_tables::{PAPER_TABLES, paper_table_frame};
+use adapref::analysis::tau_claims::tau_claims_frame;
+use adapref::figures::tables::paper::paper_table_doc;
+use adapref::figures::tables::tau_claims::tau_claims_table;
 use polars::prelude::*;
 
 mod common;

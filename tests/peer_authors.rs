@@ -3,7 +3,8 @@
 //! only where the permutation test rejects, `equivalent` only where both one-sided tests do, and
 //! a difference the seeds cannot decide is `undecided`, never agreement.
 
-use adapref::figures::peer_authors::{EQUIVALENCE_MARGIN, authors_curves_frame, peer_doc, peer_frame};
+use adapref::analysis::peer_authors::{EQUIVALENCE_MARGIN, authors_curves_frame, peer_frame};
+use adapref::figures::tables::peer_authors::peer_doc;
 use adapref::store::{str_column, write_parquet};
 use polars::prelude::*;
 

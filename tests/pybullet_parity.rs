@@ -270,7 +270,7 @@ fn parity_frame_table_and_figure_are_written() {
     assert_eq!(report.files.len(), 5, "{:?}", report.files);
     let html = std::fs::read_to_string(out.figure_dir.join("table_parity_pybullet.html")).unwrap();
     assert!(html.contains("<td>hopper</td><td>random: mean length</td>"), "{html}");
-    let df = adapref::figures::parity::parity_frame(&p);
+    let df = adapref::analysis::parity::parity_frame(&p);
     assert_eq!(df.height(), p[0].rows().len());
     let table = std::fs::read_to_string(out.figure_dir.join("table_parity_pybullet.md")).unwrap();
     assert!(table.contains("| hopper | random: mean length |"), "{table}");

@@ -1,9 +1,10 @@
-//! What PPO receives from each reward model (`figures::reward_signal`), from hand-made frames
+//! What PPO receives from each reward model (`analysis::reward_signal`, drawn by `figures::tables::reward_signal`), from hand-made frames
 //! whose answers are known: only the late window counts, medians resist a seed that stands
 //! still, the comparisons with Pref are the differences built in, loops stay apart, and across
 //! sets each set is set against its own Pref.
 
-use adapref::figures::reward_signal::{LATE_FROM, reward_signal_doc, reward_signal_frame};
+use adapref::analysis::reward_signal::{LATE_FROM, reward_signal_frame};
+use adapref::figures::tables::reward_signal::reward_signal_doc;
 use polars::prelude::*;
 
 mod common;
@@ -178,11 +179,15 @@ fn each_loop_gets_its_own_rows_and_its_own_pref() {
 }
 
 #[test]
-fn the_notebook_document_says_which_sets_have_no_runs_yet() {
+fn the_notebook_document_names_each_frame_not_saved_yet_and_the_command_that_writes_it() {
     let dir = tempfile::tempdir().unwrap();
     let md =
-        adapref::figures::reward_signal::reward_signal_markdown(dir.path(), &["seg1", "matched"]).unwrap();
-    assert!(md.contains("/rlhf/seg1 yet") && md.contains("/rlhf/matched yet"), "{md}");
+        adapref::figures::tables::reward_signal::reward_signal_markdown(dir.path(), &["seg1", "matched"])
+            .unwrap();
+    for set in ["seg1", "matched"] {
+        assert!(md.contains(&format!("table_signal_{set}.parquet is not under")), "{md}");
+    }
+    assert!(md.contains("`cargo run --release` writes it"), "{md}");
 }
 
 #[test]
@@ -210,7 +215,8 @@ fn a_seed_without_an_offset_fit_leaves_the_median_slope_to_the_others() {
 
 #[test]
 fn across_sets_each_set_keeps_its_own_pref_in_the_plans_order() {
-    use adapref::figures::signal_across_sets::{signal_across_sets_doc, signal_across_sets_frame};
+    use adapref::analysis::signal_across_sets::signal_across_sets_frame;
+    use adapref::figures::tables::signal_across_sets::signal_across_sets_doc;
     // Table 1's runs (Ada-Pref 100 below Pref), a `standardize` set where the gap is gone, a `rho0`
     // set without Pref (nothing to compare: left out) and a set outside the plan (last).
     let mut runs = study();

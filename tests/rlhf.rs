@@ -179,8 +179,8 @@ fn the_pairs_frame_sets_each_solved_tau_beside_the_exact_one() {
     let dir = root.path().join("seg1").join("run");
     let files = write_run(&dir, &config, &run(&config, |_, _| {}).unwrap()).unwrap();
     adapref::store::mark_done(&dir, &files).unwrap();
-    let runs = adapref::figures::rlhf::rlhf_runs(root.path()).unwrap();
-    let f = adapref::figures::rlhf::rlhf_pairs_frame(&runs).unwrap();
+    let runs = adapref::analysis::rlhf_runs(root.path()).unwrap();
+    let f = adapref::analysis::rlhf_pairs_frame(&runs).unwrap();
     let col = |c: &str| -> Vec<f64> {
         f.column(c)
             .unwrap()

@@ -3,7 +3,7 @@
 
 use adapref::envs::EnvName;
 use adapref::experiments::sweep::{SweepGrid, criteria, prepare};
-use adapref::figures::sweep_table::write_sweep_table as write_table;
+use adapref::figures::tables::sweep::write_sweep_table as write_table;
 use adapref::rlhf::{Method, presets, run, write_run};
 use polars::prelude::*;
 

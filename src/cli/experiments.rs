@@ -123,7 +123,7 @@ pub struct TableArgs {
 pub fn run_table(args: &TableArgs) -> Result<(), CliError> {
     print!(
         "{}",
-        crate::figures::sweep_table::write_sweep_table(&args.sweep, args.accuracy_fraction)?.markdown()
+        crate::figures::tables::sweep::write_sweep_table(&args.sweep, args.accuracy_fraction)?.markdown()
     );
     Ok(())
 }

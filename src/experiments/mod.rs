@@ -5,7 +5,7 @@
 //! - [`figure_runs`]: the robotic-control runs behind Figures 2, 4, 7, 8.
 //! - [`study_runs`]: the language study's runs (every loss × seeds, the β and ρ0 sweeps).
 //! - [`sweep`]: a grid of reward-model settings × seeds as idempotent jobs and the paper's two
-//!   tuning criteria over its results (the table is drawn a floor above, `figures::sweep_table`).
+//!   tuning criteria over its results (the table is drawn a floor above, `figures::tables::sweep`).
 //! - [`jobs`]: a typed [`Job`] (run directory + command), a local process pool, shell lines.
 //! - [`restate`]: a one-off correction of committed runs' metadata (the quadratic runs' stated
 //!   regulariser), rewriting no number.

@@ -127,6 +127,10 @@ pub fn pending_jobs(dir: &Path, grid: &SweepGrid) -> Result<(Vec<Job>, usize), S
     Ok((jobs, total))
 }
 
+/// The numeric columns of [`summarise`], after `setting`, `method` and `seeds`.
+pub const SWEEP_NUMERIC: [&str; 6] =
+    ["return", "final_return", "final_ci_lo", "final_ci_hi", "final_iqm", "accuracy"];
+
 /// Per setting, over its seeds: the paper's return (the maximum of the seed-mean evaluation
 /// curve, `return`), the final return (mean of each seed's last 5 evaluations, its mean,
 /// Student-t interval and IQM), and the mean reward-model test accuracy over the first
@@ -166,26 +170,23 @@ pub fn summarise(dir: &Path, accuracy_fraction: f64) -> Result<DataFrame, StoreE
         });
     }
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
-    let (mut setting, mut method, mut seeds, mut ret, mut acc) = (vec![], vec![], vec![], vec![], vec![]);
-    let (mut fin, mut lo, mut hi, mut iqm) = (vec![], vec![], vec![], vec![]);
+    let (mut setting, mut method, mut seeds) = (vec![], vec![], vec![]);
+    let mut num = crate::store::NumColumns::new(SWEEP_NUMERIC);
     for (s, (m, curves, a)) in rows {
         let c: Vec<&[(f64, f64)]> = curves.iter().map(Vec::as_slice).collect();
-        let sum = crate::stats::summarise(&c, None);
+        let [ret, _, _, fin, lo, hi, iqm] = crate::stats::summarise(&c, None).values();
         setting.push(s);
         method.push(m);
         seeds.push(curves.len() as u32);
-        ret.push(sum.paper.map_or(f64::NAN, |p| p.best));
-        fin.push(sum.final_mean);
-        lo.push(sum.final_ci.lo);
-        hi.push(sum.final_ci.hi);
-        iqm.push(sum.final_iqm);
-        acc.push(mean(&a));
+        num.push([ret, fin, lo, hi, iqm, mean(&a)]);
     }
-    Ok(df!(
-        "setting" => setting, "method" => method, "seeds" => seeds, "return" => ret, "final_return" => fin,
-        "final_ci_lo" => lo, "final_ci_hi" => hi, "final_iqm" => iqm, "accuracy" => acc,
-    )
-    .expect("equal lengths"))
+    let mut cols = vec![
+        Column::new("setting".into(), setting),
+        Column::new("method".into(), method),
+        Column::new("seeds".into(), seeds),
+    ];
+    cols.extend(num.into_columns());
+    Ok(DataFrame::new_infer_height(cols).expect("equal lengths"))
 }
 
 /// One row of a sweep's table.

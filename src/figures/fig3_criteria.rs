@@ -8,7 +8,7 @@ pub fn figure3(out: &Outputs, l: &LangFrames) -> Result<Outcome, FigureError> {
     if !(has_method(&l.runs, DpoMethod::Dpo.as_str()) && has_method(&l.runs, DpoMethod::AdaDpo.as_str())) {
         return Ok(lang_missing(name, "DPO and Ada-DPO runs"));
     }
-    let mut frame = lang::lang_criteria_frame(&l.runs)?;
+    let mut frame = crate::analysis::lang_criteria_frame(&l.runs)?;
     let plot = CriteriaPlot {
         criteria: &frame,
         title: "Language: the two selection criteria (synthetic summarisation)",
@@ -18,7 +18,7 @@ pub fn figure3(out: &Outputs, l: &LangFrames) -> Result<Outcome, FigureError> {
          over β, Ada-DPO over ρ0 at β = 0.1): each setting is scored by its mean over the sweep's seeds on the \
          **validation** split, and the chosen setting is reported on the **test** split (mean ± s.e. over the same \
          seeds): the best win rate against SFT with its accuracy, and the best accuracy with its win rate.";
-    let doc = TableDoc::captioned(caption, lang::lang_criteria_table(&frame)?);
+    let doc = TableDoc::captioned(caption, tables::lang::lang_criteria_table(&frame)?);
     files.extend(table_files(
         out.figure_dir.join("table_criteria_language.md"),
         &doc,

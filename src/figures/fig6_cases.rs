@@ -11,6 +11,6 @@ pub fn figure6(out: &Outputs, l: &LangFrames) -> Result<Outcome, FigureError> {
     let caption = "Training pairs of `ada-dpo-s0` with the largest and smallest τ (at each pair's last step), with \
          the implicit reward margin βh of the final policy under Ada-DPO and under DPO (`dpo-s0`, same \
          split).";
-    let doc = TableDoc::captioned(caption, lang::lang_cases_table(&l.cases)?);
+    let doc = TableDoc::captioned(caption, tables::lang::lang_cases_table(&l.cases)?);
     write_table(name, out.figure_dir.join("fig6_case_study_language.md"), &doc, None)
 }

@@ -6,7 +6,7 @@ use super::*;
 pub fn figure_frontier(out: &Outputs, l: &LangFrames) -> Result<Outcome, FigureError> {
     let name = "Reward–KL frontier of the language sweeps";
     let mut frame =
-        if l.runs.height() > 0 { frontier::lang_frontier_frame(&l.runs)? } else { DataFrame::empty() };
+        if l.runs.height() > 0 { crate::analysis::lang_frontier_frame(&l.runs)? } else { DataFrame::empty() };
     if frame.height() < 2 {
         return Ok(lang_missing(name, "DPO β and Ada-DPO ρ0 sweeps"));
     }
@@ -18,7 +18,7 @@ pub fn figure_frontier(out: &Outputs, l: &LangFrames) -> Result<Outcome, FigureE
     let caption = "The reward–KL frontier on the test prompts: per setting of the sweeps, the mean over seeds of the \
          sequence KL(π‖πref) estimated on the policy's samples and of the paired gold-reward difference against \
          the SFT model (± s.e. over seeds), with the win rate.";
-    let doc = TableDoc::captioned(caption, frontier::lang_frontier_table(&frame)?);
+    let doc = TableDoc::captioned(caption, tables::lang::lang_frontier_table(&frame)?);
     files.extend(table_files(
         out.figure_dir.join("table_frontier_language.md"),
         &doc,

@@ -1,5 +1,7 @@
 //! One function per paper figure, each from a polars frame saved under `data/`, drawn with
-//! plotters to `figures/` as PNG and SVG (Section 3 of the SPEC's figure list).
+//! plotters to `figures/` as PNG and SVG (Section 3 of the SPEC's figure list), and the study's
+//! tables written as markdown and HTML ([`tables`]). What is drawn is computed one floor down,
+//! in [`crate::analysis`]: this floor plots, styles, renders and writes.
 //!
 //! [`regenerate`] rebuilds every figure whose data exists and reports the others as missing;
 //! `cargo run --release` calls it.
@@ -14,31 +16,21 @@ mod fig6_cases;
 mod fig7_quadratic;
 mod fig8_rho0;
 mod fig_frontier;
-pub mod frames;
-pub mod frontier;
-pub mod lang;
+mod frontier;
+mod lang;
 mod lang_criteria;
-pub mod lang_paired;
 pub mod loop_study;
-pub mod paper_tables;
+mod missing;
 pub mod parity;
-pub mod peer_authors;
 mod ppo_curves;
 mod render;
-pub mod reward_signal;
-pub mod rlhf;
-mod runs_table;
+mod rlhf;
 mod sensitivity;
 mod session;
-pub mod signal_across_sets;
-mod stats;
 mod style;
-pub mod summary;
-pub mod sweep_table;
 pub mod table;
-mod tables;
-pub mod tau_claims;
-pub mod tau_control;
+pub mod tables;
+mod tau_control;
 mod trajectory;
 
 use std::path::PathBuf;
@@ -57,12 +49,13 @@ pub use fig5_confidence::{figure5, figure5_mixed};
 pub use fig6_cases::figure6;
 pub use fig7_quadratic::figure7;
 pub use fig8_rho0::{figure8, figure8_language};
-pub use frames::{LangFrames, RlhfFrames};
-use frames::{has_all, has_method, lang_missing, missing_runs};
 pub use frontier::FrontierPlot;
-pub use lang::{ConfidencePlot, CriteriaPlot, Rho0WinPlot};
-pub use ppo_curves::{PpoCurvesPlot, ppo_curves_frame};
-pub use rlhf::{LearningCurvesPlot, SensitivityPlot, TauAnalysisPlot};
+pub use lang::{ConfidenceLevel, ConfidencePlot, Rho0Points, Rho0WinPlot};
+pub use lang_criteria::CriteriaPlot;
+use missing::{lang_missing, missing_runs};
+pub use ppo_curves::PpoCurvesPlot;
+pub use rlhf::{LearningCurvesPlot, TauAnalysisPlot};
+pub use sensitivity::{SensitivityPlot, SensitivityPoints};
 pub use session::Session;
 pub use style::{
     ADAPTIVE, BASELINE, FAMILY, Plot, QUADRATIC, method_colour, method_label, register_fonts, render_png_svg,
@@ -75,6 +68,7 @@ pub use tau_control::RationalityPlot;
 pub use trajectory::trajectories;
 pub use trajectory::{Inline, inline_svg, trajectory_gif};
 
+use crate::analysis::{LangFrames, RlhfFrames, has_all, has_method, ppo_curves_frame};
 use crate::dpo::DpoMethod;
 use crate::experiments::ExperimentSet;
 use crate::rlhf::Method;
@@ -198,7 +192,7 @@ fn table_files(
 /// The robotic-control frames ([`RlhfFrames::load`]), with what loading them wrote.
 fn rlhf_frames(out: &Outputs, v: &mut Vec<Outcome>) -> Result<RlhfFrames, FigureError> {
     let mut files = vec![];
-    let f = RlhfFrames::load(out, &mut files)?;
+    let f = RlhfFrames::load(&out.data_dir, &mut files)?;
     if !files.is_empty() {
         v.push(Outcome::Wrote(FigureReport { name: "RLHF frames (curves, stages, pairs, updates)", files }));
     }
@@ -219,6 +213,11 @@ fn robotic_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, FigureE
 /// Regenerates the robotic-control figures and tables only (Figures 2, 4, 7, 8 and
 /// [`robotic_tables`]) from the runs under `<data>/rlhf/`.
 pub fn regenerate_robotic(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
+    Ok(robotic(out)?.0)
+}
+
+/// [`regenerate_robotic`], and the frames it drew from.
+fn robotic(out: &Outputs) -> Result<(Vec<Outcome>, RlhfFrames), FigureError> {
     let mut v = vec![];
     let f = rlhf_frames(out, &mut v)?;
     v.push(figure2(out, &f, ExperimentSet::Seg1.as_str())?);
@@ -227,7 +226,7 @@ pub fn regenerate_robotic(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     v.extend(figure7(out, &f, "ant")?);
     v.push(figure8(out, &f, "ant")?);
     v.extend(robotic_tables(out, &f)?);
-    Ok(v)
+    Ok((v, f))
 }
 
 /// The folder under `<data>/` and `<figures>/` that holds the committed paper-scale robotic study.
@@ -249,7 +248,7 @@ pub fn robotic_outputs(out: &Outputs) -> Outputs {
 pub fn regenerate(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     let mut v = vec![Outcome::Wrote(figure1(out, &LossShapeConfig::default())?)];
     let mut lang_files = vec![];
-    let l = LangFrames::load(out, &mut lang_files)?;
+    let l = LangFrames::load(&out.data_dir, &mut lang_files)?;
     if !lang_files.is_empty() {
         v.push(Outcome::Wrote(FigureReport {
             name: "Language frames (runs, evaluations, pairs, case study)",
@@ -266,11 +265,12 @@ pub fn regenerate(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     v.push(figure_frontier(out, &l)?);
     v.push(lang_paired_table(out, &l)?);
     v.extend(sweep_tables(out)?);
-    let robotic = robotic_outputs(out);
-    v.extend(regenerate_robotic(&robotic)?);
-    if robotic.data_dir != out.data_dir {
+    let study = robotic_outputs(out);
+    let (robotic, frames) = robotic(&study)?;
+    v.extend(robotic);
+    if study.data_dir != out.data_dir {
         // The authors' own code beside the study, where its peer runs are committed.
-        v.extend(peer_tables(&robotic, &out.data_dir.join("authors"))?);
+        v.extend(peer_tables(&study, &frames, &out.data_dir.join("authors"))?);
     }
     v.extend(loop_study::loop_tables(out)?);
     v.extend(trajectories(out)?);

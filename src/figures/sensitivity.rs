@@ -7,11 +7,11 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use polars::prelude::*;
 
-use super::rlhf::{FINAL_EVALS, select, summarise_curves};
-use super::stats::mean_se;
 use super::style::{FAMILY, Plot, method_colour};
 use super::style::{e, legend, mesh, range, with_footer};
+use crate::analysis::{FINAL_EVALS, select, summarise_curves};
 use crate::rlhf::Method;
+use crate::stats::mean_se;
 use crate::store::num_column;
 
 /// Figure 8's points: per ρ0 `(ρ0, mean final return, s.e., seeds)` of the adaptive method,

@@ -34,7 +34,7 @@ impl Session {
     /// # Errors
     /// A frame that exists but cannot be read.
     pub fn rlhf(&self) -> Result<RlhfFrames, FigureError> {
-        RlhfFrames::read_or_build(self.robotic_dir())
+        Ok(RlhfFrames::read_or_build(self.robotic_dir())?)
     }
 
     /// The data folder of the robotic study the session reads (`<data>/paper` for `data/`).
@@ -48,6 +48,6 @@ impl Session {
     /// # Errors
     /// A frame that exists but cannot be read.
     pub fn lang(&self) -> Result<LangFrames, FigureError> {
-        LangFrames::read(&self.data_dir)
+        Ok(LangFrames::read(&self.data_dir)?)
     }
 }

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use super::style::{Plot, register_fonts};
-use super::{FigureError, FigureReport, Outcome, Outputs, rlhf};
+use super::{FigureError, FigureReport, Outcome, Outputs};
 use crate::envs::{EnvName, make};
 use crate::experiments::ExperimentSet;
 use crate::ppo::ActorCritic;
@@ -68,7 +68,7 @@ pub fn inline_svg(size: (u32, u32), plot: &impl Plot) -> Result<Inline, String> 
 pub fn trajectories(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     let mut v = vec![];
     let root = out.data_dir.join("rlhf");
-    let runs = if root.is_dir() { rlhf::rlhf_runs(&root)? } else { vec![] };
+    let runs = if root.is_dir() { crate::analysis::rlhf_runs(&root)? } else { vec![] };
     for env in crate::envs::EnvName::ALL {
         let name = "Trajectory of a trained policy (GIF)";
         let saved = out.data_dir.join("policies").join(format!("{}.json", env.as_str()));

@@ -25,6 +25,8 @@ pub mod eval;
 pub mod gpt2;
 pub mod model;
 pub mod optim;
+mod record;
+mod result;
 mod run_dir;
 pub mod sft;
 pub mod summarize;

@@ -6,9 +6,9 @@ use std::path::{Path, PathBuf};
 use polars::prelude::*;
 
 use super::config::{LangConfig, LangError};
+use super::result::{LangResult, PairOutcome, PrefEval, PrefStep};
 use super::sft::sft_frame;
 use super::synthetic::gold_reward;
-use super::train::{LangResult, PairOutcome, PrefEval, PrefStep};
 use crate::store::{col, file, write_atomic, write_parquet};
 
 /// Preference steps as a frame, TRL's metric names.

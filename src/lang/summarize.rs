@@ -21,7 +21,7 @@
 
 use serde_json::{Map, Value};
 
-use super::data::{PreferenceRecord, RecordError};
+use super::record::{PreferenceRecord, RecordError};
 
 /// The top of the data set's confidence scale (1 to 9).
 pub const CONFIDENCE_SCALE: u8 = 9;

@@ -24,136 +24,47 @@
 use std::path::Path;
 
 use burn::module::Module;
+
 use burn::optim::{GradientsAccumulator, GradientsParams, ModuleOptimizer};
+
 use burn::prelude::*;
+
 use serde::{Deserialize, Serialize};
 
-use super::data::PreferenceRecord;
 use super::dataset::Split;
+
 use super::eval::{HeldOut, Judgement, Sample, fluency, kl_on_samples};
+
 use super::model::Lm;
+
 use super::optim::clip_global_norm;
+
 use super::synthetic::gold_reward;
+
 use super::tokenize::{Encoded, Tokenizer, batch};
+
 use crate::dpo::{DpoLoss, DpoMetrics};
+
 use crate::rng::Rng;
+
 use crate::store::file;
+
 use crate::store::write_atomic;
 
 pub use super::config::{DataConfig, EvalConfig, LangConfig, LangError, PrefConfig, SftConfig, device};
+
 pub use super::dataset::{Dataset, EncodedPair, load_dataset};
+
 pub use super::eval::{held_out, judge, sample, side_logprobs};
+
 pub use super::model::{host_logprobs, logprobs};
+
+pub use super::result::{LangResult, PairOutcome, PrefEval, PrefStep, SampledPair};
 pub use super::run_dir::{evals_frame, pairs_frame, samples_frame, steps_frame, write_run};
+
 pub use super::sft::{SftStep, fnv1a, reference, sft, sft_frame};
 
 use super::sft::{load_model, record_err, save_model};
-
-/// One optimiser step's metrics, means over its pairs (TRL's names in the frame).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct PrefStep {
-    /// 1-based optimiser step.
-    pub step: usize,
-    /// 0-based epoch of its first micro-batch.
-    pub epoch: usize,
-    /// Its learning rate.
-    pub lr: f64,
-    /// The full objective (`loss`; for Ada-DPO with the τ regulariser).
-    pub loss: f64,
-    /// The fit term alone (`loss/fit`; equals `loss` for the non-adaptive methods).
-    pub loss_fit: f64,
-    /// `rewards/chosen`: mean `β (log π − log πref)` of the chosen responses.
-    pub rewards_chosen: f64,
-    /// `rewards/rejected`: same, rejected.
-    pub rewards_rejected: f64,
-    /// `rewards/margins`: mean `βh`.
-    pub rewards_margins: f64,
-    /// `rewards/accuracies`: share of pairs with a positive margin.
-    pub rewards_accuracies: f64,
-    /// `logps/chosen`: mean policy log-probability of the chosen responses (in the loss's
-    /// units: summed, or averaged per token for IPO).
-    pub logps_chosen: f64,
-    /// `logps/rejected`: same, rejected.
-    pub logps_rejected: f64,
-    /// `logits/chosen`: mean logit over the vocabulary and the chosen responses' tokens.
-    pub logits_chosen: f64,
-    /// `logits/rejected`: same, rejected.
-    pub logits_rejected: f64,
-    /// `grad_norm`: the global gradient norm before clipping.
-    pub grad_norm: f64,
-    /// Mean τ of the pairs (1 for non-adaptive losses).
-    pub tau_mean: f64,
-}
-
-/// An evaluation on one held-out split. Sample-based numbers are NaN (counts 0) when the
-/// evaluation did not sample, or without a gold reward.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct PrefEval {
-    /// Optimiser steps done.
-    pub step: usize,
-    /// `"val"` or `"test"`.
-    pub split: String,
-    /// Share of the split's pairs with implicit reward margin `βh > 0` (label accuracy).
-    pub accuracy: f64,
-    /// Share whose margin agrees with the gold ordering.
-    #[serde(with = "crate::store::nan_as_null")]
-    pub gold_accuracy: f64,
-    /// The Bayes ceiling of `accuracy` on this split (the gold reward's own label accuracy).
-    #[serde(with = "crate::store::nan_as_null")]
-    pub bayes_accuracy: f64,
-    /// Mean margin `βh`.
-    pub margin: f64,
-    /// Win rate against SFT, `(wins + ties/2) / n`.
-    #[serde(with = "crate::store::nan_as_null")]
-    pub win_rate: f64,
-    /// Wins.
-    pub wins: usize,
-    /// Ties.
-    pub ties: usize,
-    /// Losses.
-    pub losses: usize,
-    /// Mean gold reward of the policy's samples.
-    #[serde(with = "crate::store::nan_as_null")]
-    pub gold: f64,
-    /// Mean paired gold-reward difference, policy − SFT.
-    #[serde(with = "crate::store::nan_as_null")]
-    pub gold_diff: f64,
-    /// Its standard error.
-    #[serde(with = "crate::store::nan_as_null")]
-    pub gold_diff_se: f64,
-    /// Share of valid words in the policy's samples.
-    #[serde(with = "crate::store::nan_as_null")]
-    pub valid_words: f64,
-    /// Share of the policy's samples that ended with EOS.
-    #[serde(with = "crate::store::nan_as_null")]
-    pub eos_rate: f64,
-    /// Sequence-level KL(π‖πref) estimated on the policy's samples.
-    #[serde(with = "crate::store::nan_as_null")]
-    pub kl: f64,
-    /// Its standard error.
-    #[serde(with = "crate::store::nan_as_null")]
-    pub kl_se: f64,
-    /// The SFT model's valid-word share on the same prompts.
-    #[serde(with = "crate::store::nan_as_null")]
-    pub sft_valid_words: f64,
-    /// The SFT model's EOS rate on the same prompts.
-    #[serde(with = "crate::store::nan_as_null")]
-    pub sft_eos_rate: f64,
-}
-
-/// A pair's final numbers.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct PairOutcome {
-    /// Index into the records.
-    pub index: usize,
-    /// `"train"`, `"val"` or `"test"`.
-    pub split: String,
-    /// Implicit reward margin `βh` under the final policy.
-    pub margin: f64,
-    /// τ the loss gave the pair: at its last training step (train) or at the final margin
-    /// (held out).
-    pub tau: f64,
-}
 
 /// The resumable state of the preference stage.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
@@ -163,40 +74,6 @@ struct State {
     evals: Vec<PrefEval>,
     /// Train-pair τ at its last step, by position in `Dataset::train`.
     train_tau: Vec<Option<f64>>,
-}
-
-/// A finished language run.
-#[derive(Clone, Debug)]
-pub struct LangResult {
-    /// SFT log (empty when the reference was loaded from a cache).
-    pub sft: Vec<SftStep>,
-    /// Preference steps.
-    pub steps: Vec<PrefStep>,
-    /// Held-out evaluations, the last at the end.
-    pub evals: Vec<PrefEval>,
-    /// Every pair's final margin and τ.
-    pub pairs: Vec<PairOutcome>,
-    /// The records (for the case study's text).
-    pub records: Vec<PreferenceRecord>,
-    /// The final evaluation's sampled responses, validation then test.
-    pub samples: Vec<SampledPair>,
-    /// Pairs truncated to fit the context (TRL's rule).
-    pub truncated: usize,
-    /// Records skipped as malformed.
-    pub skipped: usize,
-}
-
-/// One held-out prompt's final samples.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SampledPair {
-    /// `"val"` or `"test"`.
-    pub split: &'static str,
-    /// The prompt.
-    pub prompt: String,
-    /// The policy's response.
-    pub policy: Sample,
-    /// The SFT model's response.
-    pub sft: Sample,
 }
 
 /// What a long run reports as it goes.
@@ -323,28 +200,6 @@ pub fn preference_step(
     let (grads, norm) = clip_global_norm(&policy, acc.grads(), max_grad_norm);
     s.grad_norm = norm;
     (optim.step(lr, policy, grads), s, taus)
-}
-
-impl Default for PrefStep {
-    fn default() -> Self {
-        PrefStep {
-            step: 0,
-            epoch: 0,
-            lr: 0.0,
-            loss: 0.0,
-            loss_fit: 0.0,
-            rewards_chosen: 0.0,
-            rewards_rejected: 0.0,
-            rewards_margins: 0.0,
-            rewards_accuracies: 0.0,
-            logps_chosen: 0.0,
-            logps_rejected: 0.0,
-            logits_chosen: 0.0,
-            logits_rejected: 0.0,
-            grad_norm: 0.0,
-            tau_mean: 0.0,
-        }
-    }
 }
 
 /// A held-out split's fixed inputs: its pairs, the reference's log-probabilities, the gold

@@ -109,6 +109,41 @@ pub fn active_logit(rho0: f64) -> f64 {
     safeguarded_root(f, 0.0, hi).x
 }
 
+impl AdaptiveConfig {
+    /// Checks every value ([`AdaptiveConfig::validate`]) and precomputes what the solvers need
+    /// (c(ρ0) for the linear form).
+    ///
+    /// # Errors
+    /// A [`ConfigError`] naming the first offending value and its allowed range.
+    pub fn build(self) -> Result<AdaptiveLoss, ConfigError> {
+        self.validate()?;
+        Ok(AdaptiveLoss::from_checked(self))
+    }
+
+    /// Builds the loss of a method that trains the `expected` regulariser (`method` names it,
+    /// `name` is this block's key in its config, e.g. `loss.adaptive.regularizer`).
+    ///
+    /// # Errors
+    /// [`ConfigError::RegularizerContradictsMethod`] when this configuration names the other
+    /// regulariser, else any error of [`AdaptiveConfig::build`].
+    pub fn build_for(
+        self,
+        name: &'static str,
+        method: &'static str,
+        expected: Regularizer,
+    ) -> Result<AdaptiveLoss, ConfigError> {
+        if self.regularizer != expected {
+            return Err(ConfigError::RegularizerContradictsMethod {
+                name,
+                regularizer: self.regularizer.as_str(),
+                method,
+                expected: expected.as_str(),
+            });
+        }
+        self.build()
+    }
+}
+
 impl AdaptiveLoss {
     pub(super) fn from_checked(config: AdaptiveConfig) -> Self {
         match config.regularizer {

@@ -1,10 +1,9 @@
-//! The adaptive loss's hyperparameters, checked once into an [`AdaptiveLoss`].
+//! The adaptive loss's hyperparameters, checked once ([`AdaptiveConfig::validate`]) into an
+//! [`AdaptiveLoss`](super::AdaptiveLoss) by [`AdaptiveConfig::build`].
 
 use std::f64::consts::LN_2;
 
 use serde::{Deserialize, Serialize};
-
-use super::AdaptiveLoss;
 
 /// Which regulariser on τ the adaptive loss uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -52,7 +51,7 @@ impl Default for TauSolver {
 
 /// Hyperparameters of the adaptive preference loss, as written in a config file.
 ///
-/// Unchecked; [`AdaptiveConfig::build`] validates it into an [`AdaptiveLoss`].
+/// Unchecked; [`AdaptiveConfig::build`] validates it into an [`AdaptiveLoss`](super::AdaptiveLoss).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct AdaptiveConfig {
@@ -128,39 +127,17 @@ impl AdaptiveConfig {
         AdaptiveConfig { regularizer, ..self }
     }
 
-    /// Builds the loss of a method that trains the `expected` regulariser (`method` names it,
-    /// `name` is this block's key in its config, e.g. `loss.adaptive.regularizer`).
-    ///
-    /// # Errors
-    /// [`ConfigError::RegularizerContradictsMethod`] when this configuration names the other
-    /// regulariser, else any error of [`AdaptiveConfig::build`].
-    pub fn build_for(
-        self,
-        name: &'static str,
-        method: &'static str,
-        expected: Regularizer,
-    ) -> Result<AdaptiveLoss, ConfigError> {
-        if self.regularizer != expected {
-            return Err(ConfigError::RegularizerContradictsMethod {
-                name,
-                regularizer: self.regularizer.as_str(),
-                method,
-                expected: expected.as_str(),
-            });
-        }
-        self.build()
-    }
-
     /// The configuration with another solver.
     pub fn with_solver(self, solver: TauSolver) -> Self {
         AdaptiveConfig { solver, ..self }
     }
 
-    /// Checks every value and precomputes what the solvers need (c(ρ0) for the linear form).
+    /// Checks every value: the first offending one is named with its allowed range.
+    /// [`AdaptiveConfig::build`] checks with this, then precomputes what the solvers need.
     ///
     /// # Errors
     /// A [`ConfigError`] naming the first offending value and its allowed range.
-    pub fn build(self) -> Result<AdaptiveLoss, ConfigError> {
+    pub fn validate(&self) -> Result<(), ConfigError> {
         let finite = |name, value: f64| {
             if value.is_finite() { Ok(()) } else { Err(ConfigError::NonFinite { name, value }) }
         };
@@ -191,7 +168,7 @@ impl AdaptiveConfig {
                 return Err(ConfigError::TauInitNotPositive { value: tau_init });
             }
         }
-        Ok(AdaptiveLoss::from_checked(self))
+        Ok(())
     }
 }
 

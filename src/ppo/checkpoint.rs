@@ -5,9 +5,10 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use super::config::PpoConfig;
 use super::eval::{EvalMetrics, PendingEval};
+use super::metrics::UpdateMetrics;
 use super::policy::ActorCritic;
-use super::train::{PpoConfig, UpdateMetrics};
 use crate::nn::Adam;
 use crate::rng::Rng;
 use crate::store::{StoreError, file, read_json};

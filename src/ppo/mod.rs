@@ -11,19 +11,22 @@
 
 mod buffer;
 mod checkpoint;
+mod config;
 mod eval;
 mod loss;
+mod metrics;
 mod policy;
 mod run;
 mod train;
 
 pub use buffer::{bootstrap_truncation, gae, shuffle_minibatches};
 pub use checkpoint::{Checkpoint, ResumeError};
+pub use config::PpoConfig;
 pub use eval::{EvalMetrics, EvalMode, Evaluator, PendingEval, evaluate};
 pub use loss::{LossBatch, LossCoefficients, LossGradient, LossTerms, normalise_advantages, ppo_loss};
+pub use metrics::UpdateMetrics;
 pub use policy::{ActorCritic, gaussian_entropy, gaussian_log_prob};
 pub use run::{evals_frame, updates_frame, write_common, write_run};
 pub use train::{
-    PpoConfig, RecordedTrueReward, RewardSource, Rollout, TrainResult, TrueReward, UpdateMetrics, train,
-    train_resumable, training_env,
+    RecordedTrueReward, RewardSource, Rollout, TrainResult, TrueReward, train, train_resumable, training_env,
 };

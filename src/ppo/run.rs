@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
 
-use super::train::{PpoConfig, TrainResult};
+use super::config::PpoConfig;
+use super::train::TrainResult;
 use crate::store::{StoreError, write_atomic, write_parquet};
 use crate::store::{col, file};
 

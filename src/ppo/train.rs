@@ -6,151 +6,24 @@
 use std::time::Instant;
 
 use ndarray::{Array1, Array2, ArrayView1, ArrayView2, Axis};
-use serde::{Deserialize, Serialize};
 
 use super::buffer::gae;
+
 use super::checkpoint::{Checkpoint, ResumeError};
+use super::config::PpoConfig;
+
 use super::eval::{EvalMetrics, EvalMode, Evaluator, mean_std};
+
 use super::loss::{LossBatch, LossCoefficients, ppo_loss};
+use super::metrics::UpdateMetrics;
+
 use super::policy::{ActorCritic, gaussian_entropy, gaussian_log_prob};
-use crate::envs::{Env, EnvName, Locomotion};
+
+use crate::envs::{Env, Locomotion};
+
 use crate::nn::{Adam, Cache, clip_grad_norm};
+
 use crate::rng::Rng;
-
-/// PPO hyperparameters; defaults are Stable-Baselines3's (paper Table 7).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct PpoConfig {
-    /// Task. Default Hopper.
-    pub env: EnvName,
-    /// Training timesteps. Default 1,000,000.
-    pub total_timesteps: usize,
-    /// Seed of the policy's initialisation, actions, minibatches and env resets. Default 0.
-    pub seed: u64,
-    /// Steps per rollout (`n_steps`, one env). Default 2048.
-    pub n_steps: usize,
-    /// Minibatch size. Default 64.
-    pub batch_size: usize,
-    /// Passes over each rollout. Default 10.
-    pub n_epochs: usize,
-    /// Adam learning rate (constant). Default 3e-4.
-    pub learning_rate: f32,
-    /// Adam ε. Default 1e-5.
-    pub adam_eps: f32,
-    /// Discount γ. Default 0.99.
-    pub gamma: f64,
-    /// GAE λ. Default 0.95.
-    pub gae_lambda: f64,
-    /// Clip range ε of the surrogate. Default 0.2.
-    pub clip_range: f32,
-    /// Entropy coefficient. Default 0.
-    pub ent_coef: f32,
-    /// Value-loss coefficient. Default 0.5.
-    pub vf_coef: f32,
-    /// Global gradient-norm clip. Default 0.5.
-    pub max_grad_norm: f32,
-    /// Hidden width of actor and critic. Default 64.
-    pub hidden: usize,
-    /// Evaluate every this many timesteps (0: never). Default 10,000.
-    pub eval_every: usize,
-    /// Deterministic evaluation episodes, run side by side. Default 20.
-    pub eval_episodes: usize,
-    /// Beyond the paper: train on a fixed horizon, the episode never terminating on a fall
-    /// (only at the time limit), as Christiano et al.'s code and `imitation` recommend for
-    /// learned rewards. Evaluation keeps the env's termination. Default false.
-    pub fixed_horizon: bool,
-    /// Beyond the paper: a constant `c` subtracted from every step's learning reward (after
-    /// the reward source, before the truncation bootstrap), to measure what an offset alone
-    /// does. Default 0.
-    pub reward_offset: f64,
-}
-
-impl Default for PpoConfig {
-    fn default() -> Self {
-        PpoConfig {
-            env: EnvName::Hopper,
-            total_timesteps: 1_000_000,
-            seed: 0,
-            n_steps: 2048,
-            batch_size: 64,
-            n_epochs: 10,
-            learning_rate: 3e-4,
-            adam_eps: 1e-5,
-            gamma: 0.99,
-            gae_lambda: 0.95,
-            clip_range: 0.2,
-            ent_coef: 0.0,
-            vf_coef: 0.5,
-            max_grad_norm: 0.5,
-            hidden: 64,
-            eval_every: 10_000,
-            eval_episodes: 20,
-            fixed_horizon: false,
-            reward_offset: 0.0,
-        }
-    }
-}
-
-impl PpoConfig {
-    /// Checks every setting, naming the first bad one (a `batch_size` of 0, say, instead of a
-    /// panic deep inside the update).
-    ///
-    /// # Errors
-    /// The offending key, its value and what was expected.
-    pub fn validate(&self) -> Result<(), crate::loss::ConfigError> {
-        use crate::loss::ConfigError::{NonFinite, OutOfRange};
-        let at_least_one = |name, v: usize| {
-            if v == 0 { Err(OutOfRange { name, value: 0.0, expected: "an integer >= 1" }) } else { Ok(()) }
-        };
-        at_least_one("ppo.n_steps", self.n_steps)?;
-        at_least_one("ppo.batch_size", self.batch_size)?;
-        at_least_one("ppo.n_epochs", self.n_epochs)?;
-        at_least_one("ppo.hidden", self.hidden)?;
-        if self.eval_every > 0 {
-            at_least_one("ppo.eval_episodes", self.eval_episodes)?;
-        }
-        let floats: [(&'static str, f64); 9] = [
-            ("ppo.learning_rate", self.learning_rate as f64),
-            ("ppo.adam_eps", self.adam_eps as f64),
-            ("ppo.gamma", self.gamma),
-            ("ppo.gae_lambda", self.gae_lambda),
-            ("ppo.clip_range", self.clip_range as f64),
-            ("ppo.ent_coef", self.ent_coef as f64),
-            ("ppo.vf_coef", self.vf_coef as f64),
-            ("ppo.max_grad_norm", self.max_grad_norm as f64),
-            ("ppo.reward_offset", self.reward_offset),
-        ];
-        for (name, value) in floats {
-            if !value.is_finite() {
-                return Err(NonFinite { name, value });
-            }
-        }
-        let positive = [
-            ("ppo.learning_rate", self.learning_rate as f64),
-            ("ppo.adam_eps", self.adam_eps as f64),
-            ("ppo.clip_range", self.clip_range as f64),
-            ("ppo.max_grad_norm", self.max_grad_norm as f64),
-        ];
-        for (name, value) in positive {
-            if value <= 0.0 {
-                return Err(OutOfRange { name, value, expected: "a number > 0" });
-            }
-        }
-        for (name, value) in [("ppo.gamma", self.gamma), ("ppo.gae_lambda", self.gae_lambda)] {
-            if !(0.0..=1.0).contains(&value) {
-                return Err(OutOfRange { name, value, expected: "a number in [0, 1]" });
-            }
-        }
-        if self.vf_coef < 0.0 {
-            return Err(OutOfRange {
-                name: "ppo.vf_coef",
-                value: self.vf_coef as f64,
-                expected: "a number >= 0",
-            });
-        }
-        Ok(())
-    }
-}
 
 /// One rollout, as collected (rewards are the env's true ones until relabelled).
 #[derive(Clone, Debug, Default)]
@@ -243,47 +116,6 @@ impl RewardSource for RecordedTrueReward {
         TrueReward.relabel(rollout);
         self.last = Some(rollout.clone());
     }
-}
-
-/// Logged after every update (CleanRL / SB3 names in the docs).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct UpdateMetrics {
-    /// Timesteps so far.
-    pub timesteps: usize,
-    /// `charts/episodic_return`: mean true return of episodes finished in this rollout (NaN if none).
-    #[serde(with = "crate::store::nan_as_null")]
-    pub episodic_return: f64,
-    /// `charts/episodic_length`.
-    #[serde(with = "crate::store::nan_as_null")]
-    pub episodic_length: f64,
-    /// `losses/policy_loss` (mean over minibatches).
-    #[serde(with = "crate::store::nan_as_null")]
-    pub policy_loss: f64,
-    /// `losses/value_loss`.
-    #[serde(with = "crate::store::nan_as_null")]
-    pub value_loss: f64,
-    /// `losses/entropy`.
-    #[serde(with = "crate::store::nan_as_null")]
-    pub entropy: f64,
-    /// `losses/approx_kl`: mean `(r - 1) - log r` over the minibatches of the update's last
-    /// epoch (SB3's `train/approx_kl`).
-    #[serde(with = "crate::store::nan_as_null")]
-    pub approx_kl: f64,
-    /// `losses/clipfrac`: share of samples with `|r - 1| > ε` (all epochs).
-    #[serde(with = "crate::store::nan_as_null")]
-    pub clip_fraction: f64,
-    /// `losses/explained_variance` of the rollout's values.
-    #[serde(with = "crate::store::nan_as_null")]
-    pub explained_variance: f64,
-    /// `charts/learning_rate`.
-    #[serde(with = "crate::store::nan_as_null")]
-    pub learning_rate: f64,
-    /// `charts/SPS`: training timesteps per second (evaluation excluded).
-    #[serde(with = "crate::store::nan_as_null")]
-    pub sps: f64,
-    /// `losses/approx_kl` of the first minibatch of the first epoch (0: ratio exactly 1).
-    #[serde(with = "crate::store::nan_as_null")]
-    pub first_minibatch_kl: f64,
 }
 
 /// A finished (or partial) training run.

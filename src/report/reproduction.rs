@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 use polars::prelude::DataFrame;
 
-use crate::figures::paper_tables::PAPER_TABLES;
+use crate::analysis::paper_tables::PAPER_TABLES;
 use crate::figures::table::{Align, Block, Table, TableDoc};
 use crate::figures::{FigureError, Outcome};
 use crate::stats::{Claim, Interval, Verdict, p_value};
@@ -268,7 +268,7 @@ fn summary_paper_tables(tables: &[Frame]) -> Table {
 /// and 3 and the quadratic table, "achieves comparable preference accuracy") or Ada-Pref's
 /// higher (criterion 2: Tables 2 and 4, "outperforms Pref in terms of both preference accuracy
 /// and return", read as the published difference).
-fn claims_comparable_accuracy(spec: &crate::figures::paper_tables::PaperTable) -> bool {
+fn claims_comparable_accuracy(spec: &crate::analysis::paper_tables::PaperTable) -> bool {
     !spec.set.ends_with("-acc")
 }
 
@@ -276,7 +276,7 @@ fn claims_comparable_accuracy(spec: &crate::figures::paper_tables::PaperTable) -
 /// `differs (higher|lower)` where the permutation test rejects and otherwise `inconclusive`
 /// (no equivalence margin was fixed before the runs, so a non-significant difference is not
 /// called agreement).
-fn accuracy_verdict(spec: &crate::figures::paper_tables::PaperTable, f: &Frame, i: usize) -> &'static str {
+fn accuracy_verdict(spec: &crate::analysis::paper_tables::PaperTable, f: &Frame, i: usize) -> &'static str {
     let (d, p, lo, hi) = (
         f.num(i, "accuracy_gain"),
         f.num(i, "accuracy_gain_p"),
@@ -306,39 +306,24 @@ struct Rho0 {
 }
 
 fn rho0_comparisons(paper: &Path) -> Result<Vec<Rho0>, FigureError> {
-    use crate::figures::rlhf::{rlhf_curves_frame, rlhf_runs, summarise_curves};
-    let root = paper.join("rlhf");
-    if !root.is_dir() {
+    use crate::analysis::{RlhfFrames, select, summarise_curves};
+    use polars::prelude::*;
+    let curves = RlhfFrames::read_or_build(paper)?.curves;
+    if curves.height() == 0 {
         return Ok(vec![]);
     }
-    let runs: Vec<_> = rlhf_runs(&root)?
-        .into_iter()
-        .filter(|r| {
-            (r.set.as_str() == "seg1" || r.set.as_str() == "rho0")
-                && r.config.ppo.env == crate::envs::EnvName::Ant
-                && r.config.reward_model.method == crate::rlhf::Method::AdaPref
-        })
-        .collect();
+    let ada = select(&curves, "", "ant", "ada-pref")?;
     // Each seed's final return, per ρ0 and set (a set's runs of one ρ0 summarised on their own:
     // `rho0` holds several ρ0 under the same seeds).
     let finals = |set: &str, rho: f64| -> Result<Vec<f64>, FigureError> {
-        let group: Vec<_> = runs
-            .iter()
-            .filter(|r| r.set.as_str() == set && r.config.reward_model.adaptive.rho0 == rho)
-            .cloned()
-            .collect();
-        let curves = rlhf_curves_frame(&group)?;
-        Ok(summarise_curves(&curves, set, "ant", "ada-pref")?
+        let group = ada.filter(&ada.column("rho0")?.f64()?.equal(rho))?;
+        Ok(summarise_curves(&group, set, "ant", "ada-pref")?
             .map(|s| {
                 s.curves.iter().map(|c| crate::stats::final_return(c, crate::stats::FINAL_EVALS)).collect()
             })
             .unwrap_or_default())
     };
-    let mut rhos: Vec<f64> = runs
-        .iter()
-        .filter(|r| r.set.as_str() == "rho0")
-        .map(|r| r.config.reward_model.adaptive.rho0)
-        .collect();
+    let mut rhos = crate::store::num_column(&select(&ada, "rho0", "", "")?, "rho0")?;
     rhos.sort_by(f64::total_cmp);
     rhos.dedup();
     let base = finals("seg1", 0.1)?;
@@ -691,7 +676,7 @@ fn limits(tables: &[Frame]) -> Vec<Block> {
 
 /// One section per paper table: its rows beside the published ones, the figure and the command.
 fn paper_table_section(
-    spec: &crate::figures::paper_tables::PaperTable,
+    spec: &crate::analysis::paper_tables::PaperTable,
     f: &Frame,
     figures: &str,
 ) -> Vec<Block> {

@@ -72,6 +72,36 @@ pub struct Summary {
     pub versus: Option<Versus>,
 }
 
+/// The columns a [`Summary`] fills in a table frame, in the order of [`Summary::values`].
+pub const SUMMARY_COLUMNS: [&str; 7] = [
+    "paper_return",
+    "paper_return_std",
+    "paper_return_at",
+    "final_return",
+    "final_ci_lo",
+    "final_ci_hi",
+    "final_iqm",
+];
+
+impl Summary {
+    /// The paper's headline, its std over seeds and its time, then the final return's mean, 95%
+    /// interval and IQM, in the order of [`SUMMARY_COLUMNS`] (NaN where there is no paper
+    /// statistic).
+    pub fn values(&self) -> [f64; 7] {
+        let nan = f64::NAN;
+        let p = self.paper;
+        [
+            p.map_or(nan, |p| p.best),
+            p.map_or(nan, |p| p.std),
+            p.map_or(nan, |p| p.at),
+            self.final_mean,
+            self.final_ci.lo,
+            self.final_ci.hi,
+            self.final_iqm,
+        ]
+    }
+}
+
 /// A method's final returns against a baseline's.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Versus {

@@ -10,6 +10,7 @@
 mod atomic;
 mod checkpoint;
 mod claim;
+mod columns;
 mod frame;
 mod layout;
 mod provenance;
@@ -17,6 +18,7 @@ mod provenance;
 pub use atomic::{StoreError, with_atomic_path, write_atomic};
 pub use checkpoint::{CheckpointWriter, read_json, write_json};
 pub use claim::{Claim, Claimant, claimed_by, host};
+pub use columns::NumColumns;
 pub use frame::{
     PROVENANCE_KEY, f64_column, nan_as_null, num_column, num_columns, read_parquet, read_provenance,
     str_column, write_parquet,

@@ -6,7 +6,9 @@ use std::path::Path;
 use polars::prelude::*;
 
 use crate::rlhf::{PairRecord, strength_bins};
+
 use crate::stats::mean;
+
 use crate::store::{StoreError, col, f64_column, file, finished_runs, num_column, read_parquet};
 
 fn pol(path: &Path) -> impl Fn(PolarsError) -> StoreError + '_ {

@@ -28,13 +28,10 @@ use std::collections::BTreeMap;
 
 use polars::prelude::*;
 
-use super::cells::{FrameRow, fixed};
-use super::rlhf::{distinct, env_order, select};
-use super::style::method_label;
-use super::table::{Align, Table, TableDoc};
+use super::{distinct, env_order, select};
 use crate::rlhf::Method;
 use crate::stats::{Claim, FINAL_EVALS, Interval, compare_means, mean, median};
-use crate::store::num_column;
+use crate::store::{NumColumns, num_column};
 
 /// The late window starts at this fraction of a run's budget (the last third).
 pub const LATE_FROM: f64 = 2.0 / 3.0;
@@ -184,11 +181,11 @@ pub const REWARD_SIGNAL_NUMERIC: [&str; 20] = [
     "final_p",
 ];
 
-/// Per task and method of `set` with rows in the curves, stages ([`super::rlhf::rlhf_stages_frame`])
-/// and updates ([`super::rlhf::rlhf_updates_frame`]) frames: the late-window means over seeds
+/// Per task and method of `set` with rows in the curves, stages ([`super::rlhf_stages_frame`])
+/// and updates ([`super::rlhf_updates_frame`]) frames: the late-window means over seeds
 /// and, for an adaptive method with Pref beside it, the comparisons of the module doc (`env`,
 /// `loop`, `method`, [`REWARD_SIGNAL_NUMERIC`]; NaN where a row has no Pref to compare with),
-/// one row per task, loop ([`super::rlhf::loop_label`]) and method.
+/// one row per task, loop ([`super::loop_label`]) and method.
 ///
 /// # Errors
 /// A frame without the expected columns.
@@ -205,7 +202,7 @@ pub fn reward_signal_frame(
 ///
 /// # Errors
 /// A frame without the expected columns.
-pub(super) fn reward_signal_rows(
+pub fn reward_signal_rows(
     curves: &DataFrame,
     stages: &DataFrame,
     updates: &DataFrame,
@@ -213,7 +210,7 @@ pub(super) fn reward_signal_rows(
 ) -> PolarsResult<(DataFrame, Vec<Vec<f64>>)> {
     let (mut env_c, mut loop_c, mut method_c) = (vec![], vec![], vec![]);
     let mut seed_finals = vec![];
-    let mut num: Vec<Vec<f64>> = vec![vec![]; REWARD_SIGNAL_NUMERIC.len()];
+    let mut num = NumColumns::new(REWARD_SIGNAL_NUMERIC);
     let empty = [curves, stages, updates].iter().any(|d| d.height() == 0);
     let mut loops = if empty { vec![] } else { distinct(&select(updates, set, "", "")?, "loop") };
     loops.sort_by_key(|l| (l != "authors", l != "port", l.clone()));
@@ -236,9 +233,7 @@ pub(super) fn reward_signal_rows(
                 loop_c.push(lp.clone());
                 method_c.push(m.as_str().to_string());
                 seed_finals.push(rows.iter().map(|s| s.final_return).collect());
-                for (c, x) in num.iter_mut().zip(cells) {
-                    c.push(x);
-                }
+                num.push(cells);
             }
         }
     }
@@ -250,121 +245,8 @@ pub(super) fn reward_signal_rows(
     Ok((with_signal_columns(tags, num)?, seed_finals))
 }
 
-/// `tags` followed by the [`REWARD_SIGNAL_NUMERIC`] columns, one vector each, as a frame.
-pub(super) fn with_signal_columns(mut tags: Vec<Column>, num: Vec<Vec<f64>>) -> PolarsResult<DataFrame> {
-    tags.extend(REWARD_SIGNAL_NUMERIC.iter().zip(num).map(|(n, v)| Column::new((*n).into(), v)));
+/// `tags` followed by the [`REWARD_SIGNAL_NUMERIC`] columns, as a frame.
+pub fn with_signal_columns(mut tags: Vec<Column>, num: NumColumns) -> PolarsResult<DataFrame> {
+    tags.extend(num.into_columns());
     DataFrame::new_infer_height(tags)
-}
-
-/// A [`reward_signal_frame`] as a [`Table`].
-///
-/// # Errors
-/// A frame without the expected columns.
-pub fn reward_signal_table(f: &DataFrame) -> PolarsResult<Table> {
-    use Align::{Left as L, Right as R};
-    let mut out = Table::new(&[
-        ("task", L),
-        ("loop", L),
-        ("method", L),
-        ("seeds", R),
-        ("r̂ slope on r", R),
-        ("slope ÷ Pref's", R),
-        ("test accuracy", R),
-        ("Δ accuracy [95% CI]", R),
-        ("PPO value loss", R),
-        ("value loss ÷ Pref's", R),
-        ("explained variance", R),
-        ("Δ explained variance [95% CI]", R),
-        ("final return", R),
-        ("Δ final [95% CI]", R),
-    ]);
-    let s = |c: &str| crate::store::str_column(f, c);
-    let (env, lp, method) = (s("env")?, s("loop")?, s("method")?);
-    for i in 0..f.height() {
-        let r = FrameRow { frame: f, i };
-        let acc = r.get("accuracy")?;
-        out.row(vec![
-            env[i].clone(),
-            lp[i].clone(),
-            method_label(&method[i]).to_string(),
-            format!("{}", r.get("seeds")?),
-            fixed(r.get("slope")?, 2),
-            fixed(r.get("slope_ratio")?, 2),
-            if acc.is_nan() { "–".into() } else { format!("{:.2}%", 100.0 * acc) },
-            r.ci_p("accuracy_diff", "accuracy_lo", "accuracy_hi", "accuracy_p", 100.0, 2)?,
-            fixed(r.get("value_loss")?, 0),
-            fixed(r.get("value_loss_ratio")?, 2),
-            fixed(r.get("explained_variance")?, 3),
-            r.ci_p("ev_diff", "ev_lo", "ev_hi", "ev_p", 1.0, 3)?,
-            fixed(r.get("final_return")?, 0),
-            r.ci_p("final_diff", "final_lo", "final_hi", "final_p", 1.0, 0)?,
-        ]);
-    }
-    Ok(out)
-}
-
-/// The caption of the reward-signal table for `set` under `data_dir`.
-pub fn reward_signal_caption(set: &str, data_dir: &std::path::Path) -> String {
-    format!(
-        "What PPO receives from each reward model (beyond the paper), runs of `{}/rlhf/{set}/`, over each \
-         run's last third of timesteps. r̂ slope on r: the least-squares slope of the predicted on the true \
-         reward over a rollout's live steps, before any transform (`standardize`), median over the window's \
-         stages (the reward model's own scale). Test \
-         accuracy: mean over the window's stages. PPO value loss and explained variance (1 − Var(R − V) / \
-         Var(R)): mean over the window's updates. Final return: the mean of the last {FINAL_EVALS} \
-         evaluations. Over seeds: the median for slope and value loss (a seed that stands still has a \
-         meaningless slope), else the mean; ratios are of the medians; Δ = adaptive − Pref with \
-         the 95% interval of the inverted label-permutation test over seeds and that test's two-sided p (exact: every \
-         split of the pooled seeds). Associations across seeds, not causes: see \
-         `figures::reward_signal`.",
-        data_dir.display()
-    )
-}
-
-/// The whole document.
-///
-/// # Errors
-/// A frame without the expected columns.
-pub fn reward_signal_doc(f: &DataFrame, set: &str, data_dir: &std::path::Path) -> PolarsResult<TableDoc> {
-    Ok(TableDoc::captioned(reward_signal_caption(set, data_dir), reward_signal_table(f)?))
-}
-
-/// The reward-signal tables of `sets` rebuilt from the run directories under
-/// `<data_dir>/rlhf/`, as one document (for a notebook cell; nothing is written); a set
-/// without runs says so.
-///
-/// # Errors
-/// A run that cannot be read.
-pub fn reward_signal_doc_all(
-    data_dir: &std::path::Path,
-    sets: &[&str],
-) -> Result<super::table::TableDoc, super::FigureError> {
-    let runs = super::rlhf::rlhf_runs(&data_dir.join("rlhf"))?;
-    let curves = super::rlhf::rlhf_curves_frame(&runs)?;
-    let stages = super::rlhf::rlhf_stages_frame(&runs)?;
-    let updates = super::rlhf::rlhf_updates_frame(&runs)?;
-    let mut blocks = vec![];
-    for set in sets {
-        let f = reward_signal_frame(&curves, &stages, &updates, set)?;
-        if f.height() == 0 {
-            blocks.push(super::table::Block::Text(format!(
-                "No runs under {}/rlhf/{set} yet.",
-                data_dir.display()
-            )));
-        } else {
-            blocks.extend(reward_signal_doc(&f, set, data_dir)?.0);
-        }
-    }
-    Ok(super::table::TableDoc(blocks))
-}
-
-/// [`reward_signal_doc_all`] as markdown.
-///
-/// # Errors
-/// As [`reward_signal_doc_all`].
-pub fn reward_signal_markdown(
-    data_dir: &std::path::Path,
-    sets: &[&str],
-) -> Result<String, super::FigureError> {
-    Ok(reward_signal_doc_all(data_dir, sets)?.markdown())
 }

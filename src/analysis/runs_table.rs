@@ -1,18 +1,14 @@
 //! The runs table of an RLHF set: per task, method, ρ0 and loop, both kinds of return
 //! statistics ([`crate::stats`]), the reward model's test accuracy and the last stage's τ.
 
-use std::collections::BTreeMap;
-
 use polars::prelude::*;
 
-use super::rlhf::{distinct, env_order, select, summarise_curves};
-use super::stats::mean_se;
-use super::style::method_label;
-use super::table::{Align, Table};
+use super::{distinct, env_order, select, summarise_curves};
 use crate::rlhf::Method;
-use crate::store::{num_column, num_columns, str_column};
+use crate::stats::mean_se;
+use crate::store::{NumColumns, num_column};
 
-/// Per set, task, method, ρ0 and loop ([`super::rlhf::loop_label`]): both kinds of statistics
+/// Per set, task, method, ρ0 and loop ([`super::loop_label`]): both kinds of statistics
 /// ([`crate::stats::summarise`]: the paper's headline, and the final return with its Student-t
 /// interval and IQM; an adaptive row also against the Pref row of the same task and loop:
 /// probability of improvement and Welch's p), the mean reward-model test accuracy, and the
@@ -58,25 +54,31 @@ pub fn runs_table_frame(curves: &DataFrame, stages: &DataFrame, set: &str) -> Po
 }
 
 /// The columns of [`runs_table_frame`], filled row by row.
-#[derive(Default)]
 struct TableColumns {
     env: Vec<String>,
     method: Vec<String>,
     lp: Vec<String>,
     rho: Vec<f64>,
     seeds: Vec<u32>,
-    num: BTreeMap<&'static str, Vec<f64>>,
+    num: NumColumns,
 }
 
-/// The numeric columns of a runs table, in order.
-const RUNS_NUMERIC: [&str; 15] = [
-    "paper_return",
-    "paper_return_std",
-    "paper_return_at",
-    "final_return",
-    "final_ci_lo",
-    "final_ci_hi",
-    "final_iqm",
+impl Default for TableColumns {
+    fn default() -> Self {
+        TableColumns {
+            env: vec![],
+            method: vec![],
+            lp: vec![],
+            rho: vec![],
+            seeds: vec![],
+            num: NumColumns::new(runs_numeric()),
+        }
+    }
+}
+
+/// The numeric columns of a runs table after a [`crate::stats::Summary`]'s
+/// ([`crate::stats::SUMMARY_COLUMNS`]): the comparison with Pref, accuracy and τ.
+const RUNS_EXTRA: [&str; 8] = [
     "poi_vs_pref",
     "poi_ci_lo",
     "poi_ci_hi",
@@ -86,6 +88,11 @@ const RUNS_NUMERIC: [&str; 15] = [
     "last_tau_mean",
     "last_tau_at_max",
 ];
+
+/// The numeric columns of a runs table, in order.
+pub fn runs_numeric() -> Vec<&'static str> {
+    crate::stats::SUMMARY_COLUMNS.iter().chain(&RUNS_EXTRA).copied().collect()
+}
 
 impl TableColumns {
     fn push(
@@ -106,28 +113,21 @@ impl TableColumns {
             Ok(mean_se(&l).0)
         };
         let nan = f64::NAN;
-        let (p, v) = (s.paper, s.versus);
-        let values = [
-            p.map_or(nan, |p| p.best),
-            p.map_or(nan, |p| p.std),
-            p.map_or(nan, |p| p.at),
-            s.final_mean,
-            s.final_ci.lo,
-            s.final_ci.hi,
-            s.final_iqm,
+        let v = s.versus;
+        let versus = [
             v.map_or(nan, |v| v.poi),
             v.map_or(nan, |v| v.poi_ci.lo),
             v.map_or(nan, |v| v.poi_ci.hi),
             v.map_or(nan, |v| v.welch.t),
             v.map_or(nan, |v| v.welch.p),
+        ];
+        let rest = [
             mean_se(&acc).0,
             if method != Method::Pref.as_str() { at_last("tau_mean")? } else { nan },
             // The quadratic form has no τmax (τ ≥ τ0 only).
             if method == Method::AdaPref.as_str() { at_last("tau_at_max")? } else { nan },
         ];
-        for (name, x) in RUNS_NUMERIC.iter().zip(values) {
-            self.num.entry(name).or_default().push(x);
-        }
+        self.num.push(s.values().into_iter().chain(versus).chain(rest));
         self.env.push(env.into());
         self.method.push(method.into());
         self.lp.push(lp.into());
@@ -136,7 +136,7 @@ impl TableColumns {
         Ok(())
     }
 
-    fn frame(mut self) -> PolarsResult<DataFrame> {
+    fn frame(self) -> PolarsResult<DataFrame> {
         let mut cols = vec![
             Column::new("env".into(), self.env),
             Column::new("method".into(), self.method),
@@ -144,70 +144,7 @@ impl TableColumns {
             Column::new("rho0".into(), self.rho),
             Column::new("seeds".into(), self.seeds),
         ];
-        for name in RUNS_NUMERIC {
-            cols.push(Column::new(name.into(), self.num.remove(name).unwrap_or_default()));
-        }
+        cols.extend(self.num.into_columns());
         DataFrame::new_infer_height(cols)
     }
-}
-
-/// [`runs_table_frame`] as a markdown table.
-pub fn runs_table(curves: &DataFrame, stages: &DataFrame, set: &str) -> PolarsResult<String> {
-    runs_table_markdown(&runs_table_frame(curves, stages, set)?)
-}
-
-/// [`runs_table_table`] as markdown.
-pub fn runs_table_markdown(f: &DataFrame) -> PolarsResult<String> {
-    Ok(runs_table_table(f)?.markdown() + "\n")
-}
-
-/// A [`runs_table_frame`] as a [`Table`] (both kinds of statistics; see
-/// [`crate::stats::CAPTION`]).
-pub fn runs_table_table(f: &DataFrame) -> PolarsResult<Table> {
-    use Align::{Left as L, Right as R};
-    let stats = crate::stats::summary_header("Pref");
-    let mut columns: Vec<(&str, Align)> =
-        vec![("task", L), ("method", L), ("loop", L), ("ρ0", R), ("seeds", R)];
-    columns.extend(stats.iter().map(|h| (h.as_str(), R)));
-    columns.extend([("test accuracy", R), ("τ mean (last)", R), ("at τmax (last)", R)]);
-    let mut out = Table::new(&columns);
-    let (env, method, lp) = (str_column(f, "env")?, str_column(f, "method")?, str_column(f, "loop")?);
-    let (seeds, rho) = (num_column(f, "seeds")?, num_column(f, "rho0")?);
-    let c: Vec<Vec<f64>> = num_columns(f, &RUNS_NUMERIC)?;
-    let col = |name: &str| RUNS_NUMERIC.iter().position(|n| *n == name).expect("a runs-table column");
-    for i in 0..f.height() {
-        let get = |name: &str| c[col(name)][i];
-        let summary = crate::stats::Summary {
-            seeds: seeds[i] as usize,
-            paper: (!get("paper_return").is_nan()).then(|| crate::stats::PaperReturn {
-                best: get("paper_return"),
-                at: get("paper_return_at"),
-                std: get("paper_return_std"),
-            }),
-            final_mean: get("final_return"),
-            final_ci: crate::stats::Interval { lo: get("final_ci_lo"), hi: get("final_ci_hi") },
-            final_iqm: get("final_iqm"),
-            versus: (!get("poi_vs_pref").is_nan()).then(|| crate::stats::Versus {
-                poi: get("poi_vs_pref"),
-                poi_ci: crate::stats::Interval { lo: get("poi_ci_lo"), hi: get("poi_ci_hi") },
-                welch: crate::stats::Welch { t: get("welch_t"), df: f64::NAN, p: get("welch_p") },
-            }),
-        };
-        let (tau, at_max) = (get("last_tau_mean"), get("last_tau_at_max"));
-        let mut row = vec![
-            env[i].clone(),
-            method_label(&method[i]).to_string(),
-            lp[i].clone(),
-            if rho[i].is_nan() { "–".into() } else { format!("{}", rho[i]) },
-            format!("{}", seeds[i]),
-        ];
-        row.extend(crate::stats::summary_cells(&summary));
-        row.extend([
-            format!("{:.2}%", 100.0 * get("test_accuracy")),
-            if tau.is_nan() { "–".into() } else { format!("{tau:.3}") },
-            if at_max.is_nan() { "–".into() } else { format!("{:.1}%", 100.0 * at_max) },
-        ]);
-        out.row(row);
-    }
-    Ok(out)
 }

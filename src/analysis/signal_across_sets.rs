@@ -15,15 +15,12 @@
 
 use polars::prelude::*;
 
-use super::cells::{FrameRow, fixed};
 use super::reward_signal::{REWARD_SIGNAL_NUMERIC, reward_signal_rows, with_signal_columns};
-use super::rlhf::{distinct, select};
-use super::style::method_label;
-use super::table::{Align, Table, TableDoc};
+use super::{distinct, select};
 use crate::experiments::ExperimentSet;
 use crate::rlhf::Method;
 use crate::stats::{Interval, LEVEL, difference_in_differences_t};
-use crate::store::{num_column, str_column};
+use crate::store::{NumColumns, num_column, str_column};
 
 /// What a set changes against Table 1's runs (`seg1`), in a few words.
 pub fn set_change(set: &str) -> &'static str {
@@ -68,7 +65,7 @@ pub fn signal_across_sets_frame(
 ) -> PolarsResult<DataFrame> {
     let (mut set_c, mut loop_c, mut method_c) = (vec![], vec![], vec![]);
     let (mut budget_c, mut pref_seeds, mut pref_final) = (vec![], vec![], vec![]);
-    let mut num: Vec<Vec<f64>> = vec![vec![]; REWARD_SIGNAL_NUMERIC.len()];
+    let mut num = NumColumns::new(REWARD_SIGNAL_NUMERIC);
     let empty = [curves, stages, updates].iter().any(|d| d.height() == 0);
     // Per row, each seed's final return: (adaptive, Pref).
     let mut seed_finals: Vec<(Vec<f64>, Vec<f64>)> = vec![];
@@ -99,9 +96,7 @@ pub fn signal_across_sets_frame(
             budget_c.push(budget);
             pref_seeds.push(seeds[j]);
             pref_final.push(finals[j]);
-            for (c, values) in num.iter_mut().zip(&numeric) {
-                c.push(values[i]);
-            }
+            num.push(numeric.iter().map(|values| values[i]));
         }
     }
     let (mut baseline_c, mut did) = (vec![], [vec![], vec![], vec![]]);
@@ -135,115 +130,4 @@ pub fn signal_across_sets_frame(
         Column::new("did_lo".into(), lo),
         Column::new("did_hi".into(), hi),
     ])
-}
-
-/// A [`signal_across_sets_frame`] as a [`Table`].
-///
-/// # Errors
-/// A frame without the expected columns.
-pub fn signal_across_sets_table(f: &DataFrame) -> PolarsResult<Table> {
-    use Align::{Left as L, Right as R};
-    let mut out = Table::new(&[
-        ("set", L),
-        ("what changes", L),
-        ("loop", L),
-        ("method", L),
-        ("seeds (Pref, adaptive) × timesteps", R),
-        ("Pref final", R),
-        ("adaptive final", R),
-        ("Δ final [95% CI]", R),
-        ("Δ final − first set's Δ [95% CI]", R),
-        ("r̂ slope ÷ Pref's", R),
-        ("value loss ÷ Pref's", R),
-        ("Δ explained variance [95% CI]", R),
-        ("Δ accuracy [95% CI]", R),
-    ]);
-    let (set, lp, method) = (str_column(f, "set")?, str_column(f, "loop")?, str_column(f, "method")?);
-    for i in 0..f.height() {
-        let r = FrameRow { frame: f, i };
-        out.row(vec![
-            set[i].clone(),
-            set_change(&set[i]).to_string(),
-            lp[i].clone(),
-            method_label(&method[i]).to_string(),
-            format!("{}, {} × {}M", r.get("pref_seeds")?, r.get("seeds")?, fixed(r.get("budget")? / 1e6, 0)),
-            fixed(r.get("pref_final_return")?, 0),
-            fixed(r.get("final_return")?, 0),
-            r.ci_p("final_diff", "final_lo", "final_hi", "final_p", 1.0, 0)?,
-            r.ci("did", "did_lo", "did_hi", 1.0, 0)?,
-            fixed(r.get("slope_ratio")?, 2),
-            fixed(r.get("value_loss_ratio")?, 2),
-            r.ci_p("ev_diff", "ev_lo", "ev_hi", "ev_p", 1.0, 3)?,
-            r.ci_p("accuracy_diff", "accuracy_lo", "accuracy_hi", "accuracy_p", 100.0, 2)?,
-        ]);
-    }
-    Ok(out)
-}
-
-/// The whole document for `env`, with its caption.
-///
-/// # Errors
-/// A frame without the expected columns.
-pub fn signal_across_sets_doc(
-    f: &DataFrame,
-    env: &str,
-    data_dir: &std::path::Path,
-) -> PolarsResult<TableDoc> {
-    let caption = format!(
-        "{env}: each adaptive method against Pref in every set of `{}/rlhf/` that has both (beyond the paper). \
-         Final return: the mean over seeds of each seed's mean of its last {} evaluations; Δ = adaptive − Pref \
-         with the 95% interval of the inverted label-permutation test over that set's seeds and its two-sided p \
-         (likewise for Δ explained variance and Δ accuracy). Δ final − first set's Δ: how \
-         much the set's change moved the gap, against the method's first row with the same timesteps (`seg1` \
-         for the study's 3M sets, `seg25` for its 1M sets), with the \
-         95% Welch–Satterthwaite t interval over the four groups (taken as independent; where two share runs, the \
-         interval is wider than it need be). Over each run's last third of \
-         timesteps: the ratio of median r̂ slopes on the true reward (r̂ as the model predicts it, before any \
-         transform) and of median PPO value losses, and the \
-         differences in explained variance and test accuracy (see `table_signal_<set>`). Each set is its own \
-         runs: compare the rows, not seeds across them.",
-        data_dir.display(),
-        crate::stats::FINAL_EVALS,
-    );
-    Ok(TableDoc::captioned(caption, signal_across_sets_table(f)?))
-}
-
-/// The comparison across sets for each of `envs`, rebuilt from the run directories under
-/// `<data_dir>/rlhf/`, as one document (for a notebook cell; nothing is written); a task
-/// with fewer than two sets to compare says so.
-///
-/// # Errors
-/// A run that cannot be read.
-pub fn signal_across_sets_doc_all(
-    data_dir: &std::path::Path,
-    envs: &[&str],
-) -> Result<super::table::TableDoc, super::FigureError> {
-    let runs = super::rlhf::rlhf_runs(&data_dir.join("rlhf"))?;
-    let curves = super::rlhf::rlhf_curves_frame(&runs)?;
-    let stages = super::rlhf::rlhf_stages_frame(&runs)?;
-    let updates = super::rlhf::rlhf_updates_frame(&runs)?;
-    let mut blocks = vec![];
-    for env in envs {
-        let f = signal_across_sets_frame(&curves, &stages, &updates, env)?;
-        if distinct(&f, "set").len() < 2 {
-            blocks.push(super::table::Block::Text(format!(
-                "{env}: fewer than two sets under {}/rlhf with Pref and an adaptive method yet.",
-                data_dir.display()
-            )));
-        } else {
-            blocks.extend(signal_across_sets_doc(&f, env, data_dir)?.0);
-        }
-    }
-    Ok(super::table::TableDoc(blocks))
-}
-
-/// [`signal_across_sets_doc_all`] as markdown.
-///
-/// # Errors
-/// As [`signal_across_sets_doc_all`].
-pub fn signal_across_sets_markdown(
-    data_dir: &std::path::Path,
-    envs: &[&str],
-) -> Result<String, super::FigureError> {
-    Ok(signal_across_sets_doc_all(data_dir, envs)?.markdown())
 }

@@ -15,12 +15,12 @@ use std::collections::BTreeMap;
 
 use polars::prelude::*;
 
-use super::lang::{MIXED, ONE_BETA, Sweep, select_in};
-use super::stats::mean_se;
-use super::table::{Align, Table};
+use super::lang_runs::{MIXED, ONE_BETA, Sweep, select_in};
 use crate::dpo::DpoMethod;
-use crate::stats::{Claim, LEVEL, Verdict, holm, mean, paired_means, student_t_two_sided, t_interval};
-use crate::store::{num_column, num_columns, str_column};
+use crate::stats::{
+    Claim, LEVEL, Verdict, holm, mean, mean_se, paired_means, student_t_two_sided, t_interval,
+};
+use crate::store::{num_column, num_columns};
 
 /// The compared metrics (columns of the runs frame) and their labels.
 pub const PAIRED_METRICS: [(&str, &str); 5] = [
@@ -43,9 +43,7 @@ fn runs_by_seed(
     let dpo = method == DpoMethod::Dpo.as_str();
     let default_beta = crate::dpo::DpoConfig::default().beta;
     let rows = select_in(runs, condition, |m, b, r| {
-        m == method
-            && (dpo || (b - default_beta).abs() < 1e-12)
-            && (tuned || super::lang::is_default(m, b, r))
+        m == method && (dpo || (b - default_beta).abs() < 1e-12) && (tuned || super::is_default(m, b, r))
     })?;
     let (seed, beta, rho0) =
         (num_column(runs, "seed")?, num_column(runs, "beta")?, num_column(runs, "rho0")?);
@@ -115,53 +113,10 @@ pub fn lang_paired_frame(runs: &DataFrame) -> PolarsResult<DataFrame> {
     )
 }
 
-/// [`lang_paired_frame`] as a [`Table`]: shares in percentage points, the rest as numbers.
-pub fn lang_paired_table(f: &DataFrame) -> PolarsResult<Table> {
-    use Align::{Left as L, Right as R};
-    let mut t = Table::new(&[
-        ("condition", L),
-        ("selection", L),
-        ("metric", L),
-        ("seeds", R),
-        ("DPO", R),
-        ("Ada-DPO", R),
-        ("Ada-DPO − DPO", R),
-        ("95% CI (paired t)", R),
-        ("sign-flip p (Holm)", R),
-        ("verdict", L),
-        ("p (paired t)", R),
-    ]);
-    let (c, s, m) = (str_column(f, "condition")?, str_column(f, "selection")?, str_column(f, "metric")?);
-    let (ds, a_s) = (str_column(f, "dpo_setting")?, str_column(f, "ada_setting")?);
-    let v = num_columns(
-        f,
-        &["seeds", "dpo", "ada", "diff", "diff_se", "ci_lo", "ci_hi", "perm_p", "holm_p", "p"],
-    )?;
-    let verdict = str_column(f, "verdict")?;
-    for i in 0..f.height() {
-        let share = !(m[i].starts_with("gold diff") || m[i].starts_with("KL"));
-        let (k, unit) = if share { (100.0, " pt") } else { (1.0, "") };
-        let val = |x: f64| if share { format!("{:.1}%", 100.0 * x) } else { format!("{x:.3}") };
-        t.row(vec![
-            c[i].clone(),
-            s[i].clone(),
-            m[i].clone(),
-            format!("{}", v[0][i]),
-            format!("{} ({})", val(v[1][i]), ds[i]),
-            format!("{} ({})", val(v[2][i]), a_s[i]),
-            format!("{:+.2} ± {:.2}{unit}", k * v[3][i], k * v[4][i]),
-            format!("[{:+.2}, {:+.2}]", k * v[5][i], k * v[6][i]),
-            format!("{} ({})", crate::stats::p_value(v[7][i]), crate::stats::p_value(v[8][i])),
-            if verdict[i].is_empty() { "–".into() } else { verdict[i].clone() },
-            crate::stats::p_value(v[9][i]),
-        ]);
-    }
-    Ok(t)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::store::str_column;
 
     /// Pairs are matched by seed, the difference is Ada-DPO − DPO, and the chosen settings are
     /// those with the best mean validation win rate.

@@ -29,18 +29,17 @@ use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
 
-use super::cells::signed_ci;
-use super::frames::{Tagged, stack};
 use super::paper_tables::{BIMODAL_TASKS, SUCCESS_LENGTH};
-use super::rlhf::select;
-use super::style::method_label;
-use super::table::{Align, Table, TableDoc};
+use super::select;
+use super::stack::{Tagged, stack};
 use crate::rlhf::Method;
+
 use crate::stats::{
-    Claim, Count, LEVEL, clopper_pearson, compare_means, final_return, mean, p_value, paper_return,
-    t_interval, two_sample_means,
+    Claim, Count, LEVEL, clopper_pearson, compare_means, final_return, mean, paper_return, t_interval,
+    two_sample_means,
 };
-use crate::store::{StoreError, file, num_column, str_column};
+
+use crate::store::{NumColumns, StoreError, file, num_column};
 
 /// The equivalence margin, as a share of the authors' Pref mean final return on the task.
 pub const EQUIVALENCE_MARGIN: f64 = 0.10;
@@ -208,7 +207,7 @@ pub const PEER_NUMERIC: [&str; 24] = [
 ];
 
 /// The comparison of the authors' runs of budget `set` (`1m`, `300k`) with ours
-/// ([`OURS_SET`] in `ours`, an [`super::rlhf::rlhf_curves_frame`] with `mean_length`): one row
+/// ([`OURS_SET`] in `ours`, an [`super::rlhf_curves_frame`] with `mean_length`): one row
 /// per task and method the authors' runs hold, with `env`, `method`, `verdict` and
 /// [`PEER_NUMERIC`] (module doc), then `ours_gap_lo`, `ours_gap_hi`, `ours_gap_p` and the
 /// learners' intervals `authors_learn_lo/hi`, `ours_learn_lo/hi`.
@@ -226,10 +225,10 @@ pub fn peer_frame(authors: &DataFrame, ours: &DataFrame, set: &str) -> PolarsRes
         "ours_learn_lo",
         "ours_learn_hi",
     ];
-    let mut num: Vec<Vec<f64>> = vec![vec![]; PEER_NUMERIC.len() + extra.len()];
+    let mut num = NumColumns::new(PEER_NUMERIC.iter().chain(&extra));
     let nan = f64::NAN;
     let mine = select(authors, set, "", "")?;
-    let envs = super::rlhf::env_order(super::rlhf::distinct(&mine, "env"));
+    let envs = super::env_order(super::distinct(&mine, "env"));
     for env in envs {
         let budget = num_column(&select(&mine, "", &env, "")?, "budget")?.into_iter().fold(0.0, f64::max);
         // Our evaluation at the budget falls on the first rollout boundary past it.
@@ -313,9 +312,7 @@ pub fn peer_frame(authors: &DataFrame, ours: &DataFrame, set: &str) -> PolarsRes
                 lo.lo,
                 lo.hi,
             ];
-            for (c, x) in num.iter_mut().zip(cells) {
-                c.push(x);
-            }
+            num.push(cells);
             env_c.push(env.clone());
             method_c.push(method.to_string());
             verdict_c.push(verdict);
@@ -326,141 +323,6 @@ pub fn peer_frame(authors: &DataFrame, ours: &DataFrame, set: &str) -> PolarsRes
         Column::new("method".into(), method_c),
         Column::new("verdict".into(), verdict_c),
     ];
-    cols.extend(PEER_NUMERIC.iter().chain(&extra).zip(num).map(|(n, v)| Column::new((*n).into(), v)));
+    cols.extend(num.into_columns());
     DataFrame::new_infer_height(cols)
-}
-
-/// A [`peer_frame`] as a captioned table.
-///
-/// # Errors
-/// A frame without the expected columns.
-pub fn peer_doc(f: &DataFrame, set: &str, authors_dir: &Path, ours_dir: &Path) -> PolarsResult<TableDoc> {
-    use Align::{Left as L, Right as R};
-    let mut t = Table::new(&[
-        ("task", L),
-        ("method", L),
-        ("timesteps", R),
-        ("seeds: authors, ours", R),
-        ("final: authors [95% t CI]", R),
-        ("final: ours [95% t CI]", R),
-        ("paper's statistic: authors / ours", R),
-        ("seeds that learn: authors / ours", R),
-        ("ours − authors [95% CI]", R),
-        ("p", R),
-        ("verdict", L),
-        ("Ada-Pref − Pref, authors [95% CI], p", R),
-        ("Ada-Pref − Pref, ours [95% CI], p", R),
-    ]);
-    let (env, method, verdict) = (str_column(f, "env")?, str_column(f, "method")?, str_column(f, "verdict")?);
-    let g = |c: &str, i: usize| -> PolarsResult<f64> { Ok(num_column(f, c)?[i]) };
-    for i in 0..f.height() {
-        let learn = |k: &str, lo: &str, hi: &str, n: &str| -> PolarsResult<String> {
-            let k = g(k, i)?;
-            Ok(if k.is_nan() {
-                "–".into()
-            } else {
-                format!("{k} of {} [{:.0}%, {:.0}%]", g(n, i)?, 100.0 * g(lo, i)?, 100.0 * g(hi, i)?)
-            })
-        };
-        let gap = |m: &str, p: &str| -> PolarsResult<String> {
-            let x = g(m, i)?;
-            Ok(if x.is_nan() {
-                "–".into()
-            } else {
-                format!(
-                    "{}, p {}",
-                    signed_ci(x, g(&format!("{m}_lo"), i)?, g(&format!("{m}_hi"), i)?, 0),
-                    p_value(g(p, i)?)
-                )
-            })
-        };
-        let v = if verdict[i].starts_with("undecided") && g("ruled_out", i)?.is_finite() {
-            format!("{}; |Δ| > {:.0} ruled out", verdict[i], g("ruled_out", i)?)
-        } else {
-            verdict[i].clone()
-        };
-        t.row(vec![
-            env[i].clone(),
-            method_label(&method[i]).to_string(),
-            {
-                let b = g("budget", i)?;
-                if b % 1e6 == 0.0 {
-                    format!("{}M", b / 1e6)
-                } else if b % 1e3 == 0.0 {
-                    format!("{}k", b / 1e3)
-                } else {
-                    format!("{b}")
-                }
-            },
-            format!("{}, {}", g("authors_seeds", i)?, g("ours_seeds", i)?),
-            format!("{:.0} [{:.0}, {:.0}]", g("authors_final", i)?, g("authors_lo", i)?, g("authors_hi", i)?),
-            format!("{:.0} [{:.0}, {:.0}]", g("ours_final", i)?, g("ours_lo", i)?, g("ours_hi", i)?),
-            format!("{:.0} / {:.0}", g("authors_paper", i)?, g("ours_paper", i)?),
-            format!(
-                "{} / {}",
-                learn("authors_learn", "authors_learn_lo", "authors_learn_hi", "authors_seeds")?,
-                learn("ours_learn", "ours_learn_lo", "ours_learn_hi", "ours_seeds")?
-            ),
-            signed_ci(g("diff", i)?, g("diff_lo", i)?, g("diff_hi", i)?, 0),
-            p_value(g("diff_p", i)?),
-            v,
-            gap("authors_gap", "authors_gap_p")?,
-            gap("ours_gap", "ours_gap_p")?,
-        ]);
-    }
-    let caption = format!(
-        "The authors' unchanged robotic-control code (`{}/rlhf/{set}/`, PyBullet 3.2.7, Table 5's settings; \
-         `benches/authors/run_authors.py`) beside ours (`{}/rlhf/{OURS_SET}/`, the same settings and the authors' \
-         loop, read up to the same timesteps), 20 deterministic evaluation episodes every 10k timesteps in both. \
-         Final: each seed's mean of its last 5 evaluations within the budget; mean with its 95% Student-t \
-         interval. Paper's statistic: the maximum over evaluation times of the seed-mean curve within the budget. \
-         Seeds that learn (Hopper): final mean episode length of at least {SUCCESS_LENGTH} steps, with the exact \
-         Clopper–Pearson interval. Ours − authors: the difference of final means with the 95% interval of the \
-         inverted label-permutation test and its two-sided p. Verdict: `differs` where p < 0.05; `equivalent \
-         within ±m` only where both one-sided tests reject at 5% (the 90% interval inside ±m, m = {:.0}% of the \
-         authors' Pref mean on the task, fixed before the runs); else `undecided at this n`, with the largest \
-         difference the 95% interval rules out. A non-significant difference is not agreement. Ada-Pref − Pref: \
-         each stack's own gap in final returns, its interval and p.",
-        authors_dir.display(),
-        ours_dir.display(),
-        100.0 * EQUIVALENCE_MARGIN,
-    );
-    Ok(TableDoc::captioned(caption, t))
-}
-
-/// Every comparison table of the authors' runs under `<authors_dir>/rlhf/` with ours under
-/// `<data_dir>/rlhf/`, as one document (for a notebook cell; nothing is written), or a
-/// line saying there are no authors' runs yet.
-///
-/// # Errors
-/// A run that cannot be read.
-pub fn peer_tables_doc(
-    data_dir: &Path,
-    authors_dir: &Path,
-) -> Result<super::table::TableDoc, super::FigureError> {
-    let authors = authors_curves_frame(authors_dir)?;
-    if authors.height() == 0 {
-        let text = format!("No authors' runs under {}/rlhf/ yet.", authors_dir.display());
-        return Ok(super::table::TableDoc(vec![super::table::Block::Text(text)]));
-    }
-    let runs: Vec<_> =
-        super::rlhf::rlhf_runs(&data_dir.join("rlhf"))?.into_iter().filter(|r| r.set == OURS_SET).collect();
-    let ours = super::rlhf::rlhf_curves_frame(&runs)?;
-    let mut sets = str_column(&authors, "set")?;
-    sets.sort();
-    sets.dedup();
-    let mut blocks = vec![];
-    for set in sets {
-        let f = peer_frame(&authors, &ours, &set)?;
-        blocks.extend(peer_doc(&f, &set, authors_dir, data_dir)?.0);
-    }
-    Ok(super::table::TableDoc(blocks))
-}
-
-/// [`peer_tables_doc`] as markdown.
-///
-/// # Errors
-/// As [`peer_tables_doc`].
-pub fn peer_tables_markdown(data_dir: &Path, authors_dir: &Path) -> Result<String, super::FigureError> {
-    Ok(peer_tables_doc(data_dir, authors_dir)?.markdown())
 }

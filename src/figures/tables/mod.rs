@@ -1,7 +1,58 @@
-//! The tables drawn beside the figures: the runs table of every set, the paper's Tables 1–4 and
-//! quadratic table, Tables 1–2 of every sweep, the language tables.
+//! The study's tables, written beside the figures as markdown and HTML with their frames: the
+//! runs table of every set, the paper's Tables 1–4 and quadratic table, the τ claims, the reward
+//! signal, the authors' code beside ours, Tables 1–2 of every sweep, the language tables. Each
+//! frame is computed in [`crate::analysis`]; one file here per table family turns it into a
+//! [`TableDoc`] (the table and its caption).
+
+pub mod lang;
+pub mod paper;
+pub mod peer_authors;
+pub mod reward_signal;
+pub mod runs;
+pub mod signal_across_sets;
+pub mod sweep;
+pub mod tau_claims;
+
+use std::path::Path;
+
+use polars::prelude::PolarsResult;
 
 use super::*;
+use crate::analysis::{distinct, env_order, lang_methods_table_frame, lang_paired_frame, runs_table_frame};
+use paper::paper_table_doc;
+use peer_authors::peer_doc;
+use reward_signal::reward_signal_doc;
+use runs::runs_table_table;
+use signal_across_sets::signal_across_sets_doc;
+use tau_claims::tau_claims_doc;
+
+/// The documents of saved table frames, one after another: for each `(stem, key)`,
+/// `<data_dir>/<stem>.parquet` as the main job wrote it, drawn by `doc(key, frame)`; a frame
+/// never saved becomes a line naming the file and the command that writes it. Nothing is
+/// computed or written (for a notebook cell: the tables as the report shows them, at once).
+///
+/// # Errors
+/// A saved frame that cannot be read.
+pub fn saved_docs(
+    data_dir: &Path,
+    stems: impl IntoIterator<Item = (String, String)>,
+    mut doc: impl FnMut(&str, &DataFrame) -> PolarsResult<TableDoc>,
+) -> Result<TableDoc, FigureError> {
+    let mut blocks = vec![];
+    for (stem, key) in stems {
+        let frame = crate::analysis::read_frame(data_dir, &stem)?;
+        if frame.height() == 0 {
+            blocks.push(table::Block::Text(format!(
+                "{stem}.parquet is not under {} yet: `cargo run --release` writes it from the runs under {}/rlhf/.",
+                data_dir.display(),
+                data_dir.display()
+            )));
+        } else {
+            blocks.extend(doc(&key, &frame)?.0);
+        }
+    }
+    Ok(TableDoc(blocks))
+}
 
 /// One table per set named in `sets_of`'s `set` column (none when it is empty): `build` makes a
 /// set's frame and document (an empty frame skips the set), written as
@@ -41,7 +92,7 @@ pub fn runs_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, Figure
         "Runs table: return, accuracy and τ per task and method",
         "table_runs",
         |set| {
-            let frame = rlhf::runs_table_frame(&f.curves, &f.stages, set)?;
+            let frame = runs_table_frame(&f.curves, &f.stages, set)?;
             let caption = format!(
                 "Online RLHF runs in `{}/rlhf/{set}/` ({}). {} Loop: `authors` \
              (lagged relabelling, sampled action input, buffer labels: the paper's), `port` (fresh, clipped, env: \
@@ -50,7 +101,7 @@ pub fn runs_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, Figure
                 set_settings(set),
                 crate::stats::CAPTION,
             );
-            let doc = TableDoc::captioned(caption, rlhf::runs_table_table(&frame)?);
+            let doc = TableDoc::captioned(caption, runs_table_table(&frame)?);
             Ok((frame, doc))
         },
     )
@@ -95,11 +146,11 @@ fn set_settings(set: &str) -> &'static str {
     }
 }
 
-/// Tables 1–4 and the quadratic table ([`super::paper_tables::PAPER_TABLES`]) from the runs,
+/// Tables 1–4 and the quadratic table ([`crate::analysis::paper_tables::PAPER_TABLES`]) from the runs,
 /// next to the paper's numbers: markdown and HTML in `figures/<id>.md`, the frame in
 /// `data/<id>.parquet`; a table whose set has no runs is missing.
 pub fn paper_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, FigureError> {
-    use super::paper_tables::{PAPER_TABLES, paper_table_doc, paper_table_frame};
+    use crate::analysis::paper_tables::{PAPER_TABLES, paper_table_frame};
     let mut v = vec![];
     for t in &PAPER_TABLES {
         let mut frame = if f.curves.height() > 0 {
@@ -129,10 +180,10 @@ pub fn paper_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, Figur
     Ok(v)
 }
 
-/// The τ claims ([`super::tau_claims`]) of every set with Pref and an adaptive method's test
+/// The τ claims ([`crate::analysis::tau_claims`]) of every set with Pref and an adaptive method's test
 /// pairs: `figures/table_tau_claims_<set>.md`, the frame in `data/table_tau_claims_<set>.parquet`.
 pub fn tau_claims_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, FigureError> {
-    use super::tau_claims::{tau_claims_doc, tau_claims_frame};
+    use crate::analysis::tau_claims::tau_claims_frame;
     let name = "The τ claims: shares at the bounds, τ vs strength, gaps vs strength";
     per_set_tables(out, &f.pairs, name, "table_tau_claims", |set| {
         let frame = tau_claims_frame(&f.pairs, set)?;
@@ -142,10 +193,10 @@ pub fn tau_claims_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, 
 }
 
 /// Per set, what PPO receives from each reward model late in a run
-/// ([`super::reward_signal`]): `figures/table_signal_<set>.md`, the frame in
+/// ([`crate::analysis::reward_signal`]): `figures/table_signal_<set>.md`, the frame in
 /// `data/table_signal_<set>.parquet`.
 pub fn reward_signal_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, FigureError> {
-    use super::reward_signal::{reward_signal_doc, reward_signal_frame};
+    use crate::analysis::reward_signal::reward_signal_frame;
     let name = "What PPO receives from each reward model: r̂ scale, accuracy, the critic's fit";
     per_set_tables(out, &f.updates, name, "table_signal", |set| {
         let frame = reward_signal_frame(&f.curves, &f.stages, &f.updates, set)?;
@@ -155,11 +206,10 @@ pub fn reward_signal_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome
 }
 
 /// Per task with Pref and an adaptive method in two or more sets, the comparison across sets
-/// ([`super::signal_across_sets`]): `figures/table_signal_across_sets_<task>.md`, the frame in
+/// ([`crate::analysis::signal_across_sets`]): `figures/table_signal_across_sets_<task>.md`, the frame in
 /// `data/table_signal_across_sets_<task>.parquet`.
 pub fn signal_across_sets_tables(out: &Outputs, f: &RlhfFrames) -> Result<Vec<Outcome>, FigureError> {
-    use super::rlhf::{distinct, env_order};
-    use super::signal_across_sets::{signal_across_sets_doc, signal_across_sets_frame};
+    use crate::analysis::signal_across_sets::signal_across_sets_frame;
     let name = "One task's adaptive-vs-Pref comparison across the study's sets";
     let mut v = vec![];
     for env in env_order(distinct(&f.updates, "env")) {
@@ -190,7 +240,7 @@ pub fn sweep_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     let dirs = if root.is_dir() { crate::store::run_dirs(&root, file::GRID)? } else { vec![] };
     let mut v = vec![];
     for dir in dirs {
-        let doc = sweep_table::write_sweep_table(&dir, 1.0 / 3.0)?;
+        let doc = sweep::write_sweep_table(&dir, 1.0 / 3.0)?;
         let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
         // Its frame is the sweep's own `table.parquet`, written by `write_sweep_table` above.
         let path = out.figure_dir.join(format!("table1_2_{name}.md"));
@@ -201,16 +251,16 @@ pub fn sweep_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
 
 /// The language methods table: every loss at the defaults over seeds, one-β condition.
 pub fn lang_methods_table(out: &Outputs, l: &LangFrames) -> Result<Outcome, FigureError> {
-    lang_condition_table(out, l, lang::ONE_BETA)
+    lang_condition_table(out, l, crate::analysis::ONE_BETA)
 }
 
 /// The mis-specified condition's table: DPO and Ada-DPO over seeds on mixed labellers.
 pub fn lang_mixed_table(out: &Outputs, l: &LangFrames) -> Result<Outcome, FigureError> {
-    lang_condition_table(out, l, lang::MIXED)
+    lang_condition_table(out, l, crate::analysis::MIXED)
 }
 
 fn lang_condition_table(out: &Outputs, l: &LangFrames, condition: &str) -> Result<Outcome, FigureError> {
-    let (name, file, data) = if condition == lang::ONE_BETA {
+    let (name, file, data) = if condition == crate::analysis::ONE_BETA {
         (
             "Language table: the DPO family (one rationality)",
             "table_lang_methods",
@@ -223,11 +273,8 @@ fn lang_condition_table(out: &Outputs, l: &LangFrames, condition: &str) -> Resul
             "each pair labelled by a near-deterministic (β = 10) or a near-random (β = 0.1) annotator, half each",
         )
     };
-    let mut frame = if l.runs.height() == 0 {
-        DataFrame::empty()
-    } else {
-        lang::lang_methods_table_frame(&l.runs, condition)?
-    };
+    let mut frame =
+        if l.runs.height() == 0 { DataFrame::empty() } else { lang_methods_table_frame(&l.runs, condition)? };
     if frame.height() == 0 {
         return Ok(lang_missing(name, &format!("{condition} runs of the DPO family")));
     }
@@ -256,11 +303,7 @@ fn lang_condition_table(out: &Outputs, l: &LangFrames, condition: &str) -> Resul
 /// The language verdicts: Ada-DPO − DPO paired by seed, with intervals, in both conditions.
 pub fn lang_paired_table(out: &Outputs, l: &LangFrames) -> Result<Outcome, FigureError> {
     let name = "Language table: Ada-DPO against DPO, paired by seed";
-    let mut frame = if l.runs.height() > 0 {
-        super::lang_paired::lang_paired_frame(&l.runs)?
-    } else {
-        DataFrame::empty()
-    };
+    let mut frame = if l.runs.height() > 0 { lang_paired_frame(&l.runs)? } else { DataFrame::empty() };
     if frame.height() == 0 {
         return Ok(lang_missing(name, "DPO and Ada-DPO runs on two or more common seeds"));
     }
@@ -274,7 +317,7 @@ pub fn lang_paired_table(out: &Outputs, l: &LangFrames) -> Result<Outcome, Figur
          claimed direction): reproduced / reversed where the sign-flip p < 0.05 with the difference above / \
          below 0, else inconclusive. With 5 seeds the smallest possible sign-flip p is 2/32 = 0.0625, so the \
          comparisons chosen on validation cannot reach a verdict.";
-    let doc = TableDoc::captioned(caption, super::lang_paired::lang_paired_table(&frame)?);
+    let doc = TableDoc::captioned(caption, lang::lang_paired_table(&frame)?);
     write_table(
         name,
         out.figure_dir.join("table_lang_paired.md"),
@@ -287,27 +330,22 @@ pub fn lang_paired_table(out: &Outputs, l: &LangFrames) -> Result<Outcome, Figur
     )
 }
 
-/// The authors' unchanged code beside ours ([`super::peer_authors`]): one table per budget of the
+/// The authors' unchanged code beside ours ([`crate::analysis::peer_authors`]): one table per budget of the
 /// authors' runs under `<authors_dir>/rlhf/`, against the runs under `<out.data_dir>/rlhf/`
 /// (`figures/paper/table_peer_authors_<budget>.md`, the frame beside the paper tables'). Nothing
 /// when there are no authors' runs.
 ///
 /// # Errors
 /// A run that cannot be read, or a failed write.
-pub fn peer_tables(out: &Outputs, authors_dir: &std::path::Path) -> Result<Vec<Outcome>, FigureError> {
-    use super::peer_authors::{authors_curves_frame, peer_doc, peer_frame};
+pub fn peer_tables(out: &Outputs, f: &RlhfFrames, authors_dir: &Path) -> Result<Vec<Outcome>, FigureError> {
+    use crate::analysis::peer_authors::{authors_curves_frame, peer_frame};
     let authors = authors_curves_frame(authors_dir)?;
     if authors.height() == 0 {
         return Ok(vec![]);
     }
-    let runs: Vec<_> = rlhf::rlhf_runs(&out.data_dir.join("rlhf"))?
-        .into_iter()
-        .filter(|r| r.set.as_str() == super::peer_authors::OURS_SET)
-        .collect();
-    let ours = rlhf::rlhf_curves_frame(&runs)?;
     let name = "The authors' code beside ours, under one protocol";
     per_set_tables(out, &authors, name, "table_peer_authors", |set| {
-        let frame = peer_frame(&authors, &ours, set)?;
+        let frame = peer_frame(&authors, &f.curves, set)?;
         let doc = peer_doc(&frame, set, authors_dir, &out.data_dir)?;
         Ok((frame, doc))
     })

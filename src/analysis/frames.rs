@@ -1,57 +1,15 @@
-//! The study's frames: one frame per run directory, its tag columns (which run: set, task,
-//! method, seed, …) in front, stacked into one long frame ([`stack`]); the robotic-control
-//! frames ([`RlhfFrames`]) and the language frames ([`LangFrames`]) built from the runs and
-//! saved under `data/`, or read back from there; and what a figure lacks when they are empty.
+//! The study's frames, loaded one way for every consumer (the main job, the report, the
+//! notebooks): the robotic-control frames ([`RlhfFrames`]) and the language frames
+//! ([`LangFrames`]), built from the runs under a data folder and saved there, or read back
+//! from the saved files when the runs are absent (as in a fresh clone).
 
 use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
 
-use super::{FigureError, Outcome, Outputs, lang, provenance, rlhf};
+use super::{lang_runs as lang, rlhf_runs as rlhf, select};
 use crate::dpo::DpoMethod;
-use crate::store::{StoreError, file, read_parquet, write_derived};
-
-/// A run whose frames are stacked: where it is and the columns that say which run a row is from.
-pub trait Tagged {
-    /// The run directory.
-    fn dir(&self) -> &Path;
-    /// The tag columns for `rows` rows.
-    fn tags(&self, rows: usize) -> Vec<Column>;
-}
-
-/// Stacks `file` of every run that has it: `pick` chooses the rows and columns kept of each
-/// run's frame, then the run's tags go in front. No runs (or none with the file): an empty frame.
-///
-/// # Errors
-/// A frame that cannot be read, or frames whose columns differ.
-pub fn stack<R: Tagged>(
-    runs: &[R],
-    file: &str,
-    mut pick: impl FnMut(&R, DataFrame) -> PolarsResult<DataFrame>,
-) -> Result<DataFrame, StoreError> {
-    let mut all: Option<DataFrame> = None;
-    for run in runs {
-        let path = run.dir().join(file);
-        if !path.exists() {
-            continue;
-        }
-        let pol = |source| StoreError::Polars { path: path.clone(), source };
-        let (df, _) = read_parquet(&path)?;
-        let body = pick(run, df).map_err(pol)?;
-        let mut cols = run.tags(body.height());
-        cols.extend(body.columns().iter().cloned());
-        let df = DataFrame::new_infer_height(cols).map_err(pol)?;
-        all = Some(match all {
-            None => df,
-            Some(mut acc) => {
-                acc.vstack_mut_owned(df)
-                    .map_err(|source| StoreError::Polars { path: PathBuf::from(file), source })?;
-                acc
-            }
-        });
-    }
-    Ok(all.unwrap_or_default())
-}
+use crate::store::{StoreError, file, provenance, read_parquet, write_derived};
 
 /// The RLHF frames of every run under `<data>/rlhf/<set>/<run>/`, rebuilt from the runs and
 /// saved as `<data>/rlhf_{curves,stages,pairs,updates}.parquet` (read back from those files when the
@@ -70,18 +28,18 @@ pub struct RlhfFrames {
 const RLHF_FRAMES: [&str; 4] = ["rlhf_curves", "rlhf_stages", "rlhf_pairs", "rlhf_updates"];
 
 /// `<data_dir>/<name>.parquet`, or an empty frame when it was never saved.
-pub(super) fn read_frame(data_dir: &std::path::Path, name: &str) -> Result<DataFrame, FigureError> {
+pub fn read_frame(data_dir: &Path, name: &str) -> Result<DataFrame, StoreError> {
     let p = data_dir.join(format!("{name}.parquet"));
-    Ok(if p.exists() { crate::store::read_parquet(&p)?.0 } else { DataFrame::empty() })
+    Ok(if p.exists() { read_parquet(&p)?.0 } else { DataFrame::empty() })
 }
 
 /// Saves each non-empty frame as `<data_dir>/<name>.parquet` with `prov`; `files` gets them.
-pub(super) fn save_frames<'a>(
-    data_dir: &std::path::Path,
+pub fn save_frames<'a>(
+    data_dir: &Path,
     frames: impl IntoIterator<Item = (&'a mut DataFrame, &'a str)>,
     prov: &serde_json::Value,
     files: &mut Vec<PathBuf>,
-) -> Result<(), FigureError> {
+) -> Result<(), StoreError> {
     for (df, name) in frames {
         if df.height() > 0 {
             let p = data_dir.join(format!("{name}.parquet"));
@@ -93,11 +51,13 @@ pub(super) fn save_frames<'a>(
 }
 
 impl RlhfFrames {
-    /// Builds (and saves) or loads the frames; `files` gets what was written.
-    pub fn load(out: &Outputs, files: &mut Vec<PathBuf>) -> Result<Self, FigureError> {
-        let runs = rlhf::rlhf_runs(&out.data_dir.join("rlhf"))?;
+    /// Builds the frames from the runs under `<data_dir>/rlhf/` and saves them in `data_dir`, or,
+    /// when there are no runs, reads the saved ones ([`RlhfFrames::read`]); `files` gets what
+    /// was written.
+    pub fn load(data_dir: &Path, files: &mut Vec<PathBuf>) -> Result<Self, StoreError> {
+        let runs = rlhf::rlhf_runs(&data_dir.join("rlhf"))?;
         if runs.is_empty() {
-            return Self::read(&out.data_dir);
+            return Self::read(data_dir);
         }
         let mut frames = RlhfFrames {
             curves: rlhf::rlhf_curves_frame(&runs)?,
@@ -107,30 +67,24 @@ impl RlhfFrames {
         };
         let dirs: Vec<String> = runs.iter().map(|r| format!("{}/{}", r.set, r.dir.display())).collect();
         let dfs = [&mut frames.curves, &mut frames.stages, &mut frames.pairs, &mut frames.updates];
-        save_frames(
-            &out.data_dir,
-            dfs.into_iter().zip(RLHF_FRAMES),
-            &provenance("rlhf frames", &dirs),
-            files,
-        )?;
+        save_frames(data_dir, dfs.into_iter().zip(RLHF_FRAMES), &provenance("rlhf frames", &dirs), files)?;
         Ok(frames)
     }
 
     /// Reads the frames the main command saved under `data_dir`, or, when they were never saved
     /// there but `<data_dir>/rlhf/` holds runs, builds and saves them once (as
     /// [`RlhfFrames::load`]) so that later reads are quick.
-    pub fn read_or_build(data_dir: impl AsRef<std::path::Path>) -> Result<Self, FigureError> {
+    pub fn read_or_build(data_dir: impl AsRef<Path>) -> Result<Self, StoreError> {
         let d = data_dir.as_ref();
         if d.join(format!("{}.parquet", RLHF_FRAMES[0])).exists() || !d.join("rlhf").is_dir() {
             return Self::read(d);
         }
-        let out = Outputs { data_dir: d.to_path_buf(), figure_dir: d.to_path_buf() };
-        Self::load(&out, &mut vec![])
+        Self::load(d, &mut vec![])
     }
 
     /// Reads the frames saved under `data_dir` by the main command (nothing is written); a
     /// frame that was never saved is empty.
-    pub fn read(data_dir: impl AsRef<std::path::Path>) -> Result<Self, FigureError> {
+    pub fn read(data_dir: impl AsRef<Path>) -> Result<Self, StoreError> {
         let d = data_dir.as_ref();
         Ok(RlhfFrames {
             curves: read_frame(d, RLHF_FRAMES[0])?,
@@ -142,8 +96,8 @@ impl RlhfFrames {
 }
 
 /// Whether `frame` has rows of every one of `methods` on `env` in `set` (empty `env`: any task).
-pub(super) fn has_all(frame: &DataFrame, set: &str, env: &str, methods: &[&str]) -> bool {
-    methods.iter().all(|m| rlhf::has_rows(frame, set, env, m).unwrap_or(false))
+pub fn has_all(frame: &DataFrame, set: &str, env: &str, methods: &[&str]) -> bool {
+    methods.iter().all(|m| select::has_rows(frame, set, env, m).unwrap_or(false))
 }
 
 /// The language frames of every run under `<data>/lang/runs/<run>/`, rebuilt from the runs and
@@ -164,11 +118,11 @@ const LANG_FRAMES: [&str; 4] = ["lang_runs", "lang_evals", "lang_pairs", "lang_c
 
 impl LangFrames {
     /// Builds (and saves) or loads the frames; `files` gets what was written.
-    pub fn load(out: &Outputs, files: &mut Vec<PathBuf>) -> Result<Self, FigureError> {
-        let root = out.data_dir.join("lang/runs");
+    pub fn load(data_dir: &Path, files: &mut Vec<PathBuf>) -> Result<Self, StoreError> {
+        let root = data_dir.join("lang/runs");
         let runs = lang::lang_runs(&root)?;
         if runs.is_empty() {
-            return Self::read(&out.data_dir);
+            return Self::read(data_dir);
         }
         let evals = lang::lang_evals_frame(&runs)?;
         let pairs = lang::lang_pairs_frame(&runs)?;
@@ -190,11 +144,17 @@ impl LangFrames {
             }
             _ => DataFrame::empty(),
         };
-        let mut frames = LangFrames { runs: lang::lang_runs_frame(&evals, &pairs)?, evals, pairs, cases };
+        let mut frames = LangFrames {
+            runs: lang::lang_runs_frame(&evals, &pairs)
+                .map_err(|source| StoreError::Polars { path: root.clone(), source })?,
+            evals,
+            pairs,
+            cases,
+        };
         let names: Vec<String> = runs.iter().map(|r| r.dir.display().to_string()).collect();
         let dfs = [&mut frames.runs, &mut frames.evals, &mut frames.pairs, &mut frames.cases];
         save_frames(
-            &out.data_dir,
+            data_dir,
             dfs.into_iter().zip(LANG_FRAMES),
             &provenance("language frames", &names),
             files,
@@ -203,7 +163,7 @@ impl LangFrames {
     }
 
     /// Reads the frames saved under `data_dir` (nothing is written); a frame never saved is empty.
-    pub fn read(data_dir: impl AsRef<std::path::Path>) -> Result<Self, FigureError> {
+    pub fn read(data_dir: impl AsRef<Path>) -> Result<Self, StoreError> {
         let d = data_dir.as_ref();
         Ok(LangFrames {
             runs: read_frame(d, LANG_FRAMES[0])?,
@@ -214,23 +174,6 @@ impl LangFrames {
     }
 }
 
-/// What a robotic figure lacks: the runs of `set` under the data folder it was asked to read,
-/// and the command that makes them there.
-pub(super) fn missing_runs(out: &Outputs, set: &str, what: &str) -> String {
-    let data = out.data_dir.display();
-    format!(
-        "RLHF runs under {data}/rlhf/{set}/ ({what}); make them with `adapref figures --rerun quick|reduced|paper \
-         --data-dir {data}`"
-    )
-}
-
-pub(super) fn lang_missing(name: &'static str, what: &str) -> Outcome {
-    Outcome::Missing {
-        name,
-        needs: format!("{what} under data/lang/runs/ (`adapref dpo-study`, then `adapref figures`)"),
-    }
-}
-
-pub(super) fn has_method(runs: &DataFrame, method: &str) -> bool {
+pub fn has_method(runs: &DataFrame, method: &str) -> bool {
     runs.height() > 0 && crate::store::str_column(runs, "method").is_ok_and(|m| m.iter().any(|x| x == method))
 }
