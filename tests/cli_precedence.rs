@@ -1,8 +1,11 @@
-//! What `adapref rlhf` runs is the config file or the preset (never both), with every flag
-//! given on top; and a resume never silently continues another run.
+//! What a training command runs is the config file or the preset (never both), with every flag
+//! given on top (flag > config > preset > default, as each command's `--help` says); no flag
+//! means two things (the old spellings that did are refused, naming the new ones); and a
+//! resume never silently continues another run.
 
 use std::process::Command;
 
+use adapref::ppo::PpoConfig;
 use adapref::rlhf::RlhfConfig;
 
 fn adapref(args: &[&str]) -> std::process::Output {
@@ -29,7 +32,8 @@ fn flags_override_the_config_file_which_overrides_the_defaults() {
     // The file alone: exactly the file.
     assert_eq!(printed(&["rlhf", "--config", p, "--print-config"]), file);
     // Flags win over the file; what no flag names stays the file's.
-    let c = printed(&["rlhf", "--config", p, "--seed", "7", "--lr", "0.5", "--env", "ant", "--print-config"]);
+    let c =
+        printed(&["rlhf", "--config", p, "--seed", "7", "--rm-lr", "0.5", "--env", "ant", "--print-config"]);
     assert_eq!((c.ppo.seed, c.reward_model.lr, c.ppo.env.as_str()), (7, 0.5, "ant"));
     assert_eq!((c.ppo.total_timesteps, c.reward_model.epochs), (40_960, 4));
 }
@@ -122,4 +126,108 @@ fn resume_without_a_checkpoint_or_from_another_run_is_an_error_naming_the_file()
     ]);
     assert!(more.status.success(), "{}", String::from_utf8_lossy(&more.stderr));
     assert!(String::from_utf8_lossy(&more.stderr).contains("resuming at 2048 timesteps"));
+}
+
+fn printed_ppo(args: &[&str]) -> PpoConfig {
+    let o = adapref(args);
+    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    toml::from_str(&String::from_utf8(o.stdout).unwrap()).unwrap()
+}
+
+#[test]
+fn ppo_takes_a_config_file_prints_it_back_and_lets_every_flag_override_it() {
+    // Alone, the defaults: PpoConfig's, written once there.
+    assert_eq!(printed_ppo(&["ppo", "--print-config"]), PpoConfig::default());
+    let dir = tempfile::tempdir().unwrap();
+    let file = PpoConfig { seed: 3, learning_rate: 1e-4, n_epochs: 4, ..PpoConfig::default() };
+    let path = dir.path().join("ppo.toml");
+    std::fs::write(&path, toml::to_string(&file).unwrap()).unwrap();
+    let p = path.to_str().unwrap();
+    assert_eq!(printed_ppo(&["ppo", "--config", p, "--print-config"]), file, "round trip");
+    let c = printed_ppo(&[
+        "ppo",
+        "--config",
+        p,
+        "--learning-rate",
+        "0.001",
+        "--minibatch-size",
+        "128",
+        "--n-steps",
+        "1024",
+        "--gamma",
+        "0.98",
+        "--clip-range",
+        "0.1",
+        "--env",
+        "ant",
+        "--print-config",
+    ]);
+    assert_eq!(
+        (c.learning_rate, c.batch_size, c.n_steps, c.gamma, c.clip_range),
+        (1e-3, 128, 1024, 0.98, 0.1)
+    );
+    assert_eq!(
+        (c.seed, c.n_epochs, c.env.as_str()),
+        (3, 4, "ant"),
+        "the file's values stand where no flag is given"
+    );
+}
+
+#[test]
+fn rlhf_names_the_reward_model_and_ppo_learning_rates_apart() {
+    let c = printed(&[
+        "rlhf",
+        "--rm-lr",
+        "0.02",
+        "--learning-rate",
+        "0.0001",
+        "--rm-epochs",
+        "3",
+        "--n-epochs",
+        "7",
+        "--print-config",
+    ]);
+    assert_eq!((c.reward_model.lr, c.ppo.learning_rate), (0.02, 1e-4));
+    assert_eq!((c.reward_model.epochs, c.ppo.n_epochs), (3, 7));
+    let c = printed(&[
+        "rlhf",
+        "--rm-batch-size",
+        "4",
+        "--minibatch-size",
+        "32",
+        "--teacher-rationality",
+        "2",
+        "--print-config",
+    ]);
+    assert_eq!(
+        (c.reward_model.batch_size, c.ppo.batch_size, c.reward_model.teacher.beta),
+        (4, 32, Some(2.0))
+    );
+}
+
+#[test]
+fn an_old_spelling_that_meant_something_else_is_refused_with_its_new_name() {
+    for (args, new) in [
+        (vec!["rlhf", "--lr", "0.01", "--print-config"], "--rm-lr"),
+        (vec!["rlhf", "--epochs", "3", "--print-config"], "--rm-epochs"),
+        (vec!["rlhf", "--batch-size", "4", "--print-config"], "--rm-batch-size"),
+        (vec!["rlhf", "--teacher-beta", "1", "--print-config"], "--teacher-rationality"),
+        (vec!["sweep", "--env", "hopper", "--epochs", "1", "--out", "x", "--plan"], "--rm-epochs"),
+        (vec!["sweep", "--env", "hopper", "--lrs", "1e-3", "--out", "x", "--plan"], "--rm-lrs"),
+        (vec!["synthetic-prefs", "--beta", "2", "--out", "x.jsonl"], "--rationality"),
+    ] {
+        let o = adapref(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains("was renamed") && err.contains(new), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn every_training_command_says_in_its_help_which_setting_wins() {
+    for command in ["ppo", "rlhf", "dpo"] {
+        let o = adapref(&[command, "--help"]);
+        let help = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success() && help.contains("flag > config > preset > default"), "{command}: {help}");
+        assert!(help.contains("--config") && help.contains("--print-config"), "{command}: {help}");
+    }
 }

@@ -13,8 +13,8 @@ const EXE: &str = env!("CARGO_BIN_EXE_adapref");
 /// A tiny sweep: Pref on Hopper, 4096 steps, one setting, `seeds` seeds.
 fn sweep(out: &Path, seeds: &str, plan: Option<&str>) -> std::process::Output {
     let mut cmd = Command::new(EXE);
-    cmd.args(["sweep", "--env", "hopper", "--steps", "4096", "--methods", "pref", "--epochs", "1"])
-        .args(["--lrs", "1e-3", "--tau-max", "1", "--rho0", "0.1", "--seeds", seeds, "--out"])
+    cmd.args(["sweep", "--env", "hopper", "--steps", "4096", "--methods", "pref", "--rm-epochs", "1"])
+        .args(["--rm-lrs", "1e-3", "--tau-max", "1", "--rho0", "0.1", "--seeds", seeds, "--out"])
         .arg(out);
     if let Some(p) = plan {
         cmd.args(["--plan", p]);

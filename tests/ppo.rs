@@ -259,3 +259,26 @@ fn the_true_reward_refuses_a_checkpoint_with_a_learned_rewards_state() {
         .unwrap_err();
     assert!(matches!(err, ResumeError::RewardSource(_)), "{err}");
 }
+
+/// The numbers of a fixed run, pinned: a refactor of the training loop (its stages, its state,
+/// its checkpoint) must leave every weight and metric bit for bit where it was. The loop as one
+/// function (commit 4e6510d) and the loop in named stages give this same fingerprint.
+/// FMA kernels give the same bits on every x86-64 CPU (ARCHITECTURE.md, "Floating point").
+#[test]
+fn a_fixed_run_lands_on_its_pinned_weights_and_metrics() {
+    let r = train(&tiny(3), &mut TrueReward, |_, _| {});
+    let numbers = serde_json::to_string(&(
+        &r.policy,
+        r.updates
+            .iter()
+            .map(|u| {
+                [u.policy_loss, u.value_loss, u.entropy, u.approx_kl, u.clip_fraction, u.explained_variance]
+            })
+            .map(|v| v.map(f64::to_bits))
+            .collect::<Vec<_>>(),
+        r.evals.iter().map(|e| e.mean_return.to_bits()).collect::<Vec<_>>(),
+    ))
+    .unwrap();
+    let fingerprint = adapref::lang::train::fnv1a(numbers.as_bytes());
+    assert_eq!(fingerprint, 0xc260_bfc8_d18c_71c5, "fingerprint {fingerprint:#018x}");
+}

@@ -4,7 +4,8 @@
 use adapref::envs::EnvName;
 use adapref::loss::math::sigmoid;
 use adapref::ppo::{PpoConfig, RecordedTrueReward, Rollout, train};
-use adapref::rlhf::teacher::{TeacherConfig, label_pairs};
+use adapref::rlhf::TeacherConfig;
+use adapref::rlhf::teacher::label_pairs;
 use adapref::rlhf::{LearnedReward, Method, RewardModel, RewardModelConfig};
 use adapref::rng::Rng;
 

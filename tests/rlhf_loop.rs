@@ -223,7 +223,7 @@ fn print_config_round_trips_through_config_and_defaults_to_the_authors_loop() {
 fn invalid_reward_model_setting_is_refused_before_any_training() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
-    let o = adapref(&["rlhf", "--preset", "quick", "--batch-size", "1", "--out", out.to_str().unwrap()]);
+    let o = adapref(&["rlhf", "--preset", "quick", "--rm-batch-size", "1", "--out", out.to_str().unwrap()]);
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("reward_model.batch_size") && err.contains(">= 2"), "{err}");

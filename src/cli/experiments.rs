@@ -20,12 +20,18 @@ pub struct SweepArgs {
     /// Losses, comma-separated (pref, ada-pref, ada-pref-quad).
     #[arg(long, default_value = "pref,ada-pref")]
     pub methods: String,
-    /// Reward-model epochs, comma-separated (the paper: 1,3,5).
+    /// Reward-model epochs per stage, comma-separated (the paper: 1,3,5).
     #[arg(long, default_value = "1,3,5")]
-    pub epochs: String,
-    /// Learning rates, comma-separated (the paper: 5e-3,1e-3,5e-4,1e-4; Hopper 1e-2).
+    pub rm_epochs: String,
+    /// Reward-model learning rates, comma-separated (the paper: 5e-3,1e-3,5e-4,1e-4; Hopper 1e-2).
     #[arg(long, default_value = "5e-3,1e-3,5e-4,1e-4")]
-    pub lrs: String,
+    pub rm_lrs: String,
+    /// Renamed `--rm-epochs` (refused).
+    #[arg(long = "epochs", hide = true, allow_hyphen_values = true)]
+    pub renamed_epochs: Option<String>,
+    /// Renamed `--rm-lrs` (refused).
+    #[arg(long = "lrs", hide = true, allow_hyphen_values = true)]
+    pub renamed_lrs: Option<String>,
     /// τmax values, comma-separated (the paper: 1,3).
     #[arg(long, default_value = "1,3")]
     pub tau_max: String,
@@ -50,6 +56,15 @@ pub struct SweepArgs {
 
 /// Runs `adapref sweep`.
 pub fn run_sweep(args: &SweepArgs) -> Result<(), CliError> {
+    for (given, old, new) in
+        [(&args.renamed_epochs, "--epochs", "--rm-epochs"), (&args.renamed_lrs, "--lrs", "--rm-lrs")]
+    {
+        if given.is_some() {
+            return Err(CliError::Usage(format!(
+                "{old} was renamed so that no flag means two things: use {new} (the reward model's)"
+            )));
+        }
+    }
     let methods: Vec<crate::rlhf::Method> = args
         .methods
         .split(',')
@@ -67,8 +82,8 @@ pub fn run_sweep(args: &SweepArgs) -> Result<(), CliError> {
     let grid = crate::experiments::sweep::SweepGrid {
         base,
         methods,
-        epochs: parse_list(&args.epochs, "epochs")?,
-        lrs: parse_list(&args.lrs, "lrs")?,
+        epochs: parse_list(&args.rm_epochs, "rm-epochs")?,
+        lrs: parse_list(&args.rm_lrs, "rm-lrs")?,
         tau_maxes: parse_list(&args.tau_max, "tau-max")?,
         rho0s: parse_list(&args.rho0, "rho0")?,
         seeds: parse_list(&args.seeds, "seeds")?,

@@ -177,9 +177,12 @@ pub struct SyntheticPrefsArgs {
     /// Topic words per prompt.
     #[arg(long, default_value_t = 5)]
     pub prompt_words: usize,
-    /// Gold rationality β of p = σ(β (r_a − r_b)).
+    /// The labellers' rationality β of p = σ(β (r_a − r_b)) (a labeller's β, not DPO's).
     #[arg(long, default_value_t = 1.0)]
-    pub beta: f64,
+    pub rationality: f64,
+    /// Renamed `--rationality` (refused, so that `--beta` means DPO's β only).
+    #[arg(long = "beta", hide = true, allow_hyphen_values = true)]
+    pub renamed_beta: Option<String>,
     /// The mis-specified condition instead of one β: half the pairs labelled with β = 10, half
     /// with β = 0.1 (each pair's β is written as `beta_true`).
     #[arg(long)]
@@ -191,8 +194,14 @@ pub struct SyntheticPrefsArgs {
 
 /// Runs `adapref synthetic-prefs`.
 pub fn run_synthetic_prefs(a: &SyntheticPrefsArgs) -> Result<(), CliError> {
-    if !(a.beta > 0.0 && a.beta.is_finite()) {
-        return Err(format!("--beta = {} must be a finite number > 0", a.beta).into());
+    if a.renamed_beta.is_some() {
+        return Err(CliError::Usage(
+            "--beta was renamed so that no flag means two things: use --rationality (the labellers' β)"
+                .into(),
+        ));
+    }
+    if !(a.rationality > 0.0 && a.rationality.is_finite()) {
+        return Err(format!("--rationality = {} must be a finite number > 0", a.rationality).into());
     }
     let base = if a.mixed_labellers {
         crate::lang::synthetic::SyntheticConfig::mixed_labellers()
@@ -203,7 +212,7 @@ pub fn run_synthetic_prefs(a: &SyntheticPrefsArgs) -> Result<(), CliError> {
         seed: a.seed,
         pairs: a.pairs,
         prompt_words: a.prompt_words,
-        beta: a.beta,
+        beta: a.rationality,
         ..base
     };
     let records = crate::lang::synthetic::generate(&config);

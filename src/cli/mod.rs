@@ -38,7 +38,10 @@ pub use tau::{
     Format, RegularizerArg, SolverArg, TauArgs, format_csv, format_table, parse_reward_diff,
     read_reward_diffs, run_tau,
 };
-pub use training::{CheckpointArgs, PpoArgs, Preset, RlhfArgs, RmOverrides, run_ppo, run_rlhf};
+pub use training::{
+    CheckpointArgs, PRECEDENCE, PpoArgs, PpoOverrides, Preset, RenamedRlhfFlags, RlhfArgs, RmOverrides,
+    run_ppo, run_rlhf,
+};
 
 /// Adaptive Preference Scaling for RLHF (Hong et al., 2024): Ada-Pref and Ada-DPO.
 #[derive(Debug, Parser)]
@@ -75,11 +78,13 @@ pub enum Command {
     /// zero-torque and random-action baselines.
     Learnability(LearnabilityArgs),
     /// Train PPO (Stable-Baselines3 defaults) on the true reward; writes a run directory.
+    #[command(after_help = PRECEDENCE)]
     Ppo(PpoArgs),
     /// Draw PPO learning curves from run directories named `<env>-s<seed>` under `--runs`.
     PpoCurves(PpoCurvesArgs),
     /// Online RLHF: PPO on a reward model learned from synthetic preferences, in the authors' loop
     /// order by default (`--print-config` shows every setting; `--relabel fresh` etc. change it).
+    #[command(after_help = PRECEDENCE)]
     Rlhf(RlhfArgs),
     /// A grid of reward-model hyperparameters × seeds as idempotent RLHF jobs: run them on a
     /// local pool, or print them one command per line (`--plan`).
@@ -96,6 +101,7 @@ pub enum Command {
     /// small transformer; held-out accuracy, win rate against SFT by the gold reward, per-pair τ.
     /// Writes a run directory and resumes from its checkpoint; the SFT reference is cached in
     /// the parent folder (`sft-<key>/`) and shared by runs with the same data, model and SFT.
+    #[command(after_help = PRECEDENCE)]
     Dpo(DpoArgs),
     /// Every run of the language figures (each loss on several seeds, DPO's β and Ada-DPO's ρ0
     /// sweeps) as `adapref dpo` jobs under `--out`; finished runs are skipped, interrupted ones

@@ -7,37 +7,133 @@ use std::path::PathBuf;
 use crate::store::file;
 use clap::ValueEnum;
 
+/// What every training command's `--help` says about which setting wins.
+pub const PRECEDENCE: &str = "Which setting wins: a flag given here, else the --config file, else the --preset \
+(where the command has presets), else the built-in default (flag > config > preset > default). \
+--print-config prints the resolved settings as TOML, which --config reads back unchanged.";
+
 /// Options of `adapref ppo`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct PpoArgs {
-    /// Task.
-    #[arg(long, value_parser = super::ident::<crate::envs::EnvName>(), default_value = "hopper")]
-    pub env: crate::envs::EnvName,
-    /// Training timesteps.
-    #[arg(long, default_value_t = 1_000_000)]
-    pub steps: usize,
-    /// Seed.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Evaluate every this many timesteps (0: never).
-    #[arg(long, default_value_t = 10_000)]
-    pub eval_every: usize,
-    /// Deterministic evaluation episodes.
-    #[arg(long, default_value_t = 20)]
-    pub eval_episodes: usize,
-    /// Run directory (config.toml, updates.parquet, evals.parquet, policy.json, checkpoint.json).
+    /// A TOML file of PPO's settings (`--print-config` writes one); flags override it.
     #[arg(long)]
-    pub out: PathBuf,
-    /// Beyond the paper: subtract this constant from every step's reward PPO learns from
-    /// (evaluation still reports the true return).
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    pub reward_offset: f64,
-    /// Beyond the paper: train without early termination (a fixed 1000-step horizon).
+    pub config: Option<PathBuf>,
+    /// Run directory (config.toml, updates.parquet, evals.parquet, policy.json, checkpoint.json;
+    /// required unless --print-config).
+    #[arg(long, required_unless_present = "print_config")]
+    pub out: Option<PathBuf>,
+    /// Print the whole resolved config as TOML (it round-trips through --config) and exit.
     #[arg(long)]
-    pub fixed_horizon: bool,
+    pub print_config: bool,
+    /// PPO's settings.
+    #[command(flatten)]
+    pub ppo: PpoOverrides,
     /// Checkpointing.
     #[command(flatten)]
     pub checkpoint: CheckpointArgs,
+}
+
+/// PPO's settings as flags (`adapref ppo` and `adapref rlhf`): each overrides the config, and
+/// an absent flag leaves the config's value (the defaults are [`crate::ppo::PpoConfig`]'s,
+/// Stable-Baselines3's, written there once).
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct PpoOverrides {
+    /// Task.
+    #[arg(long, value_parser = super::ident::<crate::envs::EnvName>())]
+    pub env: Option<crate::envs::EnvName>,
+    /// Training timesteps (`total_timesteps`).
+    #[arg(long)]
+    pub steps: Option<usize>,
+    /// Seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Evaluate every this many timesteps (0: never).
+    #[arg(long)]
+    pub eval_every: Option<usize>,
+    /// Deterministic evaluation episodes.
+    #[arg(long)]
+    pub eval_episodes: Option<usize>,
+    /// PPO: steps per rollout (SB3's `n_steps`).
+    #[arg(long)]
+    pub n_steps: Option<usize>,
+    /// PPO: minibatch size (SB3's `batch_size`).
+    #[arg(long)]
+    pub minibatch_size: Option<usize>,
+    /// PPO: passes over each rollout (SB3's `n_epochs`).
+    #[arg(long)]
+    pub n_epochs: Option<usize>,
+    /// PPO: Adam learning rate of the policy and value function.
+    #[arg(long)]
+    pub learning_rate: Option<f32>,
+    /// PPO: discount γ.
+    #[arg(long)]
+    pub gamma: Option<f64>,
+    /// PPO: GAE λ.
+    #[arg(long)]
+    pub gae_lambda: Option<f64>,
+    /// PPO: clip range ε of the surrogate.
+    #[arg(long)]
+    pub clip_range: Option<f32>,
+    /// PPO: entropy coefficient.
+    #[arg(long)]
+    pub ent_coef: Option<f32>,
+    /// PPO: value-loss coefficient.
+    #[arg(long)]
+    pub vf_coef: Option<f32>,
+    /// PPO: global gradient-norm clip.
+    #[arg(long)]
+    pub max_grad_norm: Option<f32>,
+    /// Beyond the paper: subtract this constant from every step's reward PPO learns from
+    /// (evaluation still reports the true return).
+    #[arg(long, allow_hyphen_values = true)]
+    pub reward_offset: Option<f64>,
+    /// Beyond the paper: train without early termination (a fixed 1000-step horizon).
+    #[arg(long)]
+    pub fixed_horizon: bool,
+}
+
+/// Writes `v`, when given, into `dst`.
+fn set<T>(dst: &mut T, v: Option<T>) {
+    if let Some(v) = v {
+        *dst = v;
+    }
+}
+
+impl PpoOverrides {
+    /// Writes the given values into `config`.
+    pub fn apply(&self, config: &mut crate::ppo::PpoConfig) {
+        set(&mut config.env, self.env);
+        set(&mut config.total_timesteps, self.steps);
+        set(&mut config.seed, self.seed);
+        set(&mut config.eval_every, self.eval_every);
+        set(&mut config.eval_episodes, self.eval_episodes);
+        set(&mut config.n_steps, self.n_steps);
+        set(&mut config.batch_size, self.minibatch_size);
+        set(&mut config.n_epochs, self.n_epochs);
+        set(&mut config.learning_rate, self.learning_rate);
+        set(&mut config.gamma, self.gamma);
+        set(&mut config.gae_lambda, self.gae_lambda);
+        set(&mut config.clip_range, self.clip_range);
+        set(&mut config.ent_coef, self.ent_coef);
+        set(&mut config.vf_coef, self.vf_coef);
+        set(&mut config.max_grad_norm, self.max_grad_norm);
+        set(&mut config.reward_offset, self.reward_offset);
+        if self.fixed_horizon {
+            config.fixed_horizon = true;
+        }
+    }
+}
+
+/// A TOML config file of type `T`, naming the file in its error.
+fn read_config<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> Result<T, CliError> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(toml::from_str::<T>(&text).map_err(|e| format!("{}: {e}", path.display()))?)
+}
+
+/// Prints `config` as TOML (what `--config` reads back).
+pub(super) fn print_config<T: serde::Serialize>(config: &T) -> Result<(), CliError> {
+    print!("{}", toml::to_string(config).map_err(|e| format!("config does not serialise: {e}"))?);
+    Ok(())
 }
 
 /// How `adapref ppo` and `adapref rlhf` execute (never what they compute): checkpoints and
@@ -69,33 +165,32 @@ fn read_checkpoint(dir: &std::path::Path) -> Result<crate::ppo::Checkpoint, CliE
 
 /// Runs `adapref ppo`.
 pub fn run_ppo(args: &PpoArgs) -> Result<(), CliError> {
-    if args.steps == 0 {
-        return Err("--steps must be > 0".into());
-    }
-    let config = crate::ppo::PpoConfig {
-        env: args.env,
-        total_timesteps: args.steps,
-        seed: args.seed,
-        eval_every: args.eval_every,
-        eval_episodes: args.eval_episodes,
-        reward_offset: args.reward_offset,
-        fixed_horizon: args.fixed_horizon,
-        ..Default::default()
+    let mut config: crate::ppo::PpoConfig = match &args.config {
+        Some(p) => read_config(p)?,
+        None => crate::ppo::PpoConfig::default(),
     };
+    args.ppo.apply(&mut config);
+    if args.print_config {
+        return print_config(&config);
+    }
+    let out = args.out.as_ref().ok_or("--out is required")?;
+    if config.total_timesteps == 0 {
+        return Err("--steps (total_timesteps) must be > 0".into());
+    }
     config.validate().map_err(|e| format!("invalid PPO configuration: {e}"))?;
-    let total = args.steps;
-    let resume = if args.checkpoint.resume { Some(read_checkpoint(&args.out)?) } else { None };
-    let mut writer = crate::store::CheckpointWriter::new(&args.out, args.checkpoint.checkpoint_every);
+    let total = config.total_timesteps;
+    let resume = if args.checkpoint.resume { Some(read_checkpoint(out)?) } else { None };
+    let mut writer = crate::store::CheckpointWriter::new(out, args.checkpoint.checkpoint_every);
     let save = |c: &crate::ppo::Checkpoint| writer.save(c);
     let mode = eval_mode(&args.checkpoint);
     let result =
         crate::ppo::train_resumable(&config, &mut crate::ppo::TrueReward, resume, mode, save, |m, e| {
             progress_line(m, e, total)
         })
-        .map_err(|e| format!("{}: {e}", args.out.join(file::CHECKPOINT).display()))?;
+        .map_err(|e| format!("{}: {e}", out.join(file::CHECKPOINT).display()))?;
     eprintln!();
     writer.finish().map_err(|e| format!("checkpoint failed: {e}"))?;
-    super::report_written(crate::ppo::write_run(&args.out, &config, &result)?);
+    super::report_written(crate::ppo::write_run(out, &config, &result)?);
     Ok(())
 }
 
@@ -119,57 +214,56 @@ fn progress_line(m: &crate::ppo::UpdateMetrics, e: Option<&crate::ppo::EvalMetri
 /// Options of `adapref rlhf`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct RlhfArgs {
-    /// A TOML config (`[ppo]`, `[reward_model]` tables); flags below override it.
+    /// A TOML config (`[ppo]`, `[reward_model]` tables; `--print-config` writes one); flags
+    /// override it.
     #[arg(long, conflicts_with = "preset")]
     pub config: Option<PathBuf>,
     /// Start from a preset: `paper` (Table 5 hyperparameters for --env and --method, 3M
     /// timesteps) or `quick` (the same on 20,480 timesteps).
     #[arg(long, value_enum)]
     pub preset: Option<Preset>,
-    /// Task.
-    #[arg(long, value_parser = super::ident::<crate::envs::EnvName>())]
-    pub env: Option<crate::envs::EnvName>,
     /// Reward-learning loss.
     #[arg(long, value_parser = super::ident::<crate::rlhf::Method>())]
     pub method: Option<crate::rlhf::Method>,
-    /// Training timesteps.
-    #[arg(long)]
-    pub steps: Option<usize>,
-    /// Seed.
-    #[arg(long)]
-    pub seed: Option<u64>,
     /// Run directory (required unless --print-config).
     #[arg(long, required_unless_present = "print_config")]
     pub out: Option<PathBuf>,
     /// Print the whole resolved config as TOML (it round-trips through --config) and exit.
     #[arg(long)]
     pub print_config: bool,
+    /// PPO's settings.
+    #[command(flatten)]
+    pub ppo: PpoOverrides,
     /// Reward-model and teacher overrides.
     #[command(flatten)]
     pub overrides: RmOverrides,
+    /// Spellings that were renamed, refused with the new name.
+    #[command(flatten)]
+    pub renamed: RenamedRlhfFlags,
     /// Checkpointing.
     #[command(flatten)]
     pub checkpoint: CheckpointArgs,
 }
 
-/// Reward-model, τ and teacher settings of `adapref rlhf` that override the config or preset.
+/// Reward-model, τ and teacher settings of `adapref rlhf` that override the config or preset
+/// (absent: the config's value; the defaults are [`crate::rlhf::RewardModelConfig`]'s).
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct RmOverrides {
-    /// Reward-model epochs per stage (the paper: 1, 3, 5).
+    /// Reward model: epochs per stage (the paper: 1, 3, 5).
     #[arg(long)]
-    pub epochs: Option<usize>,
-    /// Reward-model Adam learning rate.
+    pub rm_epochs: Option<usize>,
+    /// Reward model: Adam learning rate (the paper: 5e-3 … 1e-4; Hopper 1e-2).
     #[arg(long)]
-    pub lr: Option<f32>,
+    pub rm_lr: Option<f32>,
+    /// Reward model: segments per minibatch (all pairs are labelled).
+    #[arg(long)]
+    pub rm_batch_size: Option<usize>,
     /// τmax of the adaptive loss (the paper: 1, 3).
     #[arg(long)]
     pub tau_max: Option<f64>,
     /// ρ0 of the adaptive loss (the paper: 0.1, 0.3, 0.5).
     #[arg(long)]
     pub rho0: Option<f64>,
-    /// Segments per reward-model minibatch (all pairs are labelled).
-    #[arg(long)]
-    pub batch_size: Option<usize>,
     /// Steps per segment (1 as in the main tables, 25 as in Appendix D).
     #[arg(long)]
     pub segment_len: Option<usize>,
@@ -178,9 +272,10 @@ pub struct RmOverrides {
     /// episodes still give segments).
     #[arg(long, value_parser = super::ident::<crate::rlhf::SegmentCut>())]
     pub segment_cut: Option<crate::rlhf::SegmentCut>,
-    /// Noisy teacher: rationality β of Bradley–Terry label sampling (absent: deterministic).
+    /// Noisy teacher: rationality β of its Bradley–Terry label sampling (absent: deterministic;
+    /// a labeller's β, not DPO's).
     #[arg(long)]
-    pub teacher_beta: Option<f64>,
+    pub teacher_rationality: Option<f64>,
     /// Noisy teacher: probability of flipping a label.
     #[arg(long)]
     pub teacher_mistake: Option<f64>,
@@ -209,29 +304,21 @@ pub struct RmOverrides {
     /// Beyond the paper: transform r̂ before PPO (`standardize`, `shift-live-nonnegative`).
     #[arg(long, value_parser = super::ident::<crate::rlhf::RewardTransform>())]
     pub transform: Option<crate::rlhf::RewardTransform>,
-    /// Beyond the paper: train without early termination (a fixed 1000-step horizon).
-    #[arg(long)]
-    pub fixed_horizon: bool,
 }
 
 impl RmOverrides {
     /// Writes the given values into `config`.
     pub fn apply(&self, config: &mut crate::rlhf::RlhfConfig) {
         let rm = &mut config.reward_model;
-        fn set<T>(dst: &mut T, v: Option<T>) {
-            if let Some(v) = v {
-                *dst = v;
-            }
-        }
-        set(&mut rm.epochs, self.epochs);
-        set(&mut rm.lr, self.lr);
+        set(&mut rm.epochs, self.rm_epochs);
+        set(&mut rm.lr, self.rm_lr);
+        set(&mut rm.batch_size, self.rm_batch_size);
         set(&mut rm.adaptive.tau_max, self.tau_max);
         set(&mut rm.adaptive.rho0, self.rho0);
-        set(&mut rm.batch_size, self.batch_size);
         set(&mut rm.segment_len, self.segment_len);
         set(&mut rm.segment_cut, self.segment_cut);
-        if self.teacher_beta.is_some() {
-            rm.teacher.beta = self.teacher_beta;
+        if self.teacher_rationality.is_some() {
+            rm.teacher.beta = self.teacher_rationality;
         }
         set(&mut rm.teacher.mistake, self.teacher_mistake);
         if self.teacher_skip.is_some() {
@@ -239,14 +326,50 @@ impl RmOverrides {
         }
         set(&mut rm.teacher.equal_threshold, self.teacher_equal);
         set(&mut rm.teacher.gamma, self.teacher_gamma);
-        set(&mut config.record_pairs_every, self.record_pairs_every);
-        let rm = &mut config.reward_model;
         set(&mut rm.relabel, self.relabel);
         set(&mut rm.action_input, self.action_input);
         set(&mut rm.label_reward, self.label_reward);
         set(&mut rm.transform, self.transform);
-        if self.fixed_horizon {
-            config.ppo.fixed_horizon = true;
+        set(&mut config.record_pairs_every, self.record_pairs_every);
+    }
+}
+
+/// The spellings of `adapref rlhf` that were renamed so that no flag means two things (hidden;
+/// given, they are refused with the new name rather than read in their old meaning).
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct RenamedRlhfFlags {
+    #[arg(long = "lr", hide = true, allow_hyphen_values = true)]
+    lr: Option<String>,
+    #[arg(long = "epochs", hide = true, allow_hyphen_values = true)]
+    epochs: Option<String>,
+    #[arg(long = "batch-size", hide = true, allow_hyphen_values = true)]
+    batch_size: Option<String>,
+    #[arg(long = "teacher-beta", hide = true, allow_hyphen_values = true)]
+    teacher_beta: Option<String>,
+}
+
+impl RenamedRlhfFlags {
+    /// An error naming the new spelling of the first renamed flag given.
+    pub fn refuse(&self) -> Result<(), CliError> {
+        let renamed = [
+            (&self.lr, "--lr", "--rm-lr (the reward model's learning rate) or --learning-rate (PPO's)"),
+            (
+                &self.epochs,
+                "--epochs",
+                "--rm-epochs (the reward model's epochs per stage) or --n-epochs (PPO's)",
+            ),
+            (
+                &self.batch_size,
+                "--batch-size",
+                "--rm-batch-size (the reward model's segments per minibatch) or --minibatch-size (PPO's)",
+            ),
+            (&self.teacher_beta, "--teacher-beta", "--teacher-rationality (the teacher's rationality β)"),
+        ];
+        match renamed.iter().find(|(v, _, _)| v.is_some()) {
+            Some((_, old, new)) => {
+                Err(CliError::Usage(format!("{old} was renamed so that no flag means two things: use {new}")))
+            }
+            None => Ok(()),
         }
     }
 }
@@ -262,15 +385,13 @@ pub enum Preset {
 
 /// Runs `adapref rlhf`.
 pub fn run_rlhf(args: &RlhfArgs) -> Result<(), CliError> {
+    args.renamed.refuse()?;
     let mut config = match &args.config {
-        Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
-            toml::from_str::<crate::rlhf::RlhfConfig>(&text).map_err(|e| format!("{}: {e}", p.display()))?
-        }
+        Some(p) => read_config::<crate::rlhf::RlhfConfig>(p)?,
         None => {
-            let env = args.env.unwrap_or(crate::envs::EnvName::Hopper);
-            let method = args.method.unwrap_or(crate::rlhf::Method::AdaPref);
-            let seed = args.seed.unwrap_or(0);
+            let env = args.ppo.env.unwrap_or(crate::ppo::PpoConfig::default().env);
+            let method = args.method.unwrap_or(crate::rlhf::RewardModelConfig::default().method);
+            let seed = args.ppo.seed.unwrap_or(crate::ppo::PpoConfig::default().seed);
             match args.preset {
                 Some(Preset::Paper) => crate::rlhf::presets::paper(
                     env,
@@ -283,22 +404,13 @@ pub fn run_rlhf(args: &RlhfArgs) -> Result<(), CliError> {
             }
         }
     };
-    if let Some(e) = args.env {
-        config.ppo.env = e;
-    }
     if let Some(m) = args.method {
         config.reward_model = config.reward_model.with_method(m);
     }
-    if let Some(s) = args.steps {
-        config.ppo.total_timesteps = s;
-    }
-    if let Some(s) = args.seed {
-        config.ppo.seed = s;
-    }
+    args.ppo.apply(&mut config.ppo);
     args.overrides.apply(&mut config);
     if args.print_config {
-        print!("{}", toml::to_string(&config).map_err(|e| format!("config does not serialise: {e}"))?);
-        return Ok(());
+        return print_config(&config);
     }
     let out = args.out.as_ref().ok_or("--out is required")?;
     config.ppo.validate().map_err(|e| format!("invalid PPO configuration: {e}"))?;

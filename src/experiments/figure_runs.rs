@@ -23,8 +23,8 @@
 
 use super::{ExperimentSet, Scale};
 use crate::envs::EnvName;
+use crate::rlhf::TeacherConfig;
 use crate::rlhf::presets::{Criterion, paper};
-use crate::rlhf::teacher::TeacherConfig;
 use crate::rlhf::{Method, RewardTransform, RlhfConfig, SegmentCut};
 
 /// Ada-Pref's ρ0 in `noisy-rho0`: c(0.1) = 0.94 lies below ln 9 = 2.20, the largest logit a

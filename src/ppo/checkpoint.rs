@@ -9,6 +9,7 @@ use super::config::PpoConfig;
 use super::eval::{EvalMetrics, PendingEval};
 use super::metrics::UpdateMetrics;
 use super::policy::ActorCritic;
+use super::state::{Episode, RunState};
 use crate::nn::Adam;
 use crate::rng::Rng;
 use crate::store::{StoreError, file, read_json};
@@ -52,6 +53,57 @@ pub struct Checkpoint {
     /// a resumed run evaluates them first.
     #[serde(default)]
     pub pending_evals: Vec<PendingEval>,
+}
+
+impl Checkpoint {
+    /// The checkpoint of a run of `config` in `state` after an update, with the reward source's
+    /// state and the evaluations still pending on the evaluation thread.
+    pub fn capture(
+        config: &PpoConfig,
+        state: &RunState,
+        reward_source: serde_json::Value,
+        pending_evals: Vec<PendingEval>,
+    ) -> Self {
+        Checkpoint {
+            config: config.clone(),
+            timesteps: state.timesteps,
+            next_eval: state.next_eval,
+            train_seconds: state.train_seconds,
+            policy: state.policy.clone(),
+            adam: state.adam.clone(),
+            rng: state.rng.clone(),
+            episode_seed: state.episode.seed,
+            episode_actions: state.episode.actions.clone(),
+            episode_return: state.episode.ret,
+            episode_length: state.episode.len,
+            updates: state.updates.clone(),
+            evals: state.evals.clone(),
+            reward_source,
+            pending_evals,
+        }
+    }
+
+    /// The run state this checkpoint continues, the reward source's state, and the evaluations
+    /// to finish first (the inverse of [`Checkpoint::capture`]).
+    pub fn into_state(self) -> (RunState, serde_json::Value, Vec<PendingEval>) {
+        let state = RunState {
+            rng: self.rng,
+            policy: self.policy,
+            adam: self.adam,
+            timesteps: self.timesteps,
+            next_eval: self.next_eval,
+            train_seconds: self.train_seconds,
+            episode: Episode {
+                seed: self.episode_seed,
+                actions: self.episode_actions,
+                ret: self.episode_return,
+                len: self.episode_length,
+            },
+            updates: self.updates,
+            evals: self.evals,
+        };
+        (state, self.reward_source, self.pending_evals)
+    }
 }
 
 impl Checkpoint {

@@ -17,6 +17,7 @@ mod loss;
 mod metrics;
 mod policy;
 mod run;
+mod state;
 mod train;
 
 pub use buffer::{bootstrap_truncation, gae, shuffle_minibatches};
@@ -27,6 +28,7 @@ pub use loss::{LossBatch, LossCoefficients, LossGradient, LossTerms, normalise_a
 pub use metrics::UpdateMetrics;
 pub use policy::{ActorCritic, gaussian_entropy, gaussian_log_prob};
 pub use run::{evals_frame, updates_frame, write_common, write_run};
+pub use state::{Episode, RunState};
 pub use train::{
     RecordedTrueReward, RewardSource, Rollout, TrainResult, TrueReward, train, train_resumable, training_env,
 };

@@ -11,6 +11,7 @@ use super::buffer::gae;
 
 use super::checkpoint::{Checkpoint, ResumeError};
 use super::config::PpoConfig;
+use super::state::RunState;
 
 use super::eval::{EvalMetrics, EvalMode, Evaluator, mean_std};
 
@@ -21,9 +22,7 @@ use super::policy::{ActorCritic, gaussian_entropy, gaussian_log_prob};
 
 use crate::envs::{Env, Locomotion};
 
-use crate::nn::{Adam, Cache, clip_grad_norm};
-
-use crate::rng::Rng;
+use crate::nn::{Cache, clip_grad_norm};
 
 /// One rollout, as collected (rewards are the env's true ones until relabelled).
 #[derive(Clone, Debug, Default)]
@@ -177,134 +176,234 @@ pub fn train_resumable(
     mut on_update: impl FnMut(&UpdateMetrics, Option<&EvalMetrics>),
 ) -> Result<TrainResult, ResumeError> {
     config.validate().unwrap_or_else(|e| panic!("invalid PPO configuration: {e}"));
-    if let Some(c) = &resume {
-        c.verify(config)?;
-    }
-    let mut env = training_env(config);
-    let (obs_dim, act_dim) = (env.spec().obs_dim, env.spec().act_dim);
-    let eval_seed = config.seed.wrapping_mul(0x9E37_79B9).wrapping_add(1_000_003);
-    let mut evaluator = Evaluator::new(config.env, config.eval_episodes, eval_seed, eval_mode);
-    let mut pending_on_resume = vec![];
-    let (mut rng, mut policy, mut adam, mut timesteps, mut next_eval, mut train_seconds);
-    let (mut episode_seed, mut episode_actions, mut ep_ret, mut ep_len, mut updates, mut evals);
-    let mut obs;
-    match resume {
-        Some(c) => {
-            reward.load_state(&c.reward_source).map_err(ResumeError::RewardSource)?;
-            rng = c.rng;
-            policy = c.policy;
-            adam = c.adam;
-            timesteps = c.timesteps;
-            next_eval = c.next_eval;
-            train_seconds = c.train_seconds;
-            episode_seed = c.episode_seed;
-            (ep_ret, ep_len, updates, evals) = (c.episode_return, c.episode_length, c.updates, c.evals);
-            obs = env.reset(Some(episode_seed));
-            for a in &c.episode_actions {
-                obs = env.step(a).expect("replayed actions are valid").obs;
-            }
-            episode_actions = c.episode_actions;
-            pending_on_resume = c.pending_evals;
-        }
-        None => {
-            rng = Rng::new(config.seed);
-            policy = ActorCritic::new(obs_dim, act_dim, config.hidden, &mut rng);
-            adam = Adam::new(policy.num_params(), config.learning_rate, config.adam_eps);
-            (timesteps, train_seconds) = (0, 0.0);
-            next_eval = if config.eval_every > 0 { config.eval_every } else { usize::MAX };
-            episode_seed = rng.next_u64();
-            obs = env.reset(Some(episode_seed));
-            (episode_actions, ep_ret, ep_len, updates, evals) = (vec![], 0.0, 0, vec![], vec![]);
-        }
-    }
-    for job in pending_on_resume {
-        evals.extend(evaluator.submit(job.timesteps, &job.policy));
-    }
-    let mut grad = vec![0.0f32; policy.num_params()];
-    let (na, nl) = (policy.actor.params.len(), policy.log_std.len());
-    let (mut ac, mut cc) = (Cache::default(), Cache::default());
-    let coefficients = LossCoefficients {
-        clip_range: config.clip_range,
-        ent_coef: config.ent_coef,
-        vf_coef: config.vf_coef,
+    let mut t = match resume {
+        Some(c) => Trainer::resume(config, c, reward, eval_mode)?,
+        None => Trainer::fresh(config, eval_mode),
     };
-    while timesteps < config.total_timesteps {
+    while t.state.timesteps < config.total_timesteps {
         let started = Instant::now();
-        // 1. Collect a rollout.
-        let n = config.n_steps;
+        let mut rollout = t.collect_rollout();
+        let (advantages, returns) = t.compute_advantages(&mut rollout, reward);
+        let stats = t.update(&rollout, &advantages, &returns);
+        t.state.train_seconds += started.elapsed().as_secs_f64();
+        let metrics = t.metrics(&rollout, &returns, &stats);
+        t.evaluate();
+        on_update(&metrics, t.state.evals.last());
+        t.state.updates.push(metrics);
+        checkpoint(&Checkpoint::capture(config, &t.state, reward.save_state(), t.evaluator.pending()));
+    }
+    let mut state = t.state;
+    state.evals.extend(t.evaluator.finished(true));
+    Ok(TrainResult { policy: state.policy, updates: state.updates, evals: state.evals })
+}
+
+/// The training loop's working set: the run's state, the env it steps, the evaluator, and the
+/// scratch space the updates reuse.
+struct Trainer<'a> {
+    config: &'a PpoConfig,
+    env: Locomotion,
+    /// The env's current observation.
+    obs: Vec<f64>,
+    evaluator: Evaluator,
+    state: RunState,
+    obs_dim: usize,
+    act_dim: usize,
+    /// The flat gradient, and the forward caches of actor and critic.
+    grad: Vec<f32>,
+    actor_cache: Cache,
+    critic_cache: Cache,
+}
+
+/// One rollout as collected: the transitions, the value and log-probability of each action
+/// under the policy that took it, and the episodes that finished in it.
+struct Collected {
+    rollout: Rollout,
+    values: Vec<f64>,
+    old_log_prob: Vec<f32>,
+    finished_returns: Vec<f64>,
+    finished_lengths: Vec<f64>,
+}
+
+/// Sums over one update's minibatches (SB3 logs the approximate KL of the last epoch only).
+struct UpdateStats {
+    policy_loss: f64,
+    value_loss: f64,
+    batches: usize,
+    clipped: usize,
+    seen: usize,
+    last_epoch_kl: f64,
+    last_epoch_batches: usize,
+    first_kl: f64,
+}
+
+impl<'a> Trainer<'a> {
+    /// The parts every run starts with, around `state`: the training env and the evaluator (its
+    /// seed derived from the run's).
+    fn around(config: &'a PpoConfig, env: Locomotion, state: RunState, eval_mode: EvalMode) -> Self {
+        let (obs_dim, act_dim) = (env.spec().obs_dim, env.spec().act_dim);
+        let eval_seed = config.seed.wrapping_mul(0x9E37_79B9).wrapping_add(1_000_003);
+        let evaluator = Evaluator::new(config.env, config.eval_episodes, eval_seed, eval_mode);
+        let grad = vec![0.0f32; state.policy.num_params()];
+        Trainer {
+            config,
+            env,
+            obs: vec![],
+            evaluator,
+            state,
+            obs_dim,
+            act_dim,
+            grad,
+            actor_cache: Cache::default(),
+            critic_cache: Cache::default(),
+        }
+    }
+
+    /// A new run ([`RunState::fresh`]), its first episode reset.
+    fn fresh(config: &'a PpoConfig, eval_mode: EvalMode) -> Self {
+        let env = training_env(config);
+        let state = RunState::fresh(config, env.spec().obs_dim, env.spec().act_dim);
+        let mut t = Trainer::around(config, env, state, eval_mode);
+        t.obs = t.env.reset(Some(t.state.episode.seed));
+        t
+    }
+
+    /// The run `checkpoint` stopped: checked against `config`, the reward source's state
+    /// restored, the env brought back by replaying the episode under way, and the evaluations
+    /// pending at the checkpoint submitted again.
+    fn resume(
+        config: &'a PpoConfig,
+        checkpoint: Checkpoint,
+        reward: &mut dyn RewardSource,
+        eval_mode: EvalMode,
+    ) -> Result<Self, ResumeError> {
+        checkpoint.verify(config)?;
+        let (state, reward_state, pending) = checkpoint.into_state();
+        reward.load_state(&reward_state).map_err(ResumeError::RewardSource)?;
+        let mut t = Trainer::around(config, training_env(config), state, eval_mode);
+        t.obs = t.env.reset(Some(t.state.episode.seed));
+        for a in &t.state.episode.actions {
+            t.obs = t.env.step(a).expect("replayed actions are valid").obs;
+        }
+        for job in pending {
+            t.state.evals.extend(t.evaluator.submit(job.timesteps, &job.policy));
+        }
+        Ok(t)
+    }
+
+    /// Stage 1: `n_steps` transitions under the current policy (actions sampled from its
+    /// Gaussian, clipped to [−1, 1] for the env; a time-limit truncation keeps the critic's
+    /// value of the final observation for the bootstrap; a finished episode resets with a new
+    /// seed from the run's stream).
+    fn collect_rollout(&mut self) -> Collected {
+        let (obs_dim, act_dim, n) = (self.obs_dim, self.act_dim, self.config.n_steps);
         let (mut obs_rows, mut action_rows) =
             (Vec::with_capacity(n * obs_dim), Vec::with_capacity(n * act_dim));
-        let mut ro = Rollout { obs_dim, act_dim, gamma: config.gamma, ..Rollout::default() };
+        let mut ro = Rollout { obs_dim, act_dim, gamma: self.config.gamma, ..Rollout::default() };
         let mut values = Vec::with_capacity(n);
-        let mut old_logp = Vec::with_capacity(n);
+        let mut old_log_prob = Vec::with_capacity(n);
         let (mut finished_returns, mut finished_lengths) = (vec![], vec![]);
+        let (ac, cc) = (&mut self.actor_cache, &mut self.critic_cache);
+        let (policy, rng, ep) = (&self.state.policy, &mut self.state.rng, &mut self.state.episode);
         let sigma: Vec<f32> = policy.log_std.iter().map(|l| l.exp()).collect();
         for _ in 0..n {
-            let o = to_f32(&obs);
-            policy.forward(one_row(&o), &mut ac, &mut cc);
+            let o = to_f32(&self.obs);
+            policy.forward(one_row(&o), ac, cc);
             let mean = ac.output();
             let mean = mean.as_slice().expect("standard layout");
             let a: Vec<f32> = (0..act_dim).map(|j| mean[j] + sigma[j] * rng.normal() as f32).collect();
-            old_logp.push(gaussian_log_prob(&a, mean, &policy.log_std));
+            old_log_prob.push(gaussian_log_prob(&a, mean, &policy.log_std));
             values.push(cc.output()[[0, 0]] as f64);
             let env_a: Vec<f64> = a.iter().map(|&x| (x as f64).clamp(-1.0, 1.0)).collect();
-            let s = env.step(&env_a).expect("clipped action is valid");
-            episode_actions.push(env_a);
+            let s = self.env.step(&env_a).expect("clipped action is valid");
+            ep.actions.push(env_a);
             obs_rows.extend(o);
             action_rows.extend(&a);
             ro.true_rewards.push(s.reward);
             ro.dones.push(s.terminated || s.truncated);
-            ep_ret += s.reward;
-            ep_len += 1;
+            ep.ret += s.reward;
+            ep.len += 1;
             if s.truncated {
-                policy.critic.forward(one_row(&to_f32(&s.obs)), &mut cc);
+                policy.critic.forward(one_row(&to_f32(&s.obs)), cc);
                 ro.truncation_values.push(Some(cc.output()[[0, 0]] as f64));
             } else {
                 ro.truncation_values.push(None);
             }
             if s.terminated || s.truncated {
-                finished_returns.push(ep_ret);
-                finished_lengths.push(ep_len as f64);
-                (ep_ret, ep_len) = (0.0, 0);
-                episode_seed = rng.next_u64();
-                episode_actions.clear();
-                obs = env.reset(Some(episode_seed));
+                finished_returns.push(ep.ret);
+                finished_lengths.push(ep.len as f64);
+                (ep.ret, ep.len) = (0.0, 0);
+                ep.seed = rng.next_u64();
+                ep.actions.clear();
+                self.obs = self.env.reset(Some(ep.seed));
             } else {
-                obs = s.obs;
+                self.obs = s.obs;
             }
         }
-        timesteps += n;
+        self.state.timesteps += n;
         ro.obs = Array2::from_shape_vec((n, obs_dim), obs_rows).expect("n × obs_dim");
         ro.actions = Array2::from_shape_vec((n, act_dim), action_rows).expect("n × act_dim");
-        ro.last_obs = Array1::from(to_f32(&obs));
-        // 2. Rewards, truncation bootstrap, GAE.
-        reward.relabel(&mut ro);
+        ro.last_obs = Array1::from(to_f32(&self.obs));
+        Collected { rollout: ro, values, old_log_prob, finished_returns, finished_lengths }
+    }
+
+    /// Stage 2: the learning rewards (the reward source relabels the rollout, less
+    /// `reward_offset`), the time-limit bootstrap `r_t + γ V(s_{t+1})` on truncations, and GAE:
+    /// `(advantages, returns)`.
+    fn compute_advantages(
+        &mut self,
+        c: &mut Collected,
+        reward: &mut dyn RewardSource,
+    ) -> (Array1<f64>, Array1<f64>) {
+        let config = self.config;
+        let ro = &mut c.rollout;
+        reward.relabel(ro);
         if config.reward_offset != 0.0 {
             ro.rewards.iter_mut().for_each(|r| *r -= config.reward_offset);
         }
         let rewards = ro.with_bootstrap(&ro.rewards);
-        policy.critic.forward(ro.last_obs.view().insert_axis(Axis(0)), &mut cc);
+        let cc = &mut self.critic_cache;
+        self.state.policy.critic.forward(ro.last_obs.view().insert_axis(Axis(0)), cc);
         let last_value = cc.output()[[0, 0]] as f64;
-        let (adv, ret) = gae(&rewards, &values, &ro.dones, last_value, config.gamma, config.gae_lambda);
-        let (adv_a, ret_a, old_logp_a) = (Array1::from(adv), Array1::from(ret), Array1::from(old_logp));
-        // 3. Update.
+        let (adv, ret) = gae(&rewards, &c.values, &ro.dones, last_value, config.gamma, config.gae_lambda);
+        (Array1::from(adv), Array1::from(ret))
+    }
+
+    /// Stage 3: `n_epochs` passes over the rollout in shuffled minibatches of `batch_size`,
+    /// each a clipped-surrogate step ([`ppo_loss`]): backward through actor, log-std and
+    /// critic, the global gradient norm clipped, one Adam step.
+    fn update(&mut self, c: &Collected, adv: &Array1<f64>, ret: &Array1<f64>) -> UpdateStats {
+        let config = self.config;
+        let coefficients = LossCoefficients {
+            clip_range: config.clip_range,
+            ent_coef: config.ent_coef,
+            vf_coef: config.vf_coef,
+        };
+        let (ro, n) = (&c.rollout, config.n_steps);
+        let old_logp = Array1::from(c.old_log_prob.clone());
+        let (ac, cc, grad) = (&mut self.actor_cache, &mut self.critic_cache, &mut self.grad);
+        let (policy, adam, rng) = (&mut self.state.policy, &mut self.state.adam, &mut self.state.rng);
+        let (na, nl) = (policy.actor.params.len(), policy.log_std.len());
         let mut order: Vec<usize> = (0..n).collect();
-        let (mut pl_sum, mut vl_sum, mut batches, mut clipped, mut seen) = (0.0, 0.0, 0usize, 0usize, 0usize);
-        // SB3 logs the approximate KL of the last epoch only.
-        let (mut kl_epoch, mut epoch_batches, mut first_kl) = (0.0, 0usize, f64::NAN);
+        let mut st = UpdateStats {
+            policy_loss: 0.0,
+            value_loss: 0.0,
+            batches: 0,
+            clipped: 0,
+            seen: 0,
+            last_epoch_kl: 0.0,
+            last_epoch_batches: 0,
+            first_kl: f64::NAN,
+        };
         let bs = config.batch_size.min(n);
         for _ in 0..config.n_epochs {
-            (kl_epoch, epoch_batches) = (0.0, 0);
-            super::buffer::shuffle_minibatches(&mut order, &mut rng);
+            (st.last_epoch_kl, st.last_epoch_batches) = (0.0, 0);
+            super::buffer::shuffle_minibatches(&mut order, rng);
             for chunk in order.chunks(bs) {
                 let mb_obs = ro.obs.select(Axis(0), chunk);
                 let mb_actions = ro.actions.select(Axis(0), chunk);
-                let (mb_adv, mb_ret, mb_old) = (
-                    adv_a.select(Axis(0), chunk),
-                    ret_a.select(Axis(0), chunk),
-                    old_logp_a.select(Axis(0), chunk),
-                );
-                policy.forward(mb_obs.view(), &mut ac, &mut cc);
+                let (mb_adv, mb_ret, mb_old) =
+                    (adv.select(Axis(0), chunk), ret.select(Axis(0), chunk), old_logp.select(Axis(0), chunk));
+                policy.forward(mb_obs.view(), ac, cc);
                 let batch = LossBatch {
                     actions: mb_actions.view(),
                     old_log_prob: mb_old.view(),
@@ -318,84 +417,65 @@ pub fn train_resumable(
                     &batch,
                     coefficients,
                 );
-                clipped += terms.clipped;
-                seen += chunk.len();
+                st.clipped += terms.clipped;
+                st.seen += chunk.len();
                 grad.iter_mut().for_each(|g| *g = 0.0);
                 {
                     let (ga, rest) = grad.split_at_mut(na);
                     let (gl, gc) = rest.split_at_mut(nl);
-                    policy.actor.backward(&ac, g.mean.view(), ga);
+                    policy.actor.backward(ac, g.mean.view(), ga);
                     gl.copy_from_slice(g.log_std.as_slice().expect("contiguous"));
-                    policy.critic.backward(&cc, g.value.view(), gc);
+                    policy.critic.backward(cc, g.value.view(), gc);
                     clip_grad_norm(&mut [ga, gl, gc], config.max_grad_norm);
                 }
                 adam.step_parts(
                     &mut [&mut policy.actor.params, &mut policy.log_std, &mut policy.critic.params],
-                    &grad,
+                    grad,
                 );
-                if first_kl.is_nan() {
-                    first_kl = terms.approx_kl;
+                if st.first_kl.is_nan() {
+                    st.first_kl = terms.approx_kl;
                 }
-                pl_sum += terms.policy_loss;
-                vl_sum += terms.value_loss;
-                kl_epoch += terms.approx_kl;
-                epoch_batches += 1;
-                batches += 1;
+                st.policy_loss += terms.policy_loss;
+                st.value_loss += terms.value_loss;
+                st.last_epoch_kl += terms.approx_kl;
+                st.last_epoch_batches += 1;
+                st.batches += 1;
             }
         }
-        let var = |x: &[f64]| mean_std(x).1.powi(2);
-        let ret = ret_a.as_slice().expect("contiguous");
-        let resid: Vec<f64> = ret.iter().zip(&values).map(|(r, v)| r - v).collect();
-        let var_ret = var(ret);
-        train_seconds += started.elapsed().as_secs_f64();
-        let m = UpdateMetrics {
-            timesteps,
-            episodic_return: if finished_returns.is_empty() {
-                f64::NAN
-            } else {
-                mean_std(&finished_returns).0
-            },
-            episodic_length: if finished_lengths.is_empty() {
-                f64::NAN
-            } else {
-                mean_std(&finished_lengths).0
-            },
-            policy_loss: pl_sum / batches as f64,
-            value_loss: vl_sum / batches as f64,
-            entropy: gaussian_entropy(&policy.log_std) as f64,
-            approx_kl: kl_epoch / epoch_batches.max(1) as f64,
-            clip_fraction: clipped as f64 / seen.max(1) as f64,
-            explained_variance: if var_ret == 0.0 { f64::NAN } else { 1.0 - var(&resid) / var_ret },
-            learning_rate: config.learning_rate as f64,
-            sps: timesteps as f64 / train_seconds,
-            first_minibatch_kl: first_kl,
-        };
-        // 4. Evaluate the policy as it stands at the boundary (inline, or queued).
-        while timesteps >= next_eval {
-            evals.extend(evaluator.submit(timesteps, &policy));
-            next_eval += config.eval_every;
-        }
-        evals.extend(evaluator.finished(false));
-        on_update(&m, evals.last());
-        updates.push(m);
-        checkpoint(&Checkpoint {
-            config: config.clone(),
-            timesteps,
-            next_eval,
-            train_seconds,
-            policy: policy.clone(),
-            adam: adam.clone(),
-            rng: rng.clone(),
-            episode_seed,
-            episode_actions: episode_actions.clone(),
-            episode_return: ep_ret,
-            episode_length: ep_len,
-            updates: updates.clone(),
-            evals: evals.clone(),
-            reward_source: reward.save_state(),
-            pending_evals: evaluator.pending(),
-        });
+        st
     }
-    evals.extend(evaluator.finished(true));
-    Ok(TrainResult { policy, updates, evals })
+
+    /// What the update records ([`UpdateMetrics`], CleanRL / SB3 names).
+    fn metrics(&self, c: &Collected, ret: &Array1<f64>, st: &UpdateStats) -> UpdateMetrics {
+        let var = |x: &[f64]| mean_std(x).1.powi(2);
+        let ret = ret.as_slice().expect("contiguous");
+        let resid: Vec<f64> = ret.iter().zip(&c.values).map(|(r, v)| r - v).collect();
+        let var_ret = var(ret);
+        let mean_or_nan = |x: &[f64]| if x.is_empty() { f64::NAN } else { mean_std(x).0 };
+        UpdateMetrics {
+            timesteps: self.state.timesteps,
+            episodic_return: mean_or_nan(&c.finished_returns),
+            episodic_length: mean_or_nan(&c.finished_lengths),
+            policy_loss: st.policy_loss / st.batches as f64,
+            value_loss: st.value_loss / st.batches as f64,
+            entropy: gaussian_entropy(&self.state.policy.log_std) as f64,
+            approx_kl: st.last_epoch_kl / st.last_epoch_batches.max(1) as f64,
+            clip_fraction: st.clipped as f64 / st.seen.max(1) as f64,
+            explained_variance: if var_ret == 0.0 { f64::NAN } else { 1.0 - var(&resid) / var_ret },
+            learning_rate: self.config.learning_rate as f64,
+            sps: self.state.timesteps as f64 / self.state.train_seconds,
+            first_minibatch_kl: st.first_kl,
+        }
+    }
+
+    /// Stage 4: evaluate the policy as it stands at every `eval_every` boundary crossed (inline,
+    /// or queued for the evaluation thread), and gather the evaluations that finished.
+    fn evaluate(&mut self) {
+        let s = &mut self.state;
+        while s.timesteps >= s.next_eval {
+            s.evals.extend(self.evaluator.submit(s.timesteps, &s.policy));
+            s.next_eval += self.config.eval_every;
+        }
+        s.evals.extend(self.evaluator.finished(false));
+    }
 }

@@ -4,9 +4,11 @@
 //!
 //! [`teacher`] labels pairs (perfect, or noisy as in B-Pref); [`RewardModel`] learns from them
 //! and reports [`StageMetrics`]; [`LearnedReward`] plugs it into [`crate::ppo::train`]; [`run`]
-//! and [`write_run`] make a run directory; [`presets`] hold the paper's settings. Sweeps and
+//! and [`write_run`] make a run directory; [`presets`] hold the paper's settings; every setting and its default lives in `config.rs`
+//! ([`RlhfConfig`], [`RewardModelConfig`], [`TeacherConfig`]). Sweeps and
 //! the figures' runs are planned a floor above, in `experiments`.
 
+mod config;
 pub mod presets;
 pub mod protocol;
 mod reward_model;
@@ -15,47 +17,15 @@ pub mod teacher;
 use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
-use serde::{Deserialize, Serialize};
 
+pub use config::{Method, RewardModelConfig, RlhfConfig, SegmentCut, TeacherConfig};
 pub use protocol::{ActionInput, LabelReward, OffsetFit, Relabel, RewardTransform};
-pub use reward_model::{
-    LearnedReward, Method, PairRecord, RewardModel, RewardModelConfig, StageMetrics, ece,
-};
-pub use teacher::SegmentCut;
+pub use reward_model::{LearnedReward, PairRecord, RewardModel, StageMetrics, ece};
 
-use crate::ppo::{PpoConfig, TrainResult};
+use crate::ppo::TrainResult;
 use crate::rng::Rng;
 use crate::store::{StoreError, write_parquet};
 use crate::store::{col, file};
-
-/// One RLHF run: PPO's settings and the reward model's.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct RlhfConfig {
-    /// PPO (SB3 defaults); `ppo.env`, `ppo.seed`, `ppo.total_timesteps` pick the run.
-    pub ppo: PpoConfig,
-    /// Reward model and its loss.
-    pub reward_model: RewardModelConfig,
-    /// Keep the test pairs (`pairs.parquet`) of every this-many-th stage, counting from the
-    /// first; the last stage's are always kept. Default 0: the last stage only.
-    pub record_pairs_every: usize,
-}
-
-impl RlhfConfig {
-    /// The 0-based stages whose test pairs are kept (see `record_pairs_every`).
-    pub fn recorded_stages(&self) -> Vec<usize> {
-        let stages = self.ppo.total_timesteps.div_ceil(self.ppo.n_steps.max(1));
-        let last = stages.saturating_sub(1);
-        let mut v: Vec<usize> = match self.record_pairs_every {
-            0 => vec![],
-            k => (0..stages).step_by(k).collect(),
-        };
-        if v.last() != Some(&last) {
-            v.push(last);
-        }
-        v
-    }
-}
 
 /// A finished RLHF run: PPO's result and the reward model's stage metrics.
 pub struct RlhfResult {

@@ -6,7 +6,7 @@ use crate::ident::identity;
 
 use super::{Method, RewardModelConfig, RlhfConfig};
 use crate::envs::EnvName;
-use crate::loss::{AdaptiveConfig, TauSolver};
+use crate::loss::AdaptiveConfig;
 use crate::ppo::PpoConfig;
 
 identity! {
@@ -47,18 +47,20 @@ pub fn paper(env: EnvName, method: Method, criterion: Criterion, seed: u64) -> R
     let (epochs, lr, tau_max, rho0) = table(env, method, criterion);
     RlhfConfig {
         ppo: PpoConfig { env, seed, total_timesteps: 3_000_000, ..PpoConfig::default() },
-        reward_model: RewardModelConfig {
-            method,
-            adaptive: AdaptiveConfig { tau0: 0.1, tau_max, rho0, ..AdaptiveConfig::default() }
-                .with_solver(TauSolver::Newton { iters: 3, tau_init: 1.0 }),
-            epochs,
-            lr,
-            batch_size: if env == EnvName::Hopper { 4 } else { 64 },
-            segment_len: 1,
-            hidden: 64,
-            ..RewardModelConfig::default()
-        }
-        .with_method(method),
+        reward_model: {
+            // Table 5's choices on top of the defaults (τ0 0.1, Newton K = 3 from τ = 1, width
+            // 64, one-step segments: the paper's robotic-control setting).
+            let defaults = RewardModelConfig::default();
+            RewardModelConfig {
+                method,
+                adaptive: AdaptiveConfig { tau_max, rho0, ..defaults.adaptive },
+                epochs,
+                lr,
+                batch_size: if env == EnvName::Hopper { 4 } else { defaults.batch_size },
+                ..defaults
+            }
+            .with_method(method)
+        },
         record_pairs_every: 0,
     }
 }

@@ -2,159 +2,18 @@
 //! two hidden layers of 64 with ReLU, Adam, trained once per PPO rollout on preferences over
 //! segments with the Bradley–Terry or the adaptive loss (τ detached, solved per pair).
 
-use crate::ident::identity;
 use ndarray::{Array2, ArrayView2, Axis};
 use serde::{Deserialize, Serialize};
 
-use super::protocol::{ActionInput, LabelReward, OffsetFit, Relabel, RewardTransform};
-use super::teacher::{Label, Segment, SegmentCut, TeacherConfig, label_pairs, segments, split_half};
+use super::config::RewardModelConfig;
+use super::protocol::{ActionInput, LabelReward, OffsetFit, Relabel};
+use super::teacher::{Label, Segment, label_pairs, segments, split_half};
 use crate::loss::math::sigmoid;
-use crate::loss::{
-    AdaptiveConfig, AdaptiveLoss, ConfigError, Regularizer, TauSolver, bradley_terry, bradley_terry_grad,
-};
+use crate::loss::{AdaptiveLoss, ConfigError, bradley_terry, bradley_terry_grad};
+
 use crate::nn::{Activation, Adam, Cache, Mlp};
 use crate::ppo::{RewardSource, Rollout};
 use crate::rng::Rng;
-
-identity! {
-    /// The reward-learning loss.
-    pub enum Method: "method" {
-        /// Bradley–Terry cross-entropy (eq. 2).
-        Pref = "pref",
-        /// The adaptive loss, linear regulariser (eq. 6).
-        AdaPref = "ada-pref",
-        /// The adaptive loss, quadratic regulariser (eq. 12).
-        AdaPrefQuad = "ada-pref-quad",
-    }
-}
-
-/// Reward-model hyperparameters (Tables 5–6 tune `epochs`, `lr`, `tau_max`, `rho0`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct RewardModelConfig {
-    /// Loss. Default Ada-Pref.
-    pub method: Method,
-    /// τ0, τmax, ρ0, the τ solver and the regulariser, which must be the method's
-    /// ([`RewardModelConfig::with_method`] sets both). Default τ0 0.1, τmax 1,
-    /// ρ0 0.1, Newton K = 3 from τ = 1 (the paper's robotic-control setting).
-    pub adaptive: AdaptiveConfig,
-    /// Passes over the rollout's train half per stage. Default 5.
-    pub epochs: usize,
-    /// Adam learning rate. Default 1e-3.
-    pub lr: f32,
-    /// Segments per minibatch (all C(n, 2) pairs are labelled). Default 64 (Hopper: 4).
-    pub batch_size: usize,
-    /// Steps per segment. Default 1.
-    pub segment_len: usize,
-    /// How the rollout is cut into segments: `episode` (inside episodes, the default) or
-    /// `rollout` (across episode boundaries, the segment-25 sets' choice; see [`SegmentCut`]).
-    pub segment_cut: SegmentCut,
-    /// Hidden width. Default 64.
-    pub hidden: usize,
-    /// The synthetic teacher of the training labels. Default: the paper's perfect teacher.
-    /// (Test accuracy and ECE are always measured against the true preference order.)
-    pub teacher: TeacherConfig,
-    /// When PPO's rewards are predicted: `lagged` (the authors': by the model before this
-    /// rollout's stage) or `fresh` (after it). Default lagged.
-    pub relabel: Relabel,
-    /// The model's action input: `sampled` (the authors': unclipped) or `clipped`. Default sampled.
-    pub action_input: ActionInput,
-    /// The per-step reward behind the labels and the test order: `buffer` (the authors':
-    /// `+ γ·V(s_T)` on truncations) or `env`. Default buffer.
-    pub label_reward: LabelReward,
-    /// Beyond the paper: a transform of `r̂` before PPO sees it (`none`, `standardize`,
-    /// `shift-live-nonnegative`). Default none.
-    pub transform: RewardTransform,
-}
-
-impl Method {
-    /// The regulariser this method trains with (`None` for Pref, which has no τ).
-    pub fn regularizer(self) -> Option<Regularizer> {
-        match self {
-            Method::Pref => None,
-            Method::AdaPref => Some(Regularizer::Linear),
-            Method::AdaPrefQuad => Some(Regularizer::Quadratic),
-        }
-    }
-}
-
-impl RewardModelConfig {
-    /// This config with `method`, and `adaptive.regularizer` the method's own, so the config
-    /// states what the run trains (a config that contradicts its method fails
-    /// [`RewardModelConfig::validate`]).
-    pub fn with_method(mut self, method: Method) -> Self {
-        self.method = method;
-        if let Some(r) = method.regularizer() {
-            self.adaptive = self.adaptive.with_regularizer(r);
-        }
-        self
-    }
-
-    /// Checks every setting, naming the first bad one (the adaptive loss's own bounds included).
-    ///
-    /// # Errors
-    /// The offending key, its value and what was expected.
-    pub fn validate(&self) -> Result<(), ConfigError> {
-        self.teacher.validate()?;
-        let positive = |name, v: usize| {
-            if v == 0 {
-                Err(ConfigError::OutOfRange { name, value: 0.0, expected: "an integer >= 1" })
-            } else {
-                Ok(())
-            }
-        };
-        positive("reward_model.segment_len", self.segment_len)?;
-        positive("reward_model.hidden", self.hidden)?;
-        if self.batch_size < 2 {
-            return Err(ConfigError::OutOfRange {
-                name: "reward_model.batch_size",
-                value: self.batch_size as f64,
-                expected: "an integer >= 2 (a minibatch needs a pair)",
-            });
-        }
-        if !(self.lr > 0.0 && self.lr.is_finite()) {
-            return Err(ConfigError::OutOfRange {
-                name: "reward_model.lr",
-                value: self.lr as f64,
-                expected: "a finite number > 0",
-            });
-        }
-        self.adaptive_loss().map(|_| ())
-    }
-
-    /// The adaptive loss this method trains with (`adaptive`, whose regulariser must be the
-    /// method's), or `None` for Pref.
-    ///
-    /// # Errors
-    /// An invalid adaptive configuration, or one whose regulariser contradicts the method.
-    pub fn adaptive_loss(&self) -> Result<Option<AdaptiveLoss>, ConfigError> {
-        self.method
-            .regularizer()
-            .map(|r| self.adaptive.build_for("reward_model.adaptive.regularizer", self.method.as_str(), r))
-            .transpose()
-    }
-}
-
-impl Default for RewardModelConfig {
-    fn default() -> Self {
-        RewardModelConfig {
-            method: Method::AdaPref,
-            adaptive: AdaptiveConfig { tau_max: 1.0, ..AdaptiveConfig::default() }
-                .with_solver(TauSolver::Newton { iters: 3, tau_init: 1.0 }),
-            epochs: 5,
-            lr: 1e-3,
-            batch_size: 64,
-            segment_len: 1,
-            segment_cut: SegmentCut::default(),
-            hidden: 64,
-            teacher: TeacherConfig::default(),
-            relabel: Relabel::default(),
-            action_input: ActionInput::default(),
-            label_reward: LabelReward::default(),
-            transform: RewardTransform::default(),
-        }
-    }
-}
 
 /// What one reward-learning stage measured.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -532,6 +391,8 @@ impl RewardSource for LearnedReward {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::loss::Regularizer;
+    use crate::rlhf::Method;
 
     #[test]
     fn a_config_states_the_regulariser_its_method_trains() {

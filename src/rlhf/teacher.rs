@@ -6,47 +6,9 @@
 //! Bradley–Terry sampling with rationality β, mistakes, skipped and "equal" queries, and a
 //! myopic discount. The default is the paper's perfect teacher, which draws no random numbers.
 
-use serde::{Deserialize, Serialize};
-
-use crate::ident::identity;
-use crate::loss::ConfigError;
+use super::config::{SegmentCut, TeacherConfig};
 use crate::loss::math::sigmoid;
 use crate::rng::Rng;
-
-/// How the teacher labels a query `(i, j)` with segment returns `R_i`, `R_j` (B-Pref's order):
-/// skip it if `max(R_i, R_j) < skip_threshold`; label it equal (½ each way) if
-/// `|R_i − R_j| < equal_threshold`; otherwise `i` wins with probability `σ(β (R_i − R_j))`
-/// (β = ∞: the larger wins, a tie to `i`), and the label is flipped with probability `mistake`.
-/// Returns are myopic, `R = Σ_t γ^(H−1−t) r_t` over a segment of `H` steps.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct TeacherConfig {
-    /// Rationality β > 0; absent (default): deterministic, the paper's teacher.
-    pub beta: Option<f64>,
-    /// Probability in [0, 1] that a label is flipped. Default 0.
-    pub mistake: f64,
-    /// Queries whose two returns are both below this are skipped; absent (default): none.
-    pub skip_threshold: Option<f64>,
-    /// Queries with `|R_i − R_j|` below this (≥ 0) are labelled equal. Default 0: none.
-    pub equal_threshold: f64,
-    /// Myopic discount γ ∈ (0, 1]. Default 1 (plain sums).
-    pub gamma: f64,
-}
-
-impl Default for TeacherConfig {
-    fn default() -> Self {
-        TeacherConfig { beta: None, mistake: 0.0, skip_threshold: None, equal_threshold: 0.0, gamma: 1.0 }
-    }
-}
-
-impl TeacherConfig {
-    /// A noisy B-Pref teacher (Lee et al., 2021): Bradley–Terry labels of rationality β = 1,
-    /// `P(i ≻ j) = σ(R_i − R_j)`, each then flipped with probability 0.1 (their "stoc" and
-    /// "mistake" teachers combined).
-    pub fn noisy() -> Self {
-        TeacherConfig { beta: Some(1.0), mistake: 0.1, ..TeacherConfig::default() }
-    }
-}
 
 /// One training label: `winner` preferred to `loser` with `weight` (1, or ½ for each
 /// direction of an "equal" query).
@@ -61,39 +23,6 @@ pub struct Label {
 }
 
 impl TeacherConfig {
-    /// Whether this is the paper's perfect teacher.
-    pub fn is_perfect(&self) -> bool {
-        *self == TeacherConfig::default()
-    }
-
-    /// Checks every value.
-    ///
-    /// # Errors
-    /// [`ConfigError::OutOfRange`] naming the first offending key.
-    pub fn validate(&self) -> Result<(), ConfigError> {
-        let bad = |name, value, expected| Err(ConfigError::OutOfRange { name, value, expected });
-        if let Some(b) = self.beta
-            && !(b > 0.0 && b.is_finite())
-        {
-            return bad("teacher.beta", b, "a finite number > 0 (omit it for a deterministic teacher)");
-        }
-        if !(0.0..=1.0).contains(&self.mistake) {
-            return bad("teacher.mistake", self.mistake, "a probability in [0, 1]");
-        }
-        if let Some(t) = self.skip_threshold
-            && !t.is_finite()
-        {
-            return bad("teacher.skip_threshold", t, "a finite number (omit it to skip nothing)");
-        }
-        if !(self.equal_threshold >= 0.0 && self.equal_threshold.is_finite()) {
-            return bad("teacher.equal_threshold", self.equal_threshold, "a finite number >= 0");
-        }
-        if !(self.gamma > 0.0 && self.gamma <= 1.0) {
-            return bad("teacher.gamma", self.gamma, "a discount in (0, 1]");
-        }
-        Ok(())
-    }
-
     /// The teacher's return of a segment with per-step rewards `r`: `Σ_t γ^(H−1−t) r_t`.
     pub fn segment_return(&self, r: &[f64]) -> f64 {
         if self.gamma == 1.0 {
@@ -142,30 +71,6 @@ pub struct Segment {
     pub start: usize,
     /// Steps.
     pub len: usize,
-}
-
-identity! {
-    /// How a rollout is cut into segments of `segment_len` steps. The two agree for segments of
-    /// one step; for longer ones they differ only where an episode ends inside the rollout.
-    ///
-    /// The paper does not say (Appendix D: "we split the segments … into a training set and a
-    /// testing set"), and the authors' published code has segments of one step only. On Hopper
-    /// the choice decides the experiment: random Hopper episodes last about 12 steps in PyBullet
-    /// (SPEC §4), so a cut inside episodes leaves the first rollouts with no 25-step segment and
-    /// the reward model untrained; PPO then learns on that model, and in 8 of 10 such runs here
-    /// (`seg25-episode`, 1M steps) the policy falls within 5–18 steps to the end. The paper's
-    /// Table 3 Hopper returns (883, 1026) need pairs from the start, so the segment-25 sets use
-    /// [`SegmentCut::Rollout`].
-    #[derive(Default)]
-    pub enum SegmentCut: "segment cut" {
-        /// Segments inside one episode each: an episode's tail shorter than a segment is dropped
-        /// (every run made before this option existed).
-        #[default]
-        Episode = "episode",
-        /// The rollout's steps in consecutive blocks, across episode boundaries
-        /// (`⌊2048 / 25⌋ = 81` segments per rollout, the last 23 steps dropped).
-        Rollout = "rollout",
-    }
 }
 
 /// Cuts a rollout into segments of `len` steps as `cut` says (`dones[t]`: the episode ended
