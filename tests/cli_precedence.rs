@@ -12,10 +12,15 @@ fn adapref(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_adapref")).args(args).output().expect("the adapref binary runs")
 }
 
-fn printed(args: &[&str]) -> RlhfConfig {
+/// The config a `--print-config` command line prints.
+fn printed_as<T: serde::de::DeserializeOwned>(args: &[&str]) -> T {
     let o = adapref(args);
     assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
     toml::from_str(&String::from_utf8(o.stdout).unwrap()).unwrap()
+}
+
+fn printed(args: &[&str]) -> RlhfConfig {
+    printed_as(args)
 }
 
 #[test]
@@ -129,9 +134,7 @@ fn resume_without_a_checkpoint_or_from_another_run_is_an_error_naming_the_file()
 }
 
 fn printed_ppo(args: &[&str]) -> PpoConfig {
-    let o = adapref(args);
-    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
-    toml::from_str(&String::from_utf8(o.stdout).unwrap()).unwrap()
+    printed_as(args)
 }
 
 #[test]

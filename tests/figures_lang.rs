@@ -7,12 +7,14 @@ use adapref::analysis::LangFrames;
 use adapref::dpo::DpoMethod;
 use adapref::experiments::tiny;
 use adapref::figures::{
-    Outcome, Outputs, figure_frontier, figure3, figure5, figure5_mixed, figure6, figure8_language,
-    lang_methods_table, lang_mixed_table,
+    ADAPTIVE, BASELINE, CriteriaPlot, FrontierPlot, Outcome, Outputs, Rho0WinPlot, figure_frontier, figure3,
+    figure5, figure5_mixed, figure6, figure8_language, lang_methods_table, lang_mixed_table,
 };
 use adapref::lang::synthetic::SyntheticConfig;
 use adapref::lang::train::{run, write_run};
 use burn::prelude::Device;
+
+mod common;
 
 fn wrote(o: Outcome) -> Vec<std::path::PathBuf> {
     match o {
@@ -78,6 +80,31 @@ fn language_figures_draw_from_runs_and_report_missing_without() {
         drawn.extend(wrote(o.unwrap()));
     }
     assert!(drawn.iter().all(|f| f.exists() && std::fs::metadata(f).unwrap().len() > 0), "{drawn:?}");
+    // What the plots show, read back from their SVG and bitmap: each method in its colour, with
+    // its legend entry and the axes named.
+    let criteria = adapref::analysis::lang_criteria_frame(&l.runs).unwrap();
+    let d = common::drawn(&CriteriaPlot { criteria: &criteria, title: "criteria" }, (980, 460));
+    // These runs sweep Ada-DPO's ρ0 only (one DPO β): each criterion's panel has Ada-DPO's bars
+    // and legend swatch (14 × 10 px in its colour, twice) and both groups named.
+    for text in [
+        "criteria",
+        "criterion: best win rate",
+        "criterion: best accuracy",
+        "win rate",
+        "accuracy",
+        "Ada-DPO",
+    ] {
+        assert!(d.has_text(text), "no {text:?} in {:?}", d.texts);
+    }
+    assert!(d.pixels_of(ADAPTIVE) >= 2 * 14 * 10, "Ada-DPO's swatches: {}", d.pixels_of(ADAPTIVE));
+    assert!(d.ink() > 0.05, "the bars are drawn: {}", d.ink());
+    let frontier = adapref::analysis::lang_frontier_frame(&l.runs).unwrap();
+    let d = common::drawn(&FrontierPlot { frontier: &frontier, title: "frontier" }, (1100, 480));
+    assert!(d.has_text("KL(π‖πref), nats") && d.has_text("gold reward − SFT's"), "{:?}", d.texts);
+    assert!(d.pixels_of(ADAPTIVE) > 20 && d.pixels_of(BASELINE) > 20, "both methods' points");
+    let d = common::drawn(&Rho0WinPlot { runs: &l.runs, title: "rho0" }, (900, 420));
+    assert!(d.has_text("ρ0") && d.has_text("Ada-DPO") && d.has_text("DPO"), "{:?}", d.texts);
+    assert!(d.ink() > 0.02 && d.pixels_of(ADAPTIVE) > 20, "drawn, Ada-DPO in its colour");
     let table = std::fs::read_to_string(out.figure_dir.join("table_lang_methods.md")).unwrap();
     assert!(table.contains("| DPO | 1 |") && table.contains("| Ada-DPO | 1 |"), "{table}");
     assert!(!table.contains("mix-"), "the mixed runs are not in the one-β table");

@@ -1,15 +1,18 @@
-//! The robotic-control figures: every plot renders a hand-made frame into a valid PNG and SVG,
+//! The robotic-control figures: every plot draws a hand-made frame with the texts, legend and
+//! colours it should (read back from its SVG and its bitmap),
 //! the curve statistics are the documented ones, and the main command reports missing data
 //! (failing only when asked to be strict).
 
 use adapref::analysis::{CurveSummary, ema, pair_bins, summarise_curves};
 use adapref::figures::tables::runs::runs_table;
-use adapref::figures::{LearningCurvesPlot, Plot, SensitivityPlot, TauAnalysisPlot, render_png_svg};
+use adapref::figures::{
+    ADAPTIVE, BASELINE, LearningCurvesPlot, SensitivityPlot, TauAnalysisPlot, render_png_svg,
+};
 use adapref::stats::mean_se;
 use polars::prelude::*;
 
 mod common;
-use common::stack;
+use common::{drawn, stack};
 
 /// Tag columns as the frames carry them.
 fn tagged(set: &str, env: &str, method: &str, seed: u64, rho0: f64, rows: usize) -> Vec<Column> {
@@ -77,34 +80,76 @@ fn pairs() -> DataFrame {
     stack(frames)
 }
 
-fn renders(plot: &impl Plot, size: (u32, u32)) {
-    let dir = tempfile::tempdir().unwrap();
-    let files = render_png_svg(&dir.path().join("fig"), size, plot).unwrap();
-    let png = std::fs::read(&files[0]).unwrap();
-    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "a PNG");
-    assert!(png.len() > 5_000);
-    let svg = std::fs::read_to_string(&files[1]).unwrap();
-    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>") && svg.len() > 5_000);
+#[test]
+fn the_learning_curves_show_each_method_in_its_colour_with_its_seeds_in_the_legend() {
+    let c = curves();
+    let plot = LearningCurvesPlot {
+        curves: &c,
+        set: "seg1",
+        methods: &["pref", "ada-pref"],
+        envs: &[],
+        title: "curves",
+    };
+    let d = drawn(&plot, (500, 700));
+    // The legend counts each method's seeds; the panel is the task's; both charts are labelled.
+    for text in [
+        "curves",
+        "Pref (3 seeds)",
+        "Ada-Pref (3 seeds)",
+        "ant",
+        "timesteps",
+        "return",
+        "percentile of seeds (%)",
+    ] {
+        assert!(d.has_text(text), "no {text:?} in {:?}", d.texts);
+    }
+    // Per method: its mean curve and band edges above, its best and final percentile lines below.
+    for colour in [BASELINE, ADAPTIVE] {
+        assert!(d.lines_in(colour) >= 3, "{:?}", d.lines);
+        assert!(d.pixels_of(colour) > 200, "the bitmap shows {colour:?}");
+    }
+    assert!(d.ink() > 0.02 && d.ink() < 0.6, "drawn, not blank and not filled: {}", d.ink());
 }
 
 #[test]
-fn every_rlhf_plot_renders_a_hand_made_frame_to_png_and_svg() {
-    let (c, p) = (curves(), pairs());
-    let curves_plot =
-        LearningCurvesPlot { curves: &c, set: "seg1", methods: &["pref", "ada-pref"], envs: &[], title: "t" };
-    renders(&curves_plot, (500, 700));
-    renders(
-        &TauAnalysisPlot {
-            pairs: &p,
-            set: "seg1",
-            env: "ant",
-            adaptive: "ada-pref",
-            baseline: "pref",
-            title: "t",
-        },
-        (1200, 440),
-    );
-    renders(&SensitivityPlot { curves: &c, sets: &["seg1", "rho0"], env: "ant", title: "t" }, (640, 460));
+fn the_tau_analysis_shows_the_histogram_and_both_strength_panels() {
+    let p = pairs();
+    let plot = TauAnalysisPlot {
+        pairs: &p,
+        set: "seg1",
+        env: "ant",
+        adaptive: "ada-pref",
+        baseline: "pref",
+        title: "tau",
+    };
+    let d = drawn(&plot, (1200, 440));
+    for text in [
+        "preference strength vs τ",
+        "preference strength vs learned gap",
+        "mean τ",
+        "Pref",
+        "Ada-Pref",
+        "τ0",
+        "τmax",
+    ] {
+        assert!(d.has_text(text), "no {text:?} in {:?}", d.texts);
+    }
+    // The footer counts the pairs the histogram is drawn from.
+    assert!(d.has_text("50 test pairs"), "{:?}", d.texts);
+    // The learned-gap panel draws both methods; the τ panel only the adaptive one.
+    assert!(d.lines_in(BASELINE) >= 1 && d.lines_in(ADAPTIVE) >= 2, "{:?}", d.lines);
+    assert!(d.pixels_of(ADAPTIVE) > 200 && d.pixels_of(BASELINE) > 50);
+}
+
+#[test]
+fn the_sensitivity_plot_puts_ada_pref_at_each_rho0_beside_pref() {
+    let c = curves();
+    let plot = SensitivityPlot { curves: &c, sets: &["seg1", "rho0"], env: "ant", title: "rho" };
+    let d = drawn(&plot, (640, 460));
+    for text in ["ρ0", "final return", "Ada-Pref", "Pref (no ρ0)", "ant"] {
+        assert!(d.has_text(text), "no {text:?} in {:?}", d.texts);
+    }
+    assert!(d.pixels_of(ADAPTIVE) > 50 && d.pixels_of(BASELINE) > 50, "both methods drawn");
 }
 
 #[test]
@@ -246,21 +291,35 @@ fn the_paper_plan_runs_the_tables_first_with_their_own_settings() {
         .map(count),
         [70, 60, 10, 30, 30, 30, 10, 10, 10, 10, 10]
     );
-    // The HalfCheetah diagnostics come right after Table 1's and Table 2's runs, the quadratic row
-    // and ρ0 (70 + 60 + 10): standardised r̂ first, then the matched optimiser.
-    assert!(runs[140..150].iter().all(|r| r.set == S::Standardize), "{}", runs[140].name);
-    assert!(runs[150..160].iter().all(|r| r.set == S::Matched));
-    assert!(runs[160..].iter().all(|r| !matches!(r.set, S::Matched | S::Standardize)));
-    // Tables 3 and 4 (segments across episodes) before the other reading, inside episodes.
-    assert!(runs[160..190].iter().all(|r| r.set == S::Seg25));
-    assert!(runs[220..250].iter().all(|r| r.set == S::Seg25Episode));
-    // The noisy teacher at ρ0 0.1 came after the study's first 270 runs, so it runs last.
-    assert_eq!(runs.len(), 280);
-    assert!(runs[270..].iter().all(|r| r.set == S::NoisyRho0));
-    assert!(
-        runs[..60].iter().all(|r| r.set == S::Seg1 && r.config.reward_model.method != Method::AdaPrefQuad)
-    );
-    assert!(runs[60..120].iter().all(|r| r.set == S::Seg1Accuracy));
+    // The order, by name: consecutive runs of one set (the quadratic rows of seg1 apart) as
+    // blocks. Tables 1 and 2 first, then the quadratic row and ρ0; the HalfCheetah diagnostics
+    // (standardised r̂, then the matched optimiser); Tables 3 and 4 (segments across episodes)
+    // before the other reading (inside episodes); the noisy teacher at ρ0 0.1, which came after
+    // the study's first 270 runs, last.
+    let mut blocks: Vec<(String, usize)> = vec![];
+    for r in &runs {
+        let quad = r.config.reward_model.method == Method::AdaPrefQuad;
+        let name = format!("{}{}", r.set.as_str(), if quad { " (quadratic)" } else { "" });
+        match blocks.last_mut() {
+            Some((n, k)) if *n == name => *k += 1,
+            _ => blocks.push((name, 1)),
+        }
+    }
+    let want = [
+        ("seg1", 60),
+        ("seg1-acc", 60),
+        ("seg1 (quadratic)", 10),
+        ("rho0", 10),
+        ("standardize", 10),
+        ("matched", 10),
+        ("seg25", 30),
+        ("seg25-acc", 30),
+        ("seg25-episode", 30),
+        ("remedy", 10),
+        ("noisy", 10),
+        ("noisy-rho0", 10),
+    ];
+    assert_eq!(blocks, want.map(|(n, k)| (n.to_string(), k)), "the plan's order");
     for r in &runs {
         let c = &r.config;
         let (env, m, seed) = (c.ppo.env, c.reward_model.method, c.ppo.seed);

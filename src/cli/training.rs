@@ -12,19 +12,28 @@ pub const PRECEDENCE: &str = "Which setting wins: a flag given here, else the --
 (where the command has presets), else the built-in default (flag > config > preset > default). \
 --print-config prints the resolved settings as TOML, which --config reads back unchanged.";
 
-/// Options of `adapref ppo`.
+/// What every training command takes besides its settings: a config file, the run directory,
+/// and `--print-config`.
 #[derive(Debug, Clone, clap::Args)]
-pub struct PpoArgs {
-    /// A TOML file of PPO's settings (`--print-config` writes one); flags override it.
+pub struct RunArgs {
+    /// A TOML file of the command's settings (`--print-config` writes one); flags override it.
     #[arg(long)]
     pub config: Option<PathBuf>,
-    /// Run directory (config.toml, updates.parquet, evals.parquet, policy.json, checkpoint.json;
-    /// required unless --print-config).
+    /// Run directory (config.toml, its frames, policy.json, checkpoint.json; required unless
+    /// --print-config).
     #[arg(long, required_unless_present = "print_config")]
     pub out: Option<PathBuf>,
     /// Print the whole resolved config as TOML (it round-trips through --config) and exit.
     #[arg(long)]
     pub print_config: bool,
+}
+
+/// Options of `adapref ppo`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct PpoArgs {
+    /// Config file, run directory, --print-config.
+    #[command(flatten)]
+    pub run: RunArgs,
     /// PPO's settings.
     #[command(flatten)]
     pub ppo: PpoOverrides,
@@ -165,15 +174,15 @@ fn read_checkpoint(dir: &std::path::Path) -> Result<crate::ppo::Checkpoint, CliE
 
 /// Runs `adapref ppo`.
 pub fn run_ppo(args: &PpoArgs) -> Result<(), CliError> {
-    let mut config: crate::ppo::PpoConfig = match &args.config {
+    let mut config: crate::ppo::PpoConfig = match &args.run.config {
         Some(p) => read_config(p)?,
         None => crate::ppo::PpoConfig::default(),
     };
     args.ppo.apply(&mut config);
-    if args.print_config {
+    if args.run.print_config {
         return print_config(&config);
     }
-    let out = args.out.as_ref().ok_or("--out is required")?;
+    let out = args.run.out.as_ref().ok_or("--out is required")?;
     if config.total_timesteps == 0 {
         return Err("--steps (total_timesteps) must be > 0".into());
     }
@@ -214,23 +223,16 @@ fn progress_line(m: &crate::ppo::UpdateMetrics, e: Option<&crate::ppo::EvalMetri
 /// Options of `adapref rlhf`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct RlhfArgs {
-    /// A TOML config (`[ppo]`, `[reward_model]` tables; `--print-config` writes one); flags
-    /// override it.
-    #[arg(long, conflicts_with = "preset")]
-    pub config: Option<PathBuf>,
-    /// Start from a preset: `paper` (Table 5 hyperparameters for --env and --method, 3M
-    /// timesteps) or `quick` (the same on 20,480 timesteps).
-    #[arg(long, value_enum)]
+    /// Config file (`[ppo]`, `[reward_model]` tables), run directory, --print-config.
+    #[command(flatten)]
+    pub run: RunArgs,
+    /// Start from a preset instead of a config file: `paper` (Table 5 hyperparameters for --env
+    /// and --method, 3M timesteps) or `quick` (the same on 20,480 timesteps).
+    #[arg(long, value_enum, conflicts_with = "config")]
     pub preset: Option<Preset>,
     /// Reward-learning loss.
     #[arg(long, value_parser = super::ident::<crate::rlhf::Method>())]
     pub method: Option<crate::rlhf::Method>,
-    /// Run directory (required unless --print-config).
-    #[arg(long, required_unless_present = "print_config")]
-    pub out: Option<PathBuf>,
-    /// Print the whole resolved config as TOML (it round-trips through --config) and exit.
-    #[arg(long)]
-    pub print_config: bool,
     /// PPO's settings.
     #[command(flatten)]
     pub ppo: PpoOverrides,
@@ -386,7 +388,7 @@ pub enum Preset {
 /// Runs `adapref rlhf`.
 pub fn run_rlhf(args: &RlhfArgs) -> Result<(), CliError> {
     args.renamed.refuse()?;
-    let mut config = match &args.config {
+    let mut config = match &args.run.config {
         Some(p) => read_config::<crate::rlhf::RlhfConfig>(p)?,
         None => {
             let env = args.ppo.env.unwrap_or(crate::ppo::PpoConfig::default().env);
@@ -409,10 +411,10 @@ pub fn run_rlhf(args: &RlhfArgs) -> Result<(), CliError> {
     }
     args.ppo.apply(&mut config.ppo);
     args.overrides.apply(&mut config);
-    if args.print_config {
+    if args.run.print_config {
         return print_config(&config);
     }
-    let out = args.out.as_ref().ok_or("--out is required")?;
+    let out = args.run.out.as_ref().ok_or("--out is required")?;
     config.ppo.validate().map_err(|e| format!("invalid PPO configuration: {e}"))?;
     config.reward_model.validate().map_err(|e| format!("invalid reward-model configuration: {e}"))?;
     let _claim = crate::store::Claim::take(out)?;

@@ -33,3 +33,70 @@ pub fn stack(frames: Vec<DataFrame>) -> DataFrame {
     }
     all
 }
+
+/// A plot as drawn: the texts and the polylines (per stroke colour) of its SVG, and the pixels
+/// of the same drawing as a bitmap, so that a test can check what a figure shows, not only that
+/// a file was written.
+pub struct Drawn {
+    /// Every `<text>` of the SVG, in order (`&apos;` as `'`).
+    pub texts: Vec<String>,
+    /// The number of `<polyline>` per stroke colour (`#RRGGBB`).
+    pub lines: std::collections::BTreeMap<String, usize>,
+    /// The bitmap's pixels (RGB), row by row.
+    pub pixels: Vec<[u8; 3]>,
+}
+
+/// Renders `plot` at `size` as the figures are written ([`adapref::figures::render_png_svg`]:
+/// a PNG, checked by its signature, and an SVG), and once more into a bitmap in memory.
+pub fn drawn(plot: &impl adapref::figures::Plot, size: (u32, u32)) -> Drawn {
+    use plotters::prelude::{BitMapBackend, IntoDrawingArea, WHITE};
+    let dir = tempfile::tempdir().unwrap();
+    let files = adapref::figures::render_png_svg(&dir.path().join("fig"), size, plot).unwrap();
+    let png = std::fs::read(&files[0]).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "a PNG");
+    let svg = std::fs::read_to_string(&files[1]).unwrap();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"), "an SVG");
+    let mut texts = vec![];
+    for part in svg.split("<text").skip(1) {
+        let body = part.split_once('>').map_or("", |(_, b)| b);
+        texts.push(body.split("</text>").next().unwrap_or("").trim().replace("&apos;", "'"));
+    }
+    let mut lines = std::collections::BTreeMap::new();
+    for part in svg.split("<polyline").skip(1) {
+        let tag = part.split('>').next().unwrap_or("");
+        if let Some(c) = tag.split("stroke=\"").nth(1).and_then(|s| s.get(..7)) {
+            *lines.entry(c.to_string()).or_insert(0) += 1;
+        }
+    }
+    let mut buffer = vec![0u8; (size.0 * size.1 * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buffer, size).into_drawing_area();
+        root.fill(&WHITE).unwrap();
+        plot.draw(&root).unwrap();
+        root.present().unwrap();
+    }
+    let pixels = buffer.chunks(3).map(|p| [p[0], p[1], p[2]]).collect();
+    Drawn { texts, lines, pixels }
+}
+
+impl Drawn {
+    /// Whether some text of the figure contains `s`.
+    pub fn has_text(&self, s: &str) -> bool {
+        self.texts.iter().any(|t| t.contains(s))
+    }
+
+    /// The polylines stroked in `c`.
+    pub fn lines_in(&self, c: plotters::style::RGBColor) -> usize {
+        self.lines.get(&format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2)).copied().unwrap_or(0)
+    }
+
+    /// The pixels exactly of colour `c`.
+    pub fn pixels_of(&self, c: plotters::style::RGBColor) -> usize {
+        self.pixels.iter().filter(|p| **p == [c.0, c.1, c.2]).count()
+    }
+
+    /// The share of pixels that are not white.
+    pub fn ink(&self) -> f64 {
+        self.pixels.iter().filter(|p| **p != [255, 255, 255]).count() as f64 / self.pixels.len() as f64
+    }
+}
