@@ -1,37 +1,23 @@
 //! The loop study's tables and its offset figure, from the runs under `<data>/loop/`
 //! ([`crate::analysis::loop_study`]).
 
-use std::collections::BTreeMap;
-use std::path::Path;
-
-use polars::prelude::*;
-
 use super::cells::fixed;
 use super::table::{Align, Block, Table, TableDoc};
 use super::{FigureError, Outcome, Outputs, provenance, write_table};
-use crate::analysis::loop_study::offset_curves;
 use crate::analysis::loop_study::{
-    OffsetCurves, RunDiagnostics, ending, mean, method_name, read_cols, run_diagnostics, with_baseline,
+    Diagnostics, OffsetCurves, OffsetRow, diagnostics, diagnostics_frame, offset_curves, offset_frame,
+    offset_rows, with_baseline,
 };
 use crate::analysis::{
     RunMeta, loop_label, rlhf_curves_frame, rlhf_runs, rlhf_stages_frame, runs_table_frame,
 };
-use crate::stats::{Curve, FINAL_EVALS, summarise};
-use crate::store::{StoreError, finished_runs};
-use crate::store::{col, file};
+use crate::stats::FINAL_EVALS;
+use crate::store::StoreError;
 
-/// One row per RLHF run (task, loop, method, seed): how its Hopper episodes end, its final
-/// return, the training episode length early and late, and the r̂ fit early and late, as a
-/// frame and a table. Per run, not per group: seeds of one group can go opposite ways.
-pub fn diagnostics_table(runs: &[RunMeta]) -> Result<(DataFrame, Table), StoreError> {
-    let method = method_name;
-    let mut rows: Vec<((String, String, String, u64), RunDiagnostics)> = vec![];
-    for r in runs {
-        let key =
-            (r.config.ppo.env.as_str().to_string(), loop_label(&r.config), method(r), r.config.ppo.seed);
-        rows.push((key, run_diagnostics(&r.dir)?));
-    }
-    rows.sort_by(|a, b| a.0.cmp(&b.0));
+/// The [`diagnostics`] of the loop study's runs as a table: per run (task, loop, method,
+/// seed), how its Hopper episodes end, its final return, the training episode length early and
+/// late, and the r̂ fit early and late.
+pub fn diagnostics_table(rows: &[Diagnostics]) -> Table {
     use Align::{Left as L, Right as R};
     let mut md = Table::new(&[
         ("task", L),
@@ -45,114 +31,42 @@ pub fn diagnostics_table(runs: &[RunMeta]) -> Result<(DataFrame, Table), StoreEr
         ("r̂ terminal: early → late", L),
         ("offset b/a: early → late", L),
     ]);
-    let mut cols: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
-    let (mut env_c, mut loop_c, mut method_c, mut seed_c, mut end_c) =
-        (vec![], vec![], vec![], vec![], vec![]);
-    for ((env, lp, m, seed), d) in &rows {
-        let end = if env == "hopper" { ending(d.final_eval_length) } else { "–" };
+    for r in rows {
+        let d = &r.diagnostics;
         let pair = |a: (f64, f64), k: usize| format!("{} → {}", fixed(a.0, k), fixed(a.1, k));
         md.row(vec![
-            env.clone(),
-            lp.clone(),
-            super::style::method_label(m).to_string(),
-            seed.to_string(),
-            end.to_string(),
+            r.env.clone(),
+            r.loop_name.clone(),
+            super::style::method_label(&r.method).to_string(),
+            r.seed.to_string(),
+            r.ending.to_string(),
             format!("{:.0}", d.final_return),
             pair(d.train_length, 0),
             pair(d.rhat_live, 2),
             pair(d.rhat_terminal, 2),
             pair(d.rhat_offset, 2),
         ]);
-        for (name, x) in [
-            ("final_return", d.final_return),
-            ("final_eval_length", d.final_eval_length),
-            ("train_length_early", d.train_length.0),
-            ("train_length_late", d.train_length.1),
-            ("rhat_live_early", d.rhat_live.0),
-            ("rhat_live_late", d.rhat_live.1),
-            ("rhat_terminal_early", d.rhat_terminal.0),
-            ("rhat_terminal_late", d.rhat_terminal.1),
-            ("rhat_offset_early", d.rhat_offset.0),
-            ("rhat_offset_late", d.rhat_offset.1),
-        ] {
-            cols.entry(name).or_default().push(x);
-        }
-        env_c.push(env.clone());
-        loop_c.push(lp.clone());
-        method_c.push(m.clone());
-        seed_c.push(*seed);
-        end_c.push(end.to_string());
     }
-    let mut columns = vec![
-        Column::new("env".into(), env_c),
-        Column::new("loop".into(), loop_c),
-        Column::new("method".into(), method_c),
-        Column::new("seed".into(), seed_c),
-        Column::new("ending".into(), end_c),
-    ];
-    columns.extend(cols.into_iter().map(|(n, v)| Column::new(n.into(), v)));
-    let df = DataFrame::new_infer_height(columns)
-        .map_err(|source| StoreError::Polars { path: "diagnostics".into(), source })?;
-    Ok((df, md))
+    md
 }
 
-/// The PPO runs of `offset/`: per constant `c`, both kinds of return statistics against
+/// The [`offset_rows`] as a table: per constant `c`, both kinds of return statistics against
 /// `c = 0`, and how the episodes went.
-pub fn offset_table(root: &Path) -> Result<(DataFrame, Table), StoreError> {
-    // Per offset: each run's evaluation curve (timesteps, return) and its diagnostics.
-    type Runs = Vec<(Vec<(f64, f64)>, RunDiagnostics)>;
-    let mut by_c: BTreeMap<u64, Runs> = BTreeMap::new();
-    for dir in finished_runs(root)? {
-        let path = dir.join(file::CONFIG);
-        let text =
-            std::fs::read_to_string(&path).map_err(|source| StoreError::Io { path: path.clone(), source })?;
-        let config: crate::ppo::PpoConfig = toml::from_str(&text)
-            .map_err(|e| StoreError::Invalid { path: path.clone(), message: e.to_string() })?;
-        let c = read_cols(&dir, file::EVALS, &[col::TIMESTEPS, col::eval::MEAN_RETURN])?;
-        let curve: Vec<(f64, f64)> = c[0].iter().copied().zip(c[1].iter().copied()).collect();
-        by_c.entry(config.reward_offset.to_bits()).or_default().push((curve, run_diagnostics(&dir)?));
-    }
-    let mut keys: Vec<u64> = by_c.keys().copied().collect();
-    keys.sort_by(|a, b| f64::from_bits(*a).total_cmp(&f64::from_bits(*b)));
-    let zero: Option<Vec<Vec<(f64, f64)>>> =
-        by_c.get(&0f64.to_bits()).map(|v| v.iter().map(|(c, _)| c.clone()).collect());
+pub fn offset_table(rows: &[OffsetRow]) -> Table {
     use Align::{Left as L, Right as R};
     let stats = crate::stats::summary_header("c = 0");
     let mut columns: Vec<(&str, Align)> = vec![("c", R), ("seeds", R)];
     columns.extend(stats.iter().map(|h| (h.as_str(), R)));
     columns.extend([("train length: first 20k → last 20k", L), ("final eval length", R)]);
     let mut md = Table::new(&columns);
-    let (mut c_col, mut seeds, mut paper, mut fin, mut lo, mut hi, mut len0, mut len1, mut evl) =
-        (vec![], vec![], vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
-    for k in keys {
-        let runs = &by_c[&k];
-        let c = f64::from_bits(k);
-        let curves: Vec<&Curve> = runs.iter().map(|(c, _)| c.as_slice()).collect();
-        let base: Option<Vec<&Curve>> =
-            zero.as_ref().filter(|_| c != 0.0).map(|z| z.iter().map(Vec::as_slice).collect());
-        let s = summarise(&curves, base.as_deref());
-        let d = |f: fn(&RunDiagnostics) -> f64| mean(runs.iter().map(|(_, d)| f(d)));
-        let mut row = vec![format!("{c}"), runs.len().to_string()];
-        row.extend(crate::stats::summary_cells(&s));
-        row.push(format!("{} → {}", fixed(d(|d| d.train_length.0), 0), fixed(d(|d| d.train_length.1), 0)));
-        row.push(fixed(d(|d| d.final_eval_length), 0));
+    for r in rows {
+        let mut row = vec![format!("{}", r.c), r.seeds.to_string()];
+        row.extend(crate::stats::summary_cells(&r.summary));
+        row.push(format!("{} → {}", fixed(r.train_length.0, 0), fixed(r.train_length.1, 0)));
+        row.push(fixed(r.final_eval_length, 0));
         md.row(row);
-        c_col.push(c);
-        seeds.push(runs.len() as u32);
-        paper.push(s.paper.map_or(f64::NAN, |p| p.best));
-        fin.push(s.final_mean);
-        lo.push(s.final_ci.lo);
-        hi.push(s.final_ci.hi);
-        len0.push(d(|d| d.train_length.0));
-        len1.push(d(|d| d.train_length.1));
-        evl.push(d(|d| d.final_eval_length));
     }
-    let df = df!(
-        "c" => c_col, "seeds" => seeds, "paper_return" => paper, "final_return" => fin, "final_ci_lo" => lo,
-        "final_ci_hi" => hi, "train_length_early" => len0, "train_length_late" => len1, "final_eval_length" => evl,
-    )
-    .map_err(|source| StoreError::Polars { path: root.into(), source })?;
-    Ok((df, md))
+    md
 }
 
 /// The loop study's tables: `figures/table_loop_{order,remedy,offset}.md` and their frames
@@ -200,7 +114,9 @@ pub fn loop_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
             })
             .cloned()
             .collect();
-        let (mut diag, diag_table) = diagnostics_table(&members)?;
+        let diag_rows = diagnostics(&members)?;
+        let (mut diag, diag_table) =
+            (diagnostics_frame(&diag_rows).map_err(pol)?, diagnostics_table(&diag_rows));
         let doc = TableDoc(vec![
             Block::Text(format!(
                 "Loop study, `data/loop/{set}/`. {about} Loop: `authors` = lagged relabelling, sampled action \
@@ -250,7 +166,8 @@ pub fn loop_tables(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
         )?;
     }
     if root.join("offset").is_dir() {
-        let (mut frame, table) = offset_table(&root.join("offset"))?;
+        let rows = offset_rows(&root.join("offset"))?;
+        let (mut frame, table) = (offset_frame(&rows).map_err(pol)?, offset_table(&rows));
         let doc = TableDoc(vec![
             Block::Text(
                 "PPO (SB3 defaults) on Hopper's true reward minus a constant c per step, 300k timesteps, \
