@@ -8,11 +8,9 @@
 //! flex: `ADAPREF_LM_DEVICE=ndarray cargo bench --bench lm_step --features burn-ndarray`.
 
 use adapref::dpo::{DpoConfig, DpoMethod};
-use adapref::lang::model::LmConfig;
-use adapref::lang::tokenize::{Encoded, TokenizerKind, batch};
-use adapref::lang::train::{
-    EncodedPair, LangConfig, MicroBatch, host_logprobs, load_dataset, preference_step,
-};
+use adapref::lang::LmConfig;
+use adapref::lang::{Encoded, TokenizerKind, batch};
+use adapref::lang::{EncodedPair, LangConfig, MicroBatch, host_logprobs, load_dataset, preference_step};
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::prelude::*;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -30,7 +28,7 @@ fn bench(c: &mut Criterion) {
     let tokens = (b.rows * b.len) as u64;
     eprintln!("batch: {} rows × {} tokens", b.rows, b.len);
     let name = std::env::var("ADAPREF_LM_DEVICE").unwrap_or_else(|_| "flex".into());
-    let plain = adapref::lang::train::device(&name).unwrap();
+    let plain = adapref::lang::device(&name).unwrap();
     let device = plain.clone().autodiff();
     eprintln!("device: {name}, tokenizer: {kind} ({} ids)", tok.vocab_size());
     let reference = LmConfig::default().init_seeded(0, tok.vocab_size(), &device);

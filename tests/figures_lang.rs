@@ -10,8 +10,8 @@ use adapref::figures::{
     ADAPTIVE, BASELINE, CriteriaPlot, FrontierPlot, Outcome, Outputs, Rho0WinPlot, figure_frontier, figure3,
     figure5, figure5_mixed, figure6, figure8_language, lang_methods_table, lang_mixed_table,
 };
-use adapref::lang::synthetic::SyntheticConfig;
-use adapref::lang::train::{run, write_run};
+use adapref::lang::SyntheticConfig;
+use adapref::lang::{run, write_run};
 use burn::prelude::Device;
 
 mod common;

@@ -1,8 +1,8 @@
 //! The committed synthetic preference file is exactly what its generator config makes, and it
 //! reads back through the same reader users point at their HH-RLHF / TL;DR files.
 
-use adapref::lang::data::read_jsonl;
-use adapref::lang::synthetic::{SyntheticConfig, generate};
+use adapref::lang::read_jsonl;
+use adapref::lang::{SyntheticConfig, generate};
 
 #[test]
 fn committed_synthetic_preferences_regenerate_from_their_config() {

@@ -4,11 +4,11 @@
 //! penalised), equal rewards a tie; the paired difference, the fluency shares and the KL
 //! estimate on the samples are what they say.
 
-use adapref::lang::config::EvalConfig;
-use adapref::lang::eval::{Sample, fluency, judge, kl_on_samples, sample};
-use adapref::lang::model::LmConfig;
-use adapref::lang::synthetic::{NO_EOS_PENALTY, SyntheticConfig, generate, gold_reward};
-use adapref::lang::tokenize::Tokenizer;
+use adapref::lang::EvalConfig;
+use adapref::lang::LmConfig;
+use adapref::lang::Tokenizer;
+use adapref::lang::{NO_EOS_PENALTY, SyntheticConfig, generate, gold_reward};
+use adapref::lang::{Sample, fluency, judge, kl_on_samples, sample};
 use burn::prelude::Device;
 
 fn tokenizer() -> Tokenizer {
@@ -16,7 +16,7 @@ fn tokenizer() -> Tokenizer {
     Tokenizer::words(records.iter().flat_map(|r| [r.prompt.as_str(), r.chosen.as_str(), r.rejected.as_str()]))
 }
 
-fn model(tok: &Tokenizer, seed: u64) -> (adapref::lang::model::Lm, LmConfig, Device) {
+fn model(tok: &Tokenizer, seed: u64) -> (adapref::lang::Lm, LmConfig, Device) {
     let device = Device::flex();
     let config = LmConfig { d_model: 16, n_heads: 2, n_layers: 1, d_ff: 32, max_len: 32, pretrained: None };
     (config.init_seeded(seed, tok.vocab_size(), &device), config, device)
@@ -135,8 +135,8 @@ fn the_kl_estimate_is_zero_against_itself_and_the_mean_log_ratio_otherwise() {
     let (kl, _) = kl_on_samples(&pi, &other, &tok, &samples, &device);
     let seqs: Vec<_> = samples.iter().map(|s| s.encoded(&tok)).collect();
     let refs: Vec<_> = seqs.iter().collect();
-    let lp = adapref::lang::model::host_logprobs(&pi, &refs, tok.pad(), 3, &device);
-    let lq = adapref::lang::model::host_logprobs(&other, &refs, tok.pad(), 5, &device);
+    let lp = adapref::lang::host_logprobs(&pi, &refs, tok.pad(), 3, &device);
+    let lq = adapref::lang::host_logprobs(&other, &refs, tok.pad(), 5, &device);
     let want = lp.iter().zip(&lq).map(|(a, b)| a - b).sum::<f64>() / 8.0;
     assert!((kl - want).abs() < 1e-4, "{kl} vs {want}");
     assert!(kl != 0.0);

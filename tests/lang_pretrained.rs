@@ -7,11 +7,11 @@ use std::path::Path;
 
 use adapref::dpo::DpoMethod;
 use adapref::experiments::tiny;
-use adapref::lang::gpt2::load_gpt2;
-use adapref::lang::model::tokens;
-use adapref::lang::synthetic::{FILLER, TOPICS};
-use adapref::lang::tokenize::{Tokenizer, TokenizerKind};
-use adapref::lang::train::run;
+use adapref::lang::load_gpt2;
+use adapref::lang::run;
+use adapref::lang::tokens;
+use adapref::lang::{FILLER, TOPICS};
+use adapref::lang::{Tokenizer, TokenizerKind};
 use burn::prelude::*;
 use safetensors::tensor::{Dtype, TensorView};
 

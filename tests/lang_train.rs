@@ -8,9 +8,9 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use adapref::dpo::DpoMethod;
 use adapref::experiments::{METHODS, tiny};
-use adapref::lang::config::{Optimizer, PrefConfig, Schedule};
-use adapref::lang::tokenize::TokenizerKind;
-use adapref::lang::train::{LangResult, Progress, device, run, write_run};
+use adapref::lang::TokenizerKind;
+use adapref::lang::{LangResult, Progress, device, run, write_run};
+use adapref::lang::{Optimizer, PrefConfig, Schedule};
 use burn::prelude::Device;
 
 fn dev() -> Device {

@@ -279,6 +279,6 @@ fn a_fixed_run_lands_on_its_pinned_weights_and_metrics() {
         r.evals.iter().map(|e| e.mean_return.to_bits()).collect::<Vec<_>>(),
     ))
     .unwrap();
-    let fingerprint = adapref::lang::train::fnv1a(numbers.as_bytes());
+    let fingerprint = adapref::lang::fnv1a(numbers.as_bytes());
     assert_eq!(fingerprint, 0xc260_bfc8_d18c_71c5, "fingerprint {fingerprint:#018x}");
 }

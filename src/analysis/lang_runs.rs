@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use polars::prelude::*;
 
 use super::stack::{Tagged, stack};
-use crate::lang::train::LangConfig;
+use crate::lang::LangConfig;
 use crate::stats::mean_se;
 use crate::store::col::lang as L;
 use crate::store::file;

@@ -27,10 +27,10 @@ pub enum CliError {
     Figure(#[from] crate::figures::FigureError),
     /// The language study.
     #[error(transparent)]
-    Lang(#[from] crate::lang::train::LangError),
+    Lang(#[from] crate::lang::LangError),
     /// A preference file.
     #[error(transparent)]
-    Data(#[from] crate::lang::data::DataError),
+    Data(#[from] crate::lang::DataError),
     /// The robots against PyBullet's recordings.
     #[error(transparent)]
     Parity(#[from] crate::envs::parity::ParityError),

@@ -54,8 +54,8 @@ pub struct DpoArgs {
 }
 
 /// A one-line progress display for the language study.
-pub fn dpo_progress(p: crate::lang::train::Progress) {
-    use crate::lang::train::Progress;
+pub fn dpo_progress(p: crate::lang::Progress) {
+    use crate::lang::Progress;
     match p {
         Progress::Sft { step, of, nll } => {
             if step % 10 == 0 || step == of {
@@ -99,14 +99,14 @@ pub fn dpo_progress(p: crate::lang::train::Progress) {
 }
 
 /// The effective config of `adapref dpo`: the file (or defaults) with the flags applied.
-pub fn dpo_config(a: &DpoArgs) -> Result<crate::lang::train::LangConfig, CliError> {
+pub fn dpo_config(a: &DpoArgs) -> Result<crate::lang::LangConfig, CliError> {
     let mut c = match &a.config {
         Some(p) => {
             let text = std::fs::read_to_string(p)
                 .map_err(|e| CliError::Input { path: p.clone(), message: e.to_string() })?;
             toml::from_str(&text).map_err(|e| CliError::Input { path: p.clone(), message: e.to_string() })?
         }
-        None => crate::lang::train::LangConfig::default(),
+        None => crate::lang::LangConfig::default(),
     };
     if let Some(m) = a.method {
         c.loss = c.loss.with_method(m);
@@ -124,10 +124,7 @@ pub fn dpo_config(a: &DpoArgs) -> Result<crate::lang::train::LangConfig, CliErro
         c.loss.adaptive.tau_max = t;
     }
     if a.authors_optimizer {
-        c.train = crate::lang::config::PrefConfig {
-            epochs: c.train.epochs,
-            ..crate::lang::config::PrefConfig::authors()
-        };
+        c.train = crate::lang::PrefConfig { epochs: c.train.epochs, ..crate::lang::PrefConfig::authors() };
     }
     if let Some(lr) = a.lr {
         c.train.lr = lr;
@@ -149,17 +146,17 @@ pub fn run_dpo(a: &DpoArgs) -> Result<(), CliError> {
         print!("{}", toml::to_string(&config).expect("config serialises"));
         return Ok(());
     }
-    let device = crate::lang::train::device(&a.device)?.autodiff();
+    let device = crate::lang::device(&a.device)?.autodiff();
     let _claim = crate::store::Claim::take(&a.out)?;
     eprintln!("dpo: {:?} → {}", config.loss.method, a.out.display());
-    let result = crate::lang::train::run(&config, Some(&a.out), &device, dpo_progress)?;
+    let result = crate::lang::run(&config, Some(&a.out), &device, dpo_progress)?;
     if result.truncated > 0 || result.skipped > 0 {
         eprintln!(
             "data: {} pairs truncated to fit model.max_len = {} (TRL's rule), {} malformed records skipped",
             result.truncated, config.model.max_len, result.skipped
         );
     }
-    for f in crate::lang::train::write_run(&a.out, &config, &result)? {
+    for f in crate::lang::write_run(&a.out, &config, &result)? {
         eprintln!("wrote {}", f.display());
     }
     Ok(())
@@ -204,19 +201,19 @@ pub fn run_synthetic_prefs(a: &SyntheticPrefsArgs) -> Result<(), CliError> {
         return Err(format!("--rationality = {} must be a finite number > 0", a.rationality).into());
     }
     let base = if a.mixed_labellers {
-        crate::lang::synthetic::SyntheticConfig::mixed_labellers()
+        crate::lang::SyntheticConfig::mixed_labellers()
     } else {
-        crate::lang::synthetic::SyntheticConfig::default()
+        crate::lang::SyntheticConfig::default()
     };
-    let config = crate::lang::synthetic::SyntheticConfig {
+    let config = crate::lang::SyntheticConfig {
         seed: a.seed,
         pairs: a.pairs,
         prompt_words: a.prompt_words,
         beta: a.rationality,
         ..base
     };
-    let records = crate::lang::synthetic::generate(&config);
-    crate::lang::data::write_jsonl(&a.out, &records)?;
+    let records = crate::lang::generate(&config);
+    crate::lang::write_jsonl(&a.out, &records)?;
     let cfg = a.out.with_extension(file::CONFIG);
     crate::store::write_atomic(&cfg, toml::to_string(&config).expect("config serialises").as_bytes())?;
     eprintln!(
@@ -240,7 +237,7 @@ pub struct CheckPrefsArgs {
 
 /// Runs `adapref check-prefs`.
 pub fn run_check_prefs(a: &CheckPrefsArgs) -> Result<(), CliError> {
-    let r = crate::lang::data::read_records(&a.file, a.skip_bad)?;
+    let r = crate::lang::read_records(&a.file, a.skip_bad)?;
     let mut by_conf = std::collections::BTreeMap::<(u8, u8), usize>::new();
     let mut none = 0;
     for rec in &r.records {

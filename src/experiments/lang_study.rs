@@ -14,7 +14,7 @@
 
 use super::Scale;
 use crate::dpo::DpoMethod;
-use crate::lang::train::LangConfig;
+use crate::lang::LangConfig;
 
 /// One planned run.
 #[derive(Clone, Debug, PartialEq)]
@@ -38,8 +38,7 @@ pub const RHO0S: [f64; 3] = [0.05, 0.2, 0.4];
 pub fn tiny(method: DpoMethod, seed: u64) -> LangConfig {
     let mut c = LangConfig { seed, checkpoint_every: 10, ..LangConfig::default() };
     c.data.synthetic.pairs = 300;
-    c.model =
-        crate::lang::model::LmConfig { d_model: 32, n_heads: 2, n_layers: 1, d_ff: 64, ..Default::default() };
+    c.model = crate::lang::LmConfig { d_model: 32, n_heads: 2, n_layers: 1, d_ff: 64, ..Default::default() };
     c.sft.steps = 30;
     c.sft.batch_size = 16;
     c.train.epochs = 1;
@@ -76,10 +75,8 @@ pub fn study_runs(scale: Scale) -> Vec<LangRun> {
         };
         if mixed {
             let pairs = c.data.synthetic.pairs;
-            c.data.synthetic = crate::lang::synthetic::SyntheticConfig {
-                pairs,
-                ..crate::lang::synthetic::SyntheticConfig::mixed_labellers()
-            };
+            c.data.synthetic =
+                crate::lang::SyntheticConfig { pairs, ..crate::lang::SyntheticConfig::mixed_labellers() };
         }
         c
     };

@@ -1,35 +1,64 @@
 //! The language study (Section 5.2, Appendix C.2) at a scale a CPU runs:
 //!
-//! - [`data`]: preference files in the TRL / HH-RLHF layout, and [`summarize`]'s
-//!   `openai/summarize_from_feedback` comparisons; [`synthetic`]: a summarisation task
-//!   with a known gold reward and true preference probability;
-//! - [`tokenize`]: the word, byte and `tokenizer.json` vocabularies, TRL's truncation and the
-//!   response-only loss mask; [`dataset`]: the records split into training, validation and test
-//!   pairs and encoded;
-//! - [`model`]: a small causal transformer in burn, or a pretrained GPT-2-layout model
-//!   ([`gpt2`]: `config.json`, `model.safetensors`, `tokenizer.json`), and their sequence
-//!   log-probabilities;
-//! - [`config`]: the study's settings; [`sft`]: the SFT reference and its cache; [`optim`]: the
-//!   optimiser, its schedule, accumulation and global-norm clipping;
-//! - [`train`]: the DPO family's resumable training loop from the reference;
-//! - [`eval`]: held-out accuracy from the implicit reward margins, sampling, and the gold
-//!   reward's judgement of responses; the run directory's frames (`run_dir`, re-exported by
-//!   [`train`]).
+//! - preference files in the TRL / HH-RLHF layout ([`read_records`], [`write_jsonl`],
+//!   [`PreferenceRecord`]), `openai/summarize_from_feedback` comparisons ([`summarize_record`]),
+//!   and a summarisation task with a known gold reward and true preference probability
+//!   ([`SyntheticConfig`], [`generate`], [`gold_reward`]);
+//! - the word, byte and `tokenizer.json` vocabularies, TRL's truncation and the response-only
+//!   loss mask ([`Tokenizer`], [`batch`]); the records split into training, validation and test
+//!   pairs and encoded ([`Dataset`], [`load_dataset`]);
+//! - a small causal transformer in burn, or a pretrained GPT-2-layout model ([`Lm`],
+//!   [`load_gpt2`]: `config.json`, `model.safetensors`, `tokenizer.json`), and their sequence
+//!   log-probabilities ([`logprobs`]);
+//! - the study's settings ([`LangConfig`]); the SFT reference and its cache ([`reference`]);
+//!   the optimiser, its schedule, accumulation and global-norm clipping ([`Optimizer`]);
+//! - the DPO family's resumable training loop from the reference ([`run`]), what a run records
+//!   ([`LangResult`]) and its run directory ([`write_run`]);
+//! - held-out accuracy from the implicit reward margins, sampling, and the gold reward's
+//!   judgement of responses ([`held_out`], [`sample`], [`judge`]).
+//!
+//! Every module is private: this list is the one front.
 //!
 //! The study's runs are planned a floor above, in `experiments`.
 
-pub mod config;
-pub mod data;
-pub mod dataset;
-pub mod eval;
-pub mod gpt2;
-pub mod model;
-pub mod optim;
+mod config;
+mod data;
+mod dataset;
+mod eval;
+mod gpt2;
+mod model;
+mod optim;
 mod record;
 mod result;
 mod run_dir;
-pub mod sft;
-pub mod summarize;
-pub mod synthetic;
-pub mod tokenize;
-pub mod train;
+mod sft;
+mod summarize;
+mod synthetic;
+mod tokenize;
+mod train;
+
+pub use config::{
+    DataConfig, EvalConfig, LangConfig, LangError, Optimizer, PrefConfig, Schedule, SftConfig, device,
+};
+pub use data::{
+    DataError, ReadReport, read_jsonl, read_parquet_records, read_records, records_frame, split_hh,
+    write_jsonl,
+};
+pub use dataset::{Dataset, EncodedPair, Split, load_dataset};
+pub use eval::{HeldOut, Judgement, Sample, fluency, held_out, judge, kl_on_samples, sample, side_logprobs};
+pub use gpt2::{Gpt2, Gpt2Config, PretrainedError, load_gpt2};
+pub use model::{Lm, LmConfig, SmallLm, host_logprobs, logprobs, tokens};
+pub use optim::clip_global_norm;
+pub use record::{PreferenceRecord, RecordError};
+pub use result::{LangResult, PairOutcome, PrefEval, PrefStep, SampledPair};
+pub use run_dir::{evals_frame, pairs_frame, samples_frame, steps_frame, write_run};
+pub use sft::{SftStep, fnv1a, reference, sft, sft_frame};
+pub use summarize::{CONFIDENCE_SCALE, is_summarize, summarize_record};
+pub use synthetic::{
+    FILLER, INVALID_WORD_PENALTY, Labeller, NO_EOS_PENALTY, PROMPT_PREFIX, SyntheticConfig, TOPICS,
+    confidence, generate, gold_reward, word_validity,
+};
+pub use tokenize::{
+    Batch, Encoded, EncodedSides, Tokenizer, TokenizerKind, Truncation, TruncationMode, WORD_SPECIALS, batch,
+};
+pub use train::{MicroBatch, Progress, preference_step, run};

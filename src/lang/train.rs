@@ -24,47 +24,24 @@
 use std::path::Path;
 
 use burn::module::Module;
-
 use burn::optim::{GradientsAccumulator, GradientsParams, ModuleOptimizer};
-
 use burn::prelude::*;
-
 use serde::{Deserialize, Serialize};
 
-use super::dataset::Split;
-
-use super::eval::{HeldOut, Judgement, Sample, fluency, kl_on_samples};
-
+use super::config::{LangConfig, LangError};
+use super::dataset::{EncodedPair, Split, load_dataset};
+use super::eval::{
+    HeldOut, Judgement, Sample, fluency, held_out, judge, kl_on_samples, sample, side_logprobs,
+};
 use super::model::Lm;
-
 use super::optim::clip_global_norm;
-
+use super::result::{LangResult, PairOutcome, PrefEval, PrefStep, SampledPair};
+use super::sft::{load_model, record_err, reference, save_model};
 use super::synthetic::gold_reward;
-
 use super::tokenize::{Encoded, Tokenizer, batch};
-
 use crate::dpo::{DpoLoss, DpoMetrics};
-
 use crate::rng::Rng;
-
-use crate::store::file;
-
-use crate::store::write_atomic;
-
-pub use super::config::{DataConfig, EvalConfig, LangConfig, LangError, PrefConfig, SftConfig, device};
-
-pub use super::dataset::{Dataset, EncodedPair, load_dataset};
-
-pub use super::eval::{held_out, judge, sample, side_logprobs};
-
-pub use super::model::{host_logprobs, logprobs};
-
-pub use super::result::{LangResult, PairOutcome, PrefEval, PrefStep, SampledPair};
-pub use super::run_dir::{evals_frame, pairs_frame, samples_frame, steps_frame, write_run};
-
-pub use super::sft::{SftStep, fnv1a, reference, sft, sft_frame};
-
-use super::sft::{load_model, record_err, save_model};
+use crate::store::{file, write_atomic};
 
 /// The resumable state of the preference stage.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
