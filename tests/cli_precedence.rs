@@ -227,10 +227,27 @@ fn an_old_spelling_that_meant_something_else_is_refused_with_its_new_name() {
 
 #[test]
 fn every_training_command_says_in_its_help_which_setting_wins() {
-    for command in ["ppo", "rlhf", "dpo"] {
+    for command in ["ppo", "rlhf", "dpo", "sweep"] {
         let o = adapref(&[command, "--help"]);
         let help = String::from_utf8_lossy(&o.stdout);
         assert!(o.status.success() && help.contains("flag > config > preset > default"), "{command}: {help}");
         assert!(help.contains("--config") && help.contains("--print-config"), "{command}: {help}");
     }
+}
+
+#[test]
+fn sweep_prints_the_papers_grid_reads_it_back_and_lets_flags_override_it() {
+    use adapref::envs::EnvName;
+    use adapref::experiments::sweep::SweepGrid;
+    let paper: SweepGrid = printed_as(&["sweep", "--env", "hopper", "--print-config"]);
+    assert_eq!(paper, SweepGrid::paper(EnvName::Hopper));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("grid.toml");
+    let file = SweepGrid { seeds: vec![4, 5], ..SweepGrid::paper(EnvName::Ant) };
+    std::fs::write(&path, toml::to_string(&file).unwrap()).unwrap();
+    let p = path.to_str().unwrap();
+    assert_eq!(printed_as::<SweepGrid>(&["sweep", "--config", p, "--print-config"]), file, "round trip");
+    let g: SweepGrid =
+        printed_as(&["sweep", "--config", p, "--rm-lrs", "1e-2,1e-3", "--steps", "4096", "--print-config"]);
+    assert_eq!((g.lrs, g.base.ppo.total_timesteps, g.seeds), (vec![1e-2, 1e-3], 4096, vec![4, 5]));
 }

@@ -11,47 +11,59 @@ use crate::experiments::{Job, run_pool};
 /// Options of `adapref sweep`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct SweepArgs {
-    /// Task.
-    #[arg(long, value_parser = super::ident::<crate::envs::EnvName>())]
-    pub env: crate::envs::EnvName,
+    /// A TOML file of the grid (`--print-config` writes one); flags override it. Without it,
+    /// the paper's grid on --env.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Print the whole resolved grid as TOML (it round-trips through --config) and exit.
+    #[arg(long)]
+    pub print_config: bool,
+    /// Task (required without --config).
+    #[arg(long, value_parser = super::ident::<crate::envs::EnvName>(), required_unless_present = "config")]
+    pub env: Option<crate::envs::EnvName>,
     /// Timesteps per run.
-    #[arg(long, default_value_t = 3_000_000)]
-    pub steps: usize,
+    #[arg(long)]
+    pub steps: Option<usize>,
     /// Losses, comma-separated (pref, ada-pref, ada-pref-quad).
-    #[arg(long, default_value = "pref,ada-pref")]
-    pub methods: String,
+    #[arg(long)]
+    pub methods: Option<String>,
     /// Reward-model epochs per stage, comma-separated (the paper: 1,3,5).
-    #[arg(long, default_value = "1,3,5")]
-    pub rm_epochs: String,
+    #[arg(long)]
+    pub rm_epochs: Option<String>,
     /// Reward-model learning rates, comma-separated (the paper: 5e-3,1e-3,5e-4,1e-4; Hopper 1e-2).
-    #[arg(long, default_value = "5e-3,1e-3,5e-4,1e-4")]
-    pub rm_lrs: String,
+    #[arg(long)]
+    pub rm_lrs: Option<String>,
+    /// τmax values, comma-separated (the paper: 1,3).
+    #[arg(long)]
+    pub tau_max: Option<String>,
+    /// ρ0 values, comma-separated (the paper: 0.1,0.3,0.5).
+    #[arg(long)]
+    pub rho0: Option<String>,
+    /// Seeds, comma-separated.
+    #[arg(long)]
+    pub seeds: Option<String>,
     /// Renamed `--rm-epochs` (refused).
     #[arg(long = "epochs", hide = true, allow_hyphen_values = true)]
     pub renamed_epochs: Option<String>,
     /// Renamed `--rm-lrs` (refused).
     #[arg(long = "lrs", hide = true, allow_hyphen_values = true)]
     pub renamed_lrs: Option<String>,
-    /// τmax values, comma-separated (the paper: 1,3).
-    #[arg(long, default_value = "1,3")]
-    pub tau_max: String,
-    /// ρ0 values, comma-separated (the paper: 0.1,0.3,0.5).
-    #[arg(long, default_value = "0.1,0.3,0.5")]
-    pub rho0: String,
-    /// Seeds, comma-separated.
-    #[arg(long, default_value = "0,1,2,3,4,5,6,7,8,9")]
-    pub seeds: String,
-    /// Sweep directory.
-    #[arg(long)]
-    pub out: PathBuf,
-    /// Print the pending jobs instead of running them: `--plan` (or `--plan lines`) one `adapref
-    /// rlhf` command per line, for `parallel -j N` or any scheduler; `--plan slurm` a Slurm
-    /// job-array script (`sbatch`). Gather the results with `adapref table`.
+    /// Sweep directory (required unless --print-config).
+    #[arg(long, required_unless_present = "print_config")]
+    pub out: Option<PathBuf>,
+    /// Print the pending jobs instead of running them: `--plan` (or `--plan lines`) one command
+    /// per line, for `parallel -j N` or any scheduler; `--plan slurm` a Slurm job-array script
+    /// (`sbatch`). Gather the results with `adapref table`.
     #[arg(long, num_args = 0..=1, default_missing_value = "lines", value_parser = super::ident::<crate::experiments::PlanFormat>())]
     pub plan: Option<crate::experiments::PlanFormat>,
     /// Jobs run at once on this machine.
     #[arg(long, default_value_t = 2)]
     pub jobs: usize,
+}
+
+/// A comma-separated list flag, when given.
+fn list<T: std::str::FromStr>(v: &Option<String>, what: &str) -> Result<Option<Vec<T>>, CliError> {
+    v.as_deref().map(|s| parse_list(s, what)).transpose()
 }
 
 /// Runs `adapref sweep`.
@@ -65,33 +77,54 @@ pub fn run_sweep(args: &SweepArgs) -> Result<(), CliError> {
             )));
         }
     }
-    let methods: Vec<crate::rlhf::Method> = args
-        .methods
-        .split(',')
-        .map(|m| {
-            m.trim().parse::<crate::rlhf::Method>().map_err(|e| CliError::Usage(format!("--methods: {e}")))
-        })
-        .collect::<Result<_, _>>()?;
-    let mut base = crate::rlhf::presets::paper(
-        args.env,
-        crate::rlhf::Method::Pref,
-        crate::rlhf::presets::Criterion::BestReturn,
-        0,
-    );
-    base.ppo.total_timesteps = args.steps;
-    let grid = crate::experiments::sweep::SweepGrid {
-        base,
-        methods,
-        epochs: parse_list(&args.rm_epochs, "rm-epochs")?,
-        lrs: parse_list(&args.rm_lrs, "rm-lrs")?,
-        tau_maxes: parse_list(&args.tau_max, "tau-max")?,
-        rho0s: parse_list(&args.rho0, "rho0")?,
-        seeds: parse_list(&args.seeds, "seeds")?,
+    let mut grid: crate::experiments::sweep::SweepGrid = match &args.config {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+            toml::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))?
+        }
+        None => crate::experiments::sweep::SweepGrid::paper(
+            args.env.expect("clap requires --env without --config"),
+        ),
     };
-    let (jobs, total) = crate::experiments::sweep::pending_jobs(&args.out, &grid)?;
+    if let Some(env) = args.env {
+        grid.base.ppo.env = env;
+    }
+    if let Some(s) = args.steps {
+        grid.base.ppo.total_timesteps = s;
+    }
+    if let Some(m) = &args.methods {
+        grid.methods = m
+            .split(',')
+            .map(|m| {
+                m.trim()
+                    .parse::<crate::rlhf::Method>()
+                    .map_err(|e| CliError::Usage(format!("--methods: {e}")))
+            })
+            .collect::<Result<_, _>>()?;
+    }
+    if let Some(v) = list(&args.rm_epochs, "rm-epochs")? {
+        grid.epochs = v;
+    }
+    if let Some(v) = list(&args.rm_lrs, "rm-lrs")? {
+        grid.lrs = v;
+    }
+    if let Some(v) = list(&args.tau_max, "tau-max")? {
+        grid.tau_maxes = v;
+    }
+    if let Some(v) = list(&args.rho0, "rho0")? {
+        grid.rho0s = v;
+    }
+    if let Some(v) = list(&args.seeds, "seeds")? {
+        grid.seeds = v;
+    }
+    if args.print_config {
+        return super::training::print_config(&grid);
+    }
+    let out = args.out.as_ref().ok_or("--out is required")?;
+    let (jobs, total) = crate::experiments::sweep::pending_jobs(out, &grid)?;
     let exe = super::exe()?;
     if let Some(format) = args.plan {
-        let name = format!("adapref-sweep-{}", args.env.as_str());
+        let name = format!("adapref-sweep-{}", grid.base.ppo.env.as_str());
         crate::experiments::print_plan(&exe, &jobs, format, &name);
         return Ok(());
     }

@@ -88,6 +88,7 @@ pub enum Command {
     Rlhf(RlhfArgs),
     /// A grid of reward-model hyperparameters × seeds as idempotent RLHF jobs: run them on a
     /// local pool, or print them one command per line (`--plan`).
+    #[command(after_help = PRECEDENCE)]
     Sweep(SweepArgs),
     /// The paper's two criteria over a sweep: `table.md`, `table.html` and `table.parquet`.
     Table(TableArgs),

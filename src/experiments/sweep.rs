@@ -46,6 +46,26 @@ pub struct SweepRun {
 }
 
 impl SweepGrid {
+    /// The paper's grid on `env` (Appendix C.1): Pref and Ada-Pref, reward-model epochs 1, 3,
+    /// 5, learning rates 5e-3, 1e-3, 5e-4, 1e-4 (the paper adds 1e-2 on Hopper), τmax 1, 3, ρ0
+    /// 0.1, 0.3, 0.5, seeds 0–9, on the paper preset's run (3M timesteps).
+    pub fn paper(env: crate::envs::EnvName) -> Self {
+        SweepGrid {
+            base: crate::rlhf::presets::paper(
+                env,
+                Method::Pref,
+                crate::rlhf::presets::Criterion::BestReturn,
+                0,
+            ),
+            methods: vec![Method::Pref, Method::AdaPref],
+            epochs: vec![1, 3, 5],
+            lrs: vec![5e-3, 1e-3, 5e-4, 1e-4],
+            tau_maxes: vec![1.0, 3.0],
+            rho0s: vec![0.1, 0.3, 0.5],
+            seeds: (0..10).collect(),
+        }
+    }
+
     /// Every job of the grid (Pref ignores τmax and ρ0, so it is not repeated over them).
     pub fn jobs(&self) -> Vec<SweepRun> {
         let mut out = vec![];
