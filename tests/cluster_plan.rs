@@ -35,7 +35,7 @@ fn a_plan_runs_through_gnu_parallel_and_a_rerun_finds_it_done() {
     let plan = lines(&sweep(&out, "0,1,2", Some("lines")));
     assert_eq!(plan.len(), 3, "{plan:?}");
     assert!(
-        plan.iter().all(|l| l.contains("rlhf --config '") && l.ends_with("log.txt'")),
+        plan.iter().all(|l| l.contains(" job '") && l.contains("job.toml' 2>> '") && l.ends_with("log.txt'")),
         "quoted: {plan:?}"
     );
     let mut parallel = Command::new("parallel")

@@ -137,6 +137,46 @@ pub fn run_sweep(args: &SweepArgs) -> Result<(), CliError> {
     pool(&exe, &jobs, args.jobs)
 }
 
+/// Options of `adapref job`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct JobArgs {
+    /// A planned run's `job.toml` (written beside its `config.toml` by `sweep`, `figures
+    /// --rerun` and `dpo-study`).
+    pub spec: PathBuf,
+    /// RLHF: write `checkpoint.json` every this many updates (0: never).
+    #[arg(long, default_value_t = super::training::CHECKPOINT_EVERY)]
+    pub checkpoint_every: usize,
+    /// RLHF: run the evaluations on a second thread (the numbers are the same either way).
+    #[arg(long)]
+    pub eval_thread: bool,
+}
+
+/// Runs `adapref job`: the typed spec says which trainer runs the directory's config; an RLHF
+/// job resumes from its checkpoint when one exists, a language job from its checkpoint folder.
+pub fn run_job(args: &JobArgs) -> Result<(), CliError> {
+    use crate::experiments::JobKind;
+    let job = Job::read(&args.spec)?;
+    let text = std::fs::read_to_string(job.config())
+        .map_err(|e| CliError::Input { path: job.config(), message: e.to_string() })?;
+    let bad = |e: toml::de::Error| CliError::Input { path: job.config(), message: e.to_string() };
+    match job.kind {
+        JobKind::Rlhf => {
+            let config: crate::rlhf::RlhfConfig = toml::from_str(&text).map_err(bad)?;
+            let checkpoint = super::CheckpointArgs {
+                resume: job.resumes(),
+                checkpoint_every: args.checkpoint_every,
+                eval_thread: args.eval_thread,
+            };
+            super::training::train_rlhf(&config, &job.dir, &checkpoint)
+        }
+        JobKind::Dpo => {
+            let config: crate::lang::LangConfig = toml::from_str(&text).map_err(bad)?;
+            config.validate()?;
+            super::lang::train_dpo(&config, &job.dir, "flex")
+        }
+    }
+}
+
 /// Runs `jobs` on the local pool, `parallel` at a time, with a progress line per finished job.
 pub(super) fn pool(exe: &std::path::Path, jobs: &[Job], parallel: usize) -> Result<(), CliError> {
     Ok(run_pool(exe, jobs, parallel, progress)?)
@@ -190,7 +230,7 @@ pub struct DpoStudyArgs {
     #[arg(long, default_value_t = 2)]
     pub jobs: usize,
     /// Write the unfinished runs' configs and print them instead of running them: `--plan` (or
-    /// `--plan lines`) one `adapref dpo` command per line, `--plan slurm` a Slurm job-array
+    /// `--plan lines`) one `adapref job <dir>/job.toml` line per run, `--plan slurm` a Slurm job-array
     /// script. The first run of each seed and data condition trains the SFT reference the others
     /// load: run those first (they are printed first).
     #[arg(long, num_args = 0..=1, default_missing_value = "lines", value_parser = super::ident::<crate::experiments::PlanFormat>())]

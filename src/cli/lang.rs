@@ -146,17 +146,27 @@ pub fn run_dpo(a: &DpoArgs) -> Result<(), CliError> {
         print!("{}", toml::to_string(&config).expect("config serialises"));
         return Ok(());
     }
-    let device = crate::lang::device(&a.device)?.autodiff();
-    let _claim = crate::store::Claim::take(&a.out)?;
-    eprintln!("dpo: {:?} → {}", config.loss.method, a.out.display());
-    let result = crate::lang::run(&config, Some(&a.out), &device, dpo_progress)?;
+    train_dpo(&config, &a.out, &a.device)
+}
+
+/// Trains the language run of `config` into `out` on `device` (the run directory claimed while
+/// it trains; it resumes from `<out>/checkpoint/`): what `adapref dpo` and a language job run.
+pub(super) fn train_dpo(
+    config: &crate::lang::LangConfig,
+    out: &std::path::Path,
+    device: &str,
+) -> Result<(), CliError> {
+    let device = crate::lang::device(device)?.autodiff();
+    let _claim = crate::store::Claim::take(out)?;
+    eprintln!("dpo: {:?} → {}", config.loss.method, out.display());
+    let result = crate::lang::run(config, Some(out), &device, dpo_progress)?;
     if result.truncated > 0 || result.skipped > 0 {
         eprintln!(
             "data: {} pairs truncated to fit model.max_len = {} (TRL's rule), {} malformed records skipped",
             result.truncated, config.model.max_len, result.skipped
         );
     }
-    for f in crate::lang::write_run(&a.out, &config, &result)? {
+    for f in crate::lang::write_run(out, config, &result)? {
         eprintln!("wrote {}", f.display());
     }
     Ok(())

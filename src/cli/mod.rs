@@ -4,7 +4,7 @@
 //! - [`figures`]: `adapref` / `adapref figures` (the main job), `report`, `ppo-curves`.
 //! - [`tau`]: the τ explorer. [`envs`]: `env`, `parity`, `env-server`, `learnability`.
 //! - [`training`]: `ppo`, `rlhf`. [`lang`]: `dpo`, `synthetic-prefs`, `check-prefs`.
-//! - [`experiments`]: `sweep`, `table`, `dpo-study` (the job pool lives in
+//! - [`experiments`]: `sweep`, `table`, `dpo-study`, `job` (the job pool lives in
 //!   [`crate::experiments::jobs`]).
 //!
 //! Every command returns a [`CliError`], printed as `adapref: error: …` with a failing exit.
@@ -27,7 +27,9 @@ pub use envs::{
     run_learnability, run_parity,
 };
 pub use error::CliError;
-pub use experiments::{DpoStudyArgs, SweepArgs, TableArgs, run_dpo_study, run_sweep, run_table};
+pub use experiments::{
+    DpoStudyArgs, JobArgs, SweepArgs, TableArgs, run_dpo_study, run_job, run_sweep, run_table,
+};
 pub use figures::{FiguresArgs, PpoCurvesArgs, ReportArgs, run_figures, run_ppo_curves, run_report};
 
 pub use lang::{
@@ -92,6 +94,9 @@ pub enum Command {
     Sweep(SweepArgs),
     /// The paper's two criteria over a sweep: `table.md`, `table.html` and `table.parquet`.
     Table(TableArgs),
+    /// Run one planned job: a run directory's `job.toml` (which trainer, on its `config.toml`),
+    /// as the local pool and the `--plan` lines do.
+    Job(JobArgs),
     /// Write the synthetic summarisation preferences (known gold strength) as JSON lines, with
     /// the generator config beside them (`<out>.config.toml`).
     SyntheticPrefs(SyntheticPrefsArgs),
@@ -154,6 +159,7 @@ pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         Command::Ppo(a) => run_ppo(&a),
         Command::Rlhf(a) => run_rlhf(&a),
         Command::Sweep(a) => run_sweep(&a),
+        Command::Job(a) => run_job(&a),
         Command::SyntheticPrefs(a) => run_synthetic_prefs(&a),
         Command::CheckPrefs(a) => run_check_prefs(&a),
         Command::Dpo(a) => run_dpo(&a),

@@ -154,11 +154,21 @@ pub struct CheckpointArgs {
     #[arg(long)]
     pub eval_thread: bool,
     /// Write `checkpoint.json` every this many updates (0: never).
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = CHECKPOINT_EVERY)]
     pub checkpoint_every: usize,
     /// Continue from `<out>/checkpoint.json` (same settings; `--steps` may grow).
     #[arg(long)]
     pub resume: bool,
+}
+
+/// How often a training run writes its checkpoint by default: every 10 updates.
+pub const CHECKPOINT_EVERY: usize = 10;
+
+impl Default for CheckpointArgs {
+    /// Inline evaluation, a checkpoint every [`CHECKPOINT_EVERY`] updates, no resume.
+    fn default() -> Self {
+        CheckpointArgs { eval_thread: false, checkpoint_every: CHECKPOINT_EVERY, resume: false }
+    }
 }
 
 fn eval_mode(args: &CheckpointArgs) -> crate::ppo::EvalMode {
@@ -415,21 +425,31 @@ pub fn run_rlhf(args: &RlhfArgs) -> Result<(), CliError> {
         return print_config(&config);
     }
     let out = args.run.out.as_ref().ok_or("--out is required")?;
+    train_rlhf(&config, out, &args.checkpoint)
+}
+
+/// Trains the RLHF run of `config` into `out` (validated first, and the run directory claimed
+/// while it trains), as `checkpoint` says: what `adapref rlhf` and an RLHF job run.
+pub(super) fn train_rlhf(
+    config: &crate::rlhf::RlhfConfig,
+    out: &std::path::Path,
+    checkpoint: &CheckpointArgs,
+) -> Result<(), CliError> {
     config.ppo.validate().map_err(|e| format!("invalid PPO configuration: {e}"))?;
     config.reward_model.validate().map_err(|e| format!("invalid reward-model configuration: {e}"))?;
     let _claim = crate::store::Claim::take(out)?;
     let total = config.ppo.total_timesteps;
-    let resume = if args.checkpoint.resume { Some(read_checkpoint(out)?) } else { None };
-    let mut writer = crate::store::CheckpointWriter::new(out, args.checkpoint.checkpoint_every);
+    let resume = if checkpoint.resume { Some(read_checkpoint(out)?) } else { None };
+    let mut writer = crate::store::CheckpointWriter::new(out, checkpoint.checkpoint_every);
     let save = |c: &crate::ppo::Checkpoint| writer.save(c);
-    let mode = eval_mode(&args.checkpoint);
-    let result = crate::rlhf::run_resumable(&config, resume, mode, save, |m, e| progress_line(m, e, total))
+    let mode = eval_mode(checkpoint);
+    let result = crate::rlhf::run_resumable(config, resume, mode, save, |m, e| progress_line(m, e, total))
         .map_err(|e| match e {
-        crate::rlhf::RlhfError::Resume(e) => format!("{}: {e}", out.join(file::CHECKPOINT).display()),
-        e => e.to_string(),
-    })?;
+            crate::rlhf::RlhfError::Resume(e) => format!("{}: {e}", out.join(file::CHECKPOINT).display()),
+            e => e.to_string(),
+        })?;
     eprintln!();
     writer.finish().map_err(|e| format!("checkpoint failed: {e}"))?;
-    super::report_written(crate::rlhf::write_run(out, &config, &result)?);
+    super::report_written(crate::rlhf::write_run(out, config, &result)?);
     Ok(())
 }

@@ -1,6 +1,7 @@
-//! Jobs: one run directory with its `config.toml` written, run by one of the crate's own
-//! training commands (`adapref rlhf`, `adapref dpo`) in a child process, and a local pool that
-//! runs them a few at a time. A finished job has its completion marker
+//! Jobs: one run directory with its `config.toml` and its typed spec (`job.toml`: which trainer
+//! runs it) written, executed by the binary's one entry point for jobs (`adapref job
+//! <dir>/job.toml`) in a child process, and a local pool that runs them a few at a time. Nothing
+//! here spells a training command's flags: the executor reads the spec and the config. A finished job has its completion marker
 //! ([`crate::store::is_done`]) and is never planned again; an interrupted RLHF job resumes
 //! from its checkpoint, a language job from its checkpoint folder.
 //!
@@ -11,23 +12,27 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::Instant;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::Scale;
 use crate::store::{StoreError, claimed_by, file, is_done, write_atomic};
 
 identity! {
-    /// Which training command runs a job.
+    /// Which trainer runs a job.
     pub enum JobKind: "job kind" {
-        /// `adapref rlhf --config <dir>/config.toml --out <dir>` (`--resume` when a checkpoint exists).
+        /// The online RLHF loop on `<dir>/config.toml` (an `RlhfConfig`), resuming from
+        /// `<dir>/checkpoint.json` when it exists.
         Rlhf = "rlhf",
-        /// `adapref dpo --config <dir>/config.toml --out <dir>` (it resumes from `<dir>/checkpoint/`).
+        /// The language study's trainer on `<dir>/config.toml` (a `LangConfig`), resuming from
+        /// `<dir>/checkpoint/` by itself.
         Dpo = "dpo",
     }
 }
 
-/// One job: a run directory holding the config it runs.
-#[derive(Clone, Debug, PartialEq)]
+/// One job: a run directory holding the config it runs; written to `<dir>/job.toml`, the value
+/// the binary's `adapref job` executes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Job {
     /// A name for progress lines (`seg1/hopper-pref-s0`).
     pub id: String,
@@ -38,7 +43,8 @@ pub struct Job {
 }
 
 impl Job {
-    /// Writes `config` to `<dir>/config.toml` (replacing one there) and returns the job.
+    /// Writes `config` to `<dir>/config.toml` (replacing one there) and the job's spec, and
+    /// returns the job.
     ///
     /// # Errors
     /// A failed write.
@@ -50,22 +56,50 @@ impl Job {
     ) -> Result<Self, StoreError> {
         let text = toml::to_string(config).expect("a run's config serialises to TOML");
         write_atomic(&dir.join(file::CONFIG), text.as_bytes())?;
-        Ok(Job { id: id.into(), kind, dir: dir.to_path_buf() })
+        Job::of(id, kind, dir)
     }
 
-    /// The arguments after the executable.
+    /// The job of a run directory whose `config.toml` is written: its spec written beside it.
+    ///
+    /// # Errors
+    /// A failed write.
+    pub fn of(id: impl Into<String>, kind: JobKind, dir: &Path) -> Result<Self, StoreError> {
+        let job = Job { id: id.into(), kind, dir: dir.to_path_buf() };
+        let text = toml::to_string(&job).expect("a job serialises to TOML");
+        write_atomic(&job.spec(), text.as_bytes())?;
+        Ok(job)
+    }
+
+    /// Reads a job's spec (`<dir>/job.toml`).
+    ///
+    /// # Errors
+    /// A spec that cannot be read or parsed, named by its path.
+    pub fn read(spec: &Path) -> Result<Self, StoreError> {
+        let text = std::fs::read_to_string(spec)
+            .map_err(|source| StoreError::Io { path: spec.to_path_buf(), source })?;
+        toml::from_str(&text)
+            .map_err(|e| StoreError::Invalid { path: spec.to_path_buf(), message: e.to_string() })
+    }
+
+    /// Where its spec is.
+    pub fn spec(&self) -> PathBuf {
+        self.dir.join(file::JOB)
+    }
+
+    /// Where the config it runs is.
+    pub fn config(&self) -> PathBuf {
+        self.dir.join(file::CONFIG)
+    }
+
+    /// Whether running it continues a checkpoint: an RLHF job whose `checkpoint.json` exists
+    /// (a language job finds its checkpoint folder by itself).
+    pub fn resumes(&self) -> bool {
+        self.kind == JobKind::Rlhf && self.dir.join(file::CHECKPOINT).exists()
+    }
+
+    /// The arguments after the executable: the one entry point for jobs and the spec.
     pub fn args(&self) -> Vec<String> {
-        let mut a = vec![
-            self.kind.as_str().to_string(),
-            "--config".into(),
-            self.dir.join(file::CONFIG).display().to_string(),
-            "--out".into(),
-            self.dir.display().to_string(),
-        ];
-        if self.kind == JobKind::Rlhf && self.dir.join(file::CHECKPOINT).exists() {
-            a.push("--resume".into());
-        }
-        a
+        vec!["job".into(), self.spec().display().to_string()]
     }
 
     /// The job as one shell line (for `--plan`, GNU parallel or a job array), its log appended
@@ -301,20 +335,21 @@ mod tests {
     use super::*;
 
     #[test]
-    fn an_rlhf_job_resumes_only_when_its_checkpoint_exists_and_a_dpo_job_never_gets_the_flag() {
+    fn a_job_is_a_spec_the_binary_executes_and_an_rlhf_job_resumes_only_from_its_checkpoint() {
         let dir = tempfile::tempdir().unwrap();
         let rlhf =
             Job::prepare("a", JobKind::Rlhf, &dir.path().join("a"), &crate::rlhf::RlhfConfig::default())
                 .unwrap();
-        assert!(rlhf.dir.join(file::CONFIG).exists());
-        assert_eq!(rlhf.args()[0], "rlhf");
-        assert!(!rlhf.args().contains(&"--resume".to_string()));
+        assert!(rlhf.config().exists());
+        assert_eq!(Job::read(&rlhf.spec()).unwrap(), rlhf, "the spec round-trips");
+        assert_eq!(rlhf.args(), ["job".to_string(), rlhf.spec().display().to_string()]);
+        assert!(!rlhf.resumes());
         write_atomic(&rlhf.dir.join(file::CHECKPOINT), b"{}").unwrap();
-        assert_eq!(rlhf.args().last().unwrap(), "--resume");
-        let dpo = Job { id: "b".into(), kind: JobKind::Dpo, dir: rlhf.dir.clone() };
-        assert!(!dpo.args().contains(&"--resume".to_string()), "`adapref dpo` has no --resume");
+        assert!(rlhf.resumes());
+        let dpo = Job::of("b", JobKind::Dpo, &dir.path().join("b")).unwrap();
+        assert!(!dpo.resumes(), "a language run resumes from its checkpoint folder by itself");
         let line = dpo.shell_line(Path::new("/bin/adapref"));
-        assert!(line.starts_with("/bin/adapref dpo --config "), "{line}");
+        assert!(line.starts_with("/bin/adapref job "), "{line}");
         assert!(line.ends_with("/log.txt"), "the log goes to the run's log.txt: {line}");
         assert_eq!(shell_quote("a b'c"), "'a b'\\''c'");
         assert_eq!(shell_quote("/x/y-1.toml"), "/x/y-1.toml");

@@ -142,8 +142,8 @@ pub fn pending_jobs(dir: &Path, grid: &SweepGrid) -> Result<(Vec<Job>, usize), S
     let jobs = all
         .into_iter()
         .filter(|(_, dir, done)| !done && crate::store::claimed_by(dir).is_none())
-        .map(|(run, dir, _)| Job { id: run.id, kind: JobKind::Rlhf, dir })
-        .collect();
+        .map(|(run, dir, _)| Job::of(run.id, JobKind::Rlhf, &dir))
+        .collect::<Result<_, _>>()?;
     Ok((jobs, total))
 }
 

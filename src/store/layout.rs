@@ -15,6 +15,8 @@ use super::atomic::{StoreError, io_err, write_atomic};
 pub mod file {
     /// The run's whole configuration (TOML; it round-trips through `--config`).
     pub const CONFIG: &str = "config.toml";
+    /// A planned run's job: which trainer runs it (TOML; `adapref job` executes it).
+    pub const JOB: &str = "job.toml";
     /// The completion marker, written last: the list of the run's files.
     pub const DONE: &str = "done.json";
     /// The claim of the process writing the run (`store::Claim`), removed when it ends.
