@@ -251,3 +251,26 @@ fn dpo_print_config_round_trips_through_config() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("rho0"));
 }
+
+/// The numbers of a fixed language run, pinned: a refactor of the training loop (its held-out
+/// preparation, its checkpoint, its evaluation) must leave every step, evaluation, margin, τ and
+/// sample bit for bit where it was. The loop as one function (commit c9b1026) gives this value.
+#[test]
+fn a_fixed_run_lands_on_its_pinned_numbers() {
+    let r = run(&tiny(DpoMethod::AdaDpo, 0), None, &dev(), |_| {}).unwrap();
+    let numbers = serde_json::to_string(&(
+        r.steps
+            .iter()
+            .map(|s| [s.loss, s.rewards_margins, s.grad_norm, s.tau_mean].map(f64::to_bits))
+            .collect::<Vec<_>>(),
+        r.evals
+            .iter()
+            .map(|e| [e.accuracy, e.margin, e.win_rate, e.kl].map(f64::to_bits))
+            .collect::<Vec<_>>(),
+        r.pairs.iter().map(|p| [p.margin, p.tau].map(f64::to_bits)).collect::<Vec<_>>(),
+        r.samples.iter().map(|s| (s.policy.text.clone(), s.sft.text.clone())).collect::<Vec<_>>(),
+    ))
+    .unwrap();
+    let fingerprint = adapref::lang::fnv1a(numbers.as_bytes());
+    assert_eq!(fingerprint, 0x9f0e_6ae3_5281_0faa, "fingerprint {fingerprint:#018x}");
+}

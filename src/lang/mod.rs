@@ -21,6 +21,7 @@
 //!
 //! The study's runs are planned a floor above, in `experiments`.
 
+mod checkpoint;
 mod config;
 mod data;
 mod dataset;

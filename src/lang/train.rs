@@ -26,8 +26,8 @@ use std::path::Path;
 use burn::module::Module;
 use burn::optim::{GradientsAccumulator, GradientsParams, ModuleOptimizer};
 use burn::prelude::*;
-use serde::{Deserialize, Serialize};
 
+use super::checkpoint::{Checkpoints, TrainState};
 use super::config::{LangConfig, LangError};
 use super::dataset::{EncodedPair, Split, load_dataset};
 use super::eval::{
@@ -36,22 +36,12 @@ use super::eval::{
 use super::model::Lm;
 use super::optim::clip_global_norm;
 use super::result::{LangResult, PairOutcome, PrefEval, PrefStep, SampledPair};
-use super::sft::{load_model, record_err, reference, save_model};
+use super::sft::{reference, save_model};
 use super::synthetic::gold_reward;
 use super::tokenize::{Encoded, Tokenizer, batch};
 use crate::dpo::{DpoLoss, DpoMetrics};
 use crate::rng::Rng;
-use crate::store::{file, write_atomic};
-
-/// The resumable state of the preference stage.
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
-struct State {
-    step: usize,
-    steps: Vec<PrefStep>,
-    evals: Vec<PrefEval>,
-    /// Train-pair τ at its last step, by position in `Dataset::train`.
-    train_tau: Vec<Option<f64>>,
-}
+use crate::store::file;
 
 /// What a long run reports as it goes.
 #[derive(Clone, Copy, Debug)]
@@ -179,6 +169,30 @@ pub fn preference_step(
     (optim.step(lr, policy, grads), s, taus)
 }
 
+/// What every stage of a run reads: its settings, the tokenizer, the loss, the frozen SFT
+/// reference, the reference's log-probabilities of the training pairs, and the plain device
+/// evaluation runs on.
+struct Context<'a> {
+    config: &'a LangConfig,
+    loss: &'a DpoLoss,
+    data: &'a super::dataset::Dataset,
+    reference: Lm,
+    plain: Device,
+    /// The reference's `(chosen, rejected)` log-probabilities of each training pair.
+    train_ref: (Vec<f64>, Vec<f64>),
+}
+
+impl<'a> Context<'a> {
+    /// The reference's log-probabilities of both sides of `set`.
+    fn sides(&self, set: &[EncodedPair]) -> (Vec<f64>, Vec<f64>) {
+        let (tok, avg) = (&self.data.tokenizer, self.loss.averages_logps());
+        (
+            side_logprobs(&self.reference, tok, set, true, avg, &self.plain),
+            side_logprobs(&self.reference, tok, set, false, avg, &self.plain),
+        )
+    }
+}
+
 /// A held-out split's fixed inputs: its pairs, the reference's log-probabilities, the gold
 /// ordering, the prompts judged and the SFT model's samples of them.
 struct HeldOutSplit<'a> {
@@ -191,6 +205,165 @@ struct HeldOutSplit<'a> {
     prompts: Vec<String>,
     sft_samples: Vec<Sample>,
     seed: u64,
+}
+
+impl<'a> HeldOutSplit<'a> {
+    /// Stage 1: what evaluating on `split` needs, computed once: the reference's
+    /// log-probabilities, the gold ordering of each pair (synthetic data), the first
+    /// `eval.win_prompts` prompts and the SFT model's samples of them (seeded by the run's seed
+    /// and `salt`).
+    fn prepare(ctx: &Context<'a>, split: Split, salt: u64) -> Self {
+        let (config, data) = (ctx.config, ctx.data);
+        let pairs = data.split(split);
+        let (ref_c, ref_r) = ctx.sides(pairs);
+        let gold_sign = data.gold.then(|| {
+            pairs
+                .iter()
+                .map(|p| {
+                    let r = &data.records[p.index];
+                    let d =
+                        gold_reward(&r.prompt, &r.chosen, true) - gold_reward(&r.prompt, &r.rejected, true);
+                    if d.abs() < 1e-12 { 0.0 } else { d.signum() }
+                })
+                .collect()
+        });
+        let n = if data.gold { config.eval.win_prompts.min(pairs.len()) } else { 0 };
+        let prompts: Vec<String> = pairs[..n].iter().map(|p| data.records[p.index].prompt.clone()).collect();
+        let seed = (config.seed ^ 0x5A3F1E) ^ salt;
+        let sft_samples = sample(
+            &ctx.reference,
+            &data.tokenizer,
+            &prompts,
+            &config.eval,
+            config.model.max_len,
+            seed,
+            &ctx.plain,
+        );
+        HeldOutSplit {
+            split,
+            pairs,
+            ref_c,
+            ref_r,
+            gold_sign,
+            bayes: data.bayes_accuracy(pairs),
+            prompts,
+            sft_samples,
+            seed,
+        }
+    }
+}
+
+/// How the preference stage counts its steps: micro-batches of `batch_size` pairs, `accum` of
+/// them per optimiser step, an optimiser step never spanning two epochs (as Hugging Face's
+/// Trainer: an epoch's last step takes the micro-batches left).
+struct StepPlan {
+    n: usize,
+    batch_size: usize,
+    per_epoch: usize,
+    accum: usize,
+    steps_per_epoch: usize,
+    total: usize,
+}
+
+impl StepPlan {
+    fn of(config: &LangConfig, n: usize) -> Self {
+        let batch_size = config.train.batch_size.min(n.max(1));
+        let per_epoch = n.div_ceil(batch_size);
+        let accum = config.train.grad_accumulation;
+        let steps_per_epoch = per_epoch.div_ceil(accum);
+        StepPlan {
+            n,
+            batch_size,
+            per_epoch,
+            accum,
+            steps_per_epoch,
+            total: steps_per_epoch * config.train.epochs,
+        }
+    }
+
+    /// Stage 2: the micro-batches of optimiser step `step` (each with the training indices it
+    /// holds) and its epoch, from the epoch's shuffled order (`orders` keeps the current one).
+    fn micro_batches<'d>(
+        &self,
+        step: usize,
+        ctx: &'d Context<'_>,
+        orders: &mut Option<(usize, Vec<usize>)>,
+    ) -> (Vec<(Vec<usize>, MicroBatch<'d>)>, usize) {
+        let (data, (ref_c, ref_r)) = (ctx.data, &ctx.train_ref);
+        let (bs, n) = (self.batch_size, self.n);
+        let mut micro = Vec::with_capacity(self.accum);
+        let mut first_epoch = None;
+        let epoch = step / self.steps_per_epoch;
+        for j in 0..self.accum {
+            let k = (step % self.steps_per_epoch) * self.accum + j;
+            if k >= self.per_epoch {
+                break;
+            }
+            first_epoch.get_or_insert(epoch);
+            if orders.as_ref().is_none_or(|(e, _)| *e != epoch) {
+                *orders = Some((epoch, epoch_order(ctx.config.seed, epoch, n)));
+            }
+            let order = &orders.as_ref().expect("just set").1;
+            let idx = &order[k * bs..((k + 1) * bs).min(n)];
+            micro.push((
+                idx.to_vec(),
+                MicroBatch {
+                    pairs: idx.iter().map(|&i| &data.train[i]).collect(),
+                    ref_c: idx.iter().map(|&i| ref_c[i]).collect(),
+                    ref_r: idx.iter().map(|&i| ref_r[i]).collect(),
+                },
+            ));
+        }
+        (micro, first_epoch.unwrap_or(0))
+    }
+}
+
+/// Stage 3: the held-out evaluation of `policy` on `h` at `step`: accuracy (labels and gold)
+/// and margins from the implicit reward; with `with_samples`, the policy's samples of the
+/// split's prompts judged against the SFT model's by the gold reward, and the sequence KL.
+fn evaluate(
+    ctx: &Context<'_>,
+    policy: &Lm,
+    h: &HeldOutSplit,
+    step: usize,
+    with_samples: bool,
+) -> (PrefEval, HeldOut, Vec<Sample>) {
+    let (config, tok, plain) = (ctx.config, &ctx.data.tokenizer, &ctx.plain);
+    let frozen = policy.valid();
+    let ho = held_out(&frozen, tok, ctx.loss, h.pairs, &h.ref_c, &h.ref_r, h.gold_sign.as_deref(), plain);
+    let (sft_valid, sft_eos) =
+        if h.sft_samples.is_empty() { (f64::NAN, f64::NAN) } else { fluency(&h.sft_samples) };
+    let mut e = PrefEval {
+        step,
+        split: h.split.as_str().to_string(),
+        accuracy: ho.accuracy,
+        gold_accuracy: ho.gold_accuracy,
+        bayes_accuracy: h.bayes,
+        margin: ho.margin,
+        win_rate: f64::NAN,
+        wins: 0,
+        ties: 0,
+        losses: 0,
+        gold: f64::NAN,
+        gold_diff: f64::NAN,
+        gold_diff_se: f64::NAN,
+        valid_words: f64::NAN,
+        eos_rate: f64::NAN,
+        kl: f64::NAN,
+        kl_se: f64::NAN,
+        sft_valid_words: sft_valid,
+        sft_eos_rate: sft_eos,
+    };
+    let mut samples = vec![];
+    if with_samples && !h.prompts.is_empty() {
+        samples = sample(&frozen, tok, &h.prompts, &config.eval, config.model.max_len, h.seed, plain);
+        let j: Judgement = judge(&h.prompts, &samples, &h.sft_samples);
+        (e.win_rate, e.wins, e.ties, e.losses) = (j.win_rate, j.wins, j.ties, j.losses);
+        (e.gold, e.gold_diff, e.gold_diff_se) = (j.gold, j.gold_diff, j.gold_diff_se);
+        (e.valid_words, e.eos_rate) = (j.valid_words, j.eos_rate);
+        (e.kl, e.kl_se) = kl_on_samples(&frozen, &ctx.reference, tok, &samples, plain);
+    }
+    (e, ho, samples)
 }
 
 /// Runs SFT (or loads it from `<dir>/..` as cache), then the preference stage, checkpointing in
@@ -206,215 +379,122 @@ pub fn run(
 ) -> Result<LangResult, LangError> {
     let loss = config.validate()?;
     let data = load_dataset(config)?;
-    let tok = &data.tokenizer;
-    let cache = dir.and_then(Path::parent);
     let of = config.sft.steps;
-    let (sft_model, sft_log) =
-        reference(config, &data, cache, device, |step, nll| progress(Progress::Sft { step, of, nll }))?;
-    let reference = sft_model.valid();
-    let plain = device.clone().without_autodiff();
-    let avg = loss.averages_logps();
-    let sides = |set: &[EncodedPair]| {
-        (
-            side_logprobs(&reference, tok, set, true, avg, &plain),
-            side_logprobs(&reference, tok, set, false, avg, &plain),
-        )
+    let (sft_model, sft_log) = reference(config, &data, dir.and_then(Path::parent), device, |step, nll| {
+        progress(Progress::Sft { step, of, nll })
+    })?;
+    let mut ctx = Context {
+        config,
+        loss: &loss,
+        data: &data,
+        reference: sft_model.valid(),
+        plain: device.clone().without_autodiff(),
+        train_ref: (vec![], vec![]),
     };
-    let (ref_c, ref_r) = sides(&data.train);
-    let sample_seed = config.seed ^ 0x5A3F1E;
-    let held = |split: Split, salt: u64| {
-        let pairs = data.split(split);
-        let (rc, rr) = sides(pairs);
-        let gold_sign = data.gold.then(|| {
-            pairs
-                .iter()
-                .map(|p| {
-                    let r = &data.records[p.index];
-                    let d =
-                        gold_reward(&r.prompt, &r.chosen, true) - gold_reward(&r.prompt, &r.rejected, true);
-                    if d.abs() < 1e-12 { 0.0 } else { d.signum() }
-                })
-                .collect()
-        });
-        let n = if data.gold { config.eval.win_prompts.min(pairs.len()) } else { 0 };
-        let prompts: Vec<String> = pairs[..n].iter().map(|p| data.records[p.index].prompt.clone()).collect();
-        let seed = sample_seed ^ salt;
-        let sft_samples = sample(&reference, tok, &prompts, &config.eval, config.model.max_len, seed, &plain);
-        HeldOutSplit {
-            split,
-            pairs,
-            ref_c: rc,
-            ref_r: rr,
-            gold_sign,
-            bayes: data.bayes_accuracy(pairs),
-            prompts,
-            sft_samples,
-            seed,
-        }
+    ctx.train_ref = ctx.sides(&data.train);
+    let (val, test) =
+        (HeldOutSplit::prepare(&ctx, Split::Val, 0), HeldOutSplit::prepare(&ctx, Split::Test, 0x7E57));
+    let plan = StepPlan::of(config, data.train.len());
+    let checkpoints = dir.map(|d| Checkpoints::of(d, config));
+    let restored = match &checkpoints {
+        Some(c) => c.restore(config, data.tokenizer.vocab_size(), device)?,
+        None => None,
     };
-    let (val, test) = (held(Split::Val, 0), held(Split::Test, 0x7E57));
-
-    let n = data.train.len();
-    let bs = config.train.batch_size.min(n.max(1));
-    let per_epoch = n.div_ceil(bs);
-    let accum = config.train.grad_accumulation;
-    // As Hugging Face's Trainer: an optimiser step never spans two epochs (an epoch's last step
-    // takes the micro-batches left), so an epoch has ⌈micro-batches / accumulation⌉ steps.
-    let steps_per_epoch = per_epoch.div_ceil(accum);
-    let total = steps_per_epoch * config.train.epochs;
-
-    let ckpt = dir.map(|d| d.join(file::CHECKPOINT_DIR));
-    let config_toml = toml::to_string(config).expect("config serialises");
-    let mut policy = sft_model;
-    let mut optim = config.train.optimizer();
-    let mut state = State { train_tau: vec![None; n], ..State::default() };
-    if let Some(c) = &ckpt
-        && c.join(file::STATE).exists()
-        && std::fs::read_to_string(c.join(file::CONFIG)).ok().as_deref() == Some(&config_toml)
-    {
-        let read = |f: &str| {
-            std::fs::read(c.join(f))
-                .map_err(|e| LangError::Record { path: c.join(f), message: e.to_string() })
-        };
-        state = serde_json::from_slice(&read(file::STATE)?)
-            .map_err(|e| LangError::Record { path: c.join(file::STATE), message: e.to_string() })?;
-        // The state names its step; the model and optimiser files of that step were written
-        // before it.
-        let (model_f, optim_f) =
-            (file::at_step(file::MODEL, state.step), file::at_step(file::OPTIM, state.step));
-        policy = load_model(&config.model, tok.vocab_size(), &c.join(&model_f), device)?;
-        optim = optim
-            .from_bytes(burn::tensor::Bytes::from_bytes_vec(read(&optim_f)?))
-            .map_err(record_err(&c.join(&optim_f)))?;
-    }
-
-    let evaluate = |policy: &Lm,
-                    h: &HeldOutSplit,
-                    step: usize,
-                    with_samples: bool|
-     -> (PrefEval, HeldOut, Vec<Sample>) {
-        let frozen = policy.valid();
-        let ho = held_out(&frozen, tok, &loss, h.pairs, &h.ref_c, &h.ref_r, h.gold_sign.as_deref(), &plain);
-        let (sft_valid, sft_eos) =
-            if h.sft_samples.is_empty() { (f64::NAN, f64::NAN) } else { fluency(&h.sft_samples) };
-        let mut e = PrefEval {
-            step,
-            split: h.split.as_str().to_string(),
-            accuracy: ho.accuracy,
-            gold_accuracy: ho.gold_accuracy,
-            bayes_accuracy: h.bayes,
-            margin: ho.margin,
-            win_rate: f64::NAN,
-            wins: 0,
-            ties: 0,
-            losses: 0,
-            gold: f64::NAN,
-            gold_diff: f64::NAN,
-            gold_diff_se: f64::NAN,
-            valid_words: f64::NAN,
-            eos_rate: f64::NAN,
-            kl: f64::NAN,
-            kl_se: f64::NAN,
-            sft_valid_words: sft_valid,
-            sft_eos_rate: sft_eos,
-        };
-        let mut samples = vec![];
-        if with_samples && !h.prompts.is_empty() {
-            samples = sample(&frozen, tok, &h.prompts, &config.eval, config.model.max_len, h.seed, &plain);
-            let j: Judgement = judge(&h.prompts, &samples, &h.sft_samples);
-            (e.win_rate, e.wins, e.ties, e.losses) = (j.win_rate, j.wins, j.ties, j.losses);
-            (e.gold, e.gold_diff, e.gold_diff_se) = (j.gold, j.gold_diff, j.gold_diff_se);
-            (e.valid_words, e.eos_rate) = (j.valid_words, j.eos_rate);
-            (e.kl, e.kl_se) = kl_on_samples(&frozen, &reference, tok, &samples, &plain);
-        }
-        (e, ho, samples)
-    };
+    let (mut state, mut policy, mut optim) = restored.unwrap_or_else(|| {
+        let state = TrainState { train_tau: vec![None; plan.n], ..TrainState::default() };
+        (state, sft_model, config.train.optimizer())
+    });
     if state.step == 0 && state.evals.is_empty() {
-        let (e, ..) = evaluate(&policy, &val, 0, false);
+        let (e, ..) = evaluate(&ctx, &policy, &val, 0, false);
         progress(Progress::Eval(&e));
         state.evals.push(e);
     }
-    let mut order_cache: Option<(usize, Vec<usize>)> = None;
-    while state.step < total {
-        let mut micro = Vec::with_capacity(accum);
-        let mut first_epoch = None;
-        let epoch = state.step / steps_per_epoch;
-        for j in 0..accum {
-            let k = (state.step % steps_per_epoch) * accum + j;
-            if k >= per_epoch {
-                break;
-            }
-            first_epoch.get_or_insert(epoch);
-            if order_cache.as_ref().is_none_or(|(e, _)| *e != epoch) {
-                order_cache = Some((epoch, epoch_order(config.seed, epoch, n)));
-            }
-            let order = &order_cache.as_ref().expect("just set").1;
-            let idx = &order[k * bs..((k + 1) * bs).min(n)];
-            micro.push((
-                idx.to_vec(),
-                MicroBatch {
-                    pairs: idx.iter().map(|&i| &data.train[i]).collect(),
-                    ref_c: idx.iter().map(|&i| ref_c[i]).collect(),
-                    ref_r: idx.iter().map(|&i| ref_r[i]).collect(),
-                },
-            ));
-        }
-        let lr = config.train.lr_at(state.step, total);
-        let batches: Vec<MicroBatch> = micro.iter().map(|(_, m)| m.clone()).collect();
-        let (next, mut s, taus) =
-            preference_step(policy, &mut optim, &loss, tok, &batches, lr, config.train.max_grad_norm, device);
-        policy = next;
-        for (&i, t) in micro.iter().flat_map(|(idx, _)| idx.iter()).zip(taus) {
-            state.train_tau[i] = Some(t);
-        }
-        state.step += 1;
-        s.step = state.step;
-        s.epoch = first_epoch.unwrap_or(0);
-        progress(Progress::Pref { of: total, step: &s });
-        state.steps.push(s);
-        if state.step.is_multiple_of(config.eval.every) && state.step < total {
-            let (e, ..) = evaluate(&policy, &val, state.step, false);
+    let mut orders = None;
+    while state.step < plan.total {
+        policy = train_step(&ctx, &plan, policy, &mut optim, &mut state, &mut orders, device, &mut progress);
+        let (step, last) = (state.step, state.step >= plan.total);
+        if step.is_multiple_of(config.eval.every) && !last {
+            let (e, ..) = evaluate(&ctx, &policy, &val, step, false);
             progress(Progress::Eval(&e));
             state.evals.push(e);
         }
-        if let Some(c) = &ckpt
+        if let Some(c) = &checkpoints
             && config.checkpoint_every > 0
-            && state.step.is_multiple_of(config.checkpoint_every)
-            && state.step < total
+            && step.is_multiple_of(config.checkpoint_every)
+            && !last
         {
-            // The step's model and optimiser, then the state that names the step, last: a kill
-            // in between leaves the previous checkpoint whole. Older steps' files go after.
-            let (model_f, optim_f) =
-                (file::at_step(file::MODEL, state.step), file::at_step(file::OPTIM, state.step));
-            save_model(&policy, &c.join(&model_f))?;
-            write_atomic(&c.join(&optim_f), &optim.into_bytes().map_err(record_err(&c.join(&optim_f)))?)?;
-            write_atomic(&c.join(file::CONFIG), config_toml.as_bytes())?;
-            write_atomic(
-                &c.join(file::STATE),
-                serde_json::to_string(&state).expect("state serialises").as_bytes(),
-            )?;
-            let keep = [model_f, optim_f, file::CONFIG.to_string(), file::STATE.to_string()];
-            for entry in std::fs::read_dir(c).into_iter().flatten().flatten() {
-                let name = entry.file_name().to_string_lossy().into_owned();
-                if !keep.contains(&name) && !name.starts_with('.') {
-                    let _ = std::fs::remove_file(entry.path());
-                }
-            }
+            c.save(&state, &policy, &optim)?;
         }
     }
+    let (pairs, samples) = finish(&ctx, &policy, &mut state, [&val, &test], &mut progress);
+    if let Some(d) = dir {
+        save_model(&policy, &d.join(file::MODEL))?;
+    }
+    Ok(LangResult {
+        sft: sft_log,
+        steps: state.steps,
+        evals: state.evals,
+        pairs,
+        records: data.records,
+        samples,
+        truncated: data.truncated,
+        skipped: data.skipped,
+    })
+}
+
+/// Stage 2b: one optimiser step over its micro-batches ([`preference_step`] at the step's
+/// learning rate), each training pair's τ recorded, the step's metrics reported and kept.
+#[allow(clippy::too_many_arguments)]
+fn train_step(
+    ctx: &Context<'_>,
+    plan: &StepPlan,
+    policy: Lm,
+    optim: &mut ModuleOptimizer,
+    state: &mut TrainState,
+    orders: &mut Option<(usize, Vec<usize>)>,
+    device: &Device,
+    progress: &mut impl FnMut(Progress),
+) -> Lm {
+    let config = ctx.config;
+    let (micro, epoch) = plan.micro_batches(state.step, ctx, orders);
+    let lr = config.train.lr_at(state.step, plan.total);
+    let batches: Vec<MicroBatch> = micro.iter().map(|(_, m)| m.clone()).collect();
+    let tok = &ctx.data.tokenizer;
+    let (next, mut s, taus) =
+        preference_step(policy, optim, ctx.loss, tok, &batches, lr, config.train.max_grad_norm, device);
+    for (&i, t) in micro.iter().flat_map(|(idx, _)| idx.iter()).zip(taus) {
+        state.train_tau[i] = Some(t);
+    }
+    state.step += 1;
+    (s.step, s.epoch) = (state.step, epoch);
+    progress(Progress::Pref { of: plan.total, step: &s });
+    state.steps.push(s);
+    next
+}
+
+/// Stage 4: every pair's final margin and τ (train pairs: τ at their last step; held-out pairs:
+/// at the final margin) and the final evaluation of each held-out split with its samples.
+fn finish(
+    ctx: &Context<'_>,
+    policy: &Lm,
+    state: &mut TrainState,
+    splits: [&HeldOutSplit; 2],
+    progress: &mut impl FnMut(Progress),
+) -> (Vec<PairOutcome>, Vec<SampledPair>) {
+    let (data, (ref_c, ref_r)) = (ctx.data, &ctx.train_ref);
     let mut pairs: Vec<PairOutcome> = vec![];
     let mut samples: Vec<SampledPair> = vec![];
-    // Train pairs: margins under the final policy, τ at their last step.
     let train_margins =
-        held_out(&policy.valid(), tok, &loss, &data.train, &ref_c, &ref_r, None, &plain).margins;
-    pairs.extend((0..n).map(|i| PairOutcome {
+        held_out(&policy.valid(), &data.tokenizer, ctx.loss, &data.train, ref_c, ref_r, None, &ctx.plain)
+            .margins;
+    pairs.extend((0..data.train.len()).map(|i| PairOutcome {
         index: data.train[i].index,
         split: Split::Train.as_str().into(),
         margin: train_margins[i],
         tau: state.train_tau[i].unwrap_or(f64::NAN),
     }));
-    for h in [&val, &test] {
-        let (e, ho, s) = evaluate(&policy, h, state.step, true);
+    for h in splits {
+        let (e, ho, s) = evaluate(ctx, policy, h, state.step, true);
         progress(Progress::Eval(&e));
         state.evals.push(e);
         pairs.extend(h.pairs.iter().enumerate().map(|(i, p)| PairOutcome {
@@ -430,17 +510,5 @@ pub fn run(
             sft: b.clone(),
         }));
     }
-    if let Some(d) = dir {
-        save_model(&policy, &d.join(file::MODEL))?;
-    }
-    Ok(LangResult {
-        sft: sft_log,
-        steps: state.steps,
-        evals: state.evals,
-        pairs,
-        records: data.records,
-        samples,
-        truncated: data.truncated,
-        skipped: data.skipped,
-    })
+    (pairs, samples)
 }
