@@ -227,7 +227,7 @@ fn an_old_spelling_that_meant_something_else_is_refused_with_its_new_name() {
 
 #[test]
 fn every_training_command_says_in_its_help_which_setting_wins() {
-    for command in ["ppo", "rlhf", "dpo", "sweep"] {
+    for command in ["ppo", "rlhf", "dpo", "sweep", "dpo-study"] {
         let o = adapref(&[command, "--help"]);
         let help = String::from_utf8_lossy(&o.stdout);
         assert!(o.status.success() && help.contains("flag > config > preset > default"), "{command}: {help}");
@@ -250,4 +250,20 @@ fn sweep_prints_the_papers_grid_reads_it_back_and_lets_flags_override_it() {
     let g: SweepGrid =
         printed_as(&["sweep", "--config", p, "--rm-lrs", "1e-2,1e-3", "--steps", "4096", "--print-config"]);
     assert_eq!((g.lrs, g.base.ppo.total_timesteps, g.seeds), (vec![1e-2, 1e-3], 4096, vec![4, 5]));
+}
+
+#[test]
+fn the_language_study_prints_its_settings_and_reads_them_back() {
+    use adapref::experiments::{Scale, StudyConfig};
+    assert_eq!(printed_as::<StudyConfig>(&["dpo-study", "--print-config"]), StudyConfig::default());
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("study.toml");
+    std::fs::write(&path, "scale = \"quick\"\n").unwrap();
+    let p = path.to_str().unwrap();
+    assert_eq!(
+        printed_as::<StudyConfig>(&["dpo-study", "--config", p, "--print-config"]).scale,
+        Scale::Quick
+    );
+    let c: StudyConfig = printed_as(&["dpo-study", "--config", p, "--scale", "reduced", "--print-config"]);
+    assert_eq!(c.scale, Scale::Reduced, "the flag overrides the file");
 }

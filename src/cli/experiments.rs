@@ -219,10 +219,16 @@ pub fn run_table(args: &TableArgs) -> Result<(), CliError> {
 /// Options of `adapref dpo-study`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct DpoStudyArgs {
+    /// A TOML file of the study's settings (`--print-config` writes one); flags override it.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Print the resolved settings as TOML (they round-trip through --config) and exit.
+    #[arg(long)]
+    pub print_config: bool,
     /// quick (tiny model, minutes), reduced (5 seeds, 3-seed sweeps) or paper (10 seeds, 5-seed
     /// sweeps, both data conditions: the committed runs, about 45 minutes on 2 cores).
-    #[arg(long, value_parser = super::ident::<crate::experiments::Scale>(), default_value = "paper")]
-    pub scale: crate::experiments::Scale,
+    #[arg(long, value_parser = super::ident::<crate::experiments::Scale>())]
+    pub scale: Option<crate::experiments::Scale>,
     /// Runs folder.
     #[arg(long, default_value = "data/lang/runs")]
     pub out: PathBuf,
@@ -239,7 +245,20 @@ pub struct DpoStudyArgs {
 
 /// Runs `adapref dpo-study`.
 pub fn run_dpo_study(a: &DpoStudyArgs) -> Result<(), CliError> {
-    dpo_study(a.scale, &a.out, a.jobs, a.plan)
+    let mut config: crate::experiments::StudyConfig = match &a.config {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+            toml::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))?
+        }
+        None => crate::experiments::StudyConfig::default(),
+    };
+    if let Some(s) = a.scale {
+        config.scale = s;
+    }
+    if a.print_config {
+        return super::training::print_config(&config);
+    }
+    dpo_study(config.scale, &a.out, a.jobs, a.plan)
 }
 
 /// The language study's unfinished runs at `scale` under `out`, `jobs` at a time (or printed

@@ -112,6 +112,7 @@ pub enum Command {
     /// Every run of the language figures (each loss on several seeds, DPO's β and Ada-DPO's ρ0
     /// sweeps) as `adapref dpo` jobs under `--out`; finished runs are skipped, interrupted ones
     /// resume.
+    #[command(after_help = PRECEDENCE)]
     DpoStudy(DpoStudyArgs),
 }
 

@@ -61,6 +61,22 @@ pub fn study_seeds(scale: Scale) -> (Vec<u64>, Vec<u64>) {
     }
 }
 
+/// The language study's settings (`adapref dpo-study --print-config`): only its scale; every
+/// run's own config is planned from it ([`study_runs`]).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct StudyConfig {
+    /// How much to run. Default paper (10 seeds, 5-seed sweeps, both data conditions: the
+    /// committed runs).
+    pub scale: super::Scale,
+}
+
+impl Default for StudyConfig {
+    fn default() -> Self {
+        StudyConfig { scale: super::Scale::Paper }
+    }
+}
+
 /// Every run of the language figures at `scale`.
 pub fn study_runs(scale: Scale) -> Vec<LangRun> {
     let (seeds, sweep_seeds) = study_seeds(scale);
