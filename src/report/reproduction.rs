@@ -1082,7 +1082,7 @@ fn peer_section(peers: &[(String, Frame)], figures: &str) -> Vec<Block> {
                     num(f.num(i, "ours_lo"), 0),
                     num(f.num(i, "ours_hi"), 0)
                 ),
-                format!("{:.0} / {:.0}", f.num(i, "authors_learn"), f.num(i, "ours_learn")),
+                format!("{} / {}", num(f.num(i, "authors_learn"), 0), num(f.num(i, "ours_learn"), 0)),
                 format!(
                     "{}, {}",
                     ci(f.num(i, "diff"), f.num(i, "diff_lo"), f.num(i, "diff_hi"), 0),

@@ -7,7 +7,7 @@ use polars::prelude::*;
 use crate::analysis::paper_tables::SUCCESS_LENGTH;
 use crate::analysis::peer_authors::{EQUIVALENCE_MARGIN, OURS_SET};
 use crate::figures::FigureError;
-use crate::figures::cells::signed_ci;
+use crate::figures::cells::{fixed, signed_ci};
 use crate::figures::style::method_label;
 use crate::figures::table::{Align, Block, Table, TableDoc};
 use crate::stats::p_value;
@@ -76,8 +76,18 @@ pub fn peer_doc(f: &DataFrame, set: &str, authors_dir: &Path, ours_dir: &Path) -
                 }
             },
             format!("{}, {}", g("authors_seeds", i)?, g("ours_seeds", i)?),
-            format!("{:.0} [{:.0}, {:.0}]", g("authors_final", i)?, g("authors_lo", i)?, g("authors_hi", i)?),
-            format!("{:.0} [{:.0}, {:.0}]", g("ours_final", i)?, g("ours_lo", i)?, g("ours_hi", i)?),
+            format!(
+                "{} [{}, {}]",
+                fixed(g("authors_final", i)?, 0),
+                fixed(g("authors_lo", i)?, 0),
+                fixed(g("authors_hi", i)?, 0)
+            ),
+            format!(
+                "{} [{}, {}]",
+                fixed(g("ours_final", i)?, 0),
+                fixed(g("ours_lo", i)?, 0),
+                fixed(g("ours_hi", i)?, 0)
+            ),
             format!("{:.0} / {:.0}", g("authors_paper", i)?, g("ours_paper", i)?),
             format!(
                 "{} / {}",
