@@ -78,10 +78,7 @@ pub fn run_sweep(args: &SweepArgs) -> Result<(), CliError> {
         }
     }
     let mut grid: crate::experiments::sweep::SweepGrid = match &args.config {
-        Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
-            toml::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))?
-        }
+        Some(p) => super::training::read_config(p)?,
         None => crate::experiments::sweep::SweepGrid::paper(
             args.env.expect("clap requires --env without --config"),
         ),
@@ -246,10 +243,7 @@ pub struct DpoStudyArgs {
 /// Runs `adapref dpo-study`.
 pub fn run_dpo_study(a: &DpoStudyArgs) -> Result<(), CliError> {
     let mut config: crate::experiments::StudyConfig = match &a.config {
-        Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
-            toml::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))?
-        }
+        Some(p) => super::training::read_config(p)?,
         None => crate::experiments::StudyConfig::default(),
     };
     if let Some(s) = a.scale {

@@ -134,7 +134,7 @@ impl PpoOverrides {
 }
 
 /// A TOML config file of type `T`, naming the file in its error.
-fn read_config<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> Result<T, CliError> {
+pub(super) fn read_config<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> Result<T, CliError> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(toml::from_str::<T>(&text).map_err(|e| format!("{}: {e}", path.display()))?)
 }
