@@ -175,18 +175,18 @@ pub(super) fn train_dpo(
 /// Options of `adapref synthetic-prefs`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct SyntheticPrefsArgs {
-    /// Seed.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    /// Seed (default: [`crate::lang::SyntheticConfig`]'s, as every setting here).
+    #[arg(long)]
+    pub seed: Option<u64>,
     /// Pairs.
-    #[arg(long, default_value_t = 4000)]
-    pub pairs: usize,
+    #[arg(long)]
+    pub pairs: Option<usize>,
     /// Topic words per prompt.
-    #[arg(long, default_value_t = 5)]
-    pub prompt_words: usize,
+    #[arg(long)]
+    pub prompt_words: Option<usize>,
     /// The labellers' rationality β of p = σ(β (r_a − r_b)) (a labeller's β, not DPO's).
-    #[arg(long, default_value_t = 1.0)]
-    pub rationality: f64,
+    #[arg(long)]
+    pub rationality: Option<f64>,
     /// Renamed `--rationality` (refused, so that `--beta` means DPO's β only).
     #[arg(long = "beta", hide = true, allow_hyphen_values = true)]
     pub renamed_beta: Option<String>,
@@ -207,21 +207,18 @@ pub fn run_synthetic_prefs(a: &SyntheticPrefsArgs) -> Result<(), CliError> {
                 .into(),
         ));
     }
-    if !(a.rationality > 0.0 && a.rationality.is_finite()) {
-        return Err(format!("--rationality = {} must be a finite number > 0", a.rationality).into());
-    }
-    let base = if a.mixed_labellers {
+    let mut config = if a.mixed_labellers {
         crate::lang::SyntheticConfig::mixed_labellers()
     } else {
         crate::lang::SyntheticConfig::default()
     };
-    let config = crate::lang::SyntheticConfig {
-        seed: a.seed,
-        pairs: a.pairs,
-        prompt_words: a.prompt_words,
-        beta: a.rationality,
-        ..base
-    };
+    config.seed = a.seed.unwrap_or(config.seed);
+    config.pairs = a.pairs.unwrap_or(config.pairs);
+    config.prompt_words = a.prompt_words.unwrap_or(config.prompt_words);
+    config.beta = a.rationality.unwrap_or(config.beta);
+    if !(config.beta > 0.0 && config.beta.is_finite()) {
+        return Err(format!("--rationality = {} must be a finite number > 0", config.beta).into());
+    }
     let records = crate::lang::generate(&config);
     crate::lang::write_jsonl(&a.out, &records)?;
     let cfg = a.out.with_extension(file::CONFIG);
