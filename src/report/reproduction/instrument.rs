@@ -1,0 +1,153 @@
+//! What the instrument was checked against, and the limits said plainly.
+
+use super::*;
+
+/// What the instrument was checked against: PyBullet, Stable-Baselines3 and the authors' code.
+pub(super) fn instrument(
+    data_dir: &Path,
+    peers: &[(String, Frame)],
+    figures: &str,
+) -> Result<Vec<Block>, FigureError> {
+    let mut b = vec![Block::Heading(2, "What the instrument was checked against".into())];
+    let mut items = vec![
+        "**The loss and τ.** Golden values against the closed forms and a finite-difference check of every \
+         gradient (`tests/golden_values.rs`, `tests/loss_properties.rs`); the runs' τ lie within the distances \
+         to the exact τ* given in the τ table below."
+            .to_string(),
+        "**PPO's update is Stable-Baselines3's.** With SB3 2.3.2 replaying our minibatch orders, ten epochs of \
+         minibatch 64 (320 Adam steps) on Hopper's first rollout, and a HalfCheetah rollout with two time-limit \
+         truncations, land within 1e-4 of the step of SB3's parameters (`tests/ppo_matches_sb3.rs`, fixtures \
+         made by `benches/sb3/ppo_update_check.py`)."
+            .to_string(),
+        "**The authors' loop.** Each rollout's rewards come from the reward model as it stood before the \
+         rollout, from the sampled action, with buffer labels (their `OnPolicyAlgorithm.py`); this port's \
+         original loop differs and is studied in the loop study (`figures/table_loop_*.md`)."
+            .to_string(),
+    ];
+    let parity = Frame::read(&data_dir.join("parity_pybullet.parquet"))?;
+    if parity.len() > 0 {
+        items.insert(
+            1,
+            format!(
+                "**The robots are PyBullet's.** HalfCheetah, Ant and Hopper on rapier3d replay PyBullet 3.2.7's \
+                 recorded runs (`tests/pybullet_parity.rs`); random-action statistics side by side below \
+                 (`adapref parity`, [the table]({figures}/table_parity_pybullet.md))."
+            ),
+        );
+    }
+    let learning = Frame::read(&data_dir.join("parity_learning.parquet"))?;
+    let mut rows = vec![];
+    if let Some(df) = learning.0.as_ref() {
+        use std::collections::BTreeMap;
+        let (stack, env, seed, t, r) = (
+            str_column(df, "stack")?,
+            str_column(df, "env")?,
+            num_column(df, "seed")?,
+            num_column(df, "timesteps")?,
+            num_column(df, "mean_return")?,
+        );
+        // Each (stack, env, seed)'s last evaluation.
+        let mut last: BTreeMap<(String, String, u64), (f64, f64)> = BTreeMap::new();
+        for i in 0..df.height() {
+            let e = last.entry((stack[i].clone(), env[i].clone(), seed[i] as u64)).or_insert((t[i], r[i]));
+            if t[i] >= e.0 {
+                *e = (t[i], r[i]);
+            }
+        }
+        let mut groups: BTreeMap<(String, String), Vec<(f64, f64)>> = BTreeMap::new();
+        for ((s, e, _), v) in last {
+            groups.entry((e, s)).or_default().push(v);
+        }
+        for ((e, s), v) in groups {
+            let mean = v.iter().map(|x| x.1).sum::<f64>() / v.len() as f64;
+            let steps = v.iter().map(|x| x.0).fold(f64::NAN, f64::max);
+            rows.push(vec![task(&e).to_string(), s, format!("{}", v.len()), num(steps, 0), num(mean, 0)]);
+        }
+    }
+    if !rows.is_empty() {
+        items.push(format!(
+            "**PPO learns as SB3 does, on the true reward.** The last evaluation's return per stack below (SB3 on \
+             PyBullet, SB3 on our envs, adapref; [the figure]({figures}/parity_learning.png)). Few seeds: a check \
+             of level, not a test."
+        ));
+    }
+    if !peers.is_empty() {
+        items.push(
+            "**The authors' own code** (`IlgeeHong/Adaptive-Preference-Scaling`, `robotic_control/`, unchanged) \
+             runs beside ours under one protocol: the last section."
+                .into(),
+        );
+    }
+    b.push(Block::Bullets(items));
+    if parity.len() > 0 {
+        let mut t = Table::new(&[
+            ("task", Align::Left),
+            ("quantity (random actions)", Align::Left),
+            ("PyBullet 3.2.7", Align::Right),
+            ("adapref", Align::Right),
+            ("ratio", Align::Right),
+        ]);
+        // The headline quantities; `figures/table_parity_pybullet.md` has every reward term.
+        const SHOWN: [&str; 4] =
+            ["zero torque: mean length", "random: mean length", "random: mean return", "replay: mean return"];
+        for i in (0..parity.len()).filter(|&i| SHOWN.contains(&parity.text(i, "quantity").as_str())) {
+            t.row(vec![
+                task(&parity.text(i, "env")).into(),
+                parity.text(i, "quantity"),
+                num(parity.num(i, "pybullet"), 2),
+                num(parity.num(i, "adapref"), 2),
+                num(parity.num(i, "ratio"), 3),
+            ]);
+        }
+        b.push(Block::Table(t));
+    }
+    if !rows.is_empty() {
+        let mut t = Table::new(&[
+            ("task", Align::Left),
+            ("stack", Align::Left),
+            ("seeds", Align::Right),
+            ("timesteps", Align::Right),
+            ("last evaluation, mean over seeds", Align::Right),
+        ]);
+        for r in rows {
+            t.row(r);
+        }
+        b.push(Block::Table(t));
+    }
+    Ok(b)
+}
+
+/// What differs from the paper, said plainly.
+pub(super) fn limits(tables: &[Frame]) -> Vec<Block> {
+    let label = |k: usize| {
+        let f = &tables[k];
+        if f.len() == 0 { "–".to_string() } else { runs_label(f.num(0, "seeds"), f.num(0, "budget")) }
+    };
+    vec![
+        Block::Heading(2, "Limits".into()),
+        Block::Bullets(vec![
+            format!(
+                "**Scale.** Tables 1–2 and the quadratic table: {} per method, the paper's protocol. Tables 3–4: {} \
+                 per method, a third of the paper's budget and half its seeds.",
+                label(0),
+                label(2)
+            ),
+            "**Power.** At these seed counts most intervals are wider than the published gains: a verdict of \
+             \"inconclusive\" means the runs cannot tell, not that the methods are equal."
+                .into(),
+            "**Simulator.** The robots are PyBullet's envs rebuilt on rapier3d and checked against PyBullet's \
+             recorded runs, not PyBullet itself; the authors' code on PyBullet is the peer that separates the two."
+                .into(),
+            "**Segments of 25 steps** (Tables 3–4) are cut across episode boundaries; the paper does not say how \
+             (Appendix D), and the authors' code has one-step segments only."
+                .into(),
+            "**Language.** A small transformer (burn) on a synthetic summarisation task whose gold reward and \
+             preference probability are known, judged by that gold reward, in place of Llama-2 7B on HH-RLHF and \
+             TL;DR judged by Claude 2."
+                .into(),
+            "**The paper's statistic** is a maximum over about 300 noisy seed means, so it is optimistic; the \
+             tables give its held-out-time estimate beside it."
+                .into(),
+        ]),
+    ]
+}
