@@ -433,12 +433,7 @@ pub fn paper_table_frame(
         num.push(cells);
     }
     // Holm over every permutation test of the table.
-    let family: Vec<f64> = FAMILY.iter().flat_map(|(p, _)| num.column(p).to_vec()).collect();
-    let adjusted = holm(&family);
-    let rows = env.len();
-    for (k, (_, h)) in FAMILY.iter().enumerate() {
-        num.set(h, adjusted[k * rows..(k + 1) * rows].to_vec());
-    }
+    num.adjust_family(&FAMILY, holm);
     let mut cols = vec![
         Column::new("env".into(), env),
         Column::new("method".into(), method),

@@ -334,12 +334,9 @@ pub fn tau_claims_frame(pairs: &DataFrame, set: &str) -> PolarsResult<DataFrame>
         }
     }
     // Holm over the table's family: the three tests of every row.
-    let rows = env_c.len();
-    let family: Vec<f64> = TAU_CLAIMS_TESTS[..3].iter().flat_map(|p| num.column(p).to_vec()).collect();
-    let adjusted = holm(&family);
-    for (k, h) in TAU_CLAIMS_TESTS[3..].iter().enumerate() {
-        num.set(h, adjusted[k * rows..(k + 1) * rows].to_vec());
-    }
+    let pairs: Vec<(&str, &str)> =
+        TAU_CLAIMS_TESTS[..3].iter().copied().zip(TAU_CLAIMS_TESTS[3..].iter().copied()).collect();
+    num.adjust_family(&pairs, holm);
     let mut cols = vec![
         Column::new("env".into(), env_c),
         Column::new("method".into(), method_c),

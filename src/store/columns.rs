@@ -67,6 +67,20 @@ impl NumColumns {
         self.values[i] = values;
     }
 
+    /// For a table's family of tests: `adjust` (e.g. Holm's) applied to every raw column of
+    /// `pairs` at once, in their order, each result written into its pair's adjusted column.
+    ///
+    /// # Panics
+    /// A name that is not one of the columns.
+    pub fn adjust_family(&mut self, pairs: &[(&str, &str)], adjust: impl Fn(&[f64]) -> Vec<f64>) {
+        let rows = self.rows();
+        let family: Vec<f64> = pairs.iter().flat_map(|(raw, _)| self.column(raw).to_vec()).collect();
+        let adjusted = adjust(&family);
+        for (k, (_, out)) in pairs.iter().enumerate() {
+            self.set(out, adjusted[k * rows..(k + 1) * rows].to_vec());
+        }
+    }
+
     /// The columns, as polars columns in their order.
     pub fn into_columns(self) -> Vec<Column> {
         self.names.into_iter().zip(self.values).map(|(n, v)| Column::new(n.into(), v)).collect()
