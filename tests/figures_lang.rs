@@ -131,11 +131,14 @@ fn lang_runs_and_criteria_frames_follow_their_definitions() {
     let n = 5;
     let mut evals = df!(
         "run" => ["a", "a", "a", "a", "b"],
+        "arm" => ["main"; 5],
         "condition" => ["one-beta"; 5],
         "method" => ["dpo"; 5],
         "seed" => [0u64; 5],
         "beta" => [0.1; 5],
         "rho0" => [0.1; 5],
+        "lr" => [3e-4; 5],
+        "label_smoothing" => [0.0; 5],
         "step" => [0u64, 10, 10, 10, 10],
         "split" => ["val", "val", "test", "val", "val"],
     )
@@ -155,7 +158,8 @@ fn lang_runs_and_criteria_frames_follow_their_definitions() {
     // The last validation row at step 10 is row 3, the test row is row 2.
     assert_eq!(num_column(&rows, "val_accuracy").unwrap(), [3.0]);
     assert_eq!(num_column(&rows, "test_accuracy").unwrap(), [2.0]);
-    assert_eq!(num_column(&rows, "test_kl").unwrap(), [(10 * 13 + 2) as f64]);
+    let kl = SPLIT_METRICS.iter().position(|m| *m == "kl").unwrap();
+    assert_eq!(num_column(&rows, "test_kl").unwrap(), [(10 * kl + 2) as f64]);
     let tau = num_column(&rows, "train_tau_mean").unwrap();
     assert!((tau[0] - 0.3).abs() < 1e-12, "training pairs only: {tau:?}");
 

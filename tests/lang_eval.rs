@@ -103,7 +103,7 @@ fn judge_counts_wins_ties_and_losses_by_the_gold_reward() {
 }
 
 /// The exploit of the byte-level study: topic words inside garbage, never ended. It now loses to
-/// a plain short answer, and the fluency shares see it.
+/// a plain short answer, and the fluency shares (valid words, EOS, repeats) see it.
 #[test]
 fn the_judge_is_not_fooled_by_topic_words_in_garbage_or_a_missing_eos() {
     let prompts = vec!["summarize: apple river ocean stone tiger".to_string(); 2];
@@ -117,9 +117,10 @@ fn the_judge_is_not_fooled_by_topic_words_in_garbage_or_a_missing_eos() {
     assert!((k.gold_diff - NO_EOS_PENALTY).abs() < 1e-12);
     // 10 words, of which "ocket", "ocea", "ocean.", "andlsocaein." are invalid (a period before
     // the end); "an." is not a word either.
-    let (valid, eos) = fluency(&[garbage, plain]);
-    assert!((valid - (5.0 + 2.0) / (10.0 + 2.0)).abs() < 1e-12, "{valid}");
-    assert_eq!(eos, 0.5);
+    // It repeats "apple" and "also"; the plain answer repeats nothing.
+    let f = fluency(&[garbage, plain]);
+    assert!((f.valid_words - (5.0 + 2.0) / (10.0 + 2.0)).abs() < 1e-12, "{f:?}");
+    assert_eq!((f.eos_rate, f.repeat_rate), (0.5, 0.5));
 }
 
 #[test]

@@ -47,14 +47,21 @@ fn every_loss_trains_end_to_end_from_the_reference() {
         let e0 = &r.evals[0];
         assert_eq!((e0.margin, e0.accuracy), (0.0, 0.0), "{method:?}");
         assert!(e0.win_rate.is_nan(), "intermediate evaluations do not sample");
+        // 16 judged prompts, 4 samples each (`eval.samples_per_prompt`).
+        let judged = c.eval.win_prompts * c.eval.samples_per_prompt;
+        assert_eq!(judged, 64);
         for last in &r.evals[3..] {
-            assert_eq!(last.wins + last.ties + last.losses, 16);
-            // The win rate is its definition: wins and half the ties over the judged prompts.
-            assert_eq!(last.win_rate, (last.wins as f64 + 0.5 * last.ties as f64) / 16.0, "{method:?}");
+            assert_eq!(last.wins + last.ties + last.losses, judged);
+            // The win rate is its definition: wins and half the ties over the comparisons.
+            assert_eq!(
+                last.win_rate,
+                (last.wins as f64 + 0.5 * last.ties as f64) / judged as f64,
+                "{method:?}"
+            );
             assert!(last.kl.is_finite() && (0.0..=1.0).contains(&last.valid_words), "{last:?}");
             assert!((0.0..=1.0).contains(&last.bayes_accuracy) && (0.0..=1.0).contains(&last.gold_accuracy));
         }
-        assert_eq!(r.samples.len(), 32, "16 judged prompts per held-out split");
+        assert_eq!(r.samples.len(), 2 * judged, "16 judged prompts × 4 samples per held-out split");
         // TRL's metrics are consistent: margins = chosen − rejected, the fit term is the loss
         // for the non-adaptive losses and the loss without (ρ0 − ln 2) τ0 at d = 0 for Ada-DPO.
         for s in &r.steps {
@@ -254,7 +261,9 @@ fn dpo_print_config_round_trips_through_config() {
 
 /// The numbers of a fixed language run, pinned: a refactor of the training loop (its held-out
 /// preparation, its checkpoint, its evaluation) must leave every step, evaluation, margin, τ and
-/// sample bit for bit where it was. The loop as one function (commit c9b1026) gives this value.
+/// sample bit for bit where it was. The loop as one function (commit c9b1026) gave 0x9f0e6ae352810faa;
+/// issue 34's judge (it labels the synthetic pairs, so the data changed) and its 4 samples per
+/// prompt moved it to this value.
 #[test]
 fn a_fixed_run_lands_on_its_pinned_numbers() {
     let r = run(&tiny(DpoMethod::AdaDpo, 0), None, &dev(), |_| {}).unwrap();
@@ -272,5 +281,5 @@ fn a_fixed_run_lands_on_its_pinned_numbers() {
     ))
     .unwrap();
     let fingerprint = adapref::lang::fnv1a(numbers.as_bytes());
-    assert_eq!(fingerprint, 0x9f0e_6ae3_5281_0faa, "fingerprint {fingerprint:#018x}");
+    assert_eq!(fingerprint, 0x3487_c1e3_a5fa_262c, "fingerprint {fingerprint:#018x}");
 }

@@ -106,6 +106,33 @@ fn smoke_run_writes_a_run_directory_with_config_and_frames() {
     assert_eq!(evals.height(), 2);
 }
 
+/// The extra evaluation of the final policy (issue 31's protocol: light evaluations during
+/// training, more episodes at the end): its episodes are the final policy's on reset seeds of
+/// their own, written to `final_eval.json`; none without the setting.
+#[test]
+fn the_final_evaluation_is_the_final_policys_on_its_own_seeds() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = PpoConfig { final_eval_episodes: 3, ..tiny(6) };
+    let r = train(&config, &mut TrueReward, |_, _| {});
+    let f = r.final_eval.clone().expect("asked for");
+    assert_eq!((f.timesteps, f.returns.len(), f.lengths.len()), (1024, 3, 3));
+    let (returns, lengths) = adapref::ppo::evaluate(&r.policy, config.env, 3, f.seed);
+    assert_eq!((returns.clone(), lengths), (f.returns.clone(), f.lengths.clone()));
+    assert!((f.mean_return - returns.iter().sum::<f64>() / 3.0).abs() < 1e-9);
+    // Not the periodic evaluations' reset seeds: the last periodic one differs on 2 episodes.
+    let (periodic, _) =
+        adapref::ppo::evaluate(&r.policy, config.env, 2, 6u64.wrapping_mul(0x9E37_79B9) + 1_000_003);
+    assert_ne!(periodic[..], f.returns[..2]);
+    write_run(dir.path(), &config, &r).unwrap();
+    let back: adapref::ppo::FinalEval =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("final_eval.json")).unwrap()).unwrap();
+    assert_eq!(back, f);
+    let plain = train(&tiny(6), &mut TrueReward, |_, _| {});
+    assert!(plain.final_eval.is_none());
+    // Training is untouched by the setting.
+    assert_eq!(plain.policy, r.policy);
+}
+
 /// Stopping after two updates and resuming from the checkpoint gives the same run, bit for bit
 /// (but for wall-clock fields), as training straight through.
 #[test]

@@ -3,14 +3,20 @@ paper does (20 deterministic episodes every 10,000 timesteps, on a separate env 
 learning on the true reward side by side with `adapref ppo` (issue 12). Optional.
 
     /tmp/pyb/bin/pip install "stable-baselines3==2.3.2" "gymnasium==0.29.1" "numpy<2" torch
-    OMP_NUM_THREADS=1 /tmp/pyb/bin/python sb3_pybullet.py hopper 0 300000 OUT.json [EVAL_EVERY]
+    OMP_NUM_THREADS=1 /tmp/pyb/bin/python sb3_pybullet.py hopper 0 300000 OUT.json [EVAL_EVERY [EPISODES [FINAL]]]
 
-EVAL_EVERY (default 10000; 0: no evaluation, for throughput) sets the evaluation period.
+EVAL_EVERY (default 10000; 0: no evaluation, for throughput) sets the evaluation period and
+EPISODES (default 20) its episodes; FINAL (default 0) more episodes of the final policy after
+training, on an env of their own (issue 31's hop-rate protocol: 50000 10 20, as `adapref ppo
+--eval-every 50000 --eval-episodes 10 --final-eval-episodes 20`).
 ENGINE=adapref in the environment trains SB3 on adapref's env instead (through `adapref
 env-server`; ADAPREF=path/to/adapref), which separates the simulator from the learner.
 
 Writes OUT.json: {"env", "seed", "timesteps", "evaluations": [{"timesteps", "mean_return",
-"std_return", "mean_length"}], "seconds", "timesteps_per_second" (training incl. evaluation)}.
+"std_return", "mean_length"}], "rollouts": [{"timesteps", "std", "ep_len_mean"}] (every rollout:
+the policy's mean action std and the mean length of the last 100 training episodes, SB3's
+`train/std` and `rollout/ep_len_mean`), "final": {"returns", "lengths", "mean_return"} (with
+FINAL), "seconds", "timesteps_per_second" (training incl. evaluation)}.
 """
 
 import json
@@ -94,21 +100,45 @@ class Evaluate(BaseCallback):
         return True
 
 
+class Rollouts(BaseCallback):
+    """The policy's action std and the training episodes' mean length after every rollout."""
+
+    def __init__(self):
+        super().__init__()
+        self.rows = []
+
+    def _on_step(self):
+        return True
+
+    def _on_rollout_end(self):
+        lens = [e["l"] for e in self.model.ep_info_buffer]
+        self.rows.append({"timesteps": self.num_timesteps,
+                          "std": float(torch.exp(self.model.policy.log_std).mean()),
+                          "ep_len_mean": float(np.mean(lens)) if lens else float("nan")})
+
+
 def main():
     name, seed, steps, out = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
     every = int(sys.argv[5]) if len(sys.argv) > 5 else 10_000
+    episodes = int(sys.argv[6]) if len(sys.argv) > 6 else 20
+    final = int(sys.argv[7]) if len(sys.argv) > 7 else 0
     torch.set_num_threads(1)
     make = AdaprefAdapter if os.environ.get("ENGINE") == "adapref" else Adapter
     env, eval_env = make(name, seed), make(name, seed + 1000)
     model = PPO("MlpPolicy", env, device="cpu", seed=seed, verbose=0)
-    cb = Evaluate(eval_env, every, 20)
+    cb, rollouts = Evaluate(eval_env, every, episodes), Rollouts()
     t = time.perf_counter()
-    model.learn(total_timesteps=steps, callback=cb)
+    model.learn(total_timesteps=steps, callback=[cb, rollouts])
     dt = time.perf_counter() - t
     engine = "adapref env-server" if make is AdaprefAdapter else "pybullet 3.2.7"
     res = {"env": name, "seed": seed, "timesteps": steps, "evaluations": cb.rows, "seconds": dt,
            "timesteps_per_second": steps / dt, "stack": "SB3 2.3.2, gymnasium 0.29.1, " + engine,
-           "torch": torch.__version__}
+           "torch": torch.__version__, "rollouts": rollouts.rows}
+    if final:
+        r, l = evaluate_policy(model, make(name, seed + 2000), n_eval_episodes=final, deterministic=True,
+                               return_episode_rewards=True)
+        res["final"] = {"returns": [float(x) for x in r], "lengths": [int(x) for x in l],
+                        "mean_return": float(np.mean(r))}
     tmp = out + ".tmp"
     with open(tmp, "w") as f:
         json.dump(res, f, indent=1)

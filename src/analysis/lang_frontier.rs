@@ -12,7 +12,7 @@ use crate::dpo::DpoMethod;
 use crate::stats::mean_se;
 use crate::store::{num_columns, str_column};
 
-/// One row per (condition, method, setting) of the sweeps: `condition, method, setting, beta,
+/// One row per (condition, method, setting) of the main runs' sweeps: `condition, method, setting, beta,
 /// rho0, seeds, kl, kl_se, gold_diff, gold_diff_se, win_rate, win_rate_se` (means over seeds of
 /// the final test evaluation and their standard errors).
 pub fn lang_frontier_frame(runs: &DataFrame) -> PolarsResult<DataFrame> {
@@ -20,7 +20,11 @@ pub fn lang_frontier_frame(runs: &DataFrame) -> PolarsResult<DataFrame> {
     let v = num_columns(runs, &["beta", "rho0", "test_kl", "test_gold_diff", "test_win_rate"])?;
     let default_beta = crate::dpo::DpoConfig::default().beta;
     let mut groups: BTreeMap<(String, String, u64, u64), Vec<usize>> = BTreeMap::new();
-    for i in 0..runs.height() {
+    let main = super::lang_runs::select_arm(runs, "main", super::ONE_BETA, |_, _, _| true)?
+        .into_iter()
+        .chain(super::lang_runs::select_arm(runs, "main", super::MIXED, |_, _, _| true)?)
+        .collect::<std::collections::BTreeSet<usize>>();
+    for i in (0..runs.height()).filter(|i| main.contains(i)) {
         let dpo = method[i] == DpoMethod::Dpo.as_str();
         let ada = method[i] == DpoMethod::AdaDpo.as_str() && (v[0][i] - default_beta).abs() < 1e-12;
         if dpo || ada {

@@ -9,7 +9,7 @@ use crate::store::{num_columns, str_column};
 
 /// The methods table's statistics, each a mean over seeds of the run's final test evaluation
 /// (`_se`: standard error over seeds).
-pub const TABLE_STATS: [&str; 9] = [
+pub const TABLE_STATS: [&str; 11] = [
     "accuracy",
     "gold_accuracy",
     "bayes_accuracy",
@@ -18,12 +18,15 @@ pub const TABLE_STATS: [&str; 9] = [
     "kl",
     "valid_words",
     "eos_rate",
+    "repeat_rate",
     "sft_valid_words",
+    "sft_repeat_rate",
 ];
 
 /// Per loss at the default hyperparameters in `condition`: seeds, and on the test split the
 /// label accuracy, gold accuracy, Bayes ceiling, win rate against SFT, mean paired gold-reward
-/// difference against SFT, KL(π‖πref), valid-word share, EOS rate and SFT's valid-word share
+/// difference against SFT, KL(π‖πref), valid-word share, EOS rate, repeat rate (share of
+/// samples repeating a word) and SFT's valid-word share and repeat rate
 /// (each the mean over seeds, `_se` its standard error over seeds), pooled wins/ties/losses and
 /// the mean training τ.
 pub fn lang_methods_table_frame(runs: &DataFrame, condition: &str) -> PolarsResult<DataFrame> {

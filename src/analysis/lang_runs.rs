@@ -56,16 +56,19 @@ impl Tagged for LangRunMeta {
         &self.dir
     }
 
-    /// `run, condition, method, seed, beta, rho0`.
+    /// `run, arm, condition, method, seed, beta, rho0, lr, label_smoothing`.
     fn tags(&self, rows: usize) -> Vec<Column> {
         let c = &self.config;
         vec![
             Column::new("run".into(), vec![self.name(); rows]),
+            Column::new("arm".into(), vec![crate::experiments::arm_of(&self.name()).to_string(); rows]),
             Column::new("condition".into(), vec![condition(c).to_string(); rows]),
             Column::new("method".into(), vec![c.loss.method.as_str().to_string(); rows]),
             Column::new("seed".into(), vec![c.seed; rows]),
             Column::new("beta".into(), vec![c.loss.beta; rows]),
             Column::new("rho0".into(), vec![c.loss.adaptive.rho0; rows]),
+            Column::new("lr".into(), vec![c.train.lr; rows]),
+            Column::new("label_smoothing".into(), vec![c.loss.label_smoothing; rows]),
         ]
     }
 }
@@ -82,8 +85,12 @@ pub const ONE_BETA: &str = "one-beta";
 /// The mis-specified condition.
 pub const MIXED: &str = "mixed";
 
+/// The tags every row of the language frames carries.
+pub const TAGS: [&str; 9] =
+    ["run", "arm", "condition", "method", "seed", "beta", "rho0", "lr", "label_smoothing"];
+
 /// The per-split metrics a run's row carries, prefixed `val_` and `test_`.
-pub const SPLIT_METRICS: [&str; 17] = [
+pub const SPLIT_METRICS: [&str; 19] = [
     L::ACCURACY,
     L::GOLD_ACCURACY,
     L::BAYES_ACCURACY,
@@ -97,13 +104,15 @@ pub const SPLIT_METRICS: [&str; 17] = [
     L::GOLD_DIFF_SE,
     L::VALID_WORDS,
     L::EOS_RATE,
+    L::REPEAT_RATE,
     L::KL,
     L::KL_SE,
     L::SFT_VALID_WORDS,
     L::SFT_EOS_RATE,
+    L::SFT_REPEAT_RATE,
 ];
 
-/// Every evaluation of every run, tagged `run, condition, method, seed, beta, rho0`.
+/// Every evaluation of every run, tagged with [`TAGS`].
 pub fn lang_evals_frame(runs: &[LangRunMeta]) -> Result<DataFrame, StoreError> {
     stack(runs, file::EVALS, |_, df| Ok(df))
 }
@@ -139,9 +148,7 @@ pub fn lang_runs_frame(evals: &DataFrame, pairs: &DataFrame) -> PolarsResult<Dat
         .collect();
     let take =
         |rows: Vec<usize>| IdxCa::from_vec("i".into(), rows.into_iter().map(|i| i as IdxSize).collect());
-    let mut out = evals
-        .select(["run", "condition", "method", "seed", "beta", "rho0"])?
-        .take(&take(keys.iter().map(|r| first[r]).collect()))?;
+    let mut out = evals.select(TAGS)?.take(&take(keys.iter().map(|r| first[r]).collect()))?;
     for split in ["val", "test"] {
         let part =
             evals.select(SPLIT_METRICS)?.take(&take(keys.iter().map(|r| last[&(*r, split)]).collect()))?;
@@ -212,15 +219,31 @@ impl Sweep {
     }
 }
 
-/// Rows of `condition` whose `(method, β, ρ0)` pass `pred`.
+/// Rows of the study's main runs (the defaults and the β and ρ0 sweeps; not issue 34's arms,
+/// [`crate::experiments::arm_of`]) in `condition` whose `(method, β, ρ0)` pass `pred`.
 pub fn select_in(
     df: &DataFrame,
     condition: &str,
     pred: impl Fn(&str, f64, f64) -> bool,
 ) -> PolarsResult<Vec<usize>> {
+    select_arm(df, "main", condition, pred)
+}
+
+/// Rows of `arm` in `condition` whose `(method, β, ρ0)` pass `pred`.
+pub fn select_arm(
+    df: &DataFrame,
+    arm: &str,
+    condition: &str,
+    pred: impl Fn(&str, f64, f64) -> bool,
+) -> PolarsResult<Vec<usize>> {
     let (m, b, r) = (str_column(df, "method")?, num_column(df, "beta")?, num_column(df, "rho0")?);
     let cond = str_column(df, "condition")?;
-    Ok((0..df.height()).filter(|&i| cond[i] == condition && pred(&m[i], b[i], r[i])).collect())
+    // A frame saved before the arms existed has no `arm`: all its runs are main.
+    let arms = str_column(df, "arm").ok();
+    let arm_of = |i: usize| arms.as_ref().map_or("main", |a| a[i].as_str());
+    Ok((0..df.height())
+        .filter(|&i| arm_of(i) == arm && cond[i] == condition && pred(&m[i], b[i], r[i]))
+        .collect())
 }
 
 pub fn is_default(method: &str, beta: f64, rho0: f64) -> bool {

@@ -16,12 +16,16 @@
 //!   ([`paper_tables`]), the τ claims of Figure 4 ([`tau_claims`]), what PPO receives from
 //!   each reward model ([`reward_signal`], [`signal_across_sets`]), the authors' code beside
 //!   ours ([`peer_authors`]), the runs table ([`runs_table`]), the language study
-//!   ([`lang_methods`], [`lang_criteria`], [`lang_paired`], [`lang_frontier`], [`tau_levels`]),
-//!   the loop study ([`loop_study`]), PyBullet parity ([`parity`]), and quick run summaries
+//!   ([`lang_methods`], [`lang_criteria`], [`lang_paired`], [`lang_frontier`], [`tau_levels`],
+//!   and issue 34's arms, [`lang_arms`]),
+//!   the loop study ([`loop_study`]), PyBullet parity ([`parity`]), PPO's hop rate against
+//!   SB3's ([`hop_rate`]), and quick run summaries
 //!   ([`summary`]).
 
 mod curves;
 mod frames;
+pub mod hop_rate;
+pub mod lang_arms;
 pub mod lang_criteria;
 pub mod lang_frontier;
 pub mod lang_methods;
@@ -50,8 +54,8 @@ pub use lang_frontier::lang_frontier_frame;
 pub use lang_methods::lang_methods_table_frame;
 pub use lang_paired::lang_paired_frame;
 pub use lang_runs::{
-    LangRunMeta, MIXED, ONE_BETA, SPLIT_METRICS, Sweep, condition, is_default, lang_cases_frame,
-    lang_evals_frame, lang_pairs_frame, lang_runs, lang_runs_frame, select_in, select_run,
+    LangRunMeta, MIXED, ONE_BETA, SPLIT_METRICS, Sweep, TAGS, condition, is_default, lang_cases_frame,
+    lang_evals_frame, lang_pairs_frame, lang_runs, lang_runs_frame, select_arm, select_in, select_run,
 };
 pub use ppo_curves::ppo_curves_frame;
 pub use rlhf_runs::{

@@ -92,7 +92,7 @@ pub struct ParityArgs {
     pub figure_dir: PathBuf,
     /// Folder of the side-by-side learning runs (`adapref-<env>-s<seed>/` from `adapref ppo`,
     /// `sb3-pybullet-<env>-s<seed>.json` from `benches/pybullet/sb3_pybullet.py`); drawn when it
-    /// exists.
+    /// exists, with the hop-rate comparison of its `hop_rate/` folder (`benches/hop_rate.sh`).
     #[arg(long, default_value = "data/parity_learning")]
     pub learning: PathBuf,
 }
@@ -113,6 +113,10 @@ pub fn run_parity(args: &ParityArgs, out: &mut impl Write) -> Result<(), CliErro
     if args.learning.is_dir() {
         let learning = crate::figures::parity::write_learning(&outputs, &args.learning)?;
         files.extend(learning.files);
+        let hop_rate = args.learning.join("hop_rate");
+        if hop_rate.is_dir() {
+            files.extend(crate::figures::parity::write_hop_rate(&outputs, &hop_rate)?.files);
+        }
     }
     for f in &files {
         eprintln!("wrote {}", f.display());

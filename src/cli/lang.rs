@@ -43,8 +43,11 @@ pub struct DpoArgs {
     /// Preference epochs (overrides the config).
     #[arg(long)]
     pub epochs: Option<usize>,
-    /// A preference file instead of the synthetic task (JSON lines or parquet in the TRL
-    /// layout, or `openai/summarize_from_feedback` comparisons as JSON lines).
+    /// A preference file instead of the synthetic task: JSON lines (also `.jsonl.gz`) or
+    /// parquet in TRL's standard layout (explicit or implicit prompt, HH-RLHF's raw dialogues),
+    /// JSON lines in TRL's conversational layout or `openai/summarize_from_feedback`
+    /// comparisons. The run then also writes `judge_requests.jsonl` for an external judge
+    /// (`adapref judge-import`).
     #[arg(long)]
     pub data: Option<PathBuf>,
     /// The authors' optimiser setting (RMSprop, learning rate 5e-5, 150 warm-up steps),
@@ -79,7 +82,7 @@ pub fn dpo_progress(p: crate::lang::Progress) {
                 String::new()
             } else {
                 format!(
-                    "\n      gold diff {:+.3} ± {:.3}  KL {:.2} ± {:.2}  valid words {:.1}% (SFT {:.1}%)  EOS {:.1}% (SFT {:.1}%)",
+                    "\n      gold diff {:+.3} ± {:.3}  KL {:.2} ± {:.2}  valid words {:.1}% (SFT {:.1}%)  EOS {:.1}% (SFT {:.1}%)  repeats {:.1}% (SFT {:.1}%)",
                     e.gold_diff,
                     e.gold_diff_se,
                     e.kl,
@@ -87,7 +90,9 @@ pub fn dpo_progress(p: crate::lang::Progress) {
                     100.0 * e.valid_words,
                     100.0 * e.sft_valid_words,
                     100.0 * e.eos_rate,
-                    100.0 * e.sft_eos_rate
+                    100.0 * e.sft_eos_rate,
+                    100.0 * e.repeat_rate,
+                    100.0 * e.sft_repeat_rate
                 )
             };
             eprintln!(
@@ -264,4 +269,73 @@ pub fn run_check_prefs(a: &CheckPrefsArgs) -> Result<(), CliError> {
         }
     }
     Ok(())
+}
+
+/// Options of `adapref judge-import`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct JudgeImportArgs {
+    /// The run directory of an `adapref dpo` run on a user's data (it holds
+    /// `judge_requests.jsonl`).
+    #[arg(long)]
+    pub run: PathBuf,
+    /// The judge's verdicts: JSON lines `{"id": …, "winner": "a" | "b" | "tie"}`, one per
+    /// request.
+    #[arg(long)]
+    pub verdicts: PathBuf,
+}
+
+/// Runs `adapref judge-import`: the verdicts resolved to the policy's side into
+/// `<run>/judgments.parquet`, and the win rate against SFT per split, with its 95% interval over
+/// prompts, printed and written to `<run>/judge_table.md`.
+pub fn run_judge_import(a: &JudgeImportArgs) -> Result<(), CliError> {
+    let requests_path = a.run.join(file::JUDGE_REQUESTS);
+    if !requests_path.exists() {
+        return Err(format!(
+            "{} does not exist: judge-import reads the requests an `adapref dpo` run on a user's data \
+             (data.path set) writes",
+            requests_path.display()
+        )
+        .into());
+    }
+    let requests = crate::lang::read_requests(&requests_path).map_err(|e| e.to_string())?;
+    let verdicts = crate::lang::read_verdicts(&a.verdicts).map_err(|e| e.to_string())?;
+    let judged = crate::lang::resolve(&requests, &verdicts)
+        .map_err(|e| format!("{} against {}: {e}", a.verdicts.display(), requests_path.display()))?;
+    let prov = serde_json::json!({ "command": "judge-import", "verdicts": a.verdicts.display().to_string() });
+    let frame = a.run.join(file::JUDGMENTS);
+    crate::store::write_parquet(&mut crate::lang::judgments_frame(&judged), &frame, &prov)?;
+    let table = judge_table(&crate::lang::win_rates(&judged));
+    let md = a.run.join(file::JUDGE_TABLE);
+    crate::store::write_atomic(&md, table.as_bytes())?;
+    print!("{table}");
+    super::report_written([frame, md]);
+    Ok(())
+}
+
+/// The external judge's win rates as a markdown table.
+fn judge_table(rates: &[crate::lang::JudgeWinRate]) -> String {
+    use crate::figures::table::{Align::Left as L, Align::Right as R, Table};
+    let mut t = Table::new(&[
+        ("split", L),
+        ("prompts", R),
+        ("comparisons", R),
+        ("wins / ties / losses", R),
+        ("win rate vs SFT", R),
+        ("95% interval (over prompts)", R),
+    ]);
+    for r in rates {
+        t.row(vec![
+            r.split.clone(),
+            r.prompts.to_string(),
+            r.n.to_string(),
+            format!("{} / {} / {}", r.wins, r.ties, r.losses),
+            format!("{:.1}%", 100.0 * r.win_rate),
+            if r.lo.is_nan() {
+                "–".into()
+            } else {
+                format!("[{:.1}%, {:.1}%]", 100.0 * r.lo, 100.0 * r.hi)
+            },
+        ]);
+    }
+    t.markdown() + "\n"
 }

@@ -33,8 +33,8 @@ pub use experiments::{
 pub use figures::{FiguresArgs, PpoCurvesArgs, ReportArgs, run_figures, run_ppo_curves, run_report};
 
 pub use lang::{
-    CheckPrefsArgs, DpoArgs, SyntheticPrefsArgs, dpo_config, dpo_progress, run_check_prefs, run_dpo,
-    run_synthetic_prefs,
+    CheckPrefsArgs, DpoArgs, JudgeImportArgs, SyntheticPrefsArgs, dpo_config, dpo_progress, run_check_prefs,
+    run_dpo, run_judge_import, run_synthetic_prefs,
 };
 pub use tau::{
     Format, RegularizerArg, SolverArg, TauArgs, format_csv, format_table, parse_reward_diff,
@@ -110,10 +110,15 @@ pub enum Command {
     #[command(after_help = PRECEDENCE)]
     Dpo(DpoArgs),
     /// Every run of the language figures (each loss on several seeds, DPO's β and Ada-DPO's ρ0
-    /// sweeps) as `adapref dpo` jobs under `--out`; finished runs are skipped, interrupted ones
-    /// resume.
+    /// sweeps; at the reduced and paper scales also the tuned baselines, learning rates,
+    /// noisy-label losses and β = 1 arms) as `adapref dpo` jobs under `--out`; finished runs are
+    /// skipped, interrupted ones resume.
     #[command(after_help = PRECEDENCE)]
     DpoStudy(DpoStudyArgs),
+    /// Read an external judge's verdicts on a run's `judge_requests.jsonl` (written by `adapref
+    /// dpo` on a user's data: the policy's and SFT's samples of held-out prompts, pairwise) and
+    /// compute the win rate against SFT per split with its 95% interval.
+    JudgeImport(JudgeImportArgs),
 }
 
 fn parse_list<T: std::str::FromStr>(s: &str, what: &str) -> Result<Vec<T>, CliError> {
@@ -165,6 +170,7 @@ pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         Command::CheckPrefs(a) => run_check_prefs(&a),
         Command::Dpo(a) => run_dpo(&a),
         Command::DpoStudy(a) => run_dpo_study(&a),
+        Command::JudgeImport(a) => run_judge_import(&a),
         Command::Table(a) => run_table(&a),
         Command::PpoCurves(a) => run_ppo_curves(&a),
     };

@@ -62,6 +62,10 @@ pub struct PpoOverrides {
     /// Deterministic evaluation episodes.
     #[arg(long)]
     pub eval_episodes: Option<usize>,
+    /// Beyond the paper: after training, evaluate the final policy on this many more episodes
+    /// (reset seeds of their own) into `final_eval.json` (0: none).
+    #[arg(long)]
+    pub final_eval_episodes: Option<usize>,
     /// PPO: steps per rollout (SB3's `n_steps`).
     #[arg(long)]
     pub n_steps: Option<usize>,
@@ -116,6 +120,7 @@ impl PpoOverrides {
         set(&mut config.seed, self.seed);
         set(&mut config.eval_every, self.eval_every);
         set(&mut config.eval_episodes, self.eval_episodes);
+        set(&mut config.final_eval_episodes, self.final_eval_episodes);
         set(&mut config.n_steps, self.n_steps);
         set(&mut config.batch_size, self.minibatch_size);
         set(&mut config.n_epochs, self.n_epochs);

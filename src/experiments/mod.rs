@@ -22,5 +22,8 @@ pub use jobs::{
     Job, JobKind, JobsError, PlanFormat, figure_jobs, lang_study_jobs, print_plan, run_pool, shell_quote,
     slurm_script,
 };
-pub use lang_study::{BETAS, LangRun, METHODS, RHO0S, StudyConfig, study_runs, study_seeds, tiny};
+pub use lang_study::{
+    ARMS, BASELINE_BETAS, BETAS, EPSILONS, LRS, LangRun, METHODS, RHO0S, StudyConfig, TAU_MAX_BETA, arm_of,
+    study_runs, study_seeds, tiny,
+};
 pub use scale::{ExperimentSet, Scale};

@@ -264,6 +264,7 @@ pub fn regenerate(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
     v.push(lang_mixed_table(out, &l)?);
     v.push(figure_frontier(out, &l)?);
     v.push(lang_paired_table(out, &l)?);
+    v.extend(tables::lang_arms_tables(out, &l)?);
     v.extend(sweep_tables(out)?);
     let study = robotic_outputs(out);
     let (robotic, frames) = robotic(&study)?;

@@ -299,3 +299,87 @@ pub fn write_learning(
     files.extend(write_doc(&doc, &out.figure_dir.join("table_parity_learning.md"))?);
     Ok(super::FigureReport { name: "PyBullet parity: learning", files })
 }
+
+/// [`hop_rate_table_frame`] as a table: per stack its seeds, hopping seeds with the rate and its
+/// Clopper–Pearson 95% interval, and the median final return.
+pub fn hop_rate_table(t: &DataFrame) -> PolarsResult<Table> {
+    use Align::{Left as L, Right as R};
+    let mut table = Table::new(&[
+        ("stack", L),
+        ("seeds", R),
+        ("hop (final 20-episode mean > 1500)", R),
+        ("rate [95% CI]", R),
+        ("median final return", R),
+    ]);
+    let stack = crate::store::str_column(t, "stack")?;
+    let n = |k: &str| crate::store::num_column(t, k);
+    let (seeds, hops, rate, lo, hi, med) =
+        (n("seeds")?, n("hops")?, n("rate")?, n("ci_lo")?, n("ci_hi")?, n("median_return")?);
+    for i in 0..t.height() {
+        let label = if stack[i] == "adapref" { "adapref PPO" } else { "SB3 2.3.2 PPO on adapref's env" };
+        table.row(vec![
+            label.into(),
+            format!("{:.0}", seeds[i]),
+            format!("{:.0}", hops[i]),
+            if rate[i].is_nan() {
+                "–".into()
+            } else {
+                format!("{:.0}% [{:.0}%, {:.0}%]", 100.0 * rate[i], 100.0 * lo[i], 100.0 * hi[i])
+            },
+            if med[i].is_nan() { "–".into() } else { format!("{:.0}", med[i]) },
+        ]);
+    }
+    Ok(table)
+}
+
+/// What the hop-rate comparison says, for a caption or the report: the Fisher p and the verdict
+/// ("differs" at p < 0.05, else "undecided at this n": a non-significant difference is not
+/// agreement), and the design's power at 50% against 85%.
+pub fn hop_rate_verdict(t: &DataFrame) -> PolarsResult<String> {
+    let p = crate::store::num_column(t, "fisher_p")?;
+    let power = crate::store::num_column(t, "power")?;
+    let (p, power) = (p.first().copied().unwrap_or(f64::NAN), power.first().copied().unwrap_or(f64::NAN));
+    if p.is_nan() {
+        return Ok("Not compared yet: both stacks need runs.".into());
+    }
+    let verdict = if p < crate::stats::ALPHA { "the rates **differ**" } else { "**undecided at this n**" };
+    Ok(format!(
+        "Fisher's exact p = {p:.3}: {verdict}. At these seed counts the test tells a 50% rate from 85% with \
+         probability {:.0}% (its power at level {}).",
+        100.0 * power,
+        crate::stats::ALPHA
+    ))
+}
+
+/// Writes `data/parity_hop_rate.parquet` (one row per run), `data/table_parity_hop_rate.parquet`
+/// and `figures/table_parity_hop_rate.md` from the runs under `dir` (`benches/hop_rate.sh`).
+///
+/// # Errors
+/// [`StoreError`] when a run cannot be read or a file cannot be written.
+pub fn write_hop_rate(
+    out: &super::Outputs,
+    dir: &std::path::Path,
+) -> Result<super::FigureReport, StoreError> {
+    use crate::analysis::hop_rate::{hop_rate_frame, hop_rate_table_frame};
+    let pol = |source| StoreError::Polars { path: dir.to_path_buf(), source };
+    let mut runs = hop_rate_frame(dir)?;
+    let mut table = hop_rate_table_frame(&runs).map_err(pol)?;
+    let prov = crate::figures::provenance("parity_hop_rate", &serde_json::json!({ "runs": dir }));
+    let (frame, tframe) =
+        (out.data_dir.join("parity_hop_rate.parquet"), out.data_dir.join("table_parity_hop_rate.parquet"));
+    write_derived(&mut runs, &frame, &prov)?;
+    write_derived(&mut table, &tframe, &prov)?;
+    let mut files = vec![frame, tframe];
+    let caption = format!(
+        "Does adapref's PPO learn to hop as often as Stable-Baselines3's on the same env? Hopper, true reward, \
+         300k timesteps, SB3's defaults; 10 deterministic evaluation episodes every 50k and 20 of the final \
+         policy at the end; a seed hops when those 20 episodes' mean return is above 1500 (fixed before the \
+         runs). SB3 runs on adapref's env through `adapref env-server`. {} Runs in `{}`; made by \
+         `benches/hop_rate.sh`, redrawn by `adapref parity`.",
+        hop_rate_verdict(&table).map_err(pol)?,
+        dir.display()
+    );
+    let doc = TableDoc::captioned(caption, hop_rate_table(&table).map_err(pol)?);
+    files.extend(write_doc(&doc, &out.figure_dir.join("table_parity_hop_rate.md"))?);
+    Ok(super::FigureReport { name: "PPO hop rate against SB3", files })
+}

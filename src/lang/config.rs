@@ -144,8 +144,12 @@ pub struct EvalConfig {
     /// Held-out accuracy every this many steps (and at the end). Default 25.
     pub every: usize,
     /// Held-out prompts judged for the win rate, per held-out split (at most the split).
-    /// Default 400.
+    /// Default 200.
     pub win_prompts: usize,
+    /// Responses sampled per judged prompt, from the policy and from SFT alike; the win rate
+    /// is over every (prompt, sample) comparison. Default 4 (issue 34: one sample per prompt
+    /// left the win rate's within-prompt noise in every run).
+    pub samples_per_prompt: usize,
     /// Longest sampled response, in tokens (a response that has not ended by then is judged as
     /// not ended). Default 24 (the data's responses have at most 11 word tokens).
     pub max_new_tokens: usize,
@@ -155,7 +159,13 @@ pub struct EvalConfig {
 
 impl Default for EvalConfig {
     fn default() -> Self {
-        EvalConfig { every: 25, win_prompts: 400, max_new_tokens: 24, temperature: 1.0 }
+        EvalConfig {
+            every: 25,
+            win_prompts: 200,
+            samples_per_prompt: 4,
+            max_new_tokens: 24,
+            temperature: 1.0,
+        }
     }
 }
 
@@ -279,6 +289,7 @@ impl LangConfig {
             ("train.grad_accumulation", self.train.grad_accumulation),
             ("eval.every", self.eval.every),
             ("eval.max_new_tokens", self.eval.max_new_tokens),
+            ("eval.samples_per_prompt", self.eval.samples_per_prompt),
         ] {
             if v == 0 {
                 return bad(key, "0".into(), "expected a positive integer");

@@ -5,16 +5,20 @@
 //! [`super::summarize`].
 //!
 //! HH-RLHF files carry no `prompt`: each side is the whole dialogue. Such a record is split at
-//! the last `"\n\nAssistant:"` the two sides share ([`split_hh`]).
+//! the last `"\n\nAssistant:"` the two sides share ([`split_hh`]); other text without a prompt
+//! by TRL's implicit-prompt rule ([`split_implicit`]). TRL's conversational format (lists of
+//! `{role, content}` messages, explicit or implicit prompt) is read by
+//! [`super::conversation`]; gzipped JSON lines (`.jsonl.gz`, HH-RLHF's published files) are
+//! read as they are.
 
-use std::io::{BufRead, Write};
+use std::io::BufRead;
 
 use std::path::Path;
 
 use polars::prelude::*;
 
 pub use super::record::{PreferenceRecord, RecordError};
-use crate::store::{StoreError, with_atomic_path};
+use crate::store::StoreError;
 
 /// What a read gave.
 #[derive(Clone, Debug, PartialEq)]
@@ -34,6 +38,39 @@ pub enum DataError {
     /// A malformed record (reading was strict).
     #[error("{path}: {error}")]
     Record { path: String, error: RecordError },
+}
+
+/// A record without a prompt: HH-RLHF's dialogue split ([`split_hh`]) when both sides share a
+/// `"\n\nAssistant:"` turn, else TRL's implicit-prompt rule for standard text: the prompt is
+/// the characters both sides share from the start, a space just before the first difference
+/// left to the responses (`"The sky is blue."` / `"The sky is green."` → `"The sky is"`,
+/// `" blue."`, `" green."`).
+///
+/// # Errors
+/// Sides that share no first character, or where one side is the other's start (no response
+/// would be left), named.
+pub fn split_implicit(chosen: &str, rejected: &str) -> Result<(String, String, String), String> {
+    if let Some(split) = split_hh(chosen, rejected) {
+        return Ok(split);
+    }
+    let first_diff =
+        chosen.char_indices().zip(rejected.chars()).find(|((_, a), b)| a != b).map(|((i, _), _)| i);
+    let Some(mut cut) = first_diff else {
+        return Err(
+            "field 'prompt' is missing and 'chosen' and 'rejected' are equal or one begins the other: \
+                    no response is left to compare"
+                .into(),
+        );
+    };
+    if cut > 0 && chosen[..cut].ends_with(' ') {
+        cut -= 1;
+    }
+    if cut == 0 {
+        return Err(
+            "field 'prompt' is missing and 'chosen'/'rejected' share no beginning to take it from".into()
+        );
+    }
+    Ok((chosen[..cut].to_string(), chosen[cut..].to_string(), rejected[cut..].to_string()))
 }
 
 /// HH-RLHF's dialogue layout: splits `chosen` and `rejected` into the shared prompt (up to and
@@ -66,9 +103,7 @@ fn record(line: usize, f: Fields) -> Result<PreferenceRecord, RecordError> {
     let rejected = rejected.ok_or_else(|| err("field 'rejected' is missing (expected a string)".into()))?;
     let (prompt, chosen, rejected) = match prompt {
         Some(p) => (p, chosen, rejected),
-        None => split_hh(&chosen, &rejected).ok_or_else(|| {
-            err("field 'prompt' is missing and 'chosen'/'rejected' share no \"\\n\\nAssistant:\" turn to split at".into())
-        })?,
+        None => split_implicit(&chosen, &rejected).map_err(err)?,
     };
     let scale = match confidence_scale {
         None => None,
@@ -99,10 +134,23 @@ fn record(line: usize, f: Fields) -> Result<PreferenceRecord, RecordError> {
 fn json_record(line: usize, text: &str) -> Result<PreferenceRecord, RecordError> {
     let err = |message: String| RecordError { line, message };
     let v: serde_json::Value = serde_json::from_str(text).map_err(|e| err(format!("not JSON: {e}")))?;
-    let obj = v.as_object().ok_or_else(|| err("not a JSON object".into()))?;
+    object_record(line, v.as_object().ok_or_else(|| err("not a JSON object".into()))?)
+}
+
+/// A record from its JSON object, in any of the layouts read here.
+fn object_record(
+    line: usize,
+    obj: &serde_json::Map<String, serde_json::Value>,
+) -> Result<PreferenceRecord, RecordError> {
+    let err = |message: String| RecordError { line, message };
     if super::summarize::is_summarize(obj) {
         return super::summarize::summarize_record(line, obj);
     }
+    let conversation = if super::conversation::is_conversational(obj) {
+        Some(super::conversation::conversational_texts(line, obj)?)
+    } else {
+        None
+    };
     let string = |k: &str| -> Result<Option<String>, RecordError> {
         match obj.get(k) {
             None | Some(serde_json::Value::Null) => Ok(None),
@@ -117,12 +165,16 @@ fn json_record(line: usize, text: &str) -> Result<PreferenceRecord, RecordError>
             Some(other) => Err(err(format!("field '{k}' = {other} is not a number"))),
         }
     };
+    let (prompt, chosen, rejected) = match conversation {
+        Some((p, c, r)) => (Some(p), Some(c), Some(r)),
+        None => (string("prompt")?, string("chosen")?, string("rejected")?),
+    };
     record(
         line,
         Fields {
-            prompt: string("prompt")?,
-            chosen: string("chosen")?,
-            rejected: string("rejected")?,
+            prompt,
+            chosen,
+            rejected,
             confidence: number("confidence")?,
             confidence_scale: number("confidence_scale")?,
             p_true: number("p_true")?,
@@ -131,13 +183,18 @@ fn json_record(line: usize, text: &str) -> Result<PreferenceRecord, RecordError>
     )
 }
 
-/// Reads JSON lines (blank lines ignored). A malformed line is an error naming the line and the
+/// Reads JSON lines (blank lines ignored; gzipped when the name ends in `.gz`). A malformed line is an error naming the line and the
 /// field, unless `skip_bad`, which skips it and reports it in [`ReadReport::skipped`].
 pub fn read_jsonl(path: &Path, skip_bad: bool) -> Result<ReadReport, DataError> {
     let io = |source| StoreError::Io { path: path.to_path_buf(), source };
     let file = std::fs::File::open(path).map_err(io)?;
+    let reader: Box<dyn BufRead> = if path.extension().is_some_and(|e| e == "gz") {
+        Box::new(std::io::BufReader::new(flate2::read::MultiGzDecoder::new(file)))
+    } else {
+        Box::new(std::io::BufReader::new(file))
+    };
     let (mut records, mut skipped) = (vec![], vec![]);
-    for (i, line) in std::io::BufReader::new(file).lines().enumerate() {
+    for (i, line) in reader.lines().enumerate() {
         let line = line.map_err(io)?;
         if line.trim().is_empty() {
             continue;
@@ -165,15 +222,7 @@ pub fn read_records(path: &Path, skip_bad: bool) -> Result<ReadReport, DataError
 
 /// Writes JSON lines, atomically.
 pub fn write_jsonl(path: &Path, records: &[PreferenceRecord]) -> Result<(), StoreError> {
-    with_atomic_path(path, |tmp| {
-        let io = |source| StoreError::Io { path: tmp.to_path_buf(), source };
-        let mut w = std::io::BufWriter::new(std::fs::File::create(tmp).map_err(io)?);
-        for r in records {
-            serde_json::to_writer(&mut w, r).expect("a record serialises");
-            w.write_all(b"\n").map_err(io)?;
-        }
-        w.flush().map_err(io)
-    })
+    crate::store::write_json_lines(path, records)
 }
 
 /// The records as a frame `prompt, chosen, rejected, confidence, confidence_scale, p_true,
@@ -196,6 +245,21 @@ pub fn records_frame(records: &[PreferenceRecord]) -> DataFrame {
 pub fn read_parquet_records(path: &Path, skip_bad: bool) -> Result<ReadReport, DataError> {
     let (df, _) = crate::store::read_parquet(path)?;
     let pol = |source| StoreError::Polars { path: path.to_path_buf(), source };
+    if let Ok(c) = df.column("chosen")
+        && matches!(c.dtype(), DataType::List(_))
+    {
+        return Err(DataError::Record {
+            path: path.display().to_string(),
+            error: RecordError {
+                line: 1,
+                message: format!(
+                    "column 'chosen' is a list ({}): TRL's conversational format is read from JSON lines \
+                     (write it with `datasets`: `Dataset.to_json(\"prefs.jsonl\")`)",
+                    c.dtype()
+                ),
+            },
+        });
+    }
     let opt_str = |name: &str| -> Result<Option<Vec<Option<String>>>, StoreError> {
         if df.column(name).is_err() {
             return Ok(None);

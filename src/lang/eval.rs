@@ -16,7 +16,7 @@ use burn::tensor::activation::log_softmax;
 use super::config::EvalConfig;
 use super::dataset::EncodedPair;
 use super::model::{Lm, host_logprobs, tokens};
-use super::synthetic::{gold_reward, word_validity};
+use super::synthetic::{gold_reward, repeats, word_validity};
 use super::tokenize::{Encoded, Tokenizer};
 use crate::dpo::DpoLoss;
 use crate::rng::Rng;
@@ -146,14 +146,34 @@ pub struct Judgement {
     pub valid_words: f64,
     /// Share of the policy's responses that ended with EOS.
     pub eos_rate: f64,
+    /// Share of the policy's responses that repeat a word.
+    pub repeat_rate: f64,
 }
 
-/// Share of valid words (pooled) and of ended responses of `samples`.
-pub fn fluency(samples: &[Sample]) -> (f64, f64) {
+/// How well-formed a set of samples is.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fluency {
+    /// Share of valid words, pooled over the samples.
+    pub valid_words: f64,
+    /// Share of samples that ended with EOS.
+    pub eos_rate: f64,
+    /// Share of samples with a repeated word ([`repeats`] > 0): the padding the gold reward
+    /// charges for.
+    pub repeat_rate: f64,
+}
+
+/// The valid-word share (pooled), the EOS rate and the repeat rate of `samples`.
+pub fn fluency(samples: &[Sample]) -> Fluency {
     let (valid, total) =
         samples.iter().map(|s| word_validity(&s.text)).fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    let n = samples.len().max(1) as f64;
     let ended = samples.iter().filter(|s| s.ended).count();
-    (valid as f64 / total.max(1) as f64, ended as f64 / samples.len().max(1) as f64)
+    let repeating = samples.iter().filter(|s| repeats(&s.text) > 0).count();
+    Fluency {
+        valid_words: valid as f64 / total.max(1) as f64,
+        eos_rate: ended as f64 / n,
+        repeat_rate: repeating as f64 / n,
+    }
 }
 
 /// Judges `policy` against `reference` on `prompts` by [`gold_reward`] (non-words and a
@@ -176,7 +196,7 @@ pub fn judge(prompts: &[String], policy: &[Sample], reference: &[Sample]) -> Jud
     }
     let n = diffs.len();
     let (gold_diff, gold_diff_se) = mean_se(&diffs);
-    let (valid_words, eos_rate) = fluency(policy);
+    let Fluency { valid_words, eos_rate, repeat_rate } = fluency(policy);
     Judgement {
         n,
         wins: w,
@@ -188,6 +208,7 @@ pub fn judge(prompts: &[String], policy: &[Sample], reference: &[Sample]) -> Jud
         gold_diff_se,
         valid_words,
         eos_rate,
+        repeat_rate,
     }
 }
 

@@ -108,6 +108,9 @@ pub struct PrefEval {
     /// Share of the policy's samples that ended with EOS.
     #[serde(with = "crate::store::nan_as_null")]
     pub eos_rate: f64,
+    /// Share of the policy's samples that repeat a word ([`super::synthetic::repeats`] > 0).
+    #[serde(with = "crate::store::nan_as_null")]
+    pub repeat_rate: f64,
     /// Sequence-level KL(π‖πref) estimated on the policy's samples.
     #[serde(with = "crate::store::nan_as_null")]
     pub kl: f64,
@@ -120,6 +123,9 @@ pub struct PrefEval {
     /// The SFT model's EOS rate on the same prompts.
     #[serde(with = "crate::store::nan_as_null")]
     pub sft_eos_rate: f64,
+    /// The SFT model's repeat rate on the same prompts.
+    #[serde(with = "crate::store::nan_as_null")]
+    pub sft_repeat_rate: f64,
 }
 
 /// A pair's final numbers.
@@ -155,6 +161,9 @@ pub struct LangResult {
     pub truncated: usize,
     /// Records skipped as malformed.
     pub skipped: usize,
+    /// Whether the synthetic task's gold reward judged the samples (false for a user's file:
+    /// its samples go to an external judge, [`super::external_judge`]).
+    pub gold: bool,
 }
 
 /// One held-out prompt's final samples.

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use polars::prelude::*;
 
 use super::config::{LangConfig, LangError};
+use super::external_judge::judge_requests;
 use super::result::{LangResult, PairOutcome, PrefEval, PrefStep};
 use super::sft::sft_frame;
 use super::synthetic::gold_reward;
@@ -56,10 +57,12 @@ pub fn evals_frame(evals: &[PrefEval]) -> DataFrame {
         L::GOLD_DIFF_SE => x(|e| e.gold_diff_se),
         L::VALID_WORDS => x(|e| e.valid_words),
         L::EOS_RATE => x(|e| e.eos_rate),
+        L::REPEAT_RATE => x(|e| e.repeat_rate),
         L::KL => x(|e| e.kl),
         L::KL_SE => x(|e| e.kl_se),
         L::SFT_VALID_WORDS => x(|e| e.sft_valid_words),
         L::SFT_EOS_RATE => x(|e| e.sft_eos_rate),
+        L::SFT_REPEAT_RATE => x(|e| e.sft_repeat_rate),
     )
     .expect("equal lengths")
 }
@@ -90,6 +93,9 @@ pub fn pairs_frame(result: &LangResult) -> DataFrame {
 pub fn samples_frame(result: &LangResult) -> DataFrame {
     use col::lang as L;
     let s = &result.samples;
+    let gold = |prompt: &str, x: &super::eval::Sample| {
+        if result.gold { gold_reward(prompt, &x.text, x.ended) } else { f64::NAN }
+    };
     df!(
         L::SPLIT => s.iter().map(|x| x.split).collect::<Vec<_>>(),
         L::PROMPT => s.iter().map(|x| x.prompt.clone()).collect::<Vec<_>>(),
@@ -97,8 +103,8 @@ pub fn samples_frame(result: &LangResult) -> DataFrame {
         L::SFT => s.iter().map(|x| x.sft.text.clone()).collect::<Vec<_>>(),
         L::POLICY_ENDED => s.iter().map(|x| x.policy.ended).collect::<Vec<_>>(),
         L::SFT_ENDED => s.iter().map(|x| x.sft.ended).collect::<Vec<_>>(),
-        L::POLICY_GOLD => s.iter().map(|x| gold_reward(&x.prompt, &x.policy.text, x.policy.ended)).collect::<Vec<_>>(),
-        L::SFT_GOLD => s.iter().map(|x| gold_reward(&x.prompt, &x.sft.text, x.sft.ended)).collect::<Vec<_>>(),
+        L::POLICY_GOLD => s.iter().map(|x| gold(&x.prompt, &x.policy)).collect::<Vec<_>>(),
+        L::SFT_GOLD => s.iter().map(|x| gold(&x.prompt, &x.sft)).collect::<Vec<_>>(),
     )
     .expect("equal lengths")
 }
@@ -125,6 +131,11 @@ pub fn write_run(dir: &Path, config: &LangConfig, result: &LangResult) -> Result
     ];
     if !result.sft.is_empty() {
         frames.push((file::SFT, sft_frame(&result.sft)));
+    }
+    if !result.gold {
+        let requests = dir.join(file::JUDGE_REQUESTS);
+        crate::store::write_json_lines(&requests, &judge_requests(result, config.eval.samples_per_prompt))?;
+        files.push(requests);
     }
     for (name, mut df) in frames {
         let path = dir.join(name);

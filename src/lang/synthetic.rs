@@ -125,6 +125,11 @@ impl SyntheticConfig {
 pub const INVALID_WORD_PENALTY: f64 = 1.0;
 /// Penalty of a response that did not end (no EOS within the length budget).
 pub const NO_EOS_PENALTY: f64 = 2.0;
+/// Penalty per repeated word: every occurrence of a word after its first (eq. of
+/// [`gold_reward`]).
+pub const REPEAT_PENALTY: f64 = 0.5;
+/// Cost of each distinct filler word (concision; eq. of [`gold_reward`]).
+pub const FILLER_COST: f64 = 0.1;
 
 /// Whether `word` (the `i`-th of `n` whitespace-separated words of a response) is a response
 /// word: a topic or a filler, the last one optionally followed by one `.`.
@@ -140,29 +145,59 @@ pub fn word_validity(response: &str) -> (usize, usize) {
     (words.iter().enumerate().filter(|(i, w)| is_valid_word(w, *i, n)).count(), n)
 }
 
+/// The words of `response` as the judge reads them: split on whitespace, a final `.` of a word
+/// removed, a lone `.` dropped.
+fn judged_words(response: &str) -> Vec<&str> {
+    response.split_whitespace().map(|w| w.trim_end_matches('.')).filter(|w| !w.is_empty()).collect()
+}
+
+/// Occurrences of a word after its first in `response` (any word, valid or not; a final `.`
+/// does not make a word new): the padding [`gold_reward`] charges [`REPEAT_PENALTY`] for.
+pub fn repeats(response: &str) -> usize {
+    let words = judged_words(response);
+    let mut seen: Vec<&str> = Vec::with_capacity(words.len());
+    let mut n = 0;
+    for w in words {
+        if seen.contains(&w) {
+            n += 1;
+        } else {
+            seen.push(w);
+        }
+    }
+    n
+}
+
 /// The gold reward of `response` to `prompt`, `ended` telling whether it ended with EOS:
 ///
-/// `r = 2 · coverage − 0.5 · off-topic − 0.2 · |len − k| − 1 · invalid − 2 · [not ended]`
+/// `r = 2 c/k − 0.5 o − 0.2 |c + o − k| − 0.1 f − 0.5 rep − 1 · invalid − 2 · [not ended]`
 ///
-/// where coverage is the share of the prompt's k topics the response mentions, off-topic counts
-/// the response's topic words not in the prompt, len counts its words, and invalid counts the
-/// words that are not response words (a topic or a filler, the last one optionally followed by
-/// `.`; anything else, such as a non-word, a stray `.` or the prompt's `summarize:`). Every
-/// response of the data set is valid and ended, so the last two terms only judge samples.
+/// where k is the number of the prompt's topics, c the distinct prompt topics the response
+/// mentions, o the distinct topic words not in the prompt, f the distinct fillers, rep the
+/// occurrences of a word after its first ([`repeats`]), and invalid the words that are not
+/// response words (a topic or a filler, the last one optionally followed by `.`; anything else,
+/// such as a non-word, a stray `.` or the prompt's `summarize:`). Every count but rep and
+/// invalid is over distinct words, so a response cannot gain by repeating itself: padding by
+/// repetition costs 0.5 a word, a non-word 1, a missing EOS 2, a filler 0.1, an off-topic topic
+/// at least 0.3; an on-topic topic gains at least 2/k − 0.2. The best response is the prompt's
+/// k topics, once each and nothing else, which scores 2 (the maximum). Issue 34 replaced a
+/// judge that counted length over every word, which padding by repetition could raise.
 pub fn gold_reward(prompt: &str, response: &str, ended: bool) -> f64 {
     let topics: Vec<&str> = prompt.split_whitespace().filter(|w| *w != PROMPT_PREFIX).collect();
     let (valid, total) = word_validity(response);
-    let words: Vec<&str> =
-        response.split_whitespace().map(|w| w.trim_end_matches('.')).filter(|w| !w.is_empty()).collect();
+    let mut distinct = judged_words(response);
+    distinct.sort_unstable();
+    distinct.dedup();
     let k = topics.len().max(1) as f64;
-    let mut covered: Vec<&str> = words.iter().copied().filter(|w| topics.contains(w)).collect();
-    covered.sort_unstable();
-    covered.dedup();
-    let off = words.iter().filter(|w| TOPICS.contains(w) && !topics.contains(w)).count() as f64;
+    let count = |keep: &dyn Fn(&str) -> bool| distinct.iter().filter(|w| keep(w)).count() as f64;
+    let covered = count(&|w| topics.contains(&w));
+    let off = count(&|w| TOPICS.contains(&w) && !topics.contains(&w));
+    let fillers = count(&|w| FILLER.contains(&w));
     let invalid = (total - valid) as f64;
-    2.0 * covered.len() as f64 / k
+    2.0 * covered / k
         - 0.5 * off
-        - 0.2 * (words.len() as f64 - k).abs()
+        - 0.2 * (covered + off - k).abs()
+        - FILLER_COST * fillers
+        - REPEAT_PENALTY * repeats(response) as f64
         - INVALID_WORD_PENALTY * invalid
         - if ended { 0.0 } else { NO_EOS_PENALTY }
 }
@@ -255,11 +290,11 @@ mod tests {
     #[test]
     fn gold_reward_punishes_non_words_broken_structure_and_a_missing_eos() {
         let p = "summarize: apple river stone";
-        // 3 of 3 topics, 6 words (|6 − 3| = 3), 3 invalid: "ocea", "andl." (a mid-response
-        // period) and "summarize:".
+        // 3 of 3 topics, no off-topic word, 3 distinct topics (|3 − 3| = 0), 3 invalid:
+        // "ocea", "andl." (a mid-response period) and "summarize:".
         let garbage = "apple river ocea stone andl. summarize:";
         assert_eq!(word_validity(garbage), (3, 6));
-        let want = 2.0 - 0.2 * 3.0 - 3.0 * INVALID_WORD_PENALTY;
+        let want = 2.0 - 3.0 * INVALID_WORD_PENALTY;
         assert!((gold_reward(p, garbage, true) - want).abs() < 1e-12, "{}", gold_reward(p, garbage, true));
         assert!((gold_reward(p, garbage, false) - (want - NO_EOS_PENALTY)).abs() < 1e-12);
         // The clean short answer beats the garbage that mentions every topic.
@@ -268,6 +303,83 @@ mod tests {
         assert_eq!(word_validity("apple river ."), (3, 3));
         assert_eq!(word_validity("apple. river."), (1, 2));
         assert_eq!(word_validity(""), (0, 0));
+    }
+
+    /// The padding issue 34 found: with five topics, `ocean button thunder button ocean.` scored
+    /// 1.2 against 0.8 for `ocean button thunder.` (length counted every word). Now each repeat
+    /// costs 0.5 and length counts distinct words.
+    #[test]
+    fn gold_reward_is_not_raised_by_repeating_words() {
+        let p = "summarize: ocean button thunder apple river";
+        let plain = gold_reward(p, "ocean button thunder.", true);
+        let padded = gold_reward(p, "ocean button thunder button ocean.", true);
+        assert!((plain - (1.2 - 0.2 * 2.0)).abs() < 1e-12, "{plain}");
+        assert!((padded - (plain - 2.0 * REPEAT_PENALTY)).abs() < 1e-12, "{padded}");
+        assert_eq!(repeats("ocean button thunder button ocean."), 2);
+        assert_eq!(repeats("ocean. ocean ."), 1);
+        assert_eq!(repeats(""), 0);
+    }
+
+    /// Over many responses of the data's distribution and every place of insertion: inserting a
+    /// copy of one of the response's own words, inserting a non-word, or dropping EOS always
+    /// lowers the score, by at least the repeat penalty.
+    #[test]
+    fn padding_by_repetition_non_words_or_a_missing_eos_never_raises_the_gold_reward() {
+        let mut rng = Rng::new(34);
+        let mut checked = 0;
+        for _ in 0..300 {
+            let mut pool = TOPICS.to_vec();
+            shuffle(&mut pool, &mut rng);
+            let topics = &pool[..5];
+            let prompt = format!("{PROMPT_PREFIX} {}", topics.join(" "));
+            let r = response(topics, &mut rng);
+            let base = gold_reward(&prompt, &r, true);
+            assert!(gold_reward(&prompt, &r, false) < base);
+            let words: Vec<&str> = r.trim_end_matches('.').split_whitespace().collect();
+            for at in 0..=words.len() {
+                let mut inserts: Vec<&str> = words.clone();
+                inserts.push("zzq");
+                inserts.push("summarize:");
+                for w in inserts {
+                    let mut v = words.clone();
+                    v.insert(at, w);
+                    let padded = format!("{}.", v.join(" "));
+                    let g = gold_reward(&prompt, &padded, true);
+                    assert!(g < base - 0.49, "{prompt:?}: {r:?} {base} → {padded:?} {g}");
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 1000, "{checked}");
+    }
+
+    /// The task's best response, the prompt's topics once each, scores the maximum 2 and beats
+    /// every response of the data's distribution and every padded variant of itself.
+    #[test]
+    fn the_best_response_scores_highest() {
+        let mut rng = Rng::new(7);
+        for _ in 0..200 {
+            let mut pool = TOPICS.to_vec();
+            shuffle(&mut pool, &mut rng);
+            let topics = &pool[..5];
+            let prompt = format!("{PROMPT_PREFIX} {}", topics.join(" "));
+            let best = format!("{}.", topics.join(" "));
+            assert!((gold_reward(&prompt, &best, true) - 2.0).abs() < 1e-12);
+            for _ in 0..20 {
+                let r = response(topics, &mut rng);
+                let mut sorted_r: Vec<&str> = r.trim_end_matches('.').split_whitespace().collect();
+                sorted_r.sort_unstable();
+                let mut sorted_t = topics.to_vec();
+                sorted_t.sort_unstable();
+                if sorted_r != sorted_t {
+                    assert!(gold_reward(&prompt, &r, true) < 2.0, "{prompt:?} {r:?}");
+                }
+            }
+            for extra in ["the", topics[0], "tiger", "."] {
+                let padded = format!("{} {extra}.", topics.join(" "));
+                assert!(gold_reward(&prompt, &padded, true) < 2.0, "{padded:?}");
+            }
+        }
     }
 
     /// Each pair's annotator is drawn from the mixture by share and recorded; its labels follow

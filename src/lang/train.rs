@@ -31,7 +31,7 @@ use super::checkpoint::{Checkpoints, TrainState};
 use super::config::{LangConfig, LangError};
 use super::dataset::{EncodedPair, Split, load_dataset};
 use super::eval::{
-    HeldOut, Judgement, Sample, fluency, held_out, judge, kl_on_samples, sample, side_logprobs,
+    Fluency, HeldOut, Judgement, Sample, fluency, held_out, judge, kl_on_samples, sample, side_logprobs,
 };
 use super::model::Lm;
 use super::optim::clip_global_norm;
@@ -210,8 +210,9 @@ struct HeldOutSplit<'a> {
 impl<'a> HeldOutSplit<'a> {
     /// Stage 1: what evaluating on `split` needs, computed once: the reference's
     /// log-probabilities, the gold ordering of each pair (synthetic data), the first
-    /// `eval.win_prompts` prompts and the SFT model's samples of them (seeded by the run's seed
-    /// and `salt`).
+    /// `eval.win_prompts` prompts, each listed `eval.samples_per_prompt` times in a row, and the
+    /// SFT model's samples of them (seeded by the run's seed and `salt`): the policy's k-th
+    /// sample of a prompt is judged against the SFT model's k-th.
     fn prepare(ctx: &Context<'a>, split: Split, salt: u64) -> Self {
         let (config, data) = (ctx.config, ctx.data);
         let pairs = data.split(split);
@@ -227,8 +228,13 @@ impl<'a> HeldOutSplit<'a> {
                 })
                 .collect()
         });
-        let n = if data.gold { config.eval.win_prompts.min(pairs.len()) } else { 0 };
-        let prompts: Vec<String> = pairs[..n].iter().map(|p| data.records[p.index].prompt.clone()).collect();
+        let n = config.eval.win_prompts.min(pairs.len());
+        let prompts: Vec<String> = pairs[..n]
+            .iter()
+            .flat_map(|p| {
+                std::iter::repeat_n(data.records[p.index].prompt.clone(), config.eval.samples_per_prompt)
+            })
+            .collect();
         let seed = (config.seed ^ 0x5A3F1E) ^ salt;
         let sft_samples = sample(
             &ctx.reference,
@@ -320,7 +326,9 @@ impl StepPlan {
 
 /// Stage 3: the held-out evaluation of `policy` on `h` at `step`: accuracy (labels and gold)
 /// and margins from the implicit reward; with `with_samples`, the policy's samples of the
-/// split's prompts judged against the SFT model's by the gold reward, and the sequence KL.
+/// split's prompts, judged against the SFT model's by the gold reward when the task has one
+/// (a user's file: only their EOS rate; an external judge reads them from the run directory),
+/// and the sequence KL.
 fn evaluate(
     ctx: &Context<'_>,
     policy: &Lm,
@@ -331,8 +339,11 @@ fn evaluate(
     let (config, tok, plain) = (ctx.config, &ctx.data.tokenizer, &ctx.plain);
     let frozen = policy.valid();
     let ho = held_out(&frozen, tok, ctx.loss, h.pairs, &h.ref_c, &h.ref_r, h.gold_sign.as_deref(), plain);
-    let (sft_valid, sft_eos) =
-        if h.sft_samples.is_empty() { (f64::NAN, f64::NAN) } else { fluency(&h.sft_samples) };
+    let sft = if h.sft_samples.is_empty() || !ctx.data.gold {
+        Fluency { valid_words: f64::NAN, eos_rate: f64::NAN, repeat_rate: f64::NAN }
+    } else {
+        fluency(&h.sft_samples)
+    };
     let mut e = PrefEval {
         step,
         split: h.split.as_str().to_string(),
@@ -349,18 +360,24 @@ fn evaluate(
         gold_diff_se: f64::NAN,
         valid_words: f64::NAN,
         eos_rate: f64::NAN,
+        repeat_rate: f64::NAN,
         kl: f64::NAN,
         kl_se: f64::NAN,
-        sft_valid_words: sft_valid,
-        sft_eos_rate: sft_eos,
+        sft_valid_words: sft.valid_words,
+        sft_eos_rate: sft.eos_rate,
+        sft_repeat_rate: sft.repeat_rate,
     };
     let mut samples = vec![];
     if with_samples && !h.prompts.is_empty() {
         samples = sample(&frozen, tok, &h.prompts, &config.eval, config.model.max_len, h.seed, plain);
-        let j: Judgement = judge(&h.prompts, &samples, &h.sft_samples);
-        (e.win_rate, e.wins, e.ties, e.losses) = (j.win_rate, j.wins, j.ties, j.losses);
-        (e.gold, e.gold_diff, e.gold_diff_se) = (j.gold, j.gold_diff, j.gold_diff_se);
-        (e.valid_words, e.eos_rate) = (j.valid_words, j.eos_rate);
+        if ctx.data.gold {
+            let j: Judgement = judge(&h.prompts, &samples, &h.sft_samples);
+            (e.win_rate, e.wins, e.ties, e.losses) = (j.win_rate, j.wins, j.ties, j.losses);
+            (e.gold, e.gold_diff, e.gold_diff_se) = (j.gold, j.gold_diff, j.gold_diff_se);
+            (e.valid_words, e.eos_rate, e.repeat_rate) = (j.valid_words, j.eos_rate, j.repeat_rate);
+        } else {
+            e.eos_rate = samples.iter().filter(|s| s.ended).count() as f64 / samples.len() as f64;
+        }
         (e.kl, e.kl_se) = kl_on_samples(&frozen, &ctx.reference, tok, &samples, plain);
     }
     (e, ho, samples)
@@ -439,6 +456,7 @@ pub fn run(
         samples,
         truncated: data.truncated,
         skipped: data.skipped,
+        gold: data.gold,
     })
 }
 

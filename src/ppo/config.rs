@@ -43,6 +43,12 @@ pub struct PpoConfig {
     pub eval_every: usize,
     /// Deterministic evaluation episodes, run side by side. Default 20.
     pub eval_episodes: usize,
+    /// Beyond the paper: after training, one more deterministic evaluation of the final policy
+    /// with this many episodes, from reset seeds of its own, written to `final_eval.json`
+    /// (every episode's return and length), for a protocol that evaluates lightly during
+    /// training and more at the end (issue 31's hop-rate comparison: 10 episodes every 50k, 20
+    /// at the end). 0: none. Default 0.
+    pub final_eval_episodes: usize,
     /// Beyond the paper: train on a fixed horizon, the episode never terminating on a fall
     /// (only at the time limit), as Christiano et al.'s code and `imitation` recommend for
     /// learned rewards. Evaluation keeps the env's termination. Default false.
@@ -73,6 +79,7 @@ impl Default for PpoConfig {
             hidden: 64,
             eval_every: 10_000,
             eval_episodes: 20,
+            final_eval_episodes: 0,
             fixed_horizon: false,
             reward_offset: 0.0,
         }

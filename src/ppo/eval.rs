@@ -204,3 +204,29 @@ impl Drop for Evaluator {
         }
     }
 }
+
+/// The final policy's extra evaluation ([`super::PpoConfig::final_eval_episodes`]): every
+/// episode's true return and length.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FinalEval {
+    /// Timesteps trained.
+    pub timesteps: usize,
+    /// Reset seeds `seed, seed + 1, …` of the episodes.
+    pub seed: u64,
+    /// Each episode's true return.
+    pub returns: Vec<f64>,
+    /// Each episode's length.
+    pub lengths: Vec<usize>,
+    /// Mean of `returns`.
+    pub mean_return: f64,
+}
+
+/// Evaluates `policy` deterministically on `config.final_eval_episodes` episodes of
+/// `config.env` after `timesteps`, from reset seeds derived from the run's seed and apart from
+/// those of the periodic evaluations.
+pub fn final_evaluation(config: &super::PpoConfig, policy: &ActorCritic, timesteps: usize) -> FinalEval {
+    let seed = config.seed.wrapping_mul(0x9E37_79B9).wrapping_add(7_000_003);
+    let (returns, lengths) = evaluate(policy, config.env, config.final_eval_episodes, seed);
+    let mean_return = mean_std(&returns).0;
+    FinalEval { timesteps, seed, returns, lengths, mean_return }
+}

@@ -23,7 +23,7 @@ mod train;
 pub use buffer::{bootstrap_truncation, gae, shuffle_minibatches};
 pub use checkpoint::{Checkpoint, ResumeError};
 pub use config::PpoConfig;
-pub use eval::{EvalMetrics, EvalMode, Evaluator, PendingEval, evaluate};
+pub use eval::{EvalMetrics, EvalMode, Evaluator, FinalEval, PendingEval, evaluate, final_evaluation};
 pub use loss::{LossBatch, LossCoefficients, LossGradient, LossTerms, normalise_advantages, ppo_loss};
 pub use metrics::UpdateMetrics;
 pub use policy::{ActorCritic, gaussian_entropy, gaussian_log_prob};

@@ -45,7 +45,8 @@ pub fn evals_frame(result: &TrainResult) -> DataFrame {
 }
 
 /// Writes the part every run directory shares: `config.toml` (any serialisable config) and
-/// PPO's `updates.parquet` and `evals.parquet`, each frame carrying `provenance`.
+/// PPO's `updates.parquet` and `evals.parquet`, each frame carrying `provenance`, and
+/// `final_eval.json` when the run made one.
 pub fn write_common(
     dir: &Path,
     config: &impl serde::Serialize,
@@ -53,10 +54,15 @@ pub fn write_common(
     result: &TrainResult,
 ) -> Result<Vec<PathBuf>, StoreError> {
     crate::store::clear_done(dir)?;
-    let files = vec![dir.join(file::CONFIG), dir.join(file::UPDATES), dir.join(file::EVALS)];
+    let mut files = vec![dir.join(file::CONFIG), dir.join(file::UPDATES), dir.join(file::EVALS)];
     write_atomic(&files[0], toml::to_string(config).expect("the config serialises to TOML").as_bytes())?;
     write_parquet(&mut updates_frame(result), &files[1], provenance)?;
     write_parquet(&mut evals_frame(result), &files[2], provenance)?;
+    if let Some(f) = &result.final_eval {
+        let path = dir.join(file::FINAL_EVAL);
+        crate::store::write_json(&path, f)?;
+        files.push(path);
+    }
     Ok(files)
 }
 

@@ -13,7 +13,7 @@ use super::checkpoint::{Checkpoint, ResumeError};
 use super::config::PpoConfig;
 use super::state::RunState;
 
-use super::eval::{EvalMetrics, EvalMode, Evaluator, mean_std};
+use super::eval::{EvalMetrics, EvalMode, Evaluator, FinalEval, final_evaluation, mean_std};
 
 use super::loss::{LossBatch, LossCoefficients, ppo_loss};
 use super::metrics::UpdateMetrics;
@@ -126,6 +126,8 @@ pub struct TrainResult {
     pub updates: Vec<UpdateMetrics>,
     /// One entry per evaluation.
     pub evals: Vec<EvalMetrics>,
+    /// The final policy's extra evaluation (`final_eval_episodes` > 0).
+    pub final_eval: Option<FinalEval>,
 }
 
 fn to_f32(x: &[f64]) -> Vec<f32> {
@@ -194,7 +196,9 @@ pub fn train_resumable(
     }
     let mut state = t.state;
     state.evals.extend(t.evaluator.finished(true));
-    Ok(TrainResult { policy: state.policy, updates: state.updates, evals: state.evals })
+    let final_eval =
+        (config.final_eval_episodes > 0).then(|| final_evaluation(config, &state.policy, state.timesteps));
+    Ok(TrainResult { policy: state.policy, updates: state.updates, evals: state.evals, final_eval })
 }
 
 /// The training loop's working set: the run's state, the env it steps, the evaluator, and the

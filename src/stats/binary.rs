@@ -63,6 +63,32 @@ pub fn fisher_exact(x: Count, y: Count) -> f64 {
     p.min(1.0)
 }
 
+/// `P(K = k)` for `K ~ Bin(n, p)`.
+fn binomial_pmf(k: u64, n: u64, p: f64) -> f64 {
+    if p <= 0.0 {
+        return f64::from(u8::from(k == 0));
+    }
+    if p >= 1.0 {
+        return f64::from(u8::from(k == n));
+    }
+    (ln_binomial(n, k) + k as f64 * p.ln() + (n - k) as f64 * (1.0 - p).ln()).exp()
+}
+
+/// The power of [`fisher_exact`] at level `alpha` for `n1` seeds at rate `p1` against `n2` at
+/// `p2`: `Σ_{k1, k2} Bin(k1; n1, p1) Bin(k2; n2, p2) [p(k1, k2) < alpha]`, every outcome
+/// enumerated. At `p1 = p2` it is the test's size, at most `alpha`.
+pub fn fisher_power(n1: u64, p1: f64, n2: u64, p2: f64, alpha: f64) -> f64 {
+    let mut power = 0.0;
+    for k1 in 0..=n1 {
+        for k2 in 0..=n2 {
+            if fisher_exact(Count { k: k1, n: n1 }, Count { k: k2, n: n2 }) < alpha {
+                power += binomial_pmf(k1, n1, p1) * binomial_pmf(k2, n2, p2);
+            }
+        }
+    }
+    power
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -92,5 +118,24 @@ mod tests {
         // Equal counts: p = 1.
         assert!((fisher_exact(Count { k: 4, n: 10 }, Count { k: 4, n: 10 }) - 1.0).abs() < 1e-12);
         assert_eq!(Count::reaching(&[1.0, 5.0, 5.0, 9.0], 5.0), Count { k: 3, n: 4 });
+    }
+
+    /// Against an independent enumeration in exact rational binomials (pure Python, `math.comb`)
+    /// of the same definition: issue 31's "about 0.02" for 8 against 4 seeds at 50% and 85%.
+    #[test]
+    fn fisher_power_enumerates_every_outcome() {
+        let cases = [
+            ((8, 0.5, 4, 0.85), 0.019_853_759_765_624_996),
+            ((64, 0.5, 24, 0.85), 0.865_154_946_294_549_1),
+            ((64, 0.25, 24, 0.75), 0.991_150_859_721_319_2),
+            ((10, 0.5, 10, 0.5), 0.012_779_235_839_843_75),
+        ];
+        for ((n1, p1, n2, p2), want) in cases {
+            let got = fisher_power(n1, p1, n2, p2, 0.05);
+            assert!((got - want).abs() < 1e-9, "{n1} at {p1} vs {n2} at {p2}: {got} ≠ {want}");
+        }
+        // Certain rates: every outcome is the one table; equal certain rates never reject.
+        assert_eq!(fisher_power(10, 1.0, 10, 0.0, 0.05), 1.0);
+        assert_eq!(fisher_power(10, 1.0, 10, 1.0, 0.05), 0.0);
     }
 }

@@ -28,7 +28,7 @@ pub mod robust;
 pub mod student;
 pub mod verdict;
 
-pub use binary::{Count, clopper_pearson, fisher_exact};
+pub use binary::{Count, clopper_pearson, fisher_exact, fisher_power};
 pub use held_out::held_out_max_mean;
 pub use multiplicity::holm;
 pub use paper::{PaperReturn, aligned_rows, best_of_k, best_per_seed, paper_return, seed_mean_curve};

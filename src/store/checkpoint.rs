@@ -1,4 +1,4 @@
-//! JSON documents on disk (checkpoints, grids, policies): written atomically, read with an
+//! JSON documents on disk (checkpoints, grids, policies, JSON lines): written atomically, read with an
 //! error that names the file; and the periodic checkpoint writer of a training run.
 
 use std::path::{Path, PathBuf};
@@ -12,6 +12,22 @@ use super::layout::file;
 /// A failed write.
 pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<(), StoreError> {
     write_atomic(path, serde_json::to_string(value).expect("the value serialises to JSON").as_bytes())
+}
+
+/// Writes `rows` as JSON lines (one document per line) to `path`, atomically.
+///
+/// # Errors
+/// A failed write.
+pub fn write_json_lines<T: serde::Serialize>(path: &Path, rows: &[T]) -> Result<(), StoreError> {
+    use std::io::Write;
+    super::atomic::with_atomic_path(path, |tmp| {
+        let mut w = std::io::BufWriter::new(std::fs::File::create(tmp).map_err(io_err(tmp))?);
+        for r in rows {
+            serde_json::to_writer(&mut w, r).expect("a row serialises to JSON");
+            w.write_all(b"\n").map_err(io_err(tmp))?;
+        }
+        w.flush().map_err(io_err(tmp))
+    })
 }
 
 /// Reads a JSON document of type `T` from `path`; `what` names it in the error

@@ -57,6 +57,14 @@ pub mod file {
     pub const SAMPLES: &str = "samples.parquet";
     /// The SFT reference's training log.
     pub const SFT: &str = "sft.parquet";
+    /// A PPO run's extra evaluation of its final policy (`ppo.final_eval_episodes`).
+    pub const FINAL_EVAL: &str = "final_eval.json";
+    /// A language run's pairwise requests for an external judge (a user's data: no gold reward).
+    pub const JUDGE_REQUESTS: &str = "judge_requests.jsonl";
+    /// The external judge's verdicts, resolved to the policy's side (`adapref judge-import`).
+    pub const JUDGMENTS: &str = "judgments.parquet";
+    /// The external judge's win rates per split, as markdown.
+    pub const JUDGE_TABLE: &str = "judge_table.md";
     /// A sweep's grid (JSON), in the sweep's folder.
     pub const GRID: &str = "grid.json";
     /// A sweep's table as markdown, HTML ([`TABLE_HTML`]) and parquet, in the sweep's folder.
@@ -159,10 +167,12 @@ pub mod col {
         pub const GOLD_DIFF_SE: &str = "gold_diff_se";
         pub const VALID_WORDS: &str = "valid_words";
         pub const EOS_RATE: &str = "eos_rate";
+        pub const REPEAT_RATE: &str = "repeat_rate";
         pub const KL: &str = "kl";
         pub const KL_SE: &str = "kl_se";
         pub const SFT_VALID_WORDS: &str = "sft_valid_words";
         pub const SFT_EOS_RATE: &str = "sft_eos_rate";
+        pub const SFT_REPEAT_RATE: &str = "sft_repeat_rate";
         pub const INDEX: &str = "index";
         pub const CONFIDENCE: &str = "confidence";
         pub const P_TRUE: &str = "p_true";

@@ -16,7 +16,7 @@ mod layout;
 mod provenance;
 
 pub use atomic::{StoreError, with_atomic_path, write_atomic};
-pub use checkpoint::{CheckpointWriter, read_json, write_json};
+pub use checkpoint::{CheckpointWriter, read_json, write_json, write_json_lines};
 pub use claim::{Claim, Claimant, claimed_by, host};
 pub use columns::NumColumns;
 pub use frame::{

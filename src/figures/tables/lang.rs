@@ -32,6 +32,7 @@ pub fn lang_methods_table(f: &DataFrame) -> PolarsResult<Table> {
         ("KL(π‖πref)", R),
         ("valid words", R),
         ("EOS", R),
+        ("repeats a word", R),
         ("mean τ (train)", R),
     ]);
     let m = str_column(f, "method")?;
@@ -51,8 +52,9 @@ pub fn lang_methods_table(f: &DataFrame) -> PolarsResult<Table> {
             p(3),
             format!("{:+.3} ± {:.3}", s[4].0[i], s[4].1[i]),
             format!("{:.2} ± {:.2}", s[5].0[i], s[5].1[i]),
-            format!("{:.1}% (SFT {:.1}%)", 100.0 * s[6].0[i], 100.0 * s[8].0[i]),
+            format!("{:.1}% (SFT {:.1}%)", 100.0 * s[6].0[i], 100.0 * s[9].0[i]),
             format!("{:.1}%", 100.0 * s[7].0[i]),
+            format!("{:.1}% (SFT {:.1}%)", 100.0 * s[8].0[i], 100.0 * s[10].0[i]),
             if tau[i].is_nan() { "–".into() } else { format!("{:.3}", tau[i]) },
         ]);
     }
@@ -205,6 +207,77 @@ pub fn lang_cases_table(f: &DataFrame) -> PolarsResult<Table> {
             prompt[i].clone(),
             chosen[i].clone(),
             rejected[i].clone(),
+        ]);
+    }
+    Ok(t)
+}
+
+/// [`crate::analysis::lang_arms::lang_arms_frame`] as a [`Table`]: shares in percentage points.
+pub fn lang_arms_table(f: &DataFrame) -> PolarsResult<Table> {
+    use Align::{Left as L, Right as R};
+    let mut t = Table::new(&[
+        ("arm", L),
+        ("condition", L),
+        ("metric", L),
+        ("seeds", R),
+        ("baseline (setting)", R),
+        ("Ada-DPO (setting)", R),
+        ("Ada-DPO − baseline [95% CI]", R),
+        ("sign-flip p (Holm)", R),
+        ("verdict", L),
+    ]);
+    let text = |k: &str| str_column(f, k);
+    let (arm, c, b, bs, a_s, m, verdict) = (
+        text("family")?,
+        text("condition")?,
+        text("baseline")?,
+        text("baseline_setting")?,
+        text("ada_setting")?,
+        text("metric")?,
+        text("verdict")?,
+    );
+    let v = num_columns(f, &["seeds", "baseline_mean", "ada", "diff", "ci_lo", "ci_hi", "perm_p", "holm_p"])?;
+    for i in 0..f.height() {
+        t.row(vec![
+            arm[i].clone(),
+            c[i].clone(),
+            m[i].clone(),
+            format!("{}", v[0][i]),
+            format!("{}: {:.1}% ({})", b[i], 100.0 * v[1][i], bs[i]),
+            format!("{:.1}% ({})", 100.0 * v[2][i], a_s[i]),
+            format!("{:+.1} [{:+.1}, {:+.1}] pt", 100.0 * v[3][i], 100.0 * v[4][i], 100.0 * v[5][i]),
+            format!("{} ({})", crate::stats::p_value(v[6][i]), crate::stats::p_value(v[7][i])),
+            verdict[i].clone(),
+        ]);
+    }
+    Ok(t)
+}
+
+/// [`crate::analysis::lang_arms::lang_tau_max_frame`] as a [`Table`].
+pub fn lang_tau_max_table(f: &DataFrame) -> PolarsResult<Table> {
+    use Align::{Left as L, Right as R};
+    let mut t = Table::new(&[
+        ("condition", L),
+        ("β", R),
+        ("runs", R),
+        ("training pairs", R),
+        ("τ at τ0 = 0.1", R),
+        ("τ at τmax = 5", R),
+        ("median τ", R),
+        ("largest τ", R),
+    ]);
+    let c = str_column(f, "condition")?;
+    let v = num_columns(f, &["beta", "runs", "pairs", "at_tau0", "at_tau_max", "median", "max"])?;
+    for i in 0..f.height() {
+        t.row(vec![
+            c[i].clone(),
+            format!("{}", v[0][i]),
+            format!("{}", v[1][i]),
+            format!("{}", v[2][i]),
+            format!("{:.1}%", 100.0 * v[3][i]),
+            format!("{:.1}%", 100.0 * v[4][i]),
+            format!("{:.3}", v[5][i]),
+            format!("{:.3}", v[6][i]),
         ]);
     }
     Ok(t)

@@ -280,12 +280,14 @@ fn lang_condition_table(out: &Outputs, l: &LangFrames, condition: &str) -> Resul
     }
     let caption = format!(
         "The DPO family on the synthetic summarisation task ({data}; `data/lang/runs/`, default config: β = 0.1, \
-         τ0 = 0.1, ρ0 = 0.1, 5 Newton steps), on the 400 **test** pairs and prompts. Accuracy (labels): share of \
+         τ0 = 0.1, ρ0 = 0.1, 5 Newton steps), on the 400 **test** pairs. Accuracy (labels): share of \
          pairs with implicit reward margin > 0; accuracy (gold): share whose margin agrees with the gold \
-         ordering; Bayes ceiling: the gold reward's own label accuracy. On one sampled response per prompt \
-         against the SFT model's, judged by the gold reward (non-words and a missing EOS penalised): the win rate \
-         (ties ½), the mean paired gold-reward difference, the sequence KL(π‖πref) estimated on the samples, the \
-         valid-word share (SFT's beside it) and the EOS rate. Mean ± s.e. over seeds."
+         ordering; Bayes ceiling: the gold reward's own label accuracy. On 4 sampled responses for each of 200 test \
+         prompts, each against the SFT model's sample of the prompt, judged by the gold reward (repeated words, \
+         non-words and a missing EOS charged, so padding cannot raise a score): the win rate (ties ½), the mean \
+         paired gold-reward difference, the sequence KL(π‖πref) estimated on the samples, the valid-word share \
+         (SFT's beside it), the EOS rate and the share of samples that repeat a word (SFT's beside it). Mean ± \
+         s.e. over seeds."
     );
     let doc = TableDoc::captioned(&caption, lang::lang_methods_table(&frame)?);
     write_table(
@@ -328,6 +330,62 @@ pub fn lang_paired_table(out: &Outputs, l: &LangFrames) -> Result<Outcome, Figur
             provenance("language verdicts", &"paired"),
         )),
     )
+}
+
+/// Issue 34's arms: Ada-DPO against baselines tuned over the paper's grids, across learning
+/// rates, against the losses made for noisy labels, and at β = 1; and where τ sits at β = 0.1
+/// and β = 1.
+pub fn lang_arms_tables(out: &Outputs, l: &LangFrames) -> Result<Vec<Outcome>, FigureError> {
+    use crate::analysis::lang_arms::{lang_arms_frame, lang_tau_max_frame};
+    let name = "Language table: Ada-DPO against tuned baselines, learning rates, noisy-label losses, β = 1";
+    let mut frame = if l.runs.height() > 0 { lang_arms_frame(&l.runs)? } else { DataFrame::empty() };
+    let arms = if frame.height() == 0 {
+        lang_missing(name, "the runs of issue 34's arms (`adapref dpo-study --scale paper`)")
+    } else {
+        let caption = "Ada-DPO against each baseline on the test split, paired by seed (the sweep's 5 seeds), each side at \
+             its setting chosen by its mean validation win rate over its grid (named). Arms (issue 34): **baselines** \
+             (one rationality): DPO over β ∈ {0.01, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5}, IPO and SLiC-HF over the paper's \
+             {0.01, 0.1, 0.3, 0.5} (Appendix C.2), Ada-DPO over ρ0 ∈ {0.05, 0.1, 0.2, 0.4}; **lr**: DPO and Ada-DPO \
+             each over the learning rates {1e-4, 3e-4, 1e-3}; **noise** (mixed labellers, the condition cDPO and \
+             robust DPO are made for): DPO at the defaults, cDPO and robust DPO over ε ∈ {0.1, 0.2, 0.3}; \
+             **taumax**: DPO and Ada-DPO at β = 1, where the loss acts on the margin h itself rather than on 0.1 h (the τ table says where Ada-DPO's τ sits). The difference is \
+             Ada-DPO − baseline in percentage points with its 95% paired-t interval; sign-flip p: the exact paired \
+             test over seeds, Holm over the arm's rows in brackets. Verdict by the house rule (reproduced /              reversed at p < 0.05 in / against the paper's direction, Ada-DPO better); with 5 seeds the smallest \
+             sign-flip p is 0.0625, so a row can bound the difference by its interval but not decide.";
+        let doc = TableDoc::captioned(caption, lang::lang_arms_table(&frame)?);
+        write_table(
+            name,
+            out.figure_dir.join("table_lang_arms.md"),
+            &doc,
+            Some((
+                &mut frame,
+                out.data_dir.join("table_lang_arms.parquet"),
+                provenance("language arms", &"arms"),
+            )),
+        )?
+    };
+    let name = "Language table: where Ada-DPO's τ sits, at β = 0.1 and β = 1";
+    let mut tau = if l.pairs.height() > 0 { lang_tau_max_frame(&l.pairs)? } else { DataFrame::empty() };
+    let tau_doc = if tau.height() == 0 {
+        lang_missing(name, "Ada-DPO runs")
+    } else {
+        let caption = "Ada-DPO's final τ on its training pairs at the default settings (β = 0.1) and in the taumax arm \
+             (β = 1, the sweep's seeds), per data condition: the shares at the lower bound τ0 = 0.1 and at the upper \
+             bound τmax = 5 (within 1e-6 relative), the median and the largest. The paper's summarisation runs have \
+             about 40% of τ at τmax (Figure 5).";
+        let doc = TableDoc::captioned(caption, lang::lang_tau_max_table(&tau)?);
+        write_table(
+            name,
+            out.figure_dir.join("table_lang_tau_max.md"),
+            &doc,
+            Some((
+                &mut tau,
+                out.data_dir.join("table_lang_tau_max.parquet"),
+                provenance("language τ bounds", &"tau"),
+            )),
+        )?
+    };
+    Ok(vec![arms, tau_doc])
 }
 
 /// The authors' unchanged code beside ours ([`crate::analysis::peer_authors`]): one table per budget of the

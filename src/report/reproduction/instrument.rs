@@ -71,6 +71,17 @@ pub(super) fn instrument(
              of level, not a test."
         ));
     }
+    let hop = Frame::read(&data_dir.join("table_parity_hop_rate.parquet"))?;
+    if let Some(df) = hop.0.as_ref() {
+        let count = |i: usize| format!("{:.0} of {:.0}", hop.num(i, "hops"), hop.num(i, "seeds"));
+        items.push(format!(
+            "**How often PPO learns to hop, against SB3 on the same env** (Hopper, true reward, 300k, a protocol              fixed before the runs): adapref hops in {} seeds, SB3 2.3.2 in {}. {} ([the table]({figures}/\
+             table_parity_hop_rate.md))",
+            count(0),
+            count(1),
+            crate::figures::parity::hop_rate_verdict(df)?
+        ));
+    }
     if !peers.is_empty() {
         items.push(
             "**The authors' own code** (`IlgeeHong/Adaptive-Preference-Scaling`, `robotic_control/`, unchanged) \

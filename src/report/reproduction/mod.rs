@@ -58,6 +58,8 @@ pub fn reproduction_report(data_dir: &Path, figures: &str) -> Result<TableDoc, F
     let tau = |set: &str| Frame::read(&paper.join(format!("table_tau_claims_{set}.parquet")));
     let (tau1, tau2) = (tau("seg1")?, tau("seg1-acc")?);
     let lang = Frame::read(&data_dir.join("table_lang_paired.parquet"))?;
+    let lang_arms = Frame::read(&data_dir.join("table_lang_arms.parquet"))?;
+    let lang_tau = Frame::read(&data_dir.join("table_lang_tau_max.parquet"))?;
     let rho0 = rho0_comparisons(&paper)?;
     let beyond = beyond_rows(&paper)?;
     let peers = peer_frames(&paper)?;
@@ -94,6 +96,7 @@ pub fn reproduction_report(data_dir: &Path, figures: &str) -> Result<TableDoc, F
     b.extend(tau_section(&tau1, &tau2, figures));
     b.extend(rho0_section(&rho0, figures));
     b.extend(language_section(&lang, figures));
+    b.extend(language_arms_section(&lang_arms, &lang_tau, figures));
     b.extend(beyond_section(&beyond, figures));
     b.extend(peer_section(&peers, figures));
     Ok(TableDoc(b))

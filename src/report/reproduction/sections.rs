@@ -253,7 +253,9 @@ pub(super) fn language_section(lang: &Frame, figures: &str) -> Vec<Block> {
     }
     b.push(Block::Text(
         "The paper's second study at a scale a CPU runs: a small causal transformer, a synthetic summarisation \
-         task whose gold reward is known, judged by that gold reward. Each seed shares its data, split and SFT \
+         task whose gold reward is known, judged by that gold reward (which charges every repeated word and \
+         counts length on distinct words, so padding cannot raise a score; the win rate is over 4 samples of \
+         each of 200 held-out prompts). Each seed shares its data, split and SFT \
          reference between the two losses, so the differences are paired: the exact sign-flip p, Holm over the \
          table's 20 rows, and a paired-t 95% interval. Accuracies and win rates in points; the gold-reward difference and KL (nats) as they are."
             .into(),
@@ -297,9 +299,91 @@ pub(super) fn language_section(lang: &Frame, figures: &str) -> Vec<Block> {
         b.push(Block::Image(alt.into(), format!("{figures}/{file}")));
     }
     b.push(Block::Text(format!(
-        "Runs: `data/lang/runs/` (10 seeds per loss, 5-seed sweeps). Made by `{LANG_RUNS}`; redrawn by \
+        "Runs: `data/lang/runs/` (10 seeds per loss, 5-seed sweeps and arms). Made by `{LANG_RUNS}`; redrawn by \
          `{REGENERATE}`. Figure 6 (the case study): [`{figures}/fig6_case_study_language.md`]({figures}/fig6_case_study_language.md)."
     )));
+    b
+}
+
+/// Issue 34's arms of the language study: tuned baselines, learning rates, the noisy-label
+/// losses, and β = 1 where τ reaches τmax.
+pub(super) fn language_arms_section(arms: &Frame, tau: &Frame, figures: &str) -> Vec<Block> {
+    let mut b = vec![Block::Heading(
+        3,
+        "Fair baselines, learning rates, noisy-label losses and the τmax regime".into(),
+    )];
+    if arms.len() == 0 && tau.len() == 0 {
+        b.push(Block::Text(format!("Not run yet: needs the runs of the study's arms (`{LANG_RUNS}`).")));
+        return b;
+    }
+    if arms.len() > 0 {
+        b.push(Block::Text(format!(
+            "Ada-DPO against each baseline tuned on validation over the paper's grid, across learning rates, against \
+             cDPO and robust DPO on the mixed labellers, and at β = 1; paired by seed over the sweep's 5 seeds, so \
+             no row can be decided (the smallest sign-flip p is 0.0625) and each is read by its interval. Settings \
+             and grids: [the table]({figures}/table_lang_arms.md)."
+        )));
+        let mut t = Table::new(&[
+            ("arm", Align::Left),
+            ("condition", Align::Left),
+            ("metric", Align::Left),
+            ("baseline (setting)", Align::Left),
+            ("Ada-DPO (setting)", Align::Left),
+            ("Ada-DPO − baseline [95% CI]", Align::Right),
+            ("p (Holm)", Align::Right),
+            ("verdict", Align::Left),
+        ]);
+        for i in 0..arms.len() {
+            t.row(vec![
+                arms.text(i, "family"),
+                arms.text(i, "condition"),
+                arms.text(i, "metric"),
+                format!(
+                    "{} {:.1} ({})",
+                    arms.text(i, "baseline"),
+                    100.0 * arms.num(i, "baseline_mean"),
+                    arms.text(i, "baseline_setting")
+                ),
+                format!("{:.1} ({})", 100.0 * arms.num(i, "ada"), arms.text(i, "ada_setting")),
+                ci(
+                    100.0 * arms.num(i, "diff"),
+                    100.0 * arms.num(i, "ci_lo"),
+                    100.0 * arms.num(i, "ci_hi"),
+                    1,
+                ),
+                p_holm(arms.num(i, "perm_p"), arms.num(i, "holm_p")),
+                bold(&arms.text(i, "verdict")),
+            ]);
+        }
+        b.push(Block::Table(t));
+    }
+    if tau.len() > 0 {
+        b.push(Block::Text(format!(
+            "Where Ada-DPO's τ sits on its training pairs (the paper's summarisation runs: about 40% at τmax); \
+             [the table]({figures}/table_lang_tau_max.md)."
+        )));
+        let mut t = Table::new(&[
+            ("condition", Align::Left),
+            ("β", Align::Right),
+            ("runs", Align::Right),
+            ("at τ0", Align::Right),
+            ("at τmax", Align::Right),
+            ("median τ", Align::Right),
+            ("largest τ", Align::Right),
+        ]);
+        for i in 0..tau.len() {
+            t.row(vec![
+                tau.text(i, "condition"),
+                num(tau.num(i, "beta"), 1),
+                num(tau.num(i, "runs"), 0),
+                format!("{:.1}%", 100.0 * tau.num(i, "at_tau0")),
+                format!("{:.1}%", 100.0 * tau.num(i, "at_tau_max")),
+                num(tau.num(i, "median"), 3),
+                num(tau.num(i, "max"), 3),
+            ]);
+        }
+        b.push(Block::Table(t));
+    }
     b
 }
 
