@@ -29,6 +29,17 @@ fn write_data(path: &Path) {
     std::fs::write(path, lines).unwrap();
 }
 
+/// `adapref judge-import --run RUN --verdicts FILE`.
+fn judge_import(run: &Path, verdicts: &Path) -> std::process::Output {
+    Command::new(EXE)
+        .args(["judge-import", "--run"])
+        .arg(run)
+        .arg("--verdicts")
+        .arg(verdicts)
+        .output()
+        .unwrap()
+}
+
 /// The scripted judge: the shorter response wins, equal lengths tie.
 fn verdict(r: &JudgeRequest) -> &'static str {
     match r.response_a.len().cmp(&r.response_b.len()) {
@@ -91,13 +102,7 @@ fn samples_export_to_an_external_judge_and_its_verdicts_import_as_a_win_rate() {
     };
     let want = test.iter().map(|r| score(r)).sum::<f64>() / test.len() as f64;
 
-    let out = Command::new(EXE)
-        .args(["judge-import", "--run"])
-        .arg(&run)
-        .arg("--verdicts")
-        .arg(&vpath)
-        .output()
-        .unwrap();
+    let out = judge_import(&run, &vpath);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let table = std::fs::read_to_string(run.join("judge_table.md")).unwrap();
     assert_eq!(String::from_utf8_lossy(&out.stdout), table);
@@ -111,13 +116,7 @@ fn samples_export_to_an_external_judge_and_its_verdicts_import_as_a_win_rate() {
     let mut lines: Vec<&str> = verdicts.lines().collect();
     lines.pop();
     std::fs::write(&vpath, lines.join("\n")).unwrap();
-    let e = Command::new(EXE)
-        .args(["judge-import", "--run"])
-        .arg(&run)
-        .arg("--verdicts")
-        .arg(&vpath)
-        .output()
-        .unwrap();
+    let e = judge_import(&run, &vpath);
     assert!(!e.status.success());
     assert!(
         String::from_utf8_lossy(&e.stderr).contains("1 of 48 requests have no verdict"),
@@ -129,13 +128,7 @@ fn samples_export_to_an_external_judge_and_its_verdicts_import_as_a_win_rate() {
         format!("{}\n{{\"id\": \"{}\", \"winner\": \"left\"}}\n", lines.join("\n"), requests[47].id),
     )
     .unwrap();
-    let e = Command::new(EXE)
-        .args(["judge-import", "--run"])
-        .arg(&run)
-        .arg("--verdicts")
-        .arg(&vpath)
-        .output()
-        .unwrap();
+    let e = judge_import(&run, &vpath);
     assert!(
         String::from_utf8_lossy(&e.stderr).contains("line 48: winner = \"left\""),
         "{}",
