@@ -1,4 +1,4 @@
-//! Issue 31's hop-rate comparison: does adapref's PPO learn to hop on Hopper as often as
+//! The hop-rate comparison: does adapref's PPO learn to hop on Hopper as often as
 //! Stable-Baselines3's on the same env? Hopper's seeds split into those that learn to hop and
 //! those that collapse, so the quantity is the share of seeds that hop; a mean return mixes
 //! the two clusters.
@@ -22,10 +22,10 @@ use serde::Deserialize;
 use crate::stats::{Count, clopper_pearson, fisher_exact, fisher_power};
 use crate::store::{StoreError, file, read_json};
 
-/// A seed hops when its final mean return is above this (fixed in issue 31, before the runs).
+/// A seed hops when its final mean return is above this (fixed before the runs).
 pub const HOPS_ABOVE: f64 = 1500.0;
 
-/// The two rates the design's power is stated for (issue 31: 50% against 85%).
+/// The two rates the design's power is stated for (50% against 85%).
 pub const POWER_RATES: (f64, f64) = (0.5, 0.85);
 
 /// The stacks, in table order.

@@ -1,4 +1,4 @@
-//! Issue 34's arms of the language study ([`crate::experiments::arm_of`]): Ada-DPO against
+//! The arms of the language study ([`crate::experiments::arm_of`]): Ada-DPO against
 //! baselines tuned as the paper tunes them, against the losses made for noisy labels, across
 //! learning rates, and where its upper bound τmax binds.
 //!

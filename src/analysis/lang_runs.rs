@@ -219,7 +219,7 @@ impl Sweep {
     }
 }
 
-/// Rows of the study's main runs (the defaults and the β and ρ0 sweeps; not issue 34's arms,
+/// Rows of the study's main runs (the defaults and the β and ρ0 sweeps; not the arms,
 /// [`crate::experiments::arm_of`]) in `condition` whose `(method, β, ρ0)` pass `pred`.
 pub fn select_in(
     df: &DataFrame,

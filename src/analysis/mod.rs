@@ -17,7 +17,7 @@
 //!   each reward model ([`reward_signal`], [`signal_across_sets`]), the authors' code beside
 //!   ours ([`peer_authors`]), the runs table ([`runs_table`]), the language study
 //!   ([`lang_methods`], [`lang_criteria`], [`lang_paired`], [`lang_frontier`], [`tau_levels`],
-//!   and issue 34's arms, [`lang_arms`]),
+//!   and the study's arms, [`lang_arms`]),
 //!   the loop study ([`loop_study`]), PyBullet parity ([`parity`]), PPO's hop rate against
 //!   SB3's ([`hop_rate`]), and quick run summaries
 //!   ([`summary`]).

@@ -10,7 +10,7 @@
 //!   the mismatch the paper targets): DPO and Ada-DPO at the defaults on the scale's seeds, and
 //!   the same two sweeps on the sweep seeds.
 //!
-//! Four arms beyond these (issue 34), on the sweep seeds at the `Reduced` and `Paper` scales,
+//! Four arms beyond these, on the sweep seeds at the `Reduced` and `Paper` scales,
 //! each named with its arm after the condition's prefix ([`arm_of`]):
 //!
 //! - **baselines** (one rationality): DPO, IPO and SLiC-HF over the rest of the paper's β grid
@@ -157,7 +157,7 @@ pub fn study_runs(scale: Scale) -> Vec<LangRun> {
     v
 }
 
-/// The four arms of issue 34 (see the module's doc) on `seeds`, from `base(method, seed, mixed)`.
+/// The four arms (see the module's doc) on `seeds`, from `base(method, seed, mixed)`.
 fn arm_runs(seeds: &[u64], base: impl Fn(DpoMethod, u64, bool) -> LangConfig) -> Vec<LangRun> {
     let mut v = vec![];
     let prefix = |mixed: bool| if mixed { "mix-" } else { "" };
@@ -202,7 +202,7 @@ fn arm_runs(seeds: &[u64], base: impl Fn(DpoMethod, u64, bool) -> LangConfig) ->
 mod tests {
     use super::*;
 
-    /// Issue 34's arms: counted per arm, each run in the arm its name says, the main runs
+    /// The arms: counted per arm, each run in the arm its name says, the main runs
     /// untouched (the same 130 at paper scale, none in an arm), and each arm differing from its
     /// base config only where it says.
     #[test]

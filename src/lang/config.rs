@@ -147,7 +147,7 @@ pub struct EvalConfig {
     /// Default 200.
     pub win_prompts: usize,
     /// Responses sampled per judged prompt, from the policy and from SFT alike; the win rate
-    /// is over every (prompt, sample) comparison. Default 4 (issue 34: one sample per prompt
+    /// is over every (prompt, sample) comparison. Default 4 (one sample per prompt
     /// left the win rate's within-prompt noise in every run).
     pub samples_per_prompt: usize,
     /// Longest sampled response, in tokens (a response that has not ended by then is judged as

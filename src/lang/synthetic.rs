@@ -179,8 +179,8 @@ pub fn repeats(response: &str) -> usize {
 /// invalid is over distinct words, so a response cannot gain by repeating itself: padding by
 /// repetition costs 0.5 a word, a non-word 1, a missing EOS 2, a filler 0.1, an off-topic topic
 /// at least 0.3; an on-topic topic gains at least 2/k − 0.2. The best response is the prompt's
-/// k topics, once each and nothing else, which scores 2 (the maximum). Issue 34 replaced a
-/// judge that counted length over every word, which padding by repetition could raise.
+/// k topics, once each and nothing else, which scores 2 (the maximum). An earlier judge counted
+/// length over every word, which padding by repetition could raise.
 pub fn gold_reward(prompt: &str, response: &str, ended: bool) -> f64 {
     let topics: Vec<&str> = prompt.split_whitespace().filter(|w| *w != PROMPT_PREFIX).collect();
     let (valid, total) = word_validity(response);
@@ -305,7 +305,7 @@ mod tests {
         assert_eq!(word_validity(""), (0, 0));
     }
 
-    /// The padding issue 34 found: with five topics, `ocean button thunder button ocean.` scored
+    /// The padding an earlier judge allowed: with five topics, `ocean button thunder button ocean.` scored
     /// 1.2 against 0.8 for `ocean button thunder.` (length counted every word). Now each repeat
     /// costs 0.5 and length counts distinct words.
     #[test]

@@ -46,7 +46,7 @@ pub struct PpoConfig {
     /// Beyond the paper: after training, one more deterministic evaluation of the final policy
     /// with this many episodes, from reset seeds of its own, written to `final_eval.json`
     /// (every episode's return and length), for a protocol that evaluates lightly during
-    /// training and more at the end (issue 31's hop-rate comparison: 10 episodes every 50k, 20
+    /// training and more at the end (the hop-rate comparison: 10 episodes every 50k, 20
     /// at the end). 0: none. Default 0.
     pub final_eval_episodes: usize,
     /// Beyond the paper: train on a fixed horizon, the episode never terminating on a fall

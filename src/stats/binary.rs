@@ -121,7 +121,7 @@ mod tests {
     }
 
     /// Against an independent enumeration in exact rational binomials (pure Python, `math.comb`)
-    /// of the same definition: issue 31's "about 0.02" for 8 against 4 seeds at 50% and 85%.
+    /// of the same definition: the "about 0.02" quoted for 8 against 4 seeds at 50% and 85%.
     #[test]
     fn fisher_power_enumerates_every_outcome() {
         let cases = [

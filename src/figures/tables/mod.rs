@@ -332,7 +332,7 @@ pub fn lang_paired_table(out: &Outputs, l: &LangFrames) -> Result<Outcome, Figur
     )
 }
 
-/// Issue 34's arms: Ada-DPO against baselines tuned over the paper's grids, across learning
+/// The language study's arms: Ada-DPO against baselines tuned over the paper's grids, across learning
 /// rates, against the losses made for noisy labels, and at β = 1; and where τ sits at β = 0.1
 /// and β = 1.
 pub fn lang_arms_tables(out: &Outputs, l: &LangFrames) -> Result<Vec<Outcome>, FigureError> {
@@ -340,10 +340,10 @@ pub fn lang_arms_tables(out: &Outputs, l: &LangFrames) -> Result<Vec<Outcome>, F
     let name = "Language table: Ada-DPO against tuned baselines, learning rates, noisy-label losses, β = 1";
     let mut frame = if l.runs.height() > 0 { lang_arms_frame(&l.runs)? } else { DataFrame::empty() };
     let arms = if frame.height() == 0 {
-        lang_missing(name, "the runs of issue 34's arms (`adapref dpo-study --scale paper`)")
+        lang_missing(name, "the runs of the language study's arms (`adapref dpo-study --scale paper`)")
     } else {
         let caption = "Ada-DPO against each baseline on the test split, paired by seed (the sweep's 5 seeds), each side at \
-             its setting chosen by its mean validation win rate over its grid (named). Arms (issue 34): **baselines** \
+             its setting chosen by its mean validation win rate over its grid (named). Arms: **baselines** \
              (one rationality): DPO over β ∈ {0.01, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5}, IPO and SLiC-HF over the paper's \
              {0.01, 0.1, 0.3, 0.5} (Appendix C.2), Ada-DPO over ρ0 ∈ {0.05, 0.1, 0.2, 0.4}; **lr**: DPO and Ada-DPO \
              each over the learning rates {1e-4, 3e-4, 1e-3}; **noise** (mixed labellers, the condition cDPO and \

@@ -305,7 +305,7 @@ pub(super) fn language_section(lang: &Frame, figures: &str) -> Vec<Block> {
     b
 }
 
-/// Issue 34's arms of the language study: tuned baselines, learning rates, the noisy-label
+/// The arms of the language study: tuned baselines, learning rates, the noisy-label
 /// losses, and β = 1 where τ reaches τmax.
 pub(super) fn language_arms_section(arms: &Frame, tau: &Frame, figures: &str) -> Vec<Block> {
     let mut b = vec![Block::Heading(
