@@ -10,7 +10,9 @@ EPISODES (default 20) its episodes; FINAL (default 0) more episodes of the final
 training, on an env of their own (issue 31's hop-rate protocol: 50000 10 20, as `adapref ppo
 --eval-every 50000 --eval-episodes 10 --final-eval-episodes 20`).
 ENGINE=adapref in the environment trains SB3 on adapref's env instead (through `adapref
-env-server`; ADAPREF=path/to/adapref), which separates the simulator from the learner.
+env-server`; ADAPREF=path/to/adapref), which separates the simulator from the learner;
+ENGINE=inprocess trains it on the same env in-process, from the Python package
+(`pip install ./python`: `adapref.envs.LocomotionEnv`).
 
 Writes OUT.json: {"env", "seed", "timesteps", "evaluations": [{"timesteps", "mean_return",
 "std_return", "mean_length"}], "rollouts": [{"timesteps", "std", "ep_len_mean"}] (every rollout:
@@ -30,6 +32,7 @@ import torch
 
 import pyb
 
+import stable_baselines3 as sb3
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.evaluation import evaluate_policy
@@ -85,6 +88,15 @@ class AdaprefAdapter(gymnasium.Env):
         return np.asarray(v[3:], np.float32), v[0], bool(v[1]), bool(v[2]), {}
 
 
+def InProcess(name, seed):
+    """adapref's env in this process (the Python package), as SB3 gets any gymnasium env."""
+    from adapref.envs import LocomotionEnv
+
+    env = LocomotionEnv(name)
+    env.reset(seed=seed)
+    return env
+
+
 class Evaluate(BaseCallback):
     def __init__(self, env, every, episodes):
         super().__init__()
@@ -123,16 +135,21 @@ def main():
     episodes = int(sys.argv[6]) if len(sys.argv) > 6 else 20
     final = int(sys.argv[7]) if len(sys.argv) > 7 else 0
     torch.set_num_threads(1)
-    make = AdaprefAdapter if os.environ.get("ENGINE") == "adapref" else Adapter
+    engines = {"adapref": AdaprefAdapter, "inprocess": InProcess, "pybullet": Adapter}
+    engine = os.environ.get("ENGINE", "pybullet")
+    if engine not in engines:
+        sys.exit(f"ENGINE={engine!r}: expected one of {', '.join(engines)}")
+    make = engines[engine]
     env, eval_env = make(name, seed), make(name, seed + 1000)
     model = PPO("MlpPolicy", env, device="cpu", seed=seed, verbose=0)
     cb, rollouts = Evaluate(eval_env, every, episodes), Rollouts()
     t = time.perf_counter()
     model.learn(total_timesteps=steps, callback=[cb, rollouts])
     dt = time.perf_counter() - t
-    engine = "adapref env-server" if make is AdaprefAdapter else "pybullet 3.2.7"
+    engine = {"adapref": "adapref env-server", "inprocess": "adapref in-process (Python package)",
+              "pybullet": "pybullet 3.2.7"}[engine]
     res = {"env": name, "seed": seed, "timesteps": steps, "evaluations": cb.rows, "seconds": dt,
-           "timesteps_per_second": steps / dt, "stack": "SB3 2.3.2, gymnasium 0.29.1, " + engine,
+           "timesteps_per_second": steps / dt, "stack": f"SB3 {sb3.__version__}, gymnasium {gymnasium.__version__}, " + engine,
            "torch": torch.__version__, "rollouts": rollouts.rows}
     if final:
         r, l = evaluate_policy(model, make(name, seed + 2000), n_eval_episodes=final, deterministic=True,

@@ -38,7 +38,7 @@ use std::path::PathBuf;
 use polars::prelude::DataFrame;
 
 pub use crate::store::{commit, provenance};
-pub use render::{render_gif, render_png};
+pub use render::{render_gif, render_png, render_rgb};
 
 pub use fig_frontier::figure_frontier;
 pub use fig1_loss_shape::{LossShapeConfig, LossShapePlot, loss_shape_frame, tau_frame};

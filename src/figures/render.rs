@@ -64,6 +64,20 @@ pub fn render_png(env: &Locomotion, step: usize, path: &Path) -> Result<(), Stor
     })
 }
 
+/// Draws the current state of `env` into an RGB image, `height × width × 3` bytes row by row
+/// (the view of [`render_png`]; what the Python env's `render()` returns). Returns the bytes
+/// with `(height, width)`.
+pub fn render_rgb(env: &Locomotion, step: usize) -> Result<(Vec<u8>, (usize, usize)), String> {
+    super::register_fonts();
+    let mut buf = vec![0u8; SIZE.0 as usize * SIZE.1 as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, SIZE).into_drawing_area();
+        draw_frame(&root, &env.snapshot(), step)?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok((buf, (SIZE.1 as usize, SIZE.0 as usize)))
+}
+
 fn draw_frame<DB: DrawingBackend>(
     root: &DrawingArea<DB, plotters::coord::Shift>,
     f: &Snapshot,
@@ -111,5 +125,18 @@ mod tests {
         assert_eq!(frames, 5);
         let bytes = std::fs::read(&path).unwrap();
         assert_eq!(&bytes[..6], b"GIF89a");
+    }
+
+    #[test]
+    fn rgb_frame_has_the_robot_in_its_colour_on_white() {
+        let mut env = make(EnvName::Hopper);
+        env.reset(Some(0));
+        let (rgb, (h, w)) = render_rgb(&env, 0).unwrap();
+        assert_eq!((h, w, rgb.len()), (320, 480, 320 * 480 * 3));
+        let pixels: Vec<&[u8]> = rgb.chunks(3).collect();
+        let white = pixels.iter().filter(|p| **p == [255u8, 255, 255]).count();
+        let red = pixels.iter().filter(|p| p[0] > 200 && p[1] < 120 && p[2] < 120).count();
+        assert!(white > pixels.len() / 2, "background is white: {white} of {}", pixels.len());
+        assert!(red > 200, "the robot is drawn in its red: {red} pixels");
     }
 }
