@@ -16,15 +16,7 @@ cd "$(dirname "$0")/.."
 side="${1:?adapref or sb3}" first="${2:?first seed}" last="${3:?last seed}"
 out=data/parity_learning/hop_rate
 mkdir -p "$out"
-# ADAPREF=path/to/adapref runs that binary (a copy, so a rebuild cannot swap it mid-study);
-# otherwise the release build.
-if [ -n "${ADAPREF:-}" ]; then
-  exe="$ADAPREF"
-else
-  export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/adapref/target}"
-  cargo build --release --locked -q
-  exe="$CARGO_TARGET_DIR/release/adapref"
-fi
+source benches/adapref_exe.sh
 for s in $(seq "$first" "$last"); do
   case "$side" in
     adapref)

@@ -1,0 +1,10 @@
+# Sourced by the study drivers (hop_rate.sh, ant_placement.sh): sets `exe` to the adapref binary
+# they run. ADAPREF=path/to/adapref runs that binary (a copy, so a rebuild cannot swap it
+# mid-study); otherwise the release build, built first.
+if [ -n "${ADAPREF:-}" ]; then
+  exe="$ADAPREF"
+else
+  export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/adapref/target}"
+  cargo build --release --locked -q
+  exe="$CARGO_TARGET_DIR/release/adapref"
+fi
