@@ -6,11 +6,13 @@
 #   sb3-adapref   SB3 2.3.2 on adapref's Ant (through `adapref env-server`)
 #   sb3-pybullet  SB3 2.3.2 on PyBullet 3.2.7's AntBulletEnv-v0
 # SB3 on the two envs tells the simulators apart (same learner); SB3 against adapref on the same
-# env tells the learners apart (same simulator).
+# env tells the learners apart (same simulator). Five seeds a stack: at 3 + 3 seeds the exact
+# permutation test the verdicts use cannot reach p < 0.05 (its smallest two-sided p is 2/20 =
+# 0.1); at 5 + 5 it is 2/252 = 0.008.
 #
-#   bash benches/ant_placement.sh adapref 0 2
-#   PY=~/.venvs/sb3/bin/python bash benches/ant_placement.sh sb3-adapref 0 2    # ~30-40 min a seed
-#   PY=~/.venvs/sb3/bin/python bash benches/ant_placement.sh sb3-pybullet 0 2
+#   bash benches/ant_placement.sh adapref 0 4
+#   PY=~/.venvs/sb3/bin/python bash benches/ant_placement.sh sb3-adapref 0 4    # ~30-40 min a seed
+#   PY=~/.venvs/sb3/bin/python bash benches/ant_placement.sh sb3-pybullet 0 4
 #
 # Idempotent: a finished run (its done.json, or its JSON) is skipped; each run is written
 # atomically, so a killed one leaves nothing. Runs are niced. Outputs under

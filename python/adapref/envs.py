@@ -110,7 +110,8 @@ class LocomotionVectorEnv(gym.vector.VectorEnv):
     reward term as an array (with gymnasium's ``_name`` masks, all true).
 
     ``reset(seed=s)`` seeds sub-env i with ``s + i``; a list seeds each one; ``None`` continues
-    every stream. Results do not depend on ``threads``.
+    every stream. Results do not depend on ``threads``. Each step waits for every thread, so on a
+    machine whose cores are busy with other work ``threads=1`` is faster (BENCHMARKS.md, "Python").
     """
 
     metadata = {"render_modes": [], "autoreset_mode": getattr(getattr(gym.vector, "AutoresetMode", None), "NEXT_STEP", "next_step")}
