@@ -17,10 +17,9 @@
 use std::path::Path;
 
 use polars::prelude::*;
-use serde::Deserialize;
 
 use crate::stats::{Count, clopper_pearson, fisher_exact, fisher_power};
-use crate::store::{StoreError, file, read_json};
+use crate::store::StoreError;
 
 /// A seed hops when its final mean return is above this (fixed before the runs).
 pub const HOPS_ABOVE: f64 = 1500.0;
@@ -31,18 +30,6 @@ pub const POWER_RATES: (f64, f64) = (0.5, 0.85);
 /// The stacks, in table order.
 pub const STACKS: [&str; 2] = ["adapref", "sb3-adapref"];
 
-#[derive(Deserialize)]
-struct Sb3Final {
-    returns: Vec<f64>,
-    lengths: Vec<f64>,
-}
-
-#[derive(Deserialize)]
-struct Sb3Run {
-    #[serde(rename = "final", default)]
-    last: Option<Sb3Final>,
-}
-
 /// One row per finished run under `dir`: `stack, seed, final_return, final_length, hops`
 /// (`final_length` the mean episode length of the final episodes). A missing folder is no runs;
 /// an SB3 file without its `final` episodes is refused by name.
@@ -50,59 +37,25 @@ struct Sb3Run {
 /// # Errors
 /// An unreadable or malformed run file.
 pub fn hop_rate_frame(dir: &Path) -> Result<DataFrame, StoreError> {
-    let mut rows: Vec<(String, u64, f64, f64)> = vec![];
-    if dir.exists() {
-        let io = |source| StoreError::Io { path: dir.to_path_buf(), source };
-        let mut entries: Vec<_> =
-            std::fs::read_dir(dir).map_err(io)?.filter_map(|e| e.ok().map(|e| e.path())).collect();
-        entries.sort();
-        for p in entries {
-            let name = p.file_name().and_then(|n| n.to_str()).unwrap_or_default().to_string();
-            if let Some(seed) = name.strip_prefix("adapref-hopper-s").and_then(|s| s.parse::<u64>().ok()) {
-                if !crate::store::is_done(&p) {
-                    continue;
-                }
-                let f: crate::ppo::FinalEval = read_json(&p.join(file::FINAL_EVAL), "a final evaluation")?;
-                let len = f.lengths.iter().sum::<usize>() as f64 / f.lengths.len().max(1) as f64;
-                rows.push(("adapref".into(), seed, f.mean_return, len));
-            } else if let Some(seed) = name
-                .strip_prefix("sb3-adapref-hopper-s")
-                .and_then(|s| s.strip_suffix(".json"))
-                .and_then(|s| s.parse::<u64>().ok())
-            {
-                let run: Sb3Run = read_json(&p, "an SB3 run")?;
-                let f = run.last.ok_or_else(|| StoreError::Invalid {
-                    path: p.clone(),
-                    message: "no 'final' episodes: run benches/hop_rate.sh (FINAL = 20)".into(),
-                })?;
-                let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
-                rows.push(("sb3-adapref".into(), seed, mean(&f.returns), mean(&f.lengths)));
-            }
-        }
-    }
-    rows.sort_by(|a, b| {
-        (STACKS.iter().position(|s| *s == a.0), a.1).cmp(&(STACKS.iter().position(|s| *s == b.0), b.1))
-    });
-    df!(
-        "stack" => rows.iter().map(|r| r.0.clone()).collect::<Vec<_>>(),
-        "seed" => rows.iter().map(|r| r.1).collect::<Vec<_>>(),
-        "final_return" => rows.iter().map(|r| r.2).collect::<Vec<_>>(),
-        "final_length" => rows.iter().map(|r| r.3).collect::<Vec<_>>(),
-        "hops" => rows.iter().map(|r| r.2 > HOPS_ABOVE).collect::<Vec<_>>(),
-    )
-    .map_err(|source| StoreError::Polars { path: dir.to_path_buf(), source })
+    let mut runs = super::final_evals::final_evals_frame(dir, "hopper", &STACKS, "benches/hop_rate.sh")?;
+    let pol = |source| StoreError::Polars { path: dir.to_path_buf(), source };
+    let hops: Vec<bool> = crate::store::num_column(&runs, "final_return")
+        .map_err(pol)?
+        .iter()
+        .map(|&x| x > HOPS_ABOVE)
+        .collect();
+    runs.with_column(Column::new("hops".into(), hops)).map_err(pol)?;
+    Ok(runs)
 }
 
 /// The comparison: per stack its seeds, hopping seeds, rate and Clopper–Pearson 95% interval,
 /// and the median final return; the Fisher p and the power of the design at [`POWER_RATES`]
 /// (the same for both rows: they belong to the pair).
 pub fn hop_rate_table_frame(runs: &DataFrame) -> PolarsResult<DataFrame> {
-    let stack = crate::store::str_column(runs, "stack")?;
-    let ret = crate::store::num_column(runs, "final_return")?;
     let mut counts = vec![];
     let mut medians = vec![];
     for s in STACKS {
-        let v: Vec<f64> = (0..runs.height()).filter(|&i| stack[i] == s).map(|i| ret[i]).collect();
+        let v = super::final_evals::finals_of(runs, s)?;
         let k = v.iter().filter(|r| **r > HOPS_ABOVE).count() as u64;
         counts.push(Count { k, n: v.len() as u64 });
         let mut sorted = v.clone();

@@ -117,6 +117,10 @@ pub fn run_parity(args: &ParityArgs, out: &mut impl Write) -> Result<(), CliErro
         if hop_rate.is_dir() {
             files.extend(crate::figures::parity::write_hop_rate(&outputs, &hop_rate)?.files);
         }
+        let ant = args.learning.join("ant_placement");
+        if ant.is_dir() {
+            files.extend(crate::figures::parity::write_ant_placement(&outputs, &ant)?.files);
+        }
     }
     for f in &files {
         eprintln!("wrote {}", f.display());

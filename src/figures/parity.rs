@@ -383,3 +383,84 @@ pub fn write_hop_rate(
     files.extend(write_doc(&doc, &out.figure_dir.join("table_parity_hop_rate.md"))?);
     Ok(super::FigureReport { name: "PPO hop rate against SB3", files })
 }
+
+/// Writes `data/parity_ant_placement.parquet` (one row per run),
+/// `data/table_parity_ant_placement.parquet` (the comparisons) and
+/// `figures/table_parity_ant_placement.md` (the stacks, then the comparisons and the placement)
+/// from the runs under `dir` (`benches/ant_placement.sh`).
+///
+/// # Errors
+/// [`StoreError`] when a run cannot be read or a file cannot be written.
+pub fn write_ant_placement(
+    out: &super::Outputs,
+    dir: &std::path::Path,
+) -> Result<super::FigureReport, StoreError> {
+    use crate::analysis::ant_placement::{
+        MARGIN, ant_comparisons_frame, ant_placement_frame, ant_stacks_frame, placement,
+    };
+    use Align::{Left as L, Right as R};
+    let pol = |source| StoreError::Polars { path: dir.to_path_buf(), source };
+    let mut runs = ant_placement_frame(dir)?;
+    let stacks = ant_stacks_frame(&runs).map_err(pol)?;
+    let mut comparisons = ant_comparisons_frame(&runs).map_err(pol)?;
+    let prov = crate::figures::provenance("parity_ant_placement", &serde_json::json!({ "runs": dir }));
+    let (frame, tframe) = (
+        out.data_dir.join("parity_ant_placement.parquet"),
+        out.data_dir.join("table_parity_ant_placement.parquet"),
+    );
+    write_derived(&mut runs, &frame, &prov)?;
+    write_derived(&mut comparisons, &tframe, &prov)?;
+    let mut files = vec![frame, tframe];
+    let num = |t: &DataFrame, k: &str| crate::store::num_column(t, k).map_err(pol);
+    let mut table = Table::new(&[("stack", L), ("seeds", R), ("final return [95% t CI]", R)]);
+    let labels =
+        ["adapref PPO on adapref's Ant", "SB3 2.3.2 on adapref's Ant", "SB3 2.3.2 on PyBullet's Ant"];
+    let (seeds, m, lo, hi) =
+        (num(&stacks, "seeds")?, num(&stacks, "mean")?, num(&stacks, "ci_lo")?, num(&stacks, "ci_hi")?);
+    for i in 0..stacks.height() {
+        let cell = if m[i].is_nan() {
+            "–".into()
+        } else if lo[i].is_nan() {
+            format!("{:.0}", m[i])
+        } else {
+            format!("{:.0} [{:.0}, {:.0}]", m[i], lo[i], hi[i])
+        };
+        table.row(vec![labels[i].into(), format!("{:.0}", seeds[i]), cell]);
+    }
+    let verdicts = crate::store::str_column(&comparisons, "verdict").map_err(pol)?;
+    let (d, dlo, dhi, p) = (
+        num(&comparisons, "diff")?,
+        num(&comparisons, "ci_lo")?,
+        num(&comparisons, "ci_hi")?,
+        num(&comparisons, "p")?,
+    );
+    let said: Vec<String> = [
+        "simulator (SB3 on PyBullet − SB3 on adapref's env)",
+        "learner (SB3 − adapref PPO, both on adapref's env)",
+    ]
+    .iter()
+    .enumerate()
+    .map(|(i, name)| {
+        if d[i].is_nan() {
+            format!("{name}: {}", verdicts[i])
+        } else {
+            format!("{name}: {:+.0} [{:+.0}, {:+.0}], p {:.3}, {}", d[i], dlo[i], dhi[i], p[i], verdicts[i])
+        }
+    })
+    .collect();
+    let caption = format!(
+        "Where does Ant's plateau come from? PPO on Ant's true reward, 1M timesteps, SB3's defaults; 10 \
+         deterministic evaluation episodes every 50k and 20 of the final policy at the end (fixed before the \
+         runs). Final: each seed's mean over those 20 episodes. Comparisons by the exact label-permutation test \
+         with its inverted 95% interval: {}. `equivalent within ±m` only by two one-sided tests, m = {:.0}% of \
+         SB3-on-PyBullet's mean. Placed in: **{}**. Runs in `{}`; made by `benches/ant_placement.sh`, redrawn \
+         by `adapref parity`.",
+        said.join("; "),
+        100.0 * MARGIN,
+        placement(&comparisons).map_err(pol)?,
+        dir.display()
+    );
+    let doc = TableDoc::captioned(caption, table);
+    files.extend(write_doc(&doc, &out.figure_dir.join("table_parity_ant_placement.md"))?);
+    Ok(super::FigureReport { name: "Ant's plateau placed", files })
+}
