@@ -124,8 +124,7 @@ class LocomotionVectorEnv(gym.vector.VectorEnv):
         self._vec = _native.VecEnv(task, int(num_envs), threads)
         self.task = self._vec.task
         self.num_envs = self._vec.num_envs
-        probe = _native.Env(task)
-        self.single_observation_space, self.single_action_space = _spaces(probe.obs_dim, probe.act_dim)
+        self.single_observation_space, self.single_action_space = _spaces(self._vec.obs_dim, self._vec.act_dim)
         self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, self.num_envs)
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, self.num_envs)
 

@@ -158,6 +158,14 @@ impl VecEnv {
         self.envs.len()
     }
     #[getter]
+    fn obs_dim(&self) -> usize {
+        self.envs[0].spec().obs_dim
+    }
+    #[getter]
+    fn act_dim(&self) -> usize {
+        self.envs[0].spec().act_dim
+    }
+    #[getter]
     fn threads(&self) -> usize {
         self.pool.current_num_threads()
     }
