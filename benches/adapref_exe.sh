@@ -1,6 +1,6 @@
-# Sourced by the study drivers (hop_rate.sh, ant_placement.sh): sets `exe` to the adapref binary
-# they run. ADAPREF=path/to/adapref runs that binary (a copy, so a rebuild cannot swap it
-# mid-study); otherwise the release build, built first.
+# Sourced by benches/learning_parity.sh: sets `exe` to the adapref binary it runs.
+# ADAPREF=path/to/adapref runs that binary (a copy, so a rebuild cannot swap it mid-study);
+# otherwise the release build, built first.
 if [ -n "${ADAPREF:-}" ]; then
   exe="$ADAPREF"
 else

@@ -118,5 +118,8 @@ fn missing_stacks_and_runs_of_another_protocol_are_said_so() {
     assert_eq!(str_column(&c, "verdict").unwrap(), ["no runs yet", "no runs yet"]);
     sb3_run(d, "sb3-pybullet", 0, None);
     let e = ant_placement_frame(d).unwrap_err().to_string();
-    assert!(e.contains("sb3-pybullet-ant-s0.json") && e.contains("benches/ant_placement.sh"), "{e}");
+    assert!(
+        e.contains("sb3-pybullet-ant-s0.json") && e.contains("benches/learning_parity.sh ant-placement"),
+        "{e}"
+    );
 }

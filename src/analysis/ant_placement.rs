@@ -1,11 +1,11 @@
 //! Where Ant's plateau comes from: the simulator or the learner (issue 31). PPO on Ant's true
 //! reward, 1M timesteps, SB3's defaults, under one protocol fixed before the runs
-//! (`benches/ant_placement.sh`: 10 deterministic evaluation episodes every 50k, 20 of the final
+//! (`benches/learning_parity.sh ant-placement`: 10 deterministic evaluation episodes every 50k, 20 of the final
 //! policy at the end, 5 seeds a stack) on three stacks: adapref PPO on adapref's Ant, SB3 on
 //! adapref's Ant, SB3 on PyBullet's.
 //!
-//! Two comparisons of mean final returns, each by the exact label-permutation test with its
-//! inverted 95% interval ([`crate::stats::compare_means`]):
+//! Two comparisons of mean final returns ([`super::finals_comparison`]: the exact
+//! label-permutation test with its inverted 95% interval, and two one-sided tests):
 //! - **simulator**: SB3 on PyBullet − SB3 on adapref (one learner, two simulators);
 //! - **learner**: SB3 on adapref − adapref PPO (one simulator, two learners).
 //!
@@ -19,7 +19,8 @@ use std::path::Path;
 use polars::prelude::*;
 
 use super::final_evals::{final_evals_frame, finals_of};
-use crate::stats::{ALPHA, Claim, compare_means, mean, t_interval, two_sample_means};
+use super::finals_comparison::{compare_finals, comparisons_frame, stacks_frame};
+use crate::stats::mean;
 use crate::store::StoreError;
 
 /// The stacks, in table order.
@@ -33,57 +34,34 @@ pub const MARGIN: f64 = 0.10;
 /// # Errors
 /// An unreadable or malformed run file.
 pub fn ant_placement_frame(dir: &Path) -> Result<DataFrame, StoreError> {
-    final_evals_frame(dir, "ant", &STACKS, "benches/ant_placement.sh")
+    final_evals_frame(dir, "ant", &STACKS, "benches/learning_parity.sh ant-placement")
 }
 
-/// Per stack: `stack, seeds, mean, ci_lo, ci_hi` (the Student-t 95% interval over seeds).
+/// Per stack: `stack, seeds, mean, ci_lo, ci_hi` ([`stacks_frame`] over [`STACKS`]).
 pub fn ant_stacks_frame(runs: &DataFrame) -> PolarsResult<DataFrame> {
-    let finals: Vec<Vec<f64>> = STACKS.iter().map(|s| finals_of(runs, s)).collect::<PolarsResult<_>>()?;
-    let ci: Vec<_> = finals.iter().map(|v| t_interval(v, 0.95)).collect();
-    df!(
-        "stack" => STACKS.to_vec(),
-        "seeds" => finals.iter().map(|v| v.len() as u64).collect::<Vec<_>>(),
-        "mean" => finals.iter().map(|v| if v.is_empty() { f64::NAN } else { mean(v) }).collect::<Vec<_>>(),
-        "ci_lo" => ci.iter().map(|c| c.lo).collect::<Vec<_>>(),
-        "ci_hi" => ci.iter().map(|c| c.hi).collect::<Vec<_>>(),
-    )
+    stacks_frame(runs, &STACKS)
 }
 
-/// The two comparisons: `comparison, diff, ci_lo, ci_hi, p, margin, verdict`.
+/// The two comparisons: `comparison, diff, ci_lo, ci_hi, p, margin, verdict`
+/// ([`compare_finals`]: simulator first, then learner).
 pub fn ant_comparisons_frame(runs: &DataFrame) -> PolarsResult<DataFrame> {
     let [ours, sb3_ours, sb3_pybullet] = STACKS.map(|s| finals_of(runs, s));
     let (ours, sb3_ours, sb3_pybullet) = (ours?, sb3_ours?, sb3_pybullet?);
     let margin = if sb3_pybullet.is_empty() { f64::NAN } else { MARGIN * mean(&sb3_pybullet).abs() };
-    let mut rows = vec![];
-    let comparisons = [
-        ("simulator", &sb3_pybullet, &sb3_ours, ["PyBullet's higher", "adapref's env higher"], 61),
-        ("learner", &sb3_ours, &ours, ["SB3 higher", "adapref PPO higher"], 62),
+    let rows = [
+        (
+            "simulator",
+            compare_finals(
+                &sb3_pybullet,
+                &sb3_ours,
+                margin,
+                ["PyBullet's higher", "adapref's env higher"],
+                61,
+            ),
+        ),
+        ("learner", compare_finals(&sb3_ours, &ours, margin, ["SB3 higher", "adapref PPO higher"], 62)),
     ];
-    for (name, x, y, which, seed) in comparisons {
-        if x.is_empty() || y.is_empty() {
-            rows.push((name, f64::NAN, f64::NAN, f64::NAN, f64::NAN, "no runs yet".to_string()));
-            continue;
-        }
-        let d = compare_means(x, y, Claim::direction(true), false, seed);
-        let tost = two_sample_means(x, y, seed + 10).interval(1.0 - 2.0 * ALPHA);
-        let verdict = if d.p < ALPHA {
-            format!("differs ({})", which[usize::from(d.diff < 0.0)])
-        } else if margin.is_finite() && -margin < tost.lo && tost.hi < margin {
-            format!("equivalent within ±{margin:.0}")
-        } else {
-            "undecided at this n".to_string()
-        };
-        rows.push((name, d.diff, d.ci.lo, d.ci.hi, d.p, verdict));
-    }
-    df!(
-        "comparison" => rows.iter().map(|r| r.0).collect::<Vec<_>>(),
-        "diff" => rows.iter().map(|r| r.1).collect::<Vec<_>>(),
-        "ci_lo" => rows.iter().map(|r| r.2).collect::<Vec<_>>(),
-        "ci_hi" => rows.iter().map(|r| r.3).collect::<Vec<_>>(),
-        "p" => rows.iter().map(|r| r.4).collect::<Vec<_>>(),
-        "margin" => vec![margin; rows.len()],
-        "verdict" => rows.iter().map(|r| r.5.clone()).collect::<Vec<_>>(),
-    )
+    comparisons_frame(&rows, margin)
 }
 
 /// Where the comparisons place the plateau: `"the simulator"`, `"the learner"`, both,

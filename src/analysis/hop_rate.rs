@@ -3,7 +3,7 @@
 //! those that collapse, so the quantity is the share of seeds that hop; a mean return mixes
 //! the two clusters.
 //!
-//! The protocol was fixed before the runs (`benches/hop_rate.sh`): PPO on the true reward with
+//! The protocol was fixed before the runs (`benches/learning_parity.sh hop-rate`): PPO on the true reward with
 //! SB3's defaults, 300k timesteps; 10 deterministic evaluation episodes every 50k, and 20 more of
 //! the final policy at the end; a seed **hops** when the mean return of those final 20 episodes
 //! is above [`HOPS_ABOVE`]. adapref's runs are `<dir>/adapref-hopper-s<seed>/final_eval.json`
@@ -37,7 +37,8 @@ pub const STACKS: [&str; 2] = ["adapref", "sb3-adapref"];
 /// # Errors
 /// An unreadable or malformed run file.
 pub fn hop_rate_frame(dir: &Path) -> Result<DataFrame, StoreError> {
-    let mut runs = super::final_evals::final_evals_frame(dir, "hopper", &STACKS, "benches/hop_rate.sh")?;
+    let mut runs =
+        super::final_evals::final_evals_frame(dir, "hopper", &STACKS, "benches/learning_parity.sh hop-rate")?;
     let pol = |source| StoreError::Polars { path: dir.to_path_buf(), source };
     let hops: Vec<bool> = crate::store::num_column(&runs, "final_return")
         .map_err(pol)?

@@ -19,13 +19,16 @@
 //!   ([`lang_methods`], [`lang_criteria`], [`lang_paired`], [`lang_frontier`], [`tau_levels`],
 //!   and the study's arms, [`lang_arms`]),
 //!   the loop study ([`loop_study`]), PyBullet parity ([`parity`]), PPO's hop rate against
-//!   SB3's ([`hop_rate`]) and Ant's plateau placed in the simulator or the learner
-//!   ([`ant_placement`]), both read by [`final_evals`], and quick run summaries
+//!   SB3's ([`hop_rate`]), HalfCheetah's level against SB3's ([`cheetah_learning`]) and
+//!   Ant's plateau placed in the simulator or the learner ([`ant_placement`]), all read by
+//!   [`final_evals`] and compared by [`finals_comparison`], and quick run summaries
 //!   ([`summary`]).
 
 pub mod ant_placement;
+pub mod cheetah_learning;
 mod curves;
 pub mod final_evals;
+pub mod finals_comparison;
 mod frames;
 pub mod hop_rate;
 pub mod lang_arms;

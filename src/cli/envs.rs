@@ -92,7 +92,8 @@ pub struct ParityArgs {
     pub figure_dir: PathBuf,
     /// Folder of the side-by-side learning runs (`adapref-<env>-s<seed>/` from `adapref ppo`,
     /// `sb3-pybullet-<env>-s<seed>.json` from `benches/pybullet/sb3_pybullet.py`); drawn when it
-    /// exists, with the hop-rate comparison of its `hop_rate/` folder (`benches/hop_rate.sh`).
+    /// exists, with the studies of `benches/learning_parity.sh` in its `hop_rate/`, `cheetah/`
+    /// and `ant_placement/` folders.
     #[arg(long, default_value = "data/parity_learning")]
     pub learning: PathBuf,
 }
@@ -116,6 +117,10 @@ pub fn run_parity(args: &ParityArgs, out: &mut impl Write) -> Result<(), CliErro
         let hop_rate = args.learning.join("hop_rate");
         if hop_rate.is_dir() {
             files.extend(crate::figures::parity::write_hop_rate(&outputs, &hop_rate)?.files);
+        }
+        let cheetah = args.learning.join("cheetah");
+        if cheetah.is_dir() {
+            files.extend(crate::figures::parity::write_cheetah_learning(&outputs, &cheetah)?.files);
         }
         let ant = args.learning.join("ant_placement");
         if ant.is_dir() {

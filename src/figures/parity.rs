@@ -352,7 +352,7 @@ pub fn hop_rate_verdict(t: &DataFrame) -> PolarsResult<String> {
 }
 
 /// Writes `data/parity_hop_rate.parquet` (one row per run), `data/table_parity_hop_rate.parquet`
-/// and `figures/table_parity_hop_rate.md` from the runs under `dir` (`benches/hop_rate.sh`).
+/// and `figures/table_parity_hop_rate.md` from the runs under `dir` (`benches/learning_parity.sh hop-rate`).
 ///
 /// # Errors
 /// [`StoreError`] when a run cannot be read or a file cannot be written.
@@ -375,7 +375,7 @@ pub fn write_hop_rate(
          300k timesteps, SB3's defaults; 10 deterministic evaluation episodes every 50k and 20 of the final \
          policy at the end; a seed hops when those 20 episodes' mean return is above 1500 (fixed before the \
          runs). SB3 runs on adapref's env through `adapref env-server`. {} Runs in `{}`; made by \
-         `benches/hop_rate.sh`, redrawn by `adapref parity`.",
+         `benches/learning_parity.sh hop-rate`, redrawn by `adapref parity`.",
         hop_rate_verdict(&table).map_err(pol)?,
         dir.display()
     );
@@ -384,10 +384,90 @@ pub fn write_hop_rate(
     Ok(super::FigureReport { name: "PPO hop rate against SB3", files })
 }
 
+/// A learning-parity study's stacks as a table: per stack (labelled by `labels`) its seeds and
+/// mean final return with the Student-t 95% interval ([`crate::analysis::finals_comparison::stacks_frame`]).
+fn finals_stacks_table(stacks: &DataFrame, labels: &[&str]) -> PolarsResult<Table> {
+    use Align::{Left as L, Right as R};
+    let num = |k: &str| crate::store::num_column(stacks, k);
+    let mut table = Table::new(&[("stack", L), ("seeds", R), ("final return [95% t CI]", R)]);
+    let (seeds, m, lo, hi) = (num("seeds")?, num("mean")?, num("ci_lo")?, num("ci_hi")?);
+    for i in 0..stacks.height() {
+        let cell = if m[i].is_nan() {
+            "–".into()
+        } else if lo[i].is_nan() {
+            format!("{:.0}", m[i])
+        } else {
+            format!("{:.0} [{:.0}, {:.0}]", m[i], lo[i], hi[i])
+        };
+        table.row(vec![labels[i].into(), format!("{:.0}", seeds[i]), cell]);
+    }
+    Ok(table)
+}
+
+/// A comparisons frame ([`crate::analysis::finals_comparison::comparisons_frame`]) in words, one
+/// clause per row named by `names`: `name: diff [lo, hi], p, verdict`.
+fn finals_comparisons_said(comparisons: &DataFrame, names: &[&str]) -> PolarsResult<String> {
+    let num = |k: &str| crate::store::num_column(comparisons, k);
+    let verdicts = crate::store::str_column(comparisons, "verdict")?;
+    let (d, lo, hi, p) = (num("diff")?, num("ci_lo")?, num("ci_hi")?, num("p")?);
+    let said: Vec<String> = names
+        .iter()
+        .enumerate()
+        .map(|(i, name)| {
+            if d[i].is_nan() {
+                format!("{name}: {}", verdicts[i])
+            } else {
+                format!("{name}: {:+.0} [{:+.0}, {:+.0}], p {:.3}, {}", d[i], lo[i], hi[i], p[i], verdicts[i])
+            }
+        })
+        .collect();
+    Ok(said.join("; "))
+}
+
+/// Writes `data/parity_cheetah.parquet` (one row per run), `data/table_parity_cheetah.parquet`
+/// (the comparison) and `figures/table_parity_cheetah.md` from the runs under `dir`
+/// (`benches/learning_parity.sh cheetah`).
+///
+/// # Errors
+/// [`StoreError`] when a run cannot be read or a file cannot be written.
+pub fn write_cheetah_learning(
+    out: &super::Outputs,
+    dir: &std::path::Path,
+) -> Result<super::FigureReport, StoreError> {
+    use crate::analysis::cheetah_learning::{
+        MARGIN, cheetah_comparison_frame, cheetah_learning_frame, cheetah_stacks_frame,
+    };
+    let pol = |source| StoreError::Polars { path: dir.to_path_buf(), source };
+    let mut runs = cheetah_learning_frame(dir)?;
+    let stacks = cheetah_stacks_frame(&runs).map_err(pol)?;
+    let mut comparison = cheetah_comparison_frame(&runs).map_err(pol)?;
+    let prov = crate::figures::provenance("parity_cheetah", &serde_json::json!({ "runs": dir }));
+    let (frame, tframe) =
+        (out.data_dir.join("parity_cheetah.parquet"), out.data_dir.join("table_parity_cheetah.parquet"));
+    write_derived(&mut runs, &frame, &prov)?;
+    write_derived(&mut comparison, &tframe, &prov)?;
+    let mut files = vec![frame, tframe];
+    let table = finals_stacks_table(&stacks, &["adapref PPO", "SB3 2.3.2"]).map_err(pol)?;
+    let caption = format!(
+        "Does adapref's PPO reach SB3's level on HalfCheetah? PPO on the true reward, 300k timesteps, SB3's \
+         defaults, both on adapref's env (SB3 through `adapref env-server`); 10 deterministic evaluation episodes \
+         every 50k and 20 of the final policy at the end (fixed before the runs). Final: each seed's mean over \
+         those 20 episodes. {} (the exact label-permutation test with its inverted 95% interval; `equivalent \
+         within ±m` only by two one-sided tests, m = {:.0}% of SB3's mean). Runs in `{}`; made by \
+         `benches/learning_parity.sh cheetah`, redrawn by `adapref parity`.",
+        finals_comparisons_said(&comparison, &["SB3 − adapref PPO"]).map_err(pol)?,
+        100.0 * MARGIN,
+        dir.display()
+    );
+    let doc = TableDoc::captioned(caption, table);
+    files.extend(write_doc(&doc, &out.figure_dir.join("table_parity_cheetah.md"))?);
+    Ok(super::FigureReport { name: "PPO on HalfCheetah against SB3", files })
+}
+
 /// Writes `data/parity_ant_placement.parquet` (one row per run),
 /// `data/table_parity_ant_placement.parquet` (the comparisons) and
 /// `figures/table_parity_ant_placement.md` (the stacks, then the comparisons and the placement)
-/// from the runs under `dir` (`benches/ant_placement.sh`).
+/// from the runs under `dir` (`benches/learning_parity.sh ant-placement`).
 ///
 /// # Errors
 /// [`StoreError`] when a run cannot be read or a file cannot be written.
@@ -398,7 +478,6 @@ pub fn write_ant_placement(
     use crate::analysis::ant_placement::{
         MARGIN, ant_comparisons_frame, ant_placement_frame, ant_stacks_frame, placement,
     };
-    use Align::{Left as L, Right as R};
     let pol = |source| StoreError::Polars { path: dir.to_path_buf(), source };
     let mut runs = ant_placement_frame(dir)?;
     let stacks = ant_stacks_frame(&runs).map_err(pol)?;
@@ -411,51 +490,24 @@ pub fn write_ant_placement(
     write_derived(&mut runs, &frame, &prov)?;
     write_derived(&mut comparisons, &tframe, &prov)?;
     let mut files = vec![frame, tframe];
-    let num = |t: &DataFrame, k: &str| crate::store::num_column(t, k).map_err(pol);
-    let mut table = Table::new(&[("stack", L), ("seeds", R), ("final return [95% t CI]", R)]);
     let labels =
         ["adapref PPO on adapref's Ant", "SB3 2.3.2 on adapref's Ant", "SB3 2.3.2 on PyBullet's Ant"];
-    let (seeds, m, lo, hi) =
-        (num(&stacks, "seeds")?, num(&stacks, "mean")?, num(&stacks, "ci_lo")?, num(&stacks, "ci_hi")?);
-    for i in 0..stacks.height() {
-        let cell = if m[i].is_nan() {
-            "–".into()
-        } else if lo[i].is_nan() {
-            format!("{:.0}", m[i])
-        } else {
-            format!("{:.0} [{:.0}, {:.0}]", m[i], lo[i], hi[i])
-        };
-        table.row(vec![labels[i].into(), format!("{:.0}", seeds[i]), cell]);
-    }
-    let verdicts = crate::store::str_column(&comparisons, "verdict").map_err(pol)?;
-    let (d, dlo, dhi, p) = (
-        num(&comparisons, "diff")?,
-        num(&comparisons, "ci_lo")?,
-        num(&comparisons, "ci_hi")?,
-        num(&comparisons, "p")?,
-    );
-    let said: Vec<String> = [
-        "simulator (SB3 on PyBullet − SB3 on adapref's env)",
-        "learner (SB3 − adapref PPO, both on adapref's env)",
-    ]
-    .iter()
-    .enumerate()
-    .map(|(i, name)| {
-        if d[i].is_nan() {
-            format!("{name}: {}", verdicts[i])
-        } else {
-            format!("{name}: {:+.0} [{:+.0}, {:+.0}], p {:.3}, {}", d[i], dlo[i], dhi[i], p[i], verdicts[i])
-        }
-    })
-    .collect();
+    let table = finals_stacks_table(&stacks, &labels).map_err(pol)?;
+    let said = finals_comparisons_said(
+        &comparisons,
+        &[
+            "simulator (SB3 on PyBullet − SB3 on adapref's env)",
+            "learner (SB3 − adapref PPO, both on adapref's env)",
+        ],
+    )
+    .map_err(pol)?;
     let caption = format!(
         "Where does Ant's plateau come from? PPO on Ant's true reward, 1M timesteps, SB3's defaults; 10 \
          deterministic evaluation episodes every 50k and 20 of the final policy at the end (fixed before the \
          runs). Final: each seed's mean over those 20 episodes. Comparisons by the exact label-permutation test \
-         with its inverted 95% interval: {}. `equivalent within ±m` only by two one-sided tests, m = {:.0}% of \
-         SB3-on-PyBullet's mean. Placed in: **{}**. Runs in `{}`; made by `benches/ant_placement.sh`, redrawn \
-         by `adapref parity`.",
-        said.join("; "),
+         with its inverted 95% interval: {said}. `equivalent within ±m` only by two one-sided tests, m = {:.0}% of \
+         SB3-on-PyBullet's mean. Placed in: **{}**. Runs in `{}`; made by `benches/learning_parity.sh \
+         ant-placement`, redrawn by `adapref parity`.",
         100.0 * MARGIN,
         placement(&comparisons).map_err(pol)?,
         dir.display()

@@ -75,11 +75,41 @@ pub(super) fn instrument(
     if let Some(df) = hop.0.as_ref() {
         let count = |i: usize| format!("{:.0} of {:.0}", hop.num(i, "hops"), hop.num(i, "seeds"));
         items.push(format!(
-            "**How often PPO learns to hop, against SB3 on the same env** (Hopper, true reward, 300k, a protocol              fixed before the runs): adapref hops in {} seeds, SB3 2.3.2 in {}. {} ([the table]({figures}/\
+            "**How often PPO learns to hop, against SB3 on the same env** (Hopper, true reward, 300k, a protocol \
+             fixed before the runs): adapref hops in {} seeds, SB3 2.3.2 in {}. {} ([the table]({figures}/\
              table_parity_hop_rate.md))",
             count(0),
             count(1),
             crate::figures::parity::hop_rate_verdict(df)?
+        ));
+    }
+    let cheetah = Frame::read(&data_dir.join("table_parity_cheetah.parquet"))?;
+    if cheetah.len() > 0 && cheetah.num(0, "diff").is_finite() {
+        items.push(format!(
+            "**PPO's level on HalfCheetah, against SB3 on the same env** (true reward, 300k, a protocol fixed \
+             before the runs): SB3 − adapref {}, p {}: {} ([the table]({figures}/table_parity_cheetah.md)).",
+            ci(cheetah.num(0, "diff"), cheetah.num(0, "ci_lo"), cheetah.num(0, "ci_hi"), 0),
+            p_value(cheetah.num(0, "p")),
+            cheetah.text(0, "verdict")
+        ));
+    }
+    let ant = Frame::read(&data_dir.join("table_parity_ant_placement.parquet"))?;
+    if let Some(df) = ant.0.as_ref().filter(|_| (0..ant.len()).all(|i| ant.num(i, "diff").is_finite())) {
+        let said = |i: usize| {
+            format!(
+                "{}, p {}, {}",
+                ci(ant.num(i, "diff"), ant.num(i, "ci_lo"), ant.num(i, "ci_hi"), 0),
+                p_value(ant.num(i, "p")),
+                ant.text(i, "verdict")
+            )
+        };
+        items.push(format!(
+            "**Where Ant's plateau comes from** (true reward, 1M, a protocol fixed before the runs): SB3 on \
+             PyBullet − SB3 on our Ant {}; SB3 − adapref PPO on our Ant {}. Placed in: {} ([the table]({figures}/\
+             table_parity_ant_placement.md)).",
+            said(0),
+            said(1),
+            crate::analysis::ant_placement::placement(df)?
         ));
     }
     if !peers.is_empty() {
