@@ -22,7 +22,7 @@
 #   PY=~/.venvs/sb3/bin/python bash benches/learning_parity.sh ant-placement sb3-pybullet 0 4  # ~35 min
 #
 # Idempotent: a finished run (its done.json, or its JSON) is skipped; each run is written
-# atomically, so a killed one leaves nothing. Runs are niced. Outputs under
+# atomically, so a killed one leaves nothing. Runs are niced (NICE, default 10). Outputs under
 # data/parity_learning/<hop_rate|cheetah|ant_placement>/, redrawn by `adapref parity`. SB3 needs
 # the venv of benches/pybullet/README.md.
 set -euo pipefail
@@ -44,14 +44,14 @@ for s in $(seq "$first" "$last"); do
     dir="$out/adapref-$task-s$s"
     [ -f "$dir/done.json" ] && continue
     echo "$study adapref seed $s"
-    nice -n 10 "$exe" ppo --env "$task" --steps "$steps" --seed "$s" --eval-every 50000 --eval-episodes 10 \
+    nice -n "${NICE:-10}" "$exe" ppo --env "$task" --steps "$steps" --seed "$s" --eval-every 50000 --eval-episodes 10 \
       --final-eval-episodes 20 --checkpoint-every 0 --out "$dir" 2> /dev/null
   else
     file="$out/$side-$task-s$s.json"
     [ -f "$file" ] && continue
     engine=adapref; [ "$side" = sb3-pybullet ] && engine=pybullet
     echo "$study $side seed $s"
-    (cd benches/pybullet && ENGINE=$engine ADAPREF="$exe" OMP_NUM_THREADS=1 nice -n 10 "${PY:?set PY to the SB3 venv python}" \
+    (cd benches/pybullet && ENGINE=$engine ADAPREF="$exe" OMP_NUM_THREADS=1 nice -n "${NICE:-10}" "${PY:?set PY to the SB3 venv python}" \
       sb3_pybullet.py "$task" "$s" "$steps" "../../$file" 50000 10 20 > /dev/null)
   fi
 done

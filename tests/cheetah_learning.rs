@@ -79,3 +79,30 @@ fn a_study_without_sb3_runs_says_so() {
     assert_eq!(str_column(&c, "verdict").unwrap()[0], "no runs yet");
     assert!(num_column(&c, "margin").unwrap()[0].is_nan());
 }
+
+#[test]
+fn adapref_parity_writes_the_cheetah_table_and_the_notebook_shows_the_same() {
+    let learning = tempfile::tempdir().unwrap();
+    let dir = learning.path().join("cheetah");
+    std::fs::create_dir_all(&dir).unwrap();
+    study(&dir, &[900.0, 950.0, 1000.0, 1050.0], &[1500.0, 1550.0, 1600.0]);
+    let out = tempfile::tempdir().unwrap();
+    let outputs = adapref::figures::Outputs {
+        data_dir: out.path().join("data"),
+        figure_dir: out.path().join("figures"),
+    };
+    let files = adapref::figures::learning_parity::write_learning_parity(&outputs, learning.path()).unwrap();
+    // Only the study whose folder exists is drawn: its two frames and its table (markdown, html).
+    assert_eq!(files.len(), 4, "{files:?}");
+    assert!(files.iter().all(|f| f.to_string_lossy().contains("parity_cheetah")), "{files:?}");
+    let md = std::fs::read_to_string(out.path().join("figures/table_parity_cheetah.md")).unwrap();
+    assert!(md.contains("SB3 − adapref PPO: +575 ["), "{md}");
+    assert!(md.contains("| adapref PPO | 4 | 975 ["), "{md}");
+    let table =
+        adapref::store::read_parquet(&out.path().join("data/table_parity_cheetah.parquet")).unwrap().0;
+    assert_eq!(num_column(&table, "diff").unwrap()[0], 575.0);
+
+    let doc = adapref::figures::learning_parity::learning_parity_doc(learning.path()).unwrap().markdown();
+    assert!(doc.contains("PPO's level on HalfCheetah") && doc.contains("SB3 − adapref PPO: +575 ["), "{doc}");
+    assert!(!doc.contains("hop"), "{doc}");
+}

@@ -114,18 +114,7 @@ pub fn run_parity(args: &ParityArgs, out: &mut impl Write) -> Result<(), CliErro
     if args.learning.is_dir() {
         let learning = crate::figures::parity::write_learning(&outputs, &args.learning)?;
         files.extend(learning.files);
-        let hop_rate = args.learning.join("hop_rate");
-        if hop_rate.is_dir() {
-            files.extend(crate::figures::parity::write_hop_rate(&outputs, &hop_rate)?.files);
-        }
-        let cheetah = args.learning.join("cheetah");
-        if cheetah.is_dir() {
-            files.extend(crate::figures::parity::write_cheetah_learning(&outputs, &cheetah)?.files);
-        }
-        let ant = args.learning.join("ant_placement");
-        if ant.is_dir() {
-            files.extend(crate::figures::parity::write_ant_placement(&outputs, &ant)?.files);
-        }
+        files.extend(crate::figures::learning_parity::write_learning_parity(&outputs, &args.learning)?);
     }
     for f in &files {
         eprintln!("wrote {}", f.display());

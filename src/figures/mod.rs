@@ -19,6 +19,7 @@ mod fig_frontier;
 mod frontier;
 mod lang;
 mod lang_criteria;
+pub mod learning_parity;
 pub mod loop_study;
 mod missing;
 pub mod parity;

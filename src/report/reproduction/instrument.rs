@@ -80,7 +80,7 @@ pub(super) fn instrument(
              table_parity_hop_rate.md))",
             count(0),
             count(1),
-            crate::figures::parity::hop_rate_verdict(df)?
+            crate::figures::learning_parity::hop_rate_verdict(df)?
         ));
     }
     let cheetah = Frame::read(&data_dir.join("table_parity_cheetah.parquet"))?;
