@@ -46,15 +46,14 @@ pub fn peer_doc(f: &DataFrame, set: &str, authors_dir: &Path, ours_dir: &Path) -
             })
         };
         let gap = |m: &str, p: &str| -> PolarsResult<String> {
-            let x = g(m, i)?;
+            let (x, lo, hi) = (g(m, i)?, g(&format!("{m}_lo"), i)?, g(&format!("{m}_hi"), i)?);
             Ok(if x.is_nan() {
                 "–".into()
+            } else if !(lo.is_finite() && hi.is_finite()) {
+                // Too few seeds for the exact test to reject anywhere: no finite 95% interval.
+                format!("{x:+.0} (no finite 95% interval), p {}", p_value(g(p, i)?))
             } else {
-                format!(
-                    "{}, p {}",
-                    signed_ci(x, g(&format!("{m}_lo"), i)?, g(&format!("{m}_hi"), i)?, 0),
-                    p_value(g(p, i)?)
-                )
+                format!("{}, p {}", signed_ci(x, lo, hi, 0), p_value(g(p, i)?))
             })
         };
         let v = if verdict[i].starts_with("undecided") && g("ruled_out", i)?.is_finite() {
