@@ -1,7 +1,7 @@
 //! Where Ant's plateau comes from: the simulator or the learner (issue 31). PPO on Ant's true
 //! reward, 1M timesteps, SB3's defaults, under one protocol fixed before the runs
-//! (`benches/learning_parity.sh ant-placement`: 10 deterministic evaluation episodes every 50k, 20 of the final
-//! policy at the end, 5 seeds a stack) on three stacks: adapref PPO on adapref's Ant, SB3 on
+//! (`benches/learning_parity.sh ant-placement`: 10 deterministic evaluation episodes every
+//! 50k, 20 of the final policy at the end, 5 seeds a stack) on three stacks: adapref PPO on adapref's Ant, SB3 on
 //! adapref's Ant, SB3 on PyBullet's.
 //!
 //! Two comparisons of mean final returns ([`super::finals_comparison`]: the exact
@@ -19,8 +19,7 @@ use std::path::Path;
 use polars::prelude::*;
 
 use super::final_evals::{final_evals_frame, finals_of};
-use super::finals_comparison::{compare_finals, comparisons_frame, stacks_frame};
-use crate::stats::mean;
+use super::finals_comparison::{compare_finals, comparisons_frame, margin, stacks_frame};
 use crate::store::StoreError;
 
 /// The stacks, in table order.
@@ -47,7 +46,7 @@ pub fn ant_stacks_frame(runs: &DataFrame) -> PolarsResult<DataFrame> {
 pub fn ant_comparisons_frame(runs: &DataFrame) -> PolarsResult<DataFrame> {
     let [ours, sb3_ours, sb3_pybullet] = STACKS.map(|s| finals_of(runs, s));
     let (ours, sb3_ours, sb3_pybullet) = (ours?, sb3_ours?, sb3_pybullet?);
-    let margin = if sb3_pybullet.is_empty() { f64::NAN } else { MARGIN * mean(&sb3_pybullet).abs() };
+    let margin = margin(MARGIN, &sb3_pybullet);
     let rows = [
         (
             "simulator",

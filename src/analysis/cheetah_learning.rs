@@ -14,8 +14,7 @@ use std::path::Path;
 use polars::prelude::*;
 
 use super::final_evals::{final_evals_frame, finals_of};
-use super::finals_comparison::{compare_finals, comparisons_frame, stacks_frame};
-use crate::stats::mean;
+use super::finals_comparison::{compare_finals, comparisons_frame, margin, stacks_frame};
 use crate::store::StoreError;
 
 /// The stacks, in table order.
@@ -41,7 +40,7 @@ pub fn cheetah_stacks_frame(runs: &DataFrame) -> PolarsResult<DataFrame> {
 pub fn cheetah_comparison_frame(runs: &DataFrame) -> PolarsResult<DataFrame> {
     let [ours, sb3] = STACKS.map(|s| finals_of(runs, s));
     let (ours, sb3) = (ours?, sb3?);
-    let margin = if sb3.is_empty() { f64::NAN } else { MARGIN * mean(&sb3).abs() };
+    let margin = margin(MARGIN, &sb3);
     let c = compare_finals(&sb3, &ours, margin, ["SB3 higher", "adapref PPO higher"], 63);
     comparisons_frame(&[("learner", c)], margin)
 }

@@ -1,6 +1,6 @@
 //! The final evaluations of the PPO learning-parity studies (`benches/learning_parity.sh`: the
-//! hop rate, HalfCheetah's learner comparison, Ant's placement): one row per finished run, its final policy's mean return and
-//! episode length over the episodes run at the end.
+//! hop rate, HalfCheetah's learner comparison, Ant's placement): one row per finished run, its
+//! final policy's mean return and episode length over the episodes run at the end.
 //!
 //! In a study folder, stack `adapref` is `adapref-<task>-s<seed>/final_eval.json` of a finished
 //! run (`adapref ppo --final-eval-episodes`); any other stack (`sb3-adapref`, `sb3-pybullet`) is

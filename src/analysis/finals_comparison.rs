@@ -62,6 +62,12 @@ pub fn compare_finals(x: &[f64], y: &[f64], margin: f64, higher: [&str; 2], seed
     FinalsComparison { diff: d.diff, ci_lo: d.ci.lo, ci_hi: d.ci.hi, p: d.p, verdict }
 }
 
+/// The equivalence margin `share × |mean(reference)|` (NaN without reference runs: then no
+/// comparison can be called equivalent).
+pub fn margin(share: f64, reference: &[f64]) -> f64 {
+    if reference.is_empty() { f64::NAN } else { share * mean(reference).abs() }
+}
+
 /// Named comparisons as a frame: `comparison, diff, ci_lo, ci_hi, p, margin, verdict`.
 pub fn comparisons_frame(rows: &[(&str, FinalsComparison)], margin: f64) -> PolarsResult<DataFrame> {
     df!(

@@ -3,8 +3,8 @@
 //! those that collapse, so the quantity is the share of seeds that hop; a mean return mixes
 //! the two clusters.
 //!
-//! The protocol was fixed before the runs (`benches/learning_parity.sh hop-rate`): PPO on the true reward with
-//! SB3's defaults, 300k timesteps; 10 deterministic evaluation episodes every 50k, and 20 more of
+//! The protocol was fixed before the runs (`benches/learning_parity.sh hop-rate`): PPO on the
+//! true reward with SB3's defaults, 300k timesteps; 10 deterministic evaluation episodes every 50k, and 20 more of
 //! the final policy at the end; a seed **hops** when the mean return of those final 20 episodes
 //! is above [`HOPS_ABOVE`]. adapref's runs are `<dir>/adapref-hopper-s<seed>/final_eval.json`
 //! (`adapref ppo --final-eval-episodes 20`); SB3's (2.3.2, through `adapref env-server`) are

@@ -13,11 +13,14 @@ use polars::prelude::*;
 use super::table::{Align, Block, Table, TableDoc, write_doc};
 use crate::store::{StoreError, write_derived};
 
-/// The studies: folder and file stem, and the heading the notebook shows.
-const STUDIES: [(&str, &str); 3] = [
-    ("hop_rate", "How often PPO learns to hop (Hopper, 300k)"),
-    ("cheetah", "PPO's level on HalfCheetah (300k)"),
-    ("ant_placement", "Where Ant's plateau comes from (1M)"),
+/// Computes one study from the runs in its folder.
+type StudyFn = fn(&Path) -> Result<Study, StoreError>;
+
+/// The studies: folder and file stem, the heading the notebook shows, and how each is computed.
+const STUDIES: [(&str, &str, StudyFn); 3] = [
+    ("hop_rate", "How often PPO learns to hop (Hopper, 300k)", hop_rate),
+    ("cheetah", "PPO's level on HalfCheetah (300k)", cheetah),
+    ("ant_placement", "Where Ant's plateau comes from (1M)", ant_placement),
 ];
 
 /// One study computed from its runs: the per-run frame, the comparison frame, and its document.
@@ -27,14 +30,6 @@ struct Study {
     doc: TableDoc,
 }
 
-fn study(stem: &str, dir: &Path) -> Result<Study, StoreError> {
-    match stem {
-        "hop_rate" => hop_rate(dir),
-        "cheetah" => cheetah(dir),
-        _ => ant_placement(dir),
-    }
-}
-
 /// Writes every study whose folder exists under `learning` (see the module doc); returns the
 /// files written.
 ///
@@ -42,12 +37,12 @@ fn study(stem: &str, dir: &Path) -> Result<Study, StoreError> {
 /// [`StoreError`] when a run cannot be read or a file cannot be written.
 pub fn write_learning_parity(out: &super::Outputs, learning: &Path) -> Result<Vec<PathBuf>, StoreError> {
     let mut files = vec![];
-    for (stem, _) in STUDIES {
+    for (stem, _, study) in STUDIES {
         let dir = learning.join(stem);
         if !dir.is_dir() {
             continue;
         }
-        let mut s = study(stem, &dir)?;
+        let mut s = study(&dir)?;
         let prov = crate::figures::provenance(&format!("parity_{stem}"), &serde_json::json!({ "runs": dir }));
         let (frame, tframe) = (
             out.data_dir.join(format!("parity_{stem}.parquet")),
@@ -68,11 +63,11 @@ pub fn write_learning_parity(out: &super::Outputs, learning: &Path) -> Result<Ve
 /// [`StoreError`] when a run cannot be read.
 pub fn learning_parity_doc(learning: &Path) -> Result<TableDoc, StoreError> {
     let mut blocks = vec![];
-    for (stem, heading) in STUDIES {
+    for (stem, heading, study) in STUDIES {
         let dir = learning.join(stem);
         if dir.is_dir() {
             blocks.push(Block::Heading(3, heading.into()));
-            blocks.extend(study(stem, &dir)?.doc.0);
+            blocks.extend(study(&dir)?.doc.0);
         }
     }
     if blocks.is_empty() {
