@@ -1,8 +1,8 @@
 //! Where Ant's plateau comes from: the simulator or the learner (issue 31). PPO on Ant's true
 //! reward, 1M timesteps, SB3's defaults, under one protocol fixed before the runs
 //! (`benches/learning_parity.sh ant-placement`: 10 deterministic evaluation episodes every
-//! 50k, 20 of the final policy at the end, 5 seeds a stack) on three stacks: adapref PPO on adapref's Ant, SB3 on
-//! adapref's Ant, SB3 on PyBullet's.
+//! 50k, 20 of the final policy at the end, 5 seeds a stack) on three stacks: adapref PPO on
+//! adapref's Ant, SB3 on adapref's Ant, SB3 on PyBullet's.
 //!
 //! Two comparisons of mean final returns ([`super::finals_comparison`]: the exact
 //! label-permutation test with its inverted 95% interval, and two one-sided tests):
