@@ -18,7 +18,9 @@ Writes OUT.json: {"env", "seed", "timesteps", "evaluations": [{"timesteps", "mea
 "std_return", "mean_length"}], "rollouts": [{"timesteps", "std", "ep_len_mean"}] (every rollout:
 the policy's mean action std and the mean length of the last 100 training episodes, SB3's
 `train/std` and `rollout/ep_len_mean`), "final": {"returns", "lengths", "mean_return"} (with
-FINAL), "seconds", "timesteps_per_second" (training incl. evaluation)}.
+FINAL), "seconds", "timesteps_per_second" (training incl. evaluation)}. Beside it, OUT without
+".json" plus ".policy.pt": the final policy's weights (SB3's `policy.state_dict()`), which
+`cross_eval.py` evaluates on either simulator.
 """
 
 import json
@@ -156,6 +158,9 @@ def main():
                                return_episode_rewards=True)
         res["final"] = {"returns": [float(x) for x in r], "lengths": [int(x) for x in l],
                         "mean_return": float(np.mean(r))}
+    weights = out.removesuffix(".json") + ".policy.pt"
+    torch.save(model.policy.state_dict(), weights + ".tmp")
+    os.replace(weights + ".tmp", weights)
     tmp = out + ".tmp"
     with open(tmp, "w") as f:
         json.dump(res, f, indent=1)

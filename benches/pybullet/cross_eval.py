@@ -1,0 +1,75 @@
+"""Trained policies on both simulators: each POLICY evaluated deterministically on PyBullet 3.2.7's
+env and on adapref's (through `adapref env-server`), to tell a simulator difference that shows at
+the learned gait (a policy scores differently on the two) from one in what PPO learns on each (it
+scores alike). Used to place Ant's plateau (benches/learning_parity.sh ant-placement). Optional.
+
+    ADAPREF=path/to/adapref python cross_eval.py TASK EPISODES OUT.json POLICY...
+
+POLICY is an adapref run's `policy.json` (adapref's ActorCritic, from `adapref ppo --out DIR`) or
+the `.policy.pt` that sb3_pybullet.py writes beside its result. Both go into SB3's MlpPolicy (the
+same 64-64 tanh networks), whose deterministic action is the Gaussian's mean clipped to [-1, 1],
+as both learners evaluate. Each env is made with reset seed 3000, so every policy meets the same
+episodes on a given simulator.
+
+Writes OUT.json: {"task", "episodes", "seed", "rows": [{"policy", "engine", "returns",
+"lengths", "mean_return"}], "versions"}.
+"""
+
+import json
+import os
+import sys
+from importlib.metadata import version
+
+import gymnasium
+import stable_baselines3 as sb3
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.evaluation import evaluate_policy
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "sb3"))
+from ppo_update_check import load  # noqa: E402  (adapref's layout into SB3's policy)
+from sb3_pybullet import Adapter, AdaprefAdapter  # noqa: E402
+
+SEED = 3000
+ENGINES = {"pybullet": Adapter, "adapref": AdaprefAdapter}
+
+
+def model_for(path, env):
+    """SB3's PPO on `env` holding the weights at `path`."""
+    model = PPO("MlpPolicy", env, device="cpu", seed=0, verbose=0)
+    if path.endswith(".json"):
+        with open(path) as f:
+            load(model.policy, json.load(f))
+    else:
+        model.policy.load_state_dict(torch.load(path))
+    return model
+
+
+def main():
+    if len(sys.argv) < 5:
+        sys.exit(__doc__)
+    task, episodes, out, paths = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4:]
+    torch.set_num_threads(1)
+    rows = []
+    for path in paths:
+        for engine, make in ENGINES.items():
+            env = make(task, SEED)
+            r, l = evaluate_policy(model_for(path, env), env, n_eval_episodes=episodes, deterministic=True,
+                                   return_episode_rewards=True)
+            rows.append({"policy": path, "engine": engine, "returns": [float(x) for x in r],
+                         "lengths": [int(x) for x in l], "mean_return": sum(r) / len(r)})
+            print(f"{path} on {engine}: {rows[-1]['mean_return']:.0f}", flush=True)
+            if engine == "adapref":
+                env.proc.stdin.close()
+                env.proc.wait()
+    res = {"task": task, "episodes": episodes, "seed": SEED, "rows": rows,
+           "versions": {"stable-baselines3": sb3.__version__, "gymnasium": gymnasium.__version__,
+                        "pybullet": version("pybullet"), "torch": torch.__version__}}
+    tmp = out + ".tmp"
+    with open(tmp, "w") as f:
+        json.dump(res, f, indent=1)
+    os.replace(tmp, out)
+
+
+if __name__ == "__main__":
+    main()
