@@ -11,6 +11,11 @@ same 64-64 tanh networks), whose deterministic action is the Gaussian's mean cli
 as both learners evaluate. Each env is made with reset seed 3000, so every policy meets the same
 episodes on a given simulator.
 
+ENGINES (default "pybullet,adapref") picks the simulators; "pybullet-N" is PyBullet integrating
+each env step in N substeps instead of its 4 (the same 0.0165 s step, `numSubSteps` N), the
+control for how much of a policy's return rests on the integration itself (adapref's side of that
+control is `cargo run --release --example physics_sensitivity`).
+
 Writes OUT.json: {"task", "episodes", "seed", "rows": [{"policy", "engine", "returns",
 "lengths", "mean_return"}], "versions"}.
 """
@@ -31,7 +36,23 @@ from ppo_update_check import load  # noqa: E402  (adapref's layout into SB3's po
 from sb3_pybullet import Adapter, AdaprefAdapter  # noqa: E402
 
 SEED = 3000
-ENGINES = {"pybullet": Adapter, "adapref": AdaprefAdapter}
+
+
+def make_env(engine, task):
+    """The named simulator's env ("pybullet", "pybullet-N" or "adapref")."""
+    if engine == "adapref":
+        return AdaprefAdapter(task, SEED)
+    name, _, substeps = engine.partition("-")
+    if name != "pybullet" or (substeps and not substeps.isdigit()):
+        sys.exit(f"engine {engine!r}: expected pybullet, pybullet-N or adapref")
+    env = Adapter(task, SEED)
+    if substeps:
+        env.env.reset()  # builds the scene, whose world every reset re-applies
+        world = env.env.scene.cpp_world
+        world.timestep, world.frame_skip = world.timestep * world.frame_skip / int(substeps), int(substeps)
+        world.clean_everything()
+        env.env.seed(SEED)
+    return env
 
 
 def model_for(path, env):
@@ -50,10 +71,11 @@ def main():
         sys.exit(__doc__)
     task, episodes, out, paths = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4:]
     torch.set_num_threads(1)
+    engines = os.environ.get("ENGINES", "pybullet,adapref").split(",")
     rows = []
     for path in paths:
-        for engine, make in ENGINES.items():
-            env = make(task, SEED)
+        for engine in engines:
+            env = make_env(engine, task)
             r, l = evaluate_policy(model_for(path, env), env, n_eval_episodes=episodes, deterministic=True,
                                    return_episode_rewards=True)
             rows.append({"policy": path, "engine": engine, "returns": [float(x) for x in r],

@@ -1,0 +1,38 @@
+//! A trained policy's deterministic return on one task under finer integration than the env's
+//! default (more substeps, more solver iterations): a gait that holds its return when the
+//! integration is refined is the model's, one that loses it lives in integration error.
+//! `cargo run --release --example physics_sensitivity -- ant data/parity_learning/ant_placement/adapref-ant-s0/policy.json 5`
+use adapref::envs::{Env, EnvName, Locomotion, Physics};
+use adapref::ppo::ActorCritic;
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let name = match args.next().as_deref() {
+        Some("ant") => EnvName::Ant,
+        Some("hopper") => EnvName::Hopper,
+        _ => EnvName::HalfCheetah,
+    };
+    let path = args.next().expect("a policy.json");
+    let episodes: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(5);
+    let text = std::fs::read_to_string(&path).expect("readable policy");
+    let policy: ActorCritic = serde_json::from_str(&text).expect("a policy.json");
+    for (substeps, solver_iterations) in [(4, 4), (4, 8), (8, 4), (8, 8), (16, 8)] {
+        let mut env = Locomotion::with_physics(name.robot(), Physics { substeps, solver_iterations });
+        let mut returns = vec![];
+        for ep in 0..episodes {
+            let mut obs = env.reset(Some(3000 + ep as u64));
+            let mut ret = 0.0;
+            loop {
+                let s = env.step(&policy.act_deterministic(&obs)).expect("valid action");
+                ret += s.reward;
+                obs = s.obs;
+                if s.terminated || s.truncated {
+                    break;
+                }
+            }
+            returns.push(ret);
+        }
+        let mean = returns.iter().sum::<f64>() / returns.len() as f64;
+        println!("substeps {substeps:2} solver iterations {solver_iterations}: mean return {mean:7.1}  {returns:.0?}");
+    }
+}
