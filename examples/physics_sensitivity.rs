@@ -33,6 +33,8 @@ fn main() {
             returns.push(ret);
         }
         let mean = returns.iter().sum::<f64>() / returns.len() as f64;
-        println!("substeps {substeps:2} solver iterations {solver_iterations}: mean return {mean:7.1}  {returns:.0?}");
+        println!(
+            "substeps {substeps:2} solver iterations {solver_iterations}: mean return {mean:7.1}  {returns:.0?}"
+        );
     }
 }

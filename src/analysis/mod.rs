@@ -21,8 +21,8 @@
 //!   the loop study ([`loop_study`]), PyBullet parity ([`parity`]), PPO's hop rate against
 //!   SB3's ([`hop_rate`]), HalfCheetah's level against SB3's ([`cheetah_learning`]) and
 //!   Ant's plateau placed in the simulator or the learner ([`ant_placement`]), all read by
-//!   [`final_evals`] and compared by [`finals_comparison`], and quick run summaries
-//!   ([`summary`]).
+//!   [`final_evals`] and compared by [`finals_comparison`]; trained policies moved between the
+//!   two simulators ([`policy_transfer`]); and quick run summaries ([`summary`]).
 
 pub mod ant_placement;
 pub mod cheetah_learning;
@@ -41,6 +41,7 @@ pub mod loop_study;
 pub mod paper_tables;
 pub mod parity;
 pub mod peer_authors;
+pub mod policy_transfer;
 mod ppo_curves;
 pub mod reward_signal;
 mod rlhf_runs;

@@ -93,7 +93,8 @@ pub struct ParityArgs {
     /// Folder of the side-by-side learning runs (`adapref-<env>-s<seed>/` from `adapref ppo`,
     /// `sb3-pybullet-<env>-s<seed>.json` from `benches/pybullet/sb3_pybullet.py`); drawn when it
     /// exists, with the studies of `benches/learning_parity.sh` in its `hop_rate/`, `cheetah/`
-    /// and `ant_placement/` folders.
+    /// and `ant_placement/` folders, and trained policies on both simulators in `transfer/`
+    /// (`benches/pybullet/cross_eval.py`).
     #[arg(long, default_value = "data/parity_learning")]
     pub learning: PathBuf,
 }

@@ -2,8 +2,9 @@
 //! protocol fixed before its runs: how often PPO learns to hop on Hopper against SB3 on the same
 //! env ([`crate::analysis::hop_rate`]), PPO's level on HalfCheetah against SB3's
 //! ([`crate::analysis::cheetah_learning`]), and where Ant's plateau comes from
-//! ([`crate::analysis::ant_placement`]). Each study folder under the learning folder
-//! (`hop_rate/`, `cheetah/`, `ant_placement/`) gives `data/parity_<study>.parquet` (one row per
+//! ([`crate::analysis::ant_placement`]), with the trained policies moved between the two simulators
+//! ([`crate::analysis::policy_transfer`]). Each study folder under the learning folder
+//! (`hop_rate/`, `cheetah/`, `ant_placement/`, `transfer/`) gives `data/parity_<study>.parquet` (one row per
 //! run), `data/table_parity_<study>.parquet` (its comparison) and `figures/table_parity_<study>.md`.
 
 use std::path::{Path, PathBuf};
@@ -17,10 +18,11 @@ use crate::store::{StoreError, write_derived};
 type StudyFn = fn(&Path) -> Result<Study, StoreError>;
 
 /// The studies: folder and file stem, the heading the notebook shows, and how each is computed.
-const STUDIES: [(&str, &str, StudyFn); 3] = [
+const STUDIES: [(&str, &str, StudyFn); 4] = [
     ("hop_rate", "How often PPO learns to hop (Hopper, 300k)", hop_rate),
     ("cheetah", "PPO's level on HalfCheetah (300k)", cheetah),
     ("ant_placement", "Where Ant's plateau comes from (1M)", ant_placement),
+    ("transfer", "Trained policies on the other simulator", transfer),
 ];
 
 /// One study computed from its runs: the per-run frame, the comparison frame, and its document.
@@ -157,6 +159,51 @@ fn ant_placement(dir: &Path) -> Result<Study, StoreError> {
         dir.display()
     );
     let doc = TableDoc::captioned(caption, finals_stacks_table(&stacks, &labels).map_err(&pol)?);
+    Ok(Study { runs, table, doc })
+}
+
+fn transfer(dir: &Path) -> Result<Study, StoreError> {
+    use crate::analysis::policy_transfer::{ENGINES, transfer_frame, transfer_table_frame};
+    use Align::{Left as L, Right as R};
+    let pol = polars_error(dir);
+    let runs = transfer_frame(dir)?;
+    let table = transfer_table_frame(&runs).map_err(&pol)?;
+    let num = |k: &str| crate::store::num_column(&table, k).map_err(&pol);
+    let strs = |k: &str| crate::store::str_column(&table, k).map_err(&pol);
+    let (task, stack, on) = (strs("task")?, strs("stack")?, strs("trained_on")?);
+    let (seed, retained) = (num("seed")?, num("retained")?);
+    let returns: Vec<Vec<f64>> =
+        ENGINES.iter().map(|e| num(&format!("return_{e}"))).collect::<Result<_, _>>()?;
+    // Only the simulators some policy was run on get a column.
+    let shown: Vec<usize> = (0..ENGINES.len()).filter(|&k| returns[k].iter().any(|r| !r.is_nan())).collect();
+    let heads = ["on adapref's env", "on PyBullet's", "on PyBullet's, 16 substeps a step"];
+    let mut columns = vec![("task", L), ("policy", L), ("trained on", L)];
+    columns.extend(shown.iter().map(|&k| (heads[k], R)));
+    columns.push(("retained on the other", R));
+    let mut t = Table::new(&columns);
+    let label = |s: &str| if s == "adapref" { "adapref PPO".to_string() } else { "SB3 2.3.2".to_string() };
+    let cell = |x: f64| if x.is_nan() { "–".to_string() } else { format!("{x:.0}") };
+    for i in 0..table.height() {
+        let mut row = vec![
+            task[i].clone(),
+            format!("{}, seed {:.0}", label(&stack[i]), seed[i]),
+            if on[i] == "pybullet" { "PyBullet's".into() } else { "adapref's env".into() },
+        ];
+        row.extend(shown.iter().map(|&k| cell(returns[k][i])));
+        row.push(if retained[i].is_nan() { "–".into() } else { format!("{:.0}%", 100.0 * retained[i]) });
+        t.row(row);
+    }
+    let caption = format!(
+        "Trained PPO policies (the learning-parity runs' final policies) run deterministically on both \
+         simulators, each from the same reset seeds on a given simulator: retained is the return on the other \
+         simulator over the return on the one it was trained on. A gait that keeps its return is simulated \
+         alike by both; one that loses it rests on where they differ, which the parity suite's recorded runs \
+         (zero, random and replayed actions) do not visit. PyBullet at 16 substeps a step (the same 0.0165 s) \
+         is the control for how much a return rests on the integration itself. Files in `{}`; made by \
+         `benches/pybullet/cross_eval.py`, redrawn by `adapref parity`.",
+        dir.display()
+    );
+    let doc = TableDoc::captioned(caption, t);
     Ok(Study { runs, table, doc })
 }
 
