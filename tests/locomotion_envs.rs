@@ -126,7 +126,7 @@ fn random_actions_keep_values_finite_and_joints_within_limits() {
 
 #[test]
 fn finer_substeps_hold_the_cheetahs_limits_tighter() {
-    check_limits(Physics { substeps: 8, solver_iterations: 4 }, [0.006, 0.0005, 0.001]);
+    check_limits(Physics { substeps: 8, solver_iterations: 4, ..Physics::default() }, [0.006, 0.0005, 0.001]);
 }
 
 /// From a state where every joint sits mid-range (`reset_to`), one step of +1 on joint j moves

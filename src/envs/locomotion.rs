@@ -22,11 +22,21 @@ pub struct Physics {
     /// ankles drift up to 1 rad past their limits (impulse joints converge slowly on its heavy
     /// chains).
     pub solver_iterations: usize,
+    /// rapier world steps per env step, each of `0.0165 / world_steps` s with its own contact
+    /// detection (Bullet detects contacts at each of its substeps; one world step detects them
+    /// once per env step). Default 1, what every committed run used; more is for measuring how
+    /// much a trained gait rests on the contacts being detected once a step.
+    #[serde(default = "one")]
+    pub world_steps: usize,
+}
+
+fn one() -> usize {
+    1
 }
 
 impl Default for Physics {
     fn default() -> Self {
-        Physics { substeps: 4, solver_iterations: 4 }
+        Physics { substeps: 4, solver_iterations: 4, world_steps: 1 }
     }
 }
 /// btMultiBody's linear and angular damping coefficient k: a drag `m·v·(k + k·|v|)` on every
@@ -176,7 +186,7 @@ impl Locomotion {
     fn build(&mut self, q: &[f64]) {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, 0.0, -GRAVITY);
-        world.integration_parameters.dt = DT as f32;
+        world.integration_parameters.dt = (DT / self.physics.world_steps.max(1) as f64) as f32;
         world.integration_parameters.num_solver_iterations = self.physics.substeps.max(1);
         world.integration_parameters.num_internal_pgs_iterations = self.physics.solver_iterations.max(1);
         let friction = self.robot.friction as f32;
@@ -551,7 +561,9 @@ impl Env for Locomotion {
             self.world.bodies[a.child].add_torque(axis * torque, true);
             self.world.bodies[a.parent].add_torque(axis * -torque, true);
         }
-        self.world.step();
+        for _ in 0..self.physics.world_steps.max(1) {
+            self.world.step();
+        }
         self.elapsed += 1;
         let state = self.calc_state();
         let alive = self.alive(state.z, state.pitch);

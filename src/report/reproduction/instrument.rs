@@ -112,6 +112,14 @@ pub(super) fn instrument(
             crate::analysis::ant_placement::placement(df)?
         ));
     }
+    if let Some(said) = transfer_said(&Frame::read(&data_dir.join("table_parity_transfer.parquet"))?) {
+        items.push(format!(
+            "**Trained policies on the other simulator** (each run deterministically on both; the share of its \
+             return a policy keeps on the one it was not trained on): {said}. A gait that keeps its return is \
+             simulated alike; the parity suite's recorded runs do not visit learned gaits ([the table]({figures}/\
+             table_parity_transfer.md))."
+        ));
+    }
     if !peers.is_empty() {
         items.push(
             "**The authors' own code** (`IlgeeHong/Adaptive-Preference-Scaling`, `robotic_control/`, unchanged) \
@@ -177,7 +185,9 @@ pub(super) fn limits(tables: &[Frame]) -> Vec<Block> {
              \"inconclusive\" means the runs cannot tell, not that the methods are equal."
                 .into(),
             "**Simulator.** The robots are PyBullet's envs rebuilt on rapier3d and checked against PyBullet's \
-             recorded runs, not PyBullet itself; the authors' code on PyBullet is the peer that separates the two."
+             recorded runs (zero, random and replayed actions), not PyBullet itself. Learned gaits are not in \
+             those runs, and trained policies do not all keep their return on the other simulator (above); the \
+             authors' code on PyBullet is the peer that separates the two."
                 .into(),
             "**Segments of 25 steps** (Tables 3–4) are cut across episode boundaries; the paper does not say how \
              (Appendix D), and the authors' code has one-step segments only."
@@ -191,4 +201,29 @@ pub(super) fn limits(tables: &[Frame]) -> Vec<Block> {
                 .into(),
         ]),
     ]
+}
+
+/// The transfer table in words: per task and training simulator, how many policies and the range
+/// of the share of their return kept on the other simulator; `None` without the table.
+fn transfer_said(t: &Frame) -> Option<String> {
+    use std::collections::BTreeMap;
+    let mut groups: BTreeMap<(String, String), Vec<f64>> = BTreeMap::new();
+    for i in (0..t.len()).filter(|&i| t.num(i, "retained").is_finite()) {
+        groups.entry((t.text(i, "task"), t.text(i, "trained_on"))).or_default().push(t.num(i, "retained"));
+    }
+    let parts: Vec<String> = groups
+        .into_iter()
+        .map(|((task_name, on), v)| {
+            let (lo, hi) =
+                v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| (l.min(x), h.max(x)));
+            let from = if on == "pybullet" { "PyBullet's" } else { "ours" };
+            let kept = if v.len() == 1 {
+                format!("{:.0}%", 100.0 * lo)
+            } else {
+                format!("{:.0}–{:.0}%", 100.0 * lo, 100.0 * hi)
+            };
+            format!("{}, {} policies trained on {from}: {kept}", task(&task_name), v.len())
+        })
+        .collect();
+    (!parts.is_empty()).then(|| parts.join("; "))
 }
