@@ -222,7 +222,8 @@ fn transfer_said(t: &Frame) -> Option<String> {
             } else {
                 format!("{:.0}–{:.0}%", 100.0 * lo, 100.0 * hi)
             };
-            format!("{}, {} policies trained on {from}: {kept}", task(&task_name), v.len())
+            let policies = if v.len() == 1 { "policy" } else { "policies" };
+            format!("{}, {} {policies} trained on {from}: {kept}", task(&task_name), v.len())
         })
         .collect();
     (!parts.is_empty()).then(|| parts.join("; "))
