@@ -33,7 +33,7 @@ from stable_baselines3.common.evaluation import evaluate_policy
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "sb3"))
 from ppo_update_check import load  # noqa: E402  (adapref's layout into SB3's policy)
-from sb3_pybullet import Adapter, AdaprefAdapter  # noqa: E402
+from sb3_pybullet import Adapter, AdaprefAdapter, write_json  # noqa: E402
 
 SEED = 3000
 
@@ -87,10 +87,7 @@ def main():
     res = {"task": task, "episodes": episodes, "seed": SEED, "rows": rows,
            "versions": {"stable-baselines3": sb3.__version__, "gymnasium": gymnasium.__version__,
                         "pybullet": version("pybullet"), "torch": torch.__version__}}
-    tmp = out + ".tmp"
-    with open(tmp, "w") as f:
-        json.dump(res, f, indent=1)
-    os.replace(tmp, out)
+    write_json(out, res)
 
 
 if __name__ == "__main__":

@@ -161,10 +161,14 @@ def main():
     weights = out.removesuffix(".json") + ".policy.pt"
     torch.save(model.policy.state_dict(), weights + ".tmp")
     os.replace(weights + ".tmp", weights)
-    tmp = out + ".tmp"
-    with open(tmp, "w") as f:
-        json.dump(res, f, indent=1)
-    os.replace(tmp, out)
+    write_json(out, res)
+
+
+def write_json(path, value):
+    """Writes `value` to `path` atomically: a half-written file never takes the name."""
+    with open(path + ".tmp", "w") as f:
+        json.dump(value, f, indent=1)
+    os.replace(path + ".tmp", path)
 
 
 if __name__ == "__main__":
