@@ -9,12 +9,14 @@ use adapref::ppo::ActorCritic;
 
 fn main() {
     let mut args = std::env::args().skip(1);
-    let name = match args.next().as_deref() {
-        Some("ant") => EnvName::Ant,
-        Some("hopper") => EnvName::Hopper,
-        _ => EnvName::HalfCheetah,
+    let (Some(name), Some(path)) = (args.next(), args.next()) else {
+        eprintln!("usage: physics_sensitivity TASK POLICY.json [EPISODES]");
+        std::process::exit(2);
     };
-    let path = args.next().expect("a policy.json");
+    let name: EnvName = name.parse().unwrap_or_else(|e| {
+        eprintln!("{e}");
+        std::process::exit(2)
+    });
     let episodes: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(5);
     let text = std::fs::read_to_string(&path).expect("readable policy");
     let policy: ActorCritic = serde_json::from_str(&text).expect("a policy.json");

@@ -40,11 +40,7 @@ pub fn final_evals_frame(
     let mut rows: Vec<(usize, u64, f64, f64)> = vec![];
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
     if dir.exists() {
-        let io = |source| StoreError::Io { path: dir.to_path_buf(), source };
-        let mut entries: Vec<_> =
-            std::fs::read_dir(dir).map_err(io)?.filter_map(|e| e.ok().map(|e| e.path())).collect();
-        entries.sort();
-        for p in entries {
+        for p in crate::store::entries(dir)? {
             let name = p.file_name().and_then(|n| n.to_str()).unwrap_or_default().to_string();
             for (k, stack) in stacks.iter().enumerate() {
                 let prefix = format!("{stack}-{task}-s");

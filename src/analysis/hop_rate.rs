@@ -6,8 +6,8 @@
 //! The protocol was fixed before the runs (`benches/learning_parity.sh hop-rate`): PPO on the
 //! true reward with SB3's defaults, 300k timesteps; 10 deterministic evaluation episodes every
 //! 50k, and 20 more of the final policy at the end; a seed **hops** when the mean return of
-//! those final 20 episodes is above [`HOPS_ABOVE`]. adapref's runs are `<dir>/adapref-hopper-s<seed>/final_eval.json`
-//! (`adapref ppo --final-eval-episodes 20`); SB3's (2.3.2, through `adapref env-server`) are
+//! those final 20 episodes is above [`HOPS_ABOVE`]. adapref's runs are
+//! `<dir>/adapref-hopper-s<seed>/final_eval.json` (`adapref ppo --final-eval-episodes 20`); SB3's (2.3.2, through `adapref env-server`) are
 //! `<dir>/sb3-adapref-hopper-s<seed>.json` with their `final` episodes.
 //!
 //! Per stack: the count and its Clopper–Pearson 95% interval; between the stacks: Fisher's

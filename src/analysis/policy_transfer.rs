@@ -56,6 +56,16 @@ pub fn trained_on(stack: &str) -> &'static str {
     if stack == "sb3-pybullet" { "pybullet" } else { "adapref" }
 }
 
+/// One policy's evaluation on one simulator, as read.
+struct Evaluated {
+    task: String,
+    stack: String,
+    seed: u64,
+    engine: String,
+    episodes: f64,
+    mean_return: f64,
+}
+
 /// One row per policy and simulator under `dir`: `task, stack, seed, trained_on, engine,
 /// episodes, mean_return`, sorted by task, stack, seed and [`ENGINES`] order. A missing folder
 /// is no rows; the `-terms-` files of `gait_terms.py` are not read here.
@@ -63,53 +73,53 @@ pub fn trained_on(stack: &str) -> &'static str {
 /// # Errors
 /// An unreadable or malformed file, or a policy not named as the module doc says.
 pub fn transfer_frame(dir: &Path) -> Result<DataFrame, StoreError> {
-    let mut rows: Vec<(String, String, u64, String, f64, f64)> = vec![];
-    if dir.exists() {
-        let io = |source| StoreError::Io { path: dir.to_path_buf(), source };
-        let mut files: Vec<_> =
-            std::fs::read_dir(dir).map_err(io)?.filter_map(|e| e.ok().map(|e| e.path())).collect();
-        files.sort();
-        for f in files {
-            let name = f.file_name().and_then(|n| n.to_str()).unwrap_or_default();
-            if !name.ends_with(".json") || name.contains("-terms-") {
-                continue;
-            }
-            let x: CrossEval = read_json(&f, "a cross-evaluation (benches/pybullet/cross_eval.py)")?;
-            for r in x.rows {
-                let Some((stack, seed)) = policy_run(&r.policy, &x.task) else {
-                    return Err(StoreError::Invalid {
-                        path: f.clone(),
-                        message: format!(
-                            "policy {:?}: expected <stack>-{}-s<seed>/policy.json or \
-                             <stack>-{}-s<seed>.policy.pt",
-                            r.policy, x.task, x.task
-                        ),
-                    });
-                };
-                rows.push((x.task.clone(), stack, seed, r.engine, r.returns.len() as f64, r.mean_return));
-            }
+    let mut rows: Vec<Evaluated> = vec![];
+    for f in if dir.exists() { crate::store::entries(dir)? } else { vec![] } {
+        let name = f.file_name().and_then(|n| n.to_str()).unwrap_or_default();
+        if !name.ends_with(".json") || name.contains("-terms-") {
+            continue;
+        }
+        let x: CrossEval = read_json(&f, "a cross-evaluation (benches/pybullet/cross_eval.py)")?;
+        for r in x.rows {
+            let Some((stack, seed)) = policy_run(&r.policy, &x.task) else {
+                return Err(StoreError::Invalid {
+                    path: f.clone(),
+                    message: format!(
+                        "policy {:?}: expected <stack>-{}-s<seed>/policy.json or <stack>-{}-s<seed>.policy.pt",
+                        r.policy, x.task, x.task
+                    ),
+                });
+            };
+            let (episodes, mean_return) = (r.returns.len() as f64, r.mean_return);
+            rows.push(Evaluated {
+                task: x.task.clone(),
+                stack,
+                seed,
+                engine: r.engine,
+                episodes,
+                mean_return,
+            });
         }
     }
-    let engine_rank = |e: &str| ENGINES.iter().position(|&x| x == e).unwrap_or(ENGINES.len());
-    rows.sort_by(|a, b| {
-        (&a.0, &a.1, a.2, engine_rank(&a.3), &a.3).cmp(&(&b.0, &b.1, b.2, engine_rank(&b.3), &b.3))
-    });
-    let col =
-        |f: fn(&(String, String, u64, String, f64, f64)) -> String| rows.iter().map(f).collect::<Vec<_>>();
-    Ok(df!(
-        "task" => col(|r| r.0.clone()),
-        "stack" => col(|r| r.1.clone()),
-        "seed" => rows.iter().map(|r| r.2).collect::<Vec<_>>(),
-        "trained_on" => col(|r| trained_on(&r.1).to_string()),
-        "engine" => col(|r| r.3.clone()),
-        "episodes" => rows.iter().map(|r| r.4).collect::<Vec<_>>(),
-        "mean_return" => rows.iter().map(|r| r.5).collect::<Vec<_>>(),
+    let rank = |e: &str| ENGINES.iter().position(|&x| x == e).unwrap_or(ENGINES.len());
+    let key = |r: &Evaluated| (r.task.clone(), r.stack.clone(), r.seed, rank(&r.engine), r.engine.clone());
+    rows.sort_by_key(key);
+    let text = |f: fn(&Evaluated) -> &str| rows.iter().map(f).collect::<Vec<_>>();
+    df!(
+        "task" => text(|r| &r.task),
+        "stack" => text(|r| &r.stack),
+        "seed" => rows.iter().map(|r| r.seed).collect::<Vec<_>>(),
+        "trained_on" => text(|r| trained_on(&r.stack)),
+        "engine" => text(|r| &r.engine),
+        "episodes" => rows.iter().map(|r| r.episodes).collect::<Vec<_>>(),
+        "mean_return" => rows.iter().map(|r| r.mean_return).collect::<Vec<_>>(),
     )
-    .expect("columns of one length"))
+    .map_err(|source| StoreError::Polars { path: dir.to_path_buf(), source })
 }
 
-/// One row per policy: `task, stack, seed, trained_on`, its mean return on each of [`ENGINES`]
-/// (`return_<engine>`, NaN where not evaluated) and `retained` (see the module doc).
+/// One row per policy of [`transfer_frame`] (whose order keeps a policy's rows together):
+/// `task, stack, seed, trained_on`, its mean return on each of [`ENGINES`] (`return_<engine>`,
+/// NaN where not evaluated) and `retained` (see the module doc).
 ///
 /// # Errors
 /// A frame without [`transfer_frame`]'s columns.

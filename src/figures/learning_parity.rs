@@ -2,10 +2,11 @@
 //! protocol fixed before its runs: how often PPO learns to hop on Hopper against SB3 on the same
 //! env ([`crate::analysis::hop_rate`]), PPO's level on HalfCheetah against SB3's
 //! ([`crate::analysis::cheetah_learning`]), and where Ant's plateau comes from
-//! ([`crate::analysis::ant_placement`]), with the trained policies moved between the two simulators
-//! ([`crate::analysis::policy_transfer`]). Each study folder under the learning folder
-//! (`hop_rate/`, `cheetah/`, `ant_placement/`, `transfer/`) gives `data/parity_<study>.parquet` (one row per
-//! run), `data/table_parity_<study>.parquet` (its comparison) and `figures/table_parity_<study>.md`.
+//! ([`crate::analysis::ant_placement`]), with the trained policies moved between the two
+//! simulators ([`crate::analysis::policy_transfer`]). Each study folder under the learning folder
+//! (`hop_rate/`, `cheetah/`, `ant_placement/`, `transfer/`) gives `data/parity_<study>.parquet`
+//! (one row per run), `data/table_parity_<study>.parquet` (its comparison) and
+//! `figures/table_parity_<study>.md`.
 
 use std::path::{Path, PathBuf};
 

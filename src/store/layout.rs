@@ -223,16 +223,23 @@ pub fn clear_done(dir: &Path) -> Result<(), StoreError> {
     }
 }
 
+/// Every entry of `root` (files and folders), sorted by name.
+///
+/// # Errors
+/// `root` cannot be listed.
+pub fn entries(root: &Path) -> Result<Vec<PathBuf>, StoreError> {
+    let mut v: Vec<PathBuf> =
+        fs::read_dir(root).map_err(io_err(root))?.filter_map(|e| e.ok()).map(|e| e.path()).collect();
+    v.sort();
+    Ok(v)
+}
+
 /// The subfolders of `root` that contain `file`, sorted by name.
 ///
 /// # Errors
 /// `root` cannot be listed.
 pub fn run_dirs(root: &Path, file: &str) -> Result<Vec<PathBuf>, StoreError> {
-    let entries = fs::read_dir(root).map_err(io_err(root))?;
-    let mut dirs: Vec<PathBuf> =
-        entries.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.join(file).exists()).collect();
-    dirs.sort();
-    Ok(dirs)
+    Ok(entries(root)?.into_iter().filter(|p| p.join(file).exists()).collect())
 }
 
 /// The finished runs under `root` ([`is_done`]), sorted by name.
