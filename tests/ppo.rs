@@ -116,12 +116,17 @@ fn the_final_evaluation_is_the_final_policys_on_its_own_seeds() {
     let r = train(&config, &mut TrueReward, |_, _| {});
     let f = r.final_eval.clone().expect("asked for");
     assert_eq!((f.timesteps, f.returns.len(), f.lengths.len()), (1024, 3, 3));
-    let (returns, lengths) = adapref::ppo::evaluate(&r.policy, config.env, 3, f.seed);
+    let (returns, lengths) = adapref::ppo::evaluate(&r.policy, config.env, config.sim, 3, f.seed);
     assert_eq!((returns.clone(), lengths), (f.returns.clone(), f.lengths.clone()));
     assert!((f.mean_return - returns.iter().sum::<f64>() / 3.0).abs() < 1e-9);
     // Not the periodic evaluations' reset seeds: the last periodic one differs on 2 episodes.
-    let (periodic, _) =
-        adapref::ppo::evaluate(&r.policy, config.env, 2, 6u64.wrapping_mul(0x9E37_79B9) + 1_000_003);
+    let (periodic, _) = adapref::ppo::evaluate(
+        &r.policy,
+        config.env,
+        config.sim,
+        2,
+        6u64.wrapping_mul(0x9E37_79B9) + 1_000_003,
+    );
     assert_ne!(periodic[..], f.returns[..2]);
     write_run(dir.path(), &config, &r).unwrap();
     let back: adapref::ppo::FinalEval =

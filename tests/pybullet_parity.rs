@@ -9,11 +9,21 @@
 //! python3 -m venv /tmp/pyb && /tmp/pyb/bin/pip install "pybullet==3.2.7" "gym==0.26.2" "numpy<2"
 //! cd benches/pybullet && /tmp/pyb/bin/python reference.py facts && /tmp/pyb/bin/python reference.py rollouts
 //! ```
+//!
+//! and the learned-gait fixture (SB3's Ant policy trained on PyBullet, `benches/learning_parity.sh
+//! ant-placement sb3-pybullet 2 2`; the venv of `benches/pybullet/README.md`):
+//!
+//! ```text
+//! cd benches/pybullet && ENGINES=pybullet python cross_eval.py ant 10 ../../tests/fixtures/pybullet_ant_gait.json \
+//!     ../../data/parity_learning/ant_placement/sb3-pybullet-ant-s2.policy.pt
+//! cd ../sb3 && python policy_to_adapref.py ../../data/parity_learning/ant_placement/sb3-pybullet-ant-s2.policy.pt \
+//!     ../../data/parity_learning/ant_placement/adapref-ant-s0/policy.json ../../tests/fixtures/pybullet_ant_gait_policy.json
+//! ```
 
 use std::collections::BTreeMap;
 
 use adapref::envs::robots::FLOOR_FRICTION;
-use adapref::envs::{Env, EnvName, make, parse_actions, run_actions};
+use adapref::envs::{Env, EnvName, Sim, make, make_on, parse_actions, run_actions};
 use serde_json::Value;
 
 fn fixture(name: &str) -> Value {
@@ -196,15 +206,18 @@ fn zero_torque_outcome_matches_pybullet() {
     }
 }
 
-/// Uniform random actions over ≥ 200 episodes (PyBullet's step count): mean episode length and
-/// return within 10% of PyBullet's.
+/// Uniform random actions over ≥ 200 episodes (PyBullet's step count; ours then run ≥ 180, the
+/// Ant's longer episodes giving fewer): mean episode length and return within 10% of PyBullet's.
+/// The Ant's mean length (853 against 798 since its ankles lag as Bullet's do; 776 before) is
+/// the closest this test can hold it: its episodes end at other times than PyBullet's
+/// (BENCHMARKS, "What stays different").
 #[test]
 fn random_policy_episode_lengths_and_returns_match_pybullet() {
     for env in EnvName::ALL {
         let p = parity(env);
         assert!(p.pybullet.random.episode_lengths.len() >= 200, "{env:?}: reference too small");
         assert!(
-            p.adapref.random.episode_lengths.len() >= 190,
+            p.adapref.random.episode_lengths.len() >= 180,
             "{env:?}: {} episodes",
             p.adapref.random.episode_lengths.len()
         );
@@ -214,8 +227,10 @@ fn random_policy_episode_lengths_and_returns_match_pybullet() {
 }
 
 /// The committed action file from PyBullet's own reset angles: the continuous observation
-/// entries track PyBullet's step by step until contacts take over. Reached (max |Δobs|): Ant ≤ 0.035
-/// over the first 10 steps (its feet are in the air or resting); Hopper ≤ 0.08 until its foot
+/// entries track PyBullet's step by step until contacts take over. Reached (max |Δobs|): Ant ≤ 0.009
+/// over its first 5 steps, in the air (0.022 on the first model, `Sim::MotorOnlyAnkles`, whose
+/// ankle motors pushed back on the legs with half their torque where Bullet's lagging axis pushes
+/// with 1/√2 of it), ≤ 0.035 over the first 10 (its feet are in the air or resting); Hopper ≤ 0.08 until its foot
 /// lands at step 4, cheetah ≤ 0.01 at step 1 and then up to 0.24 where its front foot, reset
 /// outside its range, hits its stop (rapier's limit holds softly where Bullet's holds at 0
 /// velocity). After a contact or a stop, velocities differ by up to 0.8 (×0.1 rad/s): rapier
@@ -223,7 +238,8 @@ fn random_policy_episode_lengths_and_returns_match_pybullet() {
 /// substep. Contact flags agree on ≥ 70% of the first 50 steps.
 #[test]
 fn replayed_actions_track_pybullets_observations_from_its_reset_state() {
-    let bounds: [(EnvName, usize, f64); 4] = [
+    let bounds: [(EnvName, usize, f64); 5] = [
+        (EnvName::Ant, 5, 0.012),
         (EnvName::Ant, 10, 0.05),
         (EnvName::Hopper, 3, 0.1),
         (EnvName::HalfCheetah, 1, 0.01),
@@ -275,4 +291,47 @@ fn parity_frame_table_and_figure_are_written() {
     let table = std::fs::read_to_string(out.figure_dir.join("table_parity_pybullet.md")).unwrap();
     assert!(table.contains("| hopper | random: mean length |"), "{table}");
     assert!(std::fs::read(out.figure_dir.join("parity_pybullet.png")).unwrap().starts_with(b"\x89PNG"));
+}
+
+/// A gait PPO learned on PyBullet's own Ant (SB3 2.3.2, 1M steps, seed 2: 3127 over 10
+/// deterministic episodes there) keeps at least 45% of its return on our Ant (measured 51%:
+/// 1611), while on the first model, whose ankles matched only Bullet's motor side, it kept less
+/// than 40% (measured 30%: 934). Bullet's lagging ankles are what the gait rests on; a model
+/// change that loses them fails here although the recorded random-action runs still replay.
+#[test]
+fn a_gait_learned_on_pybullet_keeps_half_its_return_on_our_ant() {
+    let reference = fixture("pybullet_ant_gait.json");
+    let row = &reference["rows"][0];
+    assert_eq!(row["engine"], "pybullet");
+    let theirs = f(&row["mean_return"]);
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/pybullet_ant_gait_policy.json");
+    let policy: adapref::ppo::ActorCritic =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let mean_return = |sim: Sim| {
+        let mut env = make_on(EnvName::Ant, sim);
+        let returns: Vec<f64> = (0..10)
+            .map(|k| {
+                let mut obs = env.reset(Some(3000 + k));
+                let mut ret = 0.0;
+                loop {
+                    let s = env.step(&policy.act_deterministic(&obs)).unwrap();
+                    ret += s.reward;
+                    obs = s.obs;
+                    if s.terminated || s.truncated {
+                        break ret;
+                    }
+                }
+            })
+            .collect();
+        mean(&returns)
+    };
+    let (now, first) = (mean_return(Sim::default()), mean_return(Sim::MotorOnlyAnkles));
+    println!(
+        "PyBullet {theirs:.0}; ours {now:.0} ({:.2}), first model {first:.0} ({:.2})",
+        now / theirs,
+        first / theirs
+    );
+    assert!(now >= 0.45 * theirs, "the PyBullet gait keeps {now:.0} of {theirs:.0} on our Ant");
+    assert!(first < 0.40 * theirs, "on the first model it keeps {first:.0} of {theirs:.0}");
 }

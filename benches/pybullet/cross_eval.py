@@ -14,7 +14,11 @@ episodes on a given simulator.
 ENGINES (default "pybullet,adapref") picks the simulators; "pybullet-N" is PyBullet integrating
 each env step in N substeps instead of its 4 (the same 0.0165 s step, `numSubSteps` N), the
 control for how much of a policy's return rests on the integration itself (adapref's side of that
-control is `cargo run --release --example physics_sensitivity`).
+control is `cargo run --release --example physics_sensitivity`). "pybullet-unit-ankles" (Ant only)
+is PyBullet's Ant with its ankle axes `(±1, 1, 0)` normalised in a copy of `ant.xml` and the ankle
+torques halved: the same motor response on consistent kinematics, which is what adapref's first
+model (`motor-only-ankles`) simulated; a gait that loses its return there rests on Bullet's
+unnormalised axes.
 
 Writes OUT.json: {"task", "episodes", "seed", "rows": [{"policy", "engine", "returns",
 "lengths", "mean_return"}], "versions"}.
@@ -38,13 +42,40 @@ from sb3_pybullet import Adapter, AdaprefAdapter, write_json  # noqa: E402
 SEED = 3000
 
 
+def unit_ankles_xml():
+    """A copy of PyBullet's ant.xml with the ankle axes normalised (in a temporary folder)."""
+    import tempfile
+
+    import pybullet_data
+
+    with open(os.path.join(pybullet_data.getDataPath(), "mjcf", "ant.xml")) as f:
+        text = f.read()
+    r = "0.7071067811865476"
+    text = text.replace('axis="-1 1 0"', f'axis="-{r} {r} 0"').replace('axis="1 1 0"', f'axis="{r} {r} 0"')
+    path = os.path.join(tempfile.mkdtemp(), "ant_unit_ankles.xml")
+    with open(path, "w") as f:
+        f.write(text)
+    return path
+
+
 def make_env(engine, task):
-    """The named simulator's env ("pybullet", "pybullet-N" or "adapref")."""
+    """The named simulator's env ("pybullet", "pybullet-N", "pybullet-unit-ankles" or "adapref")."""
     if engine == "adapref":
         return AdaprefAdapter(task, SEED)
+    if engine == "pybullet-unit-ankles":
+        if task != "ant":
+            sys.exit(f"engine {engine!r} is the Ant's only, not {task!r}'s")
+        env = Adapter(task, SEED)
+        env.env.robot.model_xml = unit_ankles_xml()  # an absolute path: loadMJCF joins it as is
+        env.env.reset()  # loads the model and builds the joints
+        for j in env.env.robot.ordered_joints:
+            if j.joint_name.startswith("ankle"):
+                j.power_coef /= 2.0  # |axis|² = 2: the motor response of the unnormalised axis
+        env.env.seed(SEED)
+        return env
     name, _, substeps = engine.partition("-")
     if name != "pybullet" or (substeps and not substeps.isdigit()):
-        sys.exit(f"engine {engine!r}: expected pybullet, pybullet-N or adapref")
+        sys.exit(f"engine {engine!r}: expected pybullet, pybullet-N, pybullet-unit-ankles or adapref")
     env = Adapter(task, SEED)
     if substeps:
         env.env.reset()  # builds the scene, whose world every reset re-applies

@@ -129,6 +129,10 @@ pub struct EnvServerArgs {
     /// Task.
     #[arg(long, value_parser = super::ident::<crate::envs::EnvName>())]
     pub name: crate::envs::EnvName,
+    /// Version of the rapier model (a run's `ppo.sim`): `motor-only-ankles` replays runs made
+    /// on the first model.
+    #[arg(long, value_parser = super::ident::<crate::envs::Sim>(), default_value = crate::envs::Sim::default().as_str())]
+    pub sim: crate::envs::Sim,
 }
 
 /// Runs `adapref env-server` ([`crate::envs::serve`]).
@@ -137,7 +141,7 @@ pub fn run_env_server(
     input: impl std::io::BufRead,
     out: &mut impl Write,
 ) -> Result<(), CliError> {
-    crate::envs::serve(&mut crate::envs::make(args.name), input, out)
+    crate::envs::serve(&mut crate::envs::make_on(args.name, args.sim), input, out)
         .map_err(|e| CliError::from(e.to_string()))
 }
 

@@ -50,6 +50,10 @@ pub struct PpoOverrides {
     /// Task.
     #[arg(long, value_parser = super::ident::<crate::envs::EnvName>())]
     pub env: Option<crate::envs::EnvName>,
+    /// Version of the rapier model (`ppo.sim`): `motor-only-ankles` is the first one, which
+    /// the runs committed before it was replaced were made on.
+    #[arg(long, value_parser = super::ident::<crate::envs::Sim>())]
+    pub sim: Option<crate::envs::Sim>,
     /// Training timesteps (`total_timesteps`).
     #[arg(long)]
     pub steps: Option<usize>,
@@ -116,6 +120,7 @@ impl PpoOverrides {
     /// Writes the given values into `config`.
     pub fn apply(&self, config: &mut crate::ppo::PpoConfig) {
         set(&mut config.env, self.env);
+        set(&mut config.sim, self.sim);
         set(&mut config.total_timesteps, self.steps);
         set(&mut config.seed, self.seed);
         set(&mut config.eval_every, self.eval_every);

@@ -5,40 +5,13 @@ use std::f64::consts::PI;
 
 use rapier3d::prelude::*;
 
+use super::physics::{AxisModel, Physics};
 use super::robots::{AliveRule, FLOOR_FRICTION, Robot, Root, Shape};
 use super::{DT, Env, EnvError, EnvSpec, MAX_EPISODE_STEPS, OBS_CLIP, RewardTerms, Step};
 use crate::rng::Rng;
 
 /// Gravity, m/s² (PyBullet's stadium scene).
 const GRAVITY: f32 = 9.8;
-/// How finely rapier integrates one env step.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub struct Physics {
-    /// Substeps per env step (rapier's `num_solver_iterations`). Default 4: PyBullet's 4
-    /// substeps of 0.0165/4 s.
-    pub substeps: usize,
-    /// Constraint-solver iterations inside each substep (rapier's
-    /// `num_internal_pgs_iterations`). Default 4: with rapier's default of 1 the Ant's loaded
-    /// ankles drift up to 1 rad past their limits (impulse joints converge slowly on its heavy
-    /// chains).
-    pub solver_iterations: usize,
-    /// rapier world steps per env step, each of `0.0165 / world_steps` s with its own contact
-    /// detection (Bullet detects contacts at each of its substeps; one world step detects them
-    /// once per env step). Default 1, what every committed run used; more is for measuring how
-    /// much a trained gait rests on the contacts being detected once a step.
-    #[serde(default = "one")]
-    pub world_steps: usize,
-}
-
-fn one() -> usize {
-    1
-}
-
-impl Default for Physics {
-    fn default() -> Self {
-        Physics { substeps: 4, solver_iterations: 4, world_steps: 1 }
-    }
-}
 /// btMultiBody's linear and angular damping coefficient k: a drag `m·v·(k + k·|v|)` on every
 /// link and `I·ω·(k + k·|ω|)` on its rotation (`btMultiBody.cpp`).
 pub const BULLET_DAMPING: f64 = 0.04;
@@ -46,7 +19,9 @@ pub const BULLET_DAMPING: f64 = 0.04;
 /// `getContactPoints` reports manifold points up to its breaking threshold (0.02 m), so feet
 /// just above the floor count; 0.01 is the value that agrees best with PyBullet's flags over
 /// the replayed action file's first 50 steps (cheetah / Ant / Hopper: 78 / 90 / 82% of flags
-/// agree, against 75 / 76 / 73% at 0 and 78 / 92 / 73% at 0.02; `examples/parity_trace.rs`).
+/// agree, against 75 / 76 / 73% at 0 and 78 / 92 / 73% at 0.02; `examples/parity_trace.rs`;
+/// measured on the first model, [`Sim::MotorOnlyAnkles`](super::Sim): with Bullet's ankles the
+/// Ant's flags agree on 80% at 0.01).
 const CONTACT_DISTANCE: f32 = 0.01;
 /// Distance of the walk target along x, m.
 const TARGET_X: f64 = 1000.0;
@@ -104,14 +79,14 @@ pub struct Snapshot {
 ///   moves it inward;
 /// - a non-finite state ends the episode (`Step::diverged`; rapier's quarantine of a body whose
 ///   state went non-finite counts as one).
-/// - the Ant's ankles answer a motor torque as Bullet's unnormalised axis `(±1, 1, 0)` makes
-///   them: half the joint acceleration (the torque is divided by |axis|² = 2). Bullet's
-///   inconsistency goes further — the link's angular velocity is √2 times the rate its pose
-///   turns at, so loads from contacts also move the joint √2 times slower — which a consistent
-///   simulator cannot copy; only the motor side is matched.
+/// - the Ant's ankles move as Bullet's unnormalised axis `(±1, 1, 0)` makes them: the foot's
+///   angle advances `1/√2` of the rate its angular velocity says, under a motor torque and
+///   under a contact load alike ([`AxisModel::Bullet`]; the first model matched only the
+///   motor side, [`AxisModel::MotorOnly`]).
 ///
 /// What is not: rapier detects contacts once per env step and solves them over the substeps
-/// (Bullet detects them every substep), and its soft constraints are not Bullet's.
+/// (Bullet detects them every substep), its joints are constraints solved beside the contacts
+/// (Bullet's are exact, in reduced coordinates), and its soft constraints are not Bullet's.
 pub struct Locomotion {
     robot: Robot,
     physics: Physics,
@@ -133,13 +108,8 @@ pub struct Locomotion {
 }
 
 impl Locomotion {
-    /// An environment for `robot` with the default [`Physics`], seeded with 0 until the first
-    /// `reset(Some(seed))`.
-    pub fn new(robot: Robot) -> Self {
-        Self::with_physics(robot, Physics::default())
-    }
-
-    /// An environment for `robot` integrated with `physics`.
+    /// An environment for `robot` integrated with `physics` (a task's own is
+    /// [`Sim::physics`](super::Sim::physics)), seeded with 0 until the first `reset(Some(seed))`.
     pub fn with_physics(robot: Robot, physics: Physics) -> Self {
         let spec = EnvSpec {
             name: robot.name.to_string(),
@@ -299,10 +269,45 @@ impl Locomotion {
                 let centre = 0.5 * (a.lo + a.hi);
                 let q = centre + (q as f64 - centre + PI).rem_euclid(2.0 * PI) - PI;
                 let axis = *p.rotation() * a.axis;
-                let qd = (c.angvel() - p.angvel()).dot(axis);
-                (q, qd as f64)
+                let qd = (c.angvel() - p.angvel()).dot(axis) as f64 / self.axis_rate(a);
+                (q, qd)
             })
             .collect()
+    }
+
+    /// `|s|` under [`AxisModel::Bullet`] (a link's angular velocity per unit of `q̇`), else 1.
+    fn axis_rate(&self, a: &Actuator) -> f64 {
+        match self.physics.axes {
+            AxisModel::Bullet => a.axis_length_sq.sqrt(),
+            AxisModel::MotorOnly => 1.0,
+        }
+    }
+
+    /// [`AxisModel::Bullet`]'s lag: every hinge with `|s| ≠ 1` whose angle moved by `Δ` since
+    /// `before` is turned back about its axis, through its anchor, by `Δ(1 − 1/|s|)`, keeping
+    /// the child's angular velocity and making its linear velocity the rigid one about the anchor.
+    /// Only leaf links (the Ant's feet) carry such axes, so nothing below them has to follow.
+    fn lag_unnormalised_axes(&mut self, before: &[f64]) {
+        if self.physics.axes != AxisModel::Bullet {
+            return;
+        }
+        let now = self.joint_state();
+        for (i, a) in self.actuators.iter().enumerate() {
+            if a.axis_length_sq == 1.0 {
+                continue;
+            }
+            let back = ((now[i].0 - before[i]) * (1.0 - 1.0 / a.axis_length_sq.sqrt())) as f32;
+            let p = &self.world.bodies[a.parent];
+            let axis = *p.rotation() * a.axis;
+            let c = &self.world.bodies[a.child];
+            let anchor = c.translation();
+            let rotation = Rotation::from_axis_angle(axis, -back) * *c.rotation();
+            let (w, v_anchor) = (c.angvel(), p.velocity_at_point(anchor));
+            let c = &mut self.world.bodies[a.child];
+            c.set_position(Pose::from_parts(anchor, rotation), false);
+            let com = c.center_of_mass();
+            c.set_linvel(v_anchor + w.cross(com - anchor), false);
+        }
     }
 
     /// Floor contact (0/1) of each part in the robot's foot list, as the last collision
@@ -555,14 +560,21 @@ impl Env for Locomotion {
             rb.set_angular_damping(k * (1.0 + w));
         }
         for (a, &u) in self.actuators.iter().zip(action) {
-            // PyBullet's joint acceleration per unit torque is 1/|axis|² of ours (see Hinge).
-            let torque = (a.max_torque * u.clamp(-1.0, 1.0) / a.axis_length_sq) as f32;
+            // Bullet's torque on an unnormalised axis s: divided by |s| (AxisModel::Bullet), or by
+            // |s|² for its joint acceleration on consistent kinematics (AxisModel::MotorOnly).
+            let torque = (a.max_torque * u.clamp(-1.0, 1.0) / (a.axis_length_sq / self.axis_rate(a))) as f32;
             let axis = *self.world.bodies[a.parent].rotation() * a.axis;
             self.world.bodies[a.child].add_torque(axis * torque, true);
             self.world.bodies[a.parent].add_torque(axis * -torque, true);
         }
-        for _ in 0..self.physics.world_steps.max(1) {
+        for k in 0..self.physics.world_steps.max(1) {
+            let before = if k == 0 {
+                std::mem::take(&mut self.angles)
+            } else {
+                self.joint_state().into_iter().map(|(q, _)| q).collect()
+            };
             self.world.step();
+            self.lag_unnormalised_axes(&before);
         }
         self.elapsed += 1;
         let state = self.calc_state();

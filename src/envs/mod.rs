@@ -14,6 +14,7 @@
 
 mod locomotion;
 pub mod parity;
+mod physics;
 mod random_search;
 pub mod robots;
 mod runner;
@@ -22,7 +23,8 @@ mod server;
 use crate::ident::identity;
 use serde::{Deserialize, Serialize};
 
-pub use locomotion::{BULLET_DAMPING, Locomotion, Physics, Snapshot};
+pub use locomotion::{BULLET_DAMPING, Locomotion, Snapshot};
+pub use physics::{AxisModel, Physics, Sim};
 pub use random_search::{ArsConfig, LearnabilityReport, learnability};
 pub use runner::{ActionsError, CheckPolicy, RunReport, parse_actions, run_actions, run_policy};
 pub use server::{ServeError, serve};
@@ -57,9 +59,14 @@ impl EnvName {
     }
 }
 
-/// A new environment of the named task.
+/// A new environment of the named task on the current model ([`Sim::default`]).
 pub fn make(name: EnvName) -> Locomotion {
-    Locomotion::new(name.robot())
+    make_on(name, Sim::default())
+}
+
+/// A new environment of the named task on the model `sim` (a run's `ppo.sim`).
+pub fn make_on(name: EnvName, sim: Sim) -> Locomotion {
+    Locomotion::with_physics(name.robot(), sim.physics())
 }
 
 /// Observation and action spaces.

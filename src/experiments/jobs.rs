@@ -301,8 +301,8 @@ where
         return Err(StoreError::Invalid {
             path,
             message:
-                "this folder holds a finished run of another config (another scale?): plan it into another \
-                      data folder (`--data-dir`), or remove the run"
+                "this folder holds a finished run of another config (another scale, or an earlier `ppo.sim`?): \
+                 plan it into another data folder (`--data-dir`), or remove the run"
                     .into(),
         });
     }

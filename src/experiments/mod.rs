@@ -7,8 +7,8 @@
 //! - [`sweep`]: a grid of reward-model settings × seeds as idempotent jobs and the paper's two
 //!   tuning criteria over its results (the table is drawn a floor above, `figures::tables::sweep`).
 //! - [`jobs`]: a typed [`Job`] (run directory + command), a local process pool, shell lines.
-//! - [`restate`]: a one-off correction of committed runs' metadata (the quadratic runs' stated
-//!   regulariser), rewriting no number.
+//! - [`restate`]: one-off corrections of committed runs' metadata (the quadratic runs' stated
+//!   regulariser, the first simulator model of the Ant runs), rewriting no number.
 
 mod figure_runs;
 pub mod jobs;

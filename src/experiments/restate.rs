@@ -1,48 +1,107 @@
-//! A one-off correction of committed runs' metadata: runs of the quadratic methods
-//! (Ada-Pref-Quad, Ada-DPO-Quad) made before a config had to state its method's regulariser
-//! recorded `regularizer = "linear"` while training the quadratic form (the method overrode the
-//! field). [`restate_regularizer`] rewrites what such a run *says* — the one line of its
-//! `config.toml` and the `config` inside each of its frames' provenance — and nothing it
+//! One-off corrections of committed runs' metadata. Each rewrites what a run *says* — one line
+//! of its `config.toml` and the `config` inside each of its frames' provenance — and nothing it
 //! *measured*: every frame is read back and compared with the original, row for row, before the
-//! file is replaced. Run it with `cargo run --release --example restate_regularizer -- <data>`.
+//! file is replaced.
+//!
+//! - [`restate_regularizer`]: runs of the quadratic methods (Ada-Pref-Quad, Ada-DPO-Quad) made
+//!   before a config had to state its method's regulariser recorded `regularizer = "linear"`
+//!   while training the quadratic form (the method overrode the field).
+//!   `cargo run --release --example restate -- regularizer <data>`.
+//! - [`restate_sim`]: Ant runs made before a config stated its simulator model (`sim`) were made
+//!   on the first one, `motor-only-ankles`, while a config without the key now means the
+//!   current model. `cargo run --release --example restate -- sim <data>`.
 
 use std::path::{Path, PathBuf};
 
+use crate::envs::Sim;
 use crate::store::{StoreError, file, read_parquet, write_atomic, write_parquet};
 
 /// The adaptive block of each config kind, and the methods that train the quadratic form.
 const QUADRATIC: [(&str, &str); 2] = [("reward_model", "ada-pref-quad"), ("loss", "ada-dpo-quad")];
 
-/// Where a config keeps its method and its adaptive block, when the method is quadratic and the
-/// block says otherwise: the section name (`reward_model`, `loss`).
-fn misstated(config: &toml::Table) -> Option<&'static str> {
+/// What one config must say and does not: `key = "value"` in the table at `table` (`[]` is
+/// the top level).
+#[derive(Clone, Debug, PartialEq)]
+struct Edit {
+    table: Vec<&'static str>,
+    key: &'static str,
+    value: &'static str,
+    /// Where the writer puts the key when it is absent: after this key's line, or first in the
+    /// table (`None`).
+    after: Option<&'static str>,
+    /// What changed and why, written into each frame's provenance as `restated`.
+    note: String,
+}
+
+/// The table at `path` (`[]`: the config itself).
+fn table_at<'a>(config: &'a toml::Table, path: &[&str]) -> Option<&'a toml::Table> {
+    path.iter().try_fold(config, |t, k| t.get(*k)?.as_table())
+}
+
+/// The regulariser edit, when the method is quadratic and its adaptive block says otherwise.
+fn misstated(config: &toml::Table) -> Option<Edit> {
     QUADRATIC.iter().find_map(|&(section, method)| {
         let s = config.get(section)?.as_table()?;
         let adaptive = s.get("adaptive").and_then(|a| a.as_table());
         let stated = adaptive.and_then(|a| a.get("regularizer")).and_then(|r| r.as_str()).unwrap_or("linear");
-        (s.get("method")?.as_str()? == method && stated != "quadratic").then_some(section)
+        (s.get("method")?.as_str()? == method && stated != "quadratic").then(|| Edit {
+            table: vec![section, "adaptive"],
+            key: "regularizer",
+            value: "quadratic",
+            after: None,
+            note: format!(
+                "config.{section}.adaptive.regularizer: linear → quadratic (the method trained the quadratic \
+                 form and its config misstated it); no number changed"
+            ),
+        })
     })
 }
 
-/// `text` (a config's TOML) with the regulariser of `[<section>.adaptive]` set to `quadratic`
-/// (the line replaced, or added under the header when the default was implied). `None` when the
-/// section has no adaptive header.
-fn restated_text(text: &str, section: &str) -> Option<String> {
-    let header = format!("[{section}.adaptive]");
+/// The simulator-model edit, when an Ant run's PPO settings (the config itself, or its `[ppo]`)
+/// do not state `sim`: such a run was made on [`Sim::MotorOnlyAnkles`].
+fn sim_unstated(config: &toml::Table) -> Option<Edit> {
+    let ppo_table: Vec<&'static str> = if config.contains_key("ppo") { vec!["ppo"] } else { vec![] };
+    let ppo = table_at(config, &ppo_table)?;
+    if ppo.get("env")?.as_str()? != "ant" || ppo.contains_key("sim") {
+        return None;
+    }
+    let dotted: String = ppo_table.iter().map(|t| format!("{t}.")).collect();
+    Some(Edit {
+        table: ppo_table,
+        key: "sim",
+        value: Sim::MotorOnlyAnkles.as_str(),
+        after: Some("env"),
+        note: format!(
+            "config.{dotted}sim: unstated → {} (the run was made on the first simulator model, before configs \
+             stated it; an unstated sim now means the current one); no number changed",
+            Sim::MotorOnlyAnkles.as_str()
+        ),
+    })
+}
+
+/// `text` (a config's TOML) with `edit` applied: the key's line replaced, or added where the
+/// writer puts it. `None` when the table has no header in the text.
+fn restated_text(text: &str, edit: &Edit) -> Option<String> {
     let lines: Vec<&str> = text.lines().collect();
-    let start = lines.iter().position(|l| l.trim() == header)?;
-    let end = lines[start + 1..]
-        .iter()
-        .position(|l| l.trim().starts_with('['))
-        .map_or(lines.len(), |k| start + 1 + k);
+    let start = if edit.table.is_empty() {
+        0
+    } else {
+        let header = format!("[{}]", edit.table.join("."));
+        lines.iter().position(|l| l.trim() == header)? + 1
+    };
+    let end =
+        lines[start..].iter().position(|l| l.trim().starts_with('[')).map_or(lines.len(), |k| start + k);
     let is_key =
-        |l: &str| l.trim().strip_prefix("regularizer").is_some_and(|r| r.trim_start().starts_with('='));
-    let line = "regularizer = \"quadratic\"";
+        |l: &str, key: &str| l.trim().strip_prefix(key).is_some_and(|r| r.trim_start().starts_with('='));
+    let line = format!("{} = \"{}\"", edit.key, edit.value);
     let mut out: Vec<&str> = lines.clone();
-    match (start + 1..end).find(|&i| is_key(lines[i])) {
-        Some(i) => out[i] = line,
-        // Keep the key where the writer puts it: first in the block.
-        None => out.insert(start + 1, line),
+    match (start..end).find(|&i| is_key(lines[i], edit.key)) {
+        Some(i) => out[i] = &line,
+        None => {
+            let at =
+                edit.after.and_then(|a| (start..end).find(|&i| is_key(lines[i], a))).map_or(start, |i| i + 1);
+            out.insert(at, &line);
+        }
     }
     let mut s = out.join("\n");
     if text.ends_with('\n') {
@@ -72,6 +131,20 @@ fn configs(root: &Path, out: &mut Vec<PathBuf>) -> Result<(), StoreError> {
 /// An unreadable config or frame, or a rewrite that would change anything but the regulariser
 /// (then nothing of that file is replaced).
 pub fn restate_regularizer(root: &Path) -> Result<Vec<PathBuf>, StoreError> {
+    restate(root, misstated)
+}
+
+/// States `sim = "motor-only-ankles"` in every Ant run under `root` whose config does not state
+/// its simulator model (module doc); returns the files rewritten. Idempotent.
+///
+/// # Errors
+/// As [`restate_regularizer`].
+pub fn restate_sim(root: &Path) -> Result<Vec<PathBuf>, StoreError> {
+    restate(root, sim_unstated)
+}
+
+/// Applies the edit `find` asks of each config under `root`, and the same to its frames.
+fn restate(root: &Path, find: fn(&toml::Table) -> Option<Edit>) -> Result<Vec<PathBuf>, StoreError> {
     let mut found = vec![];
     configs(root, &mut found)?;
     found.sort();
@@ -81,25 +154,26 @@ pub fn restate_regularizer(root: &Path) -> Result<Vec<PathBuf>, StoreError> {
         let text =
             std::fs::read_to_string(&path).map_err(|source| StoreError::Io { path: path.clone(), source })?;
         let before: toml::Table = toml::from_str(&text).map_err(|e| invalid(e.to_string()))?;
-        let Some(section) = misstated(&before) else { continue };
-        let new =
-            restated_text(&text, section).ok_or_else(|| invalid(format!("no [{section}.adaptive] block")))?;
+        let Some(edit) = find(&before) else { continue };
+        let new = restated_text(&text, &edit)
+            .ok_or_else(|| invalid(format!("no [{}] block", edit.table.join("."))))?;
         let after: toml::Table = toml::from_str(&new).map_err(|e| invalid(e.to_string()))?;
         // Nothing but the one key may differ.
         let mut expected = before.clone();
-        if let Some(a) = expected[section]
-            .as_table_mut()
-            .and_then(|s| s.get_mut("adaptive"))
-            .and_then(|a| a.as_table_mut())
-        {
-            a.insert("regularizer".into(), toml::Value::String("quadratic".into()));
+        let mut t = &mut expected;
+        for k in &edit.table {
+            t = t
+                .get_mut(*k)
+                .and_then(|v| v.as_table_mut())
+                .ok_or_else(|| invalid(format!("no table {k}")))?;
         }
-        if after != expected || misstated(&after).is_some() {
-            return Err(invalid("the restated config differs in more than its regulariser".into()));
+        t.insert(edit.key.into(), toml::Value::String(edit.value.into()));
+        if after != expected || find(&after).is_some() {
+            return Err(invalid(format!("the restated config differs in more than its {}", edit.key)));
         }
         let dir = path.parent().expect("a config sits in a run directory");
         for frame in frames(dir)? {
-            if restate_frame(&frame, section)? {
+            if restate_frame(&frame, &edit)? {
                 written.push(frame);
             }
         }
@@ -121,22 +195,24 @@ fn frames(dir: &Path) -> Result<Vec<PathBuf>, StoreError> {
     Ok(out)
 }
 
-/// Restates the regulariser in one frame's provenance, when it holds the misstated config:
-/// the frame is rewritten with the corrected provenance (and a `restated` note saying what
-/// changed) and read back; its rows must equal the original's. Returns whether it wrote.
-fn restate_frame(path: &Path, section: &str) -> Result<bool, StoreError> {
+/// Applies `edit` to one frame's provenance, when its `config` holds the edit's table and says
+/// otherwise: the frame is rewritten with the corrected provenance (and `edit.note` as
+/// `restated`) and read back; its rows must equal the original's. Returns whether it wrote.
+fn restate_frame(path: &Path, edit: &Edit) -> Result<bool, StoreError> {
     let (mut df, mut prov) = read_parquet(path)?;
-    let Some(reg) = prov.pointer_mut(&format!("/config/{section}/adaptive/regularizer")) else {
+    let pointer: String = edit.table.iter().map(|t| format!("/{t}")).collect();
+    let Some(table) = prov.pointer_mut(&format!("/config{pointer}")).and_then(|t| t.as_object_mut()) else {
         return Ok(false);
     };
-    if reg.as_str() == Some("quadratic") {
+    if table.get(edit.key).and_then(|v| v.as_str()) == Some(edit.value) {
         return Ok(false);
     }
-    *reg = serde_json::Value::String("quadratic".into());
-    prov["restated"] = serde_json::Value::String(format!(
-        "config.{section}.adaptive.regularizer: linear → quadratic (the method trained the quadratic form and \
-         its config misstated it); no number changed"
-    ));
+    table.insert(edit.key.into(), serde_json::Value::String(edit.value.into()));
+    let note = match prov.get("restated").and_then(|n| n.as_str()) {
+        Some(earlier) => format!("{earlier}; {}", edit.note),
+        None => edit.note.clone(),
+    };
+    prov["restated"] = serde_json::Value::String(note);
     let original = df.clone();
     write_parquet(&mut df, path, &prov)?;
     let (back, _) = read_parquet(path)?;
@@ -196,12 +272,66 @@ mod tests {
     fn an_implied_default_regulariser_is_written_under_the_header() {
         let text = "[loss]\nmethod = \"ada-dpo-quad\"\n\n[loss.adaptive]\ntau0 = 0.1\n";
         let config: toml::Table = toml::from_str(text).unwrap();
-        assert_eq!(misstated(&config), Some("loss"));
-        let new = restated_text(text, "loss").unwrap();
+        let edit = misstated(&config).unwrap();
+        assert_eq!(edit.table, ["loss", "adaptive"]);
+        let new = restated_text(text, &edit).unwrap();
         assert_eq!(
             new,
             "[loss]\nmethod = \"ada-dpo-quad\"\n\n[loss.adaptive]\nregularizer = \"quadratic\"\ntau0 = 0.1\n"
         );
         assert_eq!(misstated(&toml::from_str(&new).unwrap()), None);
+    }
+
+    #[test]
+    fn an_ant_run_without_a_stated_sim_is_restated_to_the_first_model_and_nothing_else() {
+        let dir = tempfile::tempdir().unwrap();
+        let rlhf = "record_pairs_every = 0\n\n[ppo]\nenv = \"ant\"\ntotal_timesteps = 3000000\nseed = 0\n\n\
+            [reward_model]\nmethod = \"ada-pref-quad\"\n\n[reward_model.adaptive]\nregularizer = \"quadratic\"\n";
+        let ppo = "env = \"ant\"\ntotal_timesteps = 1000000\nseed = 2\n";
+        let hopper = "env = \"hopper\"\ntotal_timesteps = 1000000\n";
+        let stated = "env = \"ant\"\nsim = \"bullet-ankles\"\nseed = 3\n";
+        let mut runs = vec![];
+        for (name, text) in [("rlhf", rlhf), ("ppo", ppo), ("hopper", hopper), ("stated", stated)] {
+            let run = dir.path().join(name);
+            std::fs::create_dir_all(&run).unwrap();
+            std::fs::write(run.join(file::CONFIG), text).unwrap();
+            runs.push(run);
+        }
+        // A frame of the RLHF run, restated once before (its note must survive).
+        let config: toml::Table = toml::from_str(rlhf).unwrap();
+        let prov = serde_json::json!({"result": "rlhf", "config": config, "restated": "earlier note"});
+        let mut df = polars::df!("timesteps" => [1u64, 2], "eval/mean_return" => [1.5, f64::NAN]).unwrap();
+        write_parquet(&mut df, &runs[0].join(file::EVALS), &prov).unwrap();
+
+        let written = restate_sim(dir.path()).unwrap();
+        let mut expect =
+            vec![runs[0].join(file::EVALS), runs[0].join(file::CONFIG), runs[1].join(file::CONFIG)];
+        expect.sort();
+        let mut got = written.clone();
+        got.sort();
+        assert_eq!(got, expect);
+        let read = |r: &std::path::PathBuf| std::fs::read_to_string(r.join(file::CONFIG)).unwrap();
+        assert_eq!(
+            read(&runs[0]),
+            rlhf.replace("env = \"ant\"\n", "env = \"ant\"\nsim = \"motor-only-ankles\"\n")
+        );
+        assert_eq!(
+            read(&runs[1]),
+            ppo.replace("env = \"ant\"\n", "env = \"ant\"\nsim = \"motor-only-ankles\"\n")
+        );
+        assert_eq!(read(&runs[2]), hopper, "a task the model change left alone is not touched");
+        assert_eq!(read(&runs[3]), stated, "a stated model is never rewritten");
+        let (back, p) = read_parquet(&runs[0].join(file::EVALS)).unwrap();
+        assert!(back.equals_missing(&df));
+        assert_eq!(p["config"]["ppo"]["sim"], "motor-only-ankles");
+        let note = p["restated"].as_str().unwrap();
+        assert!(note.starts_with("earlier note; ") && note.contains("no number changed"), "{note}");
+        // The restated configs parse as their types on the first model; a second call is a no-op.
+        let c: crate::ppo::PpoConfig = toml::from_str(&read(&runs[1])).unwrap();
+        assert_eq!((c.sim, c.seed), (Sim::MotorOnlyAnkles, 2));
+        let t: toml::Table = toml::from_str(&read(&runs[0])).unwrap();
+        let c: crate::ppo::PpoConfig = t["ppo"].clone().try_into().unwrap();
+        assert_eq!(c.sim, Sim::MotorOnlyAnkles);
+        assert!(restate_sim(dir.path()).unwrap().is_empty());
     }
 }

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::envs::EnvName;
+use crate::envs::{EnvName, Sim};
 
 /// PPO hyperparameters; defaults are Stable-Baselines3's (paper Table 7).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -11,6 +11,10 @@ use crate::envs::EnvName;
 pub struct PpoConfig {
     /// Task. Default Hopper.
     pub env: EnvName,
+    /// The version of the rapier model the task runs on (train and evaluation envs alike).
+    /// Default the current one, [`Sim::BulletAnkles`]; runs made on the first model say
+    /// `motor-only-ankles`.
+    pub sim: Sim,
     /// Training timesteps. Default 1,000,000.
     pub total_timesteps: usize,
     /// Seed of the policy's initialisation, actions, minibatches and env resets. Default 0.
@@ -63,6 +67,7 @@ impl Default for PpoConfig {
     fn default() -> Self {
         PpoConfig {
             env: EnvName::Hopper,
+            sim: Sim::default(),
             total_timesteps: 1_000_000,
             seed: 0,
             n_steps: 2048,

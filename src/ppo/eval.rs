@@ -14,7 +14,7 @@ use ndarray::Array2;
 use serde::{Deserialize, Serialize};
 
 use super::policy::ActorCritic;
-use crate::envs::{Env, EnvName, Locomotion, make};
+use crate::envs::{Env, EnvName, Locomotion, Sim, make_on};
 use crate::nn::Cache;
 
 /// One deterministic evaluation.
@@ -59,8 +59,14 @@ pub struct PendingEval {
 
 /// Deterministic evaluation: `episodes` envs side by side, mean actions clipped to [-1, 1];
 /// each episode's return and length.
-pub fn evaluate(policy: &ActorCritic, name: EnvName, episodes: usize, seed: u64) -> (Vec<f64>, Vec<usize>) {
-    let mut envs: Vec<Locomotion> = (0..episodes).map(|_| make(name)).collect();
+pub fn evaluate(
+    policy: &ActorCritic,
+    name: EnvName,
+    sim: Sim,
+    episodes: usize,
+    seed: u64,
+) -> (Vec<f64>, Vec<usize>) {
+    let mut envs: Vec<Locomotion> = (0..episodes).map(|_| make_on(name, sim)).collect();
     let mut obs: Vec<Vec<f64>> =
         envs.iter_mut().enumerate().map(|(i, e)| e.reset(Some(seed.wrapping_add(i as u64)))).collect();
     let mut live: Vec<bool> = vec![true; episodes];
@@ -98,13 +104,14 @@ pub(crate) fn mean_std(v: &[f64]) -> (f64, f64) {
 #[derive(Clone, Copy, Debug)]
 struct Setting {
     env: EnvName,
+    sim: Sim,
     episodes: usize,
     seed: u64,
 }
 
 fn run_one(s: Setting, timesteps: usize, policy: &ActorCritic) -> EvalMetrics {
     let t0 = Instant::now();
-    let (r, l) = evaluate(policy, s.env, s.episodes, s.seed);
+    let (r, l) = evaluate(policy, s.env, s.sim, s.episodes, s.seed);
     let (mean_return, std_return) = mean_std(&r);
     EvalMetrics {
         timesteps,
@@ -130,9 +137,10 @@ pub struct Evaluator {
 }
 
 impl Evaluator {
-    /// An evaluator of `episodes` episodes of `env` from reset seeds `seed, seed + 1, …`.
-    pub fn new(env: EnvName, episodes: usize, seed: u64, mode: EvalMode) -> Self {
-        let setting = Setting { env, episodes, seed };
+    /// An evaluator of `episodes` episodes of `env` on the model `sim`, from reset seeds
+    /// `seed, seed + 1, …`.
+    pub fn new(env: EnvName, sim: Sim, episodes: usize, seed: u64, mode: EvalMode) -> Self {
+        let setting = Setting { env, sim, episodes, seed };
         let worker = (mode == EvalMode::Thread).then(|| {
             let (jobs, inbox) = channel::<PendingEval>();
             let (outbox, results) = channel();
@@ -226,7 +234,7 @@ pub struct FinalEval {
 /// those of the periodic evaluations.
 pub fn final_evaluation(config: &super::PpoConfig, policy: &ActorCritic, timesteps: usize) -> FinalEval {
     let seed = config.seed.wrapping_mul(0x9E37_79B9).wrapping_add(7_000_003);
-    let (returns, lengths) = evaluate(policy, config.env, config.final_eval_episodes, seed);
+    let (returns, lengths) = evaluate(policy, config.env, config.sim, config.final_eval_episodes, seed);
     let mean_return = mean_std(&returns).0;
     FinalEval { timesteps, seed, returns, lengths, mean_return }
 }

@@ -139,13 +139,14 @@ fn one_row(x: &[f32]) -> ArrayView2<'_, f32> {
     ArrayView2::from_shape((1, x.len()), x).expect("1 × obs_dim")
 }
 
-/// The env PPO trains on: `config.env`, without termination under `fixed_horizon`.
+/// The env PPO trains on: `config.env` on the model `config.sim`, without termination under
+/// `fixed_horizon`.
 pub fn training_env(config: &PpoConfig) -> Locomotion {
     let mut robot = config.env.robot();
     if config.fixed_horizon {
         robot.terminates = false;
     }
-    Locomotion::new(robot)
+    Locomotion::with_physics(robot, config.sim.physics())
 }
 
 /// Trains PPO on `config.env` with rewards from `reward`; `on_update` sees every update's
@@ -246,7 +247,7 @@ impl<'a> Trainer<'a> {
     fn around(config: &'a PpoConfig, env: Locomotion, state: RunState, eval_mode: EvalMode) -> Self {
         let (obs_dim, act_dim) = (env.spec().obs_dim, env.spec().act_dim);
         let eval_seed = config.seed.wrapping_mul(0x9E37_79B9).wrapping_add(1_000_003);
-        let evaluator = Evaluator::new(config.env, config.eval_episodes, eval_seed, eval_mode);
+        let evaluator = Evaluator::new(config.env, config.sim, config.eval_episodes, eval_seed, eval_mode);
         let grad = vec![0.0f32; state.policy.num_params()];
         Trainer {
             config,

@@ -186,8 +186,11 @@ pub(super) fn limits(tables: &[Frame]) -> Vec<Block> {
                 .into(),
             "**Simulator.** The robots are PyBullet's envs rebuilt on rapier3d and checked against PyBullet's \
              recorded runs (zero, random and replayed actions), not PyBullet itself. Learned gaits are not in \
-             those runs, and trained policies do not all keep their return on the other simulator (above); the \
-             authors' code on PyBullet is the peer that separates the two."
+             those runs, and trained policies do not all keep their return on the other simulator (above). The \
+             Ant's ankles were found to lag in Bullet (its unnormalised axes) and now do here too (model \
+             `bullet-ankles`); PyBullet's own Ant gait still keeps only about half its return on ours. Ant runs \
+             whose config says `sim = \"motor-only-ankles\"` were made on the first model and are being rerun. \
+             The authors' code on PyBullet is the peer that separates simulator from method."
                 .into(),
             "**Segments of 25 steps** (Tables 3–4) are cut across episode boundaries; the paper does not say how \
              (Appendix D), and the authors' code has one-step segments only."

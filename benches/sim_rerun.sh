@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# Reruns the paper-scale Ant runs on the current simulator model (the Ant's ankles changed; the
+# cheetah's and the Hopper's runs are the same on every model), beside the committed ones, and
+# swaps each set in once it is complete.
+#
+#   bash benches/sim_rerun.sh run [SET...]     stage (examples/plan_sim_rerun.rs) and run the jobs of
+#                                              SET (default every set, Table 1's seg1 first) under
+#                                              data/paper/rerun/, JOBS at a time (default 1), niced
+#   bash benches/sim_rerun.sh status           finished / staged runs per set
+#   bash benches/sim_rerun.sh swap SET         move a complete staged set into data/paper/rlhf/SET,
+#                                              removing the old model's Ant runs there (then
+#                                              `cargo run --release` and commit both together)
+#
+# Idempotent: a finished run (done.json) is skipped, an interrupted one resumes from its
+# checkpoint (every 10 updates). No figure reads data/paper/rerun/: a set is drawn from one model.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+STAGING=data/paper/rerun
+SETS="seg1 seg1-acc rho0 seg25 seg25-acc seg25-episode"
+cmd="${1:?run, status or swap}"
+shift
+case "$cmd" in
+  run)
+    source benches/adapref_exe.sh
+    cargo run --release --locked -q --example plan_sim_rerun -- data/paper "$STAGING"
+    export exe
+    for set in ${*:-$SETS}; do
+      [ -d "$STAGING/$set" ] || continue
+      for dir in "$STAGING/$set"/*/; do
+        [ -f "$dir/done.json" ] || echo "${dir%/}"
+      done
+    done | xargs -r -P "${JOBS:-1}" -I{} sh -c 'echo "start {}"; nice -n "${NICE:-10}" "$exe" job {}/job.toml 2>> {}/log.txt && echo "done {}"'
+    ;;
+  status)
+    for set in $SETS; do
+      [ -d "$STAGING/$set" ] || continue
+      staged=$(find "$STAGING/$set" -mindepth 2 -maxdepth 2 -name job.toml | wc -l)
+      done=$(find "$STAGING/$set" -mindepth 2 -maxdepth 2 -name done.json | wc -l)
+      echo "$set: $done of $staged done"
+    done
+    ;;
+  swap)
+    set="${1:?which set}"
+    [ -d "$STAGING/$set" ] || { echo "no staged set $set" >&2; exit 2; }
+    for dir in "$STAGING/$set"/*/; do
+      [ -f "$dir/done.json" ] || { echo "$dir is not finished: $set is not complete" >&2; exit 1; }
+    done
+    for dir in "$STAGING/$set"/*/; do
+      name=$(basename "$dir")
+      git rm -r -q "data/paper/rlhf/$set/$name"
+      rm -rf "data/paper/rlhf/$set/$name"
+      mkdir -p "data/paper/rlhf/$set/$name"
+      (cd "$dir" && cp -p config.toml done.json *.parquet "../../../rlhf/$set/$name/" && { [ ! -f policy.json ] || cp -p policy.json "../../../rlhf/$set/$name/"; })
+      git add "data/paper/rlhf/$set/$name"
+      git rm -r -q --cached "$dir" 2>/dev/null || true
+      rm -rf "$dir"
+    done
+    rmdir "$STAGING/$set" 2>/dev/null || true
+    echo "swapped $set; now: cargo run --release, then commit"
+    ;;
+  *) echo "run, status or swap, not '$cmd'" >&2; exit 2 ;;
+esac
