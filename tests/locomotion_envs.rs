@@ -232,3 +232,14 @@ fn a_non_finite_state_ends_the_episode_with_the_diverged_flag() {
     assert!(s.obs.iter().all(|x| x.is_finite()) && s.reward.is_finite(), "{s:?}");
     assert_eq!(env.step(&[0.0; 3]), Err(EnvError::EpisodeOver));
 }
+
+/// Bullet's ankle lag turns one link about its hinge; a robot whose unnormalised axis carries
+/// bodies below it is refused by name rather than simulated with its chain left behind.
+#[test]
+#[should_panic(expected = "aux_1 has an unnormalised axis and bodies below it")]
+fn an_unnormalised_axis_above_other_bodies_is_refused() {
+    let mut robot = EnvName::Ant.robot();
+    let thigh = robot.bodies.iter_mut().find(|b| b.name == "aux_1").unwrap();
+    thigh.hinge.as_mut().unwrap().axis_length_sq = 2.0;
+    Locomotion::with_physics(robot, Physics::default());
+}

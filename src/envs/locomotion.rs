@@ -110,7 +110,22 @@ pub struct Locomotion {
 impl Locomotion {
     /// An environment for `robot` integrated with `physics` (a task's own is
     /// [`Sim::physics`](super::Sim::physics)), seeded with 0 until the first `reset(Some(seed))`.
+    ///
+    /// # Panics
+    /// Under [`AxisModel::Bullet`], if a hinge with an unnormalised axis carries a body below its
+    /// link: the lag turns that link alone (the Ant's ankles carry only its feet).
     pub fn with_physics(robot: Robot, physics: Physics) -> Self {
+        if physics.axes == AxisModel::Bullet {
+            for (i, b) in robot.bodies.iter().enumerate() {
+                let unnormalised = b.hinge.as_ref().is_some_and(|h| h.axis_length_sq != 1.0);
+                assert!(
+                    !unnormalised || robot.bodies.iter().all(|c| c.parent != Some(i)),
+                    "{}: {} has an unnormalised axis and bodies below it, which its lag would leave behind",
+                    robot.name,
+                    b.name
+                );
+            }
+        }
         let spec = EnvSpec {
             name: robot.name.to_string(),
             obs_dim: robot.obs_dim(),
