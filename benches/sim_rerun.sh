@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Reruns the paper-scale Ant runs on the current simulator model (the Ant's ankles changed; the
-# cheetah's and the Hopper's runs are the same on every model), beside the committed ones, and
-# swaps each set in once it is complete.
+# cheetah's and the Hopper's runs are the same on every model), beside the committed ones; `swap`
+# moves a set in once it is complete.
 #
 #   bash benches/sim_rerun.sh run [SET...]     stage (examples/plan_sim_rerun.rs) and run the jobs of
 #                                              SET (default every set, Table 1's seg1 first) under
@@ -14,6 +14,7 @@
 # Idempotent: a finished run (done.json) is skipped, an interrupted one resumes from its
 # checkpoint (every 10 updates). No figure reads data/paper/rerun/: a set is drawn from one model.
 set -euo pipefail
+shopt -s nullglob
 cd "$(dirname "$0")/.."
 STAGING=data/paper/rerun
 SETS="seg1 seg1-acc rho0 seg25 seg25-acc seg25-episode"
@@ -47,12 +48,15 @@ case "$cmd" in
     done
     for dir in "$STAGING/$set"/*/; do
       name=$(basename "$dir")
-      git rm -r -q "data/paper/rlhf/$set/$name"
-      rm -rf "data/paper/rlhf/$set/$name"
-      mkdir -p "data/paper/rlhf/$set/$name"
-      (cd "$dir" && cp -p config.toml done.json *.parquet "../../../rlhf/$set/$name/" && { [ ! -f policy.json ] || cp -p policy.json "../../../rlhf/$set/$name/"; })
-      git add "data/paper/rlhf/$set/$name"
-      git rm -r -q --cached "$dir" 2>/dev/null || true
+      dest="$PWD/data/paper/rlhf/$set/$name"
+      # The new run is copied whole beside the old one first, so a failed copy replaces nothing.
+      rm -rf "$dest.new" && mkdir -p "$dest.new"
+      cp -p "$dir"config.toml "$dir"done.json "$dir"*.parquet "$dest.new/"
+      [ ! -f "$dir"policy.json ] || cp -p "$dir"policy.json "$dest.new/"
+      git rm -r -q --ignore-unmatch "$dest"
+      rm -rf "$dest" && mv "$dest.new" "$dest"
+      git add "$dest"
+      git rm -r -q --cached --ignore-unmatch "$dir"
       rm -rf "$dir"
     done
     rmdir "$STAGING/$set" 2>/dev/null || true

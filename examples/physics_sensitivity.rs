@@ -61,7 +61,7 @@ fn main() {
         let mean = returns.iter().sum::<f64>() / returns.len() as f64;
         let t = terms.per_step(steps);
         println!(
-            "{axes:?} substeps {substeps:2} solver iterations {solver_iterations} world steps {world_steps}: mean return {mean:7.1}  {returns:.0?}  per step: progress {:.2} electricity {:.2} at limit {:.3}",
+            "{axes} substeps {substeps:2} solver iterations {solver_iterations} world steps {world_steps}: mean return {mean:7.1}  {returns:.0?}  per step: progress {:.2} electricity {:.2} at limit {:.3}",
             t.progress, t.electricity, t.joints_at_limit
         );
     }
@@ -74,8 +74,7 @@ fn parse_physics(spec: &str) -> Physics {
         std::process::exit(2)
     };
     let (axes, numbers) = spec.split_once(':').unwrap_or_else(|| fail());
-    let axes: AxisModel =
-        serde_json::from_value(serde_json::Value::String(axes.to_string())).unwrap_or_else(|_| fail());
+    let axes: AxisModel = axes.parse().unwrap_or_else(|_| fail());
     let n: Vec<usize> = numbers.split(',').map(|x| x.parse().unwrap_or_else(|_| fail())).collect();
     let [substeps, solver_iterations, world_steps] = n[..] else { fail() };
     Physics { substeps, solver_iterations, world_steps, axes }

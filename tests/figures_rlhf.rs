@@ -217,17 +217,19 @@ fn main_command_reports_missing_data_and_fails_only_when_strict() {
 
 #[test]
 fn trajectory_gif_draws_a_saved_policy_and_rejects_a_mismatched_one() {
-    use adapref::envs::EnvName;
+    use adapref::envs::{EnvName, Sim};
     use adapref::ppo::ActorCritic;
     let dir = tempfile::tempdir().unwrap();
     let policy = dir.path().join("hopper.json");
     let p = ActorCritic::new(15, 3, 64, &mut adapref::rng::Rng::new(0));
     std::fs::write(&policy, serde_json::to_string(&p).unwrap()).unwrap();
     let gif = dir.path().join("hopper.gif");
-    let frames = adapref::figures::trajectory_gif(EnvName::Hopper, &policy, &gif).unwrap();
+    let frames = adapref::figures::trajectory_gif(EnvName::Hopper, Sim::default(), &policy, &gif).unwrap();
     assert!(frames >= 2);
     assert_eq!(&std::fs::read(&gif).unwrap()[..6], b"GIF89a");
-    let e = adapref::figures::trajectory_gif(EnvName::Ant, &policy, &gif).unwrap_err().to_string();
+    let e = adapref::figures::trajectory_gif(EnvName::Ant, Sim::default(), &policy, &gif)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("3 actions") && e.contains("ant"), "{e}");
 }
 

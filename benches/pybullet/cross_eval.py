@@ -21,7 +21,8 @@ model (`motor-only-ankles`) simulated; a gait that loses its return there rests 
 unnormalised axes.
 
 Writes OUT.json: {"task", "episodes", "seed", "rows": [{"policy", "engine", "returns",
-"lengths", "mean_return"}], "versions"}.
+"lengths", "mean_return"}], "sim" (adapref's simulator model, SIM or the current one),
+"versions"}.
 """
 
 import json
@@ -37,7 +38,7 @@ from stable_baselines3.common.evaluation import evaluate_policy
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "sb3"))
 from ppo_update_check import load  # noqa: E402  (adapref's layout into SB3's policy)
-from sb3_pybullet import Adapter, AdaprefAdapter, write_json  # noqa: E402
+from sb3_pybullet import Adapter, AdaprefAdapter, sim, write_json  # noqa: E402
 
 SEED = 3000
 
@@ -115,7 +116,7 @@ def main():
             if engine == "adapref":
                 env.proc.stdin.close()
                 env.proc.wait()
-    res = {"task": task, "episodes": episodes, "seed": SEED, "rows": rows,
+    res = {"task": task, "episodes": episodes, "seed": SEED, "rows": rows, "sim": sim(),
            "versions": {"stable-baselines3": sb3.__version__, "gymnasium": gymnasium.__version__,
                         "pybullet": version("pybullet"), "torch": torch.__version__}}
     write_json(out, res)

@@ -10,7 +10,8 @@ EPISODES (default 20) its episodes; FINAL (default 0) more episodes of the final
 training, on an env of their own (issue 31's hop-rate protocol: 50000 10 20, as `adapref ppo
 --eval-every 50000 --eval-episodes 10 --final-eval-episodes 20`).
 ENGINE=adapref in the environment trains SB3 on adapref's env instead (through `adapref
-env-server`; ADAPREF=path/to/adapref), which separates the simulator from the learner;
+env-server`; ADAPREF=path/to/adapref, SIM its simulator model, default bullet-ankles, the current
+one, written into OUT.json as "sim"), which separates the simulator from the learner;
 ENGINE=inprocess trains it on the same env in-process, from the Python package
 (`pip install ./python`: `adapref.envs.LocomotionEnv`).
 
@@ -62,6 +63,11 @@ class Adapter(gymnasium.Env):
         return np.asarray(obs, np.float32), float(r), bool(done), truncated, info
 
 
+def sim():
+    """The simulator model adapref's env runs (`adapref env-server --sim`): SIM, or the current one."""
+    return os.environ.get("SIM", "bullet-ankles")
+
+
 class AdaprefAdapter(gymnasium.Env):
     """adapref's env through `adapref env-server` (one subprocess, a line per call)."""
 
@@ -69,7 +75,7 @@ class AdaprefAdapter(gymnasium.Env):
         import subprocess
 
         exe = os.environ.get("ADAPREF", "adapref")
-        self.proc = subprocess.Popen([exe, "env-server", "--name", name], stdin=subprocess.PIPE,
+        self.proc = subprocess.Popen([exe, "env-server", "--name", name, "--sim", sim()], stdin=subprocess.PIPE,
                                      stdout=subprocess.PIPE, text=True, bufsize=1)
         self.seed_next = seed
         obs = self._call("reset %d" % seed)
@@ -153,6 +159,8 @@ def main():
     res = {"env": name, "seed": seed, "timesteps": steps, "evaluations": cb.rows, "seconds": dt,
            "timesteps_per_second": steps / dt, "stack": f"SB3 {sb3.__version__}, gymnasium {gymnasium.__version__}, " + engine,
            "torch": torch.__version__, "rollouts": rollouts.rows}
+    if make is AdaprefAdapter:
+        res["sim"] = sim()
     if final:
         r, l = evaluate_policy(model, make(name, seed + 2000), n_eval_episodes=final, deterministic=True,
                                return_episode_rewards=True)

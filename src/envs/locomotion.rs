@@ -298,20 +298,24 @@ impl Locomotion {
         }
     }
 
-    /// [`AxisModel::Bullet`]'s lag: every hinge with `|s| ≠ 1` whose angle moved by `Δ` since
-    /// `before` is turned back about its axis, through its anchor, by `Δ(1 − 1/|s|)`, keeping
-    /// the child's angular velocity and making its linear velocity the rigid one about the anchor.
-    /// Only leaf links (the Ant's feet) carry such axes, so nothing below them has to follow.
-    fn lag_unnormalised_axes(&mut self, before: &[f64]) {
+    /// One rapier world step, then, under [`AxisModel::Bullet`], its lag: every hinge with
+    /// `|s| ≠ 1` whose angle moved by `Δ` in the step is turned back about its axis, through its
+    /// anchor, by `Δ(1 − 1/|s|)`, keeping the child's angular velocity and making its linear
+    /// velocity the rigid one about the anchor. Only leaf links (the Ant's feet) carry such axes
+    /// ([`Locomotion::with_physics`] refuses others), so nothing below them has to follow.
+    fn step_world(&mut self) {
         if self.physics.axes != AxisModel::Bullet {
+            self.world.step();
             return;
         }
+        let before = self.joint_state();
+        self.world.step();
         let now = self.joint_state();
         for (i, a) in self.actuators.iter().enumerate() {
             if a.axis_length_sq == 1.0 {
                 continue;
             }
-            let back = ((now[i].0 - before[i]) * (1.0 - 1.0 / a.axis_length_sq.sqrt())) as f32;
+            let back = ((now[i].0 - before[i].0) * (1.0 - 1.0 / a.axis_length_sq.sqrt())) as f32;
             let p = &self.world.bodies[a.parent];
             let axis = *p.rotation() * a.axis;
             let c = &self.world.bodies[a.child];
@@ -582,14 +586,8 @@ impl Env for Locomotion {
             self.world.bodies[a.child].add_torque(axis * torque, true);
             self.world.bodies[a.parent].add_torque(axis * -torque, true);
         }
-        for k in 0..self.physics.world_steps.max(1) {
-            let before = if k == 0 {
-                std::mem::take(&mut self.angles)
-            } else {
-                self.joint_state().into_iter().map(|(q, _)| q).collect()
-            };
-            self.world.step();
-            self.lag_unnormalised_axes(&before);
+        for _ in 0..self.physics.world_steps.max(1) {
+            self.step_world();
         }
         self.elapsed += 1;
         let state = self.calc_state();

@@ -4,8 +4,9 @@
 
 use crate::ident::identity;
 
-/// How finely rapier integrates one env step, and how an unnormalised hinge axis moves.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+/// How finely rapier integrates one env step, and how an unnormalised hinge axis moves. A run
+/// states its model by [`Sim`], whose [`Sim::physics`] spells these numbers once.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Physics {
     /// Substeps per env step (rapier's `num_solver_iterations`). 4: PyBullet's 4 substeps of
     /// 0.0165/4 s.
@@ -14,53 +15,46 @@ pub struct Physics {
     /// `num_internal_pgs_iterations`). 4 at least: with rapier's default of 1 the Ant's loaded
     /// ankles drift up to 1 rad past their limits (impulse joints converge slowly on its heavy
     /// chains). Bullet solves its contacts with 50 iterations on exact (reduced-coordinate)
-    /// joints; see [`Sim::BulletAnkles`] for what the Ant's learned gaits need.
+    /// joints: more iterations bring a PyBullet-trained Ant gait closer still (BENCHMARKS,
+    /// "Placing Ant's plateau"), but no model uses them.
     pub solver_iterations: usize,
     /// rapier world steps per env step, each of `0.0165 / world_steps` s with its own contact
     /// detection (Bullet detects contacts at each of its substeps; one world step detects them
     /// once per env step). 1 in every [`Sim`]; more is for measuring how much a trained gait
     /// rests on the contacts being detected once a step.
-    #[serde(default = "one")]
     pub world_steps: usize,
     /// How a hinge whose MJCF axis is not of unit length (the Ant's ankles) moves.
-    #[serde(default)]
     pub axes: AxisModel,
 }
 
-fn one() -> usize {
-    1
-}
-
 impl Default for Physics {
-    /// The current [`Sim`]'s integration: 4 substeps of 4 solver iterations, one world step,
-    /// Bullet's unnormalised axes.
+    /// The current model's: `Sim::default().physics()`.
     fn default() -> Self {
-        Physics { substeps: 4, solver_iterations: 4, world_steps: 1, axes: AxisModel::Bullet }
+        Sim::default().physics()
     }
 }
 
-/// How a hinge whose MJCF axis `s` is not of unit length moves
-/// ([`Hinge::axis_length_sq`](super::robots::Hinge) `= |s|² = 2` for the Ant's `(±1, 1, 0)`
-/// ankles; a no-op for unit axes).
-///
-/// Bullet's btMultiBody keeps such an axis as written: the link's angular velocity is `q̇·s`,
-/// while its pose turns by `q` about `s/|s|` (measured on PyBullet 3.2.7: ankle_1 driven at +1
-/// reads `q̇` 6.12 rad/s and a relative angular velocity of 8.66 = √2 · 6.12). In the link's true
-/// angular velocity `u = |s|·q̇` its dynamics are a consistent rigid body's, with the motor
-/// torque divided by `|s|`; only its angle lags, advancing at `u/|s|`. So the foot turns `|s|`
-/// times slower than its velocity says, under a motor torque and under a contact load alike.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum AxisModel {
-    /// The motor side only: the torque divided by `|s|²` on consistent kinematics. A motor
-    /// accelerates the joint as Bullet's does, but a contact load moves it `|s|` times faster
-    /// (every run made on [`Sim::MotorOnlyAnkles`]).
-    MotorOnly,
-    /// Bullet's: the torque divided by `|s|`, and after each world step the link is turned back
-    /// about its hinge so that its angle advanced `1/|s|` of what rapier integrated, its angular
-    /// velocity kept; the joint speed `q̇` is read as `u/|s|`, as PyBullet reports it.
-    #[default]
-    Bullet,
+identity! {
+    /// How a hinge whose MJCF axis `s` is not of unit length moves
+    /// ([`Hinge::axis_length_sq`](super::robots::Hinge) `= |s|² = 2` for the Ant's `(±1, 1, 0)`
+    /// ankles; a no-op for unit axes).
+    ///
+    /// Bullet's btMultiBody keeps such an axis as written: the link's angular velocity is `q̇·s`,
+    /// while its pose turns by `q` about `s/|s|` (measured on PyBullet 3.2.7: ankle_1 driven at +1
+    /// reads `q̇` 6.12 rad/s and a relative angular velocity of 8.66 = √2 · 6.12). In the link's true
+    /// angular velocity `u = |s|·q̇` its dynamics are a consistent rigid body's, with the motor
+    /// torque divided by `|s|`; only its angle lags, advancing at `u/|s|`. So the foot turns `|s|`
+    /// times slower than its velocity says, under a motor torque and under a contact load alike.
+    pub enum AxisModel: "axis model" {
+        /// The motor side only: the torque divided by `|s|²` on consistent kinematics. A motor
+        /// accelerates the joint as Bullet's does, but a contact load moves it `|s|` times faster
+        /// (every run made on [`Sim::MotorOnlyAnkles`]).
+        MotorOnly = "motor-only",
+        /// Bullet's: the torque divided by `|s|`, and after each world step the link is turned
+        /// back about its hinge so that its angle advanced `1/|s|` of what rapier integrated, its
+        /// angular velocity kept; the joint speed `q̇` is read as `u/|s|`, as PyBullet reports it.
+        Bullet = "bullet",
+    }
 }
 
 identity! {
@@ -71,22 +65,24 @@ identity! {
         /// The first model, every run committed before 23 December 2026: the Ant's ankles match
         /// only Bullet's motor side ([`AxisModel::MotorOnly`]), 4 solver iterations. Its Ant
         /// replays PyBullet's recorded random-action runs, but learned gaits do not carry: SB3's
-        /// PyBullet-trained Ant policy (3127 there) scores 908 on it.
+        /// PyBullet-trained Ant policy (3127 there) scores 934 on it (10 episodes).
         MotorOnlyAnkles = "motor-only-ankles",
         /// Bullet's ankles ([`AxisModel::Bullet`]); nothing else changed. The same PyBullet
-        /// policy scores 1658 on it (5 episodes), and adapref PPO's Ant policies trained on it
-        /// keep three quarters of their return on PyBullet.
+        /// policy scores 1611 on it (30% → 51%, 10 episodes, `tests/pybullet_parity.rs`), and
+        /// adapref PPO's Ant policies trained on it keep 49–101% of their return on PyBullet.
         #[default]
         BulletAnkles = "bullet-ankles",
     }
 }
 
 impl Sim {
-    /// How this model integrates every task.
+    /// How this model integrates every task: 4 substeps of 4 solver iterations, one world
+    /// step, and its ankles.
     pub fn physics(self) -> Physics {
-        match self {
-            Sim::MotorOnlyAnkles => Physics { axes: AxisModel::MotorOnly, ..Physics::default() },
-            Sim::BulletAnkles => Physics::default(),
-        }
+        let axes = match self {
+            Sim::MotorOnlyAnkles => AxisModel::MotorOnly,
+            Sim::BulletAnkles => AxisModel::Bullet,
+        };
+        Physics { substeps: 4, solver_iterations: 4, world_steps: 1, axes }
     }
 }

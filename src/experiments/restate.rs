@@ -334,4 +334,40 @@ mod tests {
         assert_eq!(c.sim, Sim::MotorOnlyAnkles);
         assert!(restate_sim(dir.path()).unwrap().is_empty());
     }
+
+    #[test]
+    fn a_key_goes_first_in_its_table_when_the_key_it_follows_is_absent() {
+        let text = "seed = 1\n\n[ppo]\ntotal_timesteps = 5\n";
+        let edit = Edit {
+            table: vec!["ppo"],
+            key: "sim",
+            value: "motor-only-ankles",
+            after: Some("env"),
+            note: String::new(),
+        };
+        assert_eq!(
+            restated_text(text, &edit).unwrap(),
+            "seed = 1\n\n[ppo]\nsim = \"motor-only-ankles\"\ntotal_timesteps = 5\n"
+        );
+        let top = Edit { table: vec![], ..edit };
+        assert_eq!(
+            restated_text(text, &top).unwrap(),
+            "sim = \"motor-only-ankles\"\nseed = 1\n\n[ppo]\ntotal_timesteps = 5\n"
+        );
+    }
+
+    #[test]
+    fn a_top_level_ppo_config_is_restated_in_its_frames_too() {
+        let dir = tempfile::tempdir().unwrap();
+        let text = "env = \"ant\"\nseed = 2\n";
+        std::fs::write(dir.path().join(file::CONFIG), text).unwrap();
+        let config: toml::Table = toml::from_str(text).unwrap();
+        let mut df = polars::df!("timesteps" => [1u64]).unwrap();
+        write_parquet(&mut df, &dir.path().join(file::EVALS), &serde_json::json!({"config": config}))
+            .unwrap();
+        assert_eq!(restate_sim(dir.path()).unwrap().len(), 2);
+        let (_, p) = read_parquet(&dir.path().join(file::EVALS)).unwrap();
+        assert_eq!(p["config"]["sim"], "motor-only-ankles");
+        assert_eq!(p["config"]["env"], "ant");
+    }
 }

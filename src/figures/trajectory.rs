@@ -5,7 +5,7 @@ use std::path::Path;
 
 use super::style::{Plot, register_fonts};
 use super::{FigureError, FigureReport, Outcome, Outputs};
-use crate::envs::{EnvName, make};
+use crate::envs::{EnvName, Sim, make_on};
 use crate::experiments::ExperimentSet;
 use crate::ppo::ActorCritic;
 use crate::rlhf::Method;
@@ -17,13 +17,14 @@ pub const GIF_STEPS: usize = 300;
 pub const GIF_EVERY: usize = 3;
 
 /// Draws the first `GIF_STEPS` steps of the deterministic policy saved at `policy` (JSON of
-/// an [`ActorCritic`]) on `env` from reset seed 0 as an animated GIF at `gif`.
-pub fn trajectory_gif(env: EnvName, policy: &Path, gif: &Path) -> Result<usize, StoreError> {
+/// an [`ActorCritic`]) on `env`, on the model `sim` it was trained on, from reset seed 0 as an
+/// animated GIF at `gif`.
+pub fn trajectory_gif(env: EnvName, sim: Sim, policy: &Path, gif: &Path) -> Result<usize, StoreError> {
     let text =
         std::fs::read_to_string(policy).map_err(|source| StoreError::Io { path: policy.into(), source })?;
     let p: ActorCritic = serde_json::from_str(&text)
         .map_err(|e| StoreError::Invalid { path: policy.into(), message: format!("not a policy: {e}") })?;
-    let mut e = make(env);
+    let mut e = make_on(env, sim);
     let spec = crate::envs::Env::spec(&e);
     if p.log_std.len() != spec.act_dim {
         return Err(StoreError::Invalid {
@@ -80,8 +81,11 @@ pub fn trajectories(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
                     && r.config.reward_model.method == Method::AdaPref
                     && r.config.ppo.seed == 0
             })
-            .map(|r| r.dir.join(file::POLICY));
-        let Some(policy) = std::iter::once(saved.clone()).chain(run).find(|p| p.exists()) else {
+            .map(|r| (r.dir.join(file::POLICY), r.config.ppo.sim));
+        // The saved policies were trained on the current model (data/policies/README.md).
+        let Some((policy, sim)) =
+            std::iter::once((saved.clone(), Sim::default())).chain(run).find(|(p, _)| p.exists())
+        else {
             v.push(Outcome::Missing {
                 name,
                 needs: format!(
@@ -95,7 +99,7 @@ pub fn trajectories(out: &Outputs) -> Result<Vec<Outcome>, FigureError> {
             continue;
         };
         let gif = out.figure_dir.join(format!("trajectory_{}.gif", env.as_str()));
-        trajectory_gif(env, &policy, &gif)?;
+        trajectory_gif(env, sim, &policy, &gif)?;
         v.push(Outcome::Wrote(FigureReport { name, files: vec![gif] }));
     }
     Ok(v)

@@ -188,9 +188,9 @@ pub(super) fn limits(tables: &[Frame]) -> Vec<Block> {
              recorded runs (zero, random and replayed actions), not PyBullet itself. Learned gaits are not in \
              those runs, and trained policies do not all keep their return on the other simulator (above). The \
              Ant's ankles were found to lag in Bullet (its unnormalised axes) and now do here too (model \
-             `bullet-ankles`); PyBullet's own Ant gait still keeps only about half its return on ours. Ant runs \
-             whose config says `sim = \"motor-only-ankles\"` were made on the first model and are being rerun. \
-             The authors' code on PyBullet is the peer that separates simulator from method."
+             `bullet-ankles`), but PyBullet's own Ant gait does not keep all its return on ours (BENCHMARKS.md, \
+             \"Placing Ant's plateau\"). Ant runs whose config says `sim = \"motor-only-ankles\"` were made on \
+             the first model. The authors' code on PyBullet is the peer that separates simulator from method."
                 .into(),
             "**Segments of 25 steps** (Tables 3–4) are cut across episode boundaries; the paper does not say how \
              (Appendix D), and the authors' code has one-step segments only."
