@@ -3,9 +3,11 @@
 # cheetah's and the Hopper's runs are the same on every model), beside the committed ones; `swap`
 # moves a set in once it is complete.
 #
-#   bash benches/sim_rerun.sh run [SET...]     stage (examples/plan_sim_rerun.rs) and run the jobs of
-#                                              SET (default every set, Table 1's seg1 first) under
-#                                              data/paper/rerun/, JOBS at a time (default 1), niced
+#   bash benches/sim_rerun.sh plan             stage every Ant run not yet on the current model
+#                                              under data/paper/rerun/ (examples/plan_sim_rerun.rs)
+#   bash benches/sim_rerun.sh run [SET...]     run the staged jobs of SET (default every set,
+#                                              Table 1's seg1 first), JOBS at a time (default 1),
+#                                              niced; ADAPREF=path/to/adapref runs that binary
 #   bash benches/sim_rerun.sh status           finished / staged runs per set
 #   bash benches/sim_rerun.sh swap SET         move a complete staged set into data/paper/rlhf/SET,
 #                                              removing the old model's Ant runs there (then
@@ -18,12 +20,16 @@ shopt -s nullglob
 cd "$(dirname "$0")/.."
 STAGING=data/paper/rerun
 SETS="seg1 seg1-acc rho0 seg25 seg25-acc seg25-episode"
-cmd="${1:?run, status or swap}"
+cmd="${1:?plan, run, status or swap}"
 shift
 case "$cmd" in
+  plan)
+    # An example builds with the dev-dependencies' features, which the main job's build does not
+    # share: planning is a step of its own, not repeated by every `run`.
+    cargo run --release --locked -q --example plan_sim_rerun -- data/paper "$STAGING"
+    ;;
   run)
     source benches/adapref_exe.sh
-    cargo run --release --locked -q --example plan_sim_rerun -- data/paper "$STAGING"
     export exe
     for set in ${*:-$SETS}; do
       [ -d "$STAGING/$set" ] || continue
@@ -62,5 +68,5 @@ case "$cmd" in
     rmdir "$STAGING/$set" 2>/dev/null || true
     echo "swapped $set; now: cargo run --release, then commit"
     ;;
-  *) echo "run, status or swap, not '$cmd'" >&2; exit 2 ;;
+  *) echo "plan, run, status or swap, not '$cmd'" >&2; exit 2 ;;
 esac

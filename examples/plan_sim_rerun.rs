@@ -4,7 +4,7 @@
 //! `<staging>/<set>/<name>` (config and `job.toml`, run by `adapref job`). Each planned config must
 //! equal the committed run's in everything but `ppo.sim`, so the rerun is the same run on the
 //! new model. A staged set moves into `<data>/rlhf/<set>/` once every one of its runs is done,
-//! replacing the old ones in the same change (`bash benches/sim_rerun.sh`).
+//! replacing the old ones in the same change (`bash benches/sim_rerun.sh plan`, `run`, `swap`).
 //!
 //!     cargo run --release --example plan_sim_rerun -- data/paper data/paper/rerun
 
