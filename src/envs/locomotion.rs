@@ -276,18 +276,22 @@ impl Locomotion {
             .iter()
             .map(|a| {
                 let (p, c) = (&self.world.bodies[a.parent], &self.world.bodies[a.child]);
-                let joint = self.world.impulse_joints.get(a.joint).expect("joint exists");
-                let q =
-                    joint.data.as_revolute().expect("hinges are revolute").angle(p.rotation(), c.rotation());
-                // rapier reads the angle in [-π, π]; unwrap it around the range's centre so a
-                // range reaching past ±π (the cheetah's ffoot, [-3.1, -0.3]) reads continuously.
-                let centre = 0.5 * (a.lo + a.hi);
-                let q = centre + (q as f64 - centre + PI).rem_euclid(2.0 * PI) - PI;
                 let axis = *p.rotation() * a.axis;
                 let qd = (c.angvel() - p.angvel()).dot(axis) as f64 / self.axis_rate(a);
-                (q, qd)
+                (self.joint_angle(a), qd)
             })
             .collect()
+    }
+
+    /// One hinge's angle, unwrapped around its range's centre.
+    fn joint_angle(&self, a: &Actuator) -> f64 {
+        let (p, c) = (&self.world.bodies[a.parent], &self.world.bodies[a.child]);
+        let joint = self.world.impulse_joints.get(a.joint).expect("joint exists");
+        let q = joint.data.as_revolute().expect("hinges are revolute").angle(p.rotation(), c.rotation());
+        // rapier reads the angle in [-π, π]; unwrap it around the range's centre so a range
+        // reaching past ±π (the cheetah's ffoot, [-3.1, -0.3]) reads continuously.
+        let centre = 0.5 * (a.lo + a.hi);
+        centre + (q as f64 - centre + PI).rem_euclid(2.0 * PI) - PI
     }
 
     /// `|s|` under [`AxisModel::Bullet`] (a link's angular velocity per unit of `q̇`), else 1.
@@ -308,14 +312,12 @@ impl Locomotion {
             self.world.step();
             return;
         }
-        let before = self.joint_state();
+        // Only the unnormalised hinges' angles are read, before and after the step.
+        let lagged = |a: &&Actuator| a.axis_length_sq != 1.0;
+        let before: Vec<f64> = self.actuators.iter().filter(lagged).map(|a| self.joint_angle(a)).collect();
         self.world.step();
-        let now = self.joint_state();
-        for (i, a) in self.actuators.iter().enumerate() {
-            if a.axis_length_sq == 1.0 {
-                continue;
-            }
-            let back = ((now[i].0 - before[i].0) * (1.0 - 1.0 / a.axis_length_sq.sqrt())) as f32;
+        for (a, q0) in self.actuators.iter().filter(lagged).zip(before) {
+            let back = ((self.joint_angle(a) - q0) * (1.0 - 1.0 / a.axis_length_sq.sqrt())) as f32;
             let p = &self.world.bodies[a.parent];
             let axis = *p.rotation() * a.axis;
             let c = &self.world.bodies[a.child];
