@@ -2,7 +2,7 @@
 //! physical sanity, the reward terms, time-limit truncation, and loud errors on bad actions.
 
 use adapref::envs::{
-    CheckPolicy, Env, EnvError, EnvName, Locomotion, MAX_EPISODE_STEPS, Physics, make, run_policy,
+    CheckPolicy, Env, EnvError, EnvName, Locomotion, MAX_EPISODE_STEPS, Physics, Sim, make, run_policy,
 };
 use adapref::rng::Rng;
 
@@ -66,7 +66,7 @@ fn zero_torque_ant_falls_flat_and_ends_at_step_20_as_in_pybullet() {
 
 #[test]
 fn half_cheetah_never_terminates() {
-    let r = run_policy(EnvName::HalfCheetah, 3000, 0, CheckPolicy::Random);
+    let r = run_policy(EnvName::HalfCheetah, Sim::default(), 3000, 0, CheckPolicy::Random);
     assert_eq!((r.terminated, r.truncated, r.episodes), (0, 3, 3));
     assert!(r.episode_lengths.iter().all(|&l| l == MAX_EPISODE_STEPS));
 }
@@ -182,9 +182,9 @@ fn progress_is_the_parts_mean_velocity_when_dragged() {
 #[test]
 fn electricity_cost_is_zero_at_zero_action() {
     for name in EnvName::ALL {
-        let r = run_policy(name, 500, 1, CheckPolicy::Zero);
+        let r = run_policy(name, Sim::default(), 500, 1, CheckPolicy::Zero);
         assert_eq!(r.reward_terms.electricity, 0.0, "{name:?}");
-        let r = run_policy(name, 500, 1, CheckPolicy::Random);
+        let r = run_policy(name, Sim::default(), 500, 1, CheckPolicy::Random);
         assert!(r.reward_terms.electricity < 0.0, "{name:?}");
     }
 }

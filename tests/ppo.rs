@@ -292,6 +292,32 @@ fn the_true_reward_refuses_a_checkpoint_with_a_learned_rewards_state() {
     assert!(matches!(err, ResumeError::RewardSource(_)), "{err}");
 }
 
+/// An Ant checkpoint written before configs named their simulator model was trained on the
+/// first model; read today it would resume on the current one, so it is refused by name. The
+/// same checkpoint stating its model reads back whole.
+#[test]
+fn an_ant_checkpoint_that_predates_the_model_field_is_refused() {
+    use adapref::ppo::{Checkpoint, EvalMode, train_resumable};
+    let config = PpoConfig { env: EnvName::Ant, total_timesteps: 64, n_steps: 64, eval_every: 0, ..tiny(13) };
+    let mut last: Option<Checkpoint> = None;
+    train_resumable(&config, &mut TrueReward, None, EvalMode::Inline, |c| last = Some(c.clone()), |_, _| {})
+        .unwrap();
+    let ckpt = last.unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join(adapref::store::file::CHECKPOINT);
+    let mut raw = serde_json::to_value(&ckpt).unwrap();
+    adapref::store::write_atomic(&path, raw.to_string().as_bytes()).unwrap();
+    let back = Checkpoint::read(dir.path()).unwrap();
+    assert!(
+        serde_json::to_string(&back).unwrap() == serde_json::to_string(&ckpt).unwrap(),
+        "read back whole"
+    );
+    raw["config"].as_object_mut().unwrap().remove("sim");
+    adapref::store::write_atomic(&path, raw.to_string().as_bytes()).unwrap();
+    let err = Checkpoint::read(dir.path()).unwrap_err().to_string();
+    assert!(err.contains("predates `sim`") && err.contains("motor-only-ankles"), "{err}");
+}
+
 /// The numbers of a fixed run, pinned: a refactor of the training loop (its stages, its state,
 /// its checkpoint) must leave every weight and metric bit for bit where it was. The loop as one
 /// function (commit 4e6510d) and the loop in named stages give this same fingerprint.

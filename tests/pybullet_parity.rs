@@ -163,7 +163,7 @@ fn parity(env: EnvName) -> &'static adapref::envs::parity::Parity {
     CACHE[i].get_or_init(|| {
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures");
         let (reference, actions) = adapref::envs::parity::load_reference(&dir, env).unwrap();
-        adapref::envs::parity::measure(env, &reference, &actions)
+        adapref::envs::parity::measure(env, Sim::default(), &reference, &actions)
     })
 }
 
@@ -263,11 +263,13 @@ fn replayed_actions_track_pybullets_observations_from_its_reset_state() {
 fn action_files_replay_and_bad_rows_are_named() {
     let acts = parse_actions("0.5,-0.5,1\n\n# comment\n0,0,0\n").unwrap();
     assert_eq!(acts.len(), 2);
-    let r = run_actions(EnvName::Hopper, &acts, 0).unwrap();
+    let r = run_actions(EnvName::Hopper, Sim::default(), &acts, 0).unwrap();
     assert_eq!(r.steps, 2);
     let e = parse_actions("0.5,x,1\n").unwrap_err().to_string();
     assert!(e.contains("row 1, column 2") && e.contains("\"x\""), "{e}");
-    let e = run_actions(EnvName::Hopper, &[vec![0.0; 3], vec![0.0; 2]], 0).unwrap_err().to_string();
+    let e = run_actions(EnvName::Hopper, Sim::default(), &[vec![0.0; 3], vec![0.0; 2]], 0)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("row 2") && e.contains("expects 3"), "{e}");
     assert!(parse_actions("\n# nothing\n").is_err());
 }

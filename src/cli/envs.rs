@@ -97,6 +97,10 @@ pub struct ParityArgs {
     /// (`benches/pybullet/cross_eval.py`).
     #[arg(long, default_value = "data/parity_learning")]
     pub learning: PathBuf,
+    /// Version of the rapier model to measure: `motor-only-ankles` gives the first model's
+    /// numbers (write them elsewhere with `--data-dir` and `--figure-dir`).
+    #[arg(long, value_parser = super::ident::<crate::envs::Sim>(), default_value = crate::envs::Sim::default().as_str())]
+    pub sim: crate::envs::Sim,
 }
 
 /// Runs `adapref parity`: measures every task against its reference and writes the table,
@@ -107,7 +111,7 @@ pub fn run_parity(args: &ParityArgs, out: &mut impl Write) -> Result<(), CliErro
     for env in envs {
         eprintln!("measuring {} against PyBullet ...", env.as_str());
         let (reference, actions) = crate::envs::parity::load_reference(&args.fixtures, env)?;
-        all.push(crate::envs::parity::measure(env, &reference, &actions));
+        all.push(crate::envs::parity::measure(env, args.sim, &reference, &actions));
     }
     let outputs =
         crate::figures::Outputs { data_dir: args.data_dir.clone(), figure_dir: args.figure_dir.clone() };
@@ -172,6 +176,9 @@ pub struct EnvArgs {
     /// Also write the first episode (at most 400 steps, every 4th frame) as an animated GIF.
     #[arg(long)]
     pub gif: Option<PathBuf>,
+    /// Version of the rapier model (a run's `ppo.sim`): `motor-only-ankles` is the first one.
+    #[arg(long, value_parser = super::ident::<crate::envs::Sim>(), default_value = crate::envs::Sim::default().as_str())]
+    pub sim: crate::envs::Sim,
 }
 
 /// Output format of `adapref env`.
@@ -186,7 +193,7 @@ pub enum EnvFormat {
 /// Runs `adapref env`, writing to `out`.
 pub fn run_env(args: &EnvArgs, out: &mut impl Write) -> Result<(), CliError> {
     if let Some(path) = &args.gif {
-        let mut env = crate::envs::make(args.name);
+        let mut env = crate::envs::make_on(args.name, args.sim);
         let mut rng = crate::rng::Rng::new(args.seed ^ 0xA5A5);
         let random = args.policy == crate::envs::CheckPolicy::Random;
         let n = crate::envs::Env::spec(&env).act_dim;
@@ -212,10 +219,12 @@ pub fn run_env(args: &EnvArgs, out: &mut impl Write) -> Result<(), CliError> {
                 }
                 rows.truncate(n);
             }
-            crate::envs::run_actions(args.name, &rows, args.seed)
+            crate::envs::run_actions(args.name, args.sim, &rows, args.seed)
                 .map_err(|e| format!("{}: {e}", path.display()))?
         }
-        None => crate::envs::run_policy(args.name, args.steps.unwrap_or(10_000), args.seed, args.policy),
+        None => {
+            crate::envs::run_policy(args.name, args.sim, args.steps.unwrap_or(10_000), args.seed, args.policy)
+        }
     };
     let text = match args.format {
         EnvFormat::Json => serde_json::to_string(&r).expect("report serialises") + "\n",
@@ -225,11 +234,12 @@ pub fn run_env(args: &EnvArgs, out: &mut impl Write) -> Result<(), CliError> {
             let lens: Vec<f64> = r.episode_lengths.iter().map(|&l| l as f64).collect();
             let t = &r.reward_terms;
             format!(
-                "{} (obs {}, act {}): {} steps, {} episodes ({} terminated, {} truncated)\n\
+                "{} on model {} (obs {}, act {}): {} steps, {} episodes ({} terminated, {} truncated)\n\
                  mean episode return {:.2}, mean length {:.1}, mean torso x displacement {:.3} m\n\
                  mean reward terms per step: alive {:.4}, progress {:.4}, electricity {:.4}, joints_at_limit {:.4}\n\
                  {:.0} steps/s\n",
                 r.env.as_str(),
+                r.sim.as_str(),
                 r.obs_dim,
                 r.act_dim,
                 r.steps,

@@ -8,7 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{CheckPolicy, Env, EnvName, RewardTerms, make, run_policy};
+use super::{CheckPolicy, Env, EnvName, RewardTerms, Sim, make_on, run_policy};
 
 /// Mean reward terms per step, as PyBullet's `env.rewards` (feet-collision term left out: 0).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -118,6 +118,9 @@ pub struct Reference {
 pub struct Parity {
     /// Task.
     pub env: EnvName,
+    /// Version of the rapier model measured.
+    #[serde(default)]
+    pub sim: Sim,
     /// PyBullet's runs.
     pub pybullet: Reference,
     /// The same runs here: zero torque from the same seeds, random actions for as many steps,
@@ -131,16 +134,16 @@ fn mean(v: impl Iterator<Item = f64>) -> f64 {
 }
 
 /// Runs our side of `reference` for `env`, replaying `actions` (the fixture's action file).
-pub fn measure(env: EnvName, reference: &Reference, actions: &[Vec<f64>]) -> Parity {
+pub fn measure(env: EnvName, sim: Sim, reference: &Reference, actions: &[Vec<f64>]) -> Parity {
     let zero = reference
         .zero
         .iter()
         .map(|z| {
-            let r = run_policy_episode(env, z.seed);
+            let r = run_policy_episode(env, sim, z.seed);
             ZeroEpisode { seed: z.seed, ..r }
         })
         .collect();
-    let r = run_policy(env, reference.random.steps.max(1), 0, CheckPolicy::Random);
+    let r = run_policy(env, sim, reference.random.steps.max(1), 0, CheckPolicy::Random);
     let random = Episodes {
         episode_lengths: r.episode_lengths,
         episode_returns: r.episode_returns,
@@ -148,12 +151,12 @@ pub fn measure(env: EnvName, reference: &Reference, actions: &[Vec<f64>]) -> Par
         steps: r.steps,
         mean_terms: r.reward_terms.into(),
     };
-    let replay = replay(env, &reference.replay, actions);
-    Parity { env, pybullet: reference.clone(), adapref: Reference { zero, random, replay } }
+    let replay = replay(env, sim, &reference.replay, actions);
+    Parity { env, sim, pybullet: reference.clone(), adapref: Reference { zero, random, replay } }
 }
 
-fn run_policy_episode(env: EnvName, seed: u64) -> ZeroEpisode {
-    let mut e = make(env);
+fn run_policy_episode(env: EnvName, sim: Sim, seed: u64) -> ZeroEpisode {
+    let mut e = make_on(env, sim);
     e.reset(Some(seed));
     let x0 = e.torso_x();
     let zeros = vec![0.0; e.spec().act_dim];
@@ -171,8 +174,8 @@ fn run_policy_episode(env: EnvName, seed: u64) -> ZeroEpisode {
 }
 
 /// The action file from PyBullet's reset angles (the last one repeats if we need more resets).
-fn replay(env: EnvName, reference: &Replay, actions: &[Vec<f64>]) -> Replay {
-    let mut e = make(env);
+fn replay(env: EnvName, sim: Sim, reference: &Replay, actions: &[Vec<f64>]) -> Replay {
+    let mut e = make_on(env, sim);
     let angle = |k: usize| reference.reset_angles.get(k).or(reference.reset_angles.last()).cloned();
     let start = angle(0).unwrap_or_else(|| vec![0.0; e.spec().act_dim]);
     let mut out = Replay { reset_angles: vec![start.clone()], ..Replay::default() };

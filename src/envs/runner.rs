@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::{Env, EnvName, RewardTerms, make};
+use super::{Env, EnvName, RewardTerms, Sim, make_on};
 use crate::rng::Rng;
 
 identity! {
@@ -24,6 +24,9 @@ identity! {
 pub struct RunReport {
     /// Task.
     pub env: EnvName,
+    /// Version of the rapier model the run was made on.
+    #[serde(default)]
+    pub sim: Sim,
     /// Observation length.
     pub obs_dim: usize,
     /// Action length.
@@ -48,10 +51,11 @@ pub struct RunReport {
     pub steps_per_sec: f64,
 }
 
-/// Runs `steps` steps of `env` under `policy` from `seed`, resetting after each episode.
-pub fn run_policy(env: EnvName, steps: usize, seed: u64, policy: CheckPolicy) -> RunReport {
+/// Runs `steps` steps of `env` (on model `sim`) under `policy` from `seed`, resetting after each
+/// episode.
+pub fn run_policy(env: EnvName, sim: Sim, steps: usize, seed: u64, policy: CheckPolicy) -> RunReport {
     let mut rng = Rng::new(seed ^ 0xA5A5);
-    run(env, steps, seed, |_, action| {
+    run(env, sim, steps, seed, |_, action| {
         if policy == CheckPolicy::Random {
             action.iter_mut().for_each(|a| *a = rng.uniform_in(-1.0, 1.0));
         }
@@ -59,16 +63,22 @@ pub fn run_policy(env: EnvName, steps: usize, seed: u64, policy: CheckPolicy) ->
 }
 
 /// Replays `actions` (one row of `act_dim` values per step, continuing across resets) on `env`
-/// from `seed`: the same action file can be run on PyBullet (`benches/pybullet/reference.py`).
+/// (model `sim`) from `seed`: the same action file can be run on PyBullet
+/// (`benches/pybullet/reference.py`).
 ///
 /// # Errors
 /// [`ActionsError::Width`] when a row does not hold `act_dim` values.
-pub fn run_actions(env: EnvName, actions: &[Vec<f64>], seed: u64) -> Result<RunReport, ActionsError> {
-    let act_dim = make(env).spec().act_dim;
+pub fn run_actions(
+    env: EnvName,
+    sim: Sim,
+    actions: &[Vec<f64>],
+    seed: u64,
+) -> Result<RunReport, ActionsError> {
+    let act_dim = env.robot().act_dim();
     if let Some((row, a)) = actions.iter().enumerate().find(|(_, a)| a.len() != act_dim) {
         return Err(ActionsError::Width { row: row + 1, got: a.len(), env, expected: act_dim });
     }
-    Ok(run(env, actions.len(), seed, |t, action| action.copy_from_slice(&actions[t])))
+    Ok(run(env, sim, actions.len(), seed, |t, action| action.copy_from_slice(&actions[t])))
 }
 
 /// A bad action file.
@@ -115,8 +125,14 @@ pub fn parse_actions(text: &str) -> Result<Vec<Vec<f64>>, ActionsError> {
 }
 
 /// Runs `steps` steps, `policy(t, action)` writing the action of step t.
-fn run(env: EnvName, steps: usize, seed: u64, mut policy: impl FnMut(usize, &mut [f64])) -> RunReport {
-    let mut e = make(env);
+fn run(
+    env: EnvName,
+    sim: Sim,
+    steps: usize,
+    seed: u64,
+    mut policy: impl FnMut(usize, &mut [f64]),
+) -> RunReport {
+    let mut e = make_on(env, sim);
     let act_dim = e.spec().act_dim;
     let mut action = vec![0.0; act_dim];
     e.reset(Some(seed));
@@ -124,6 +140,7 @@ fn run(env: EnvName, steps: usize, seed: u64, mut policy: impl FnMut(usize, &mut
     let (mut ret, mut len) = (0.0, 0usize);
     let mut report = RunReport {
         env,
+        sim,
         obs_dim: e.spec().obs_dim,
         act_dim,
         steps,

@@ -7,12 +7,15 @@
 //! - [`sweep`]: a grid of reward-model settings × seeds as idempotent jobs and the paper's two
 //!   tuning criteria over its results (the table is drawn a floor above, `figures::tables::sweep`).
 //! - [`jobs`]: a typed [`Job`] (run directory + command), a local process pool, shell lines.
+//! - [`model_rerun`]: committed runs staged again on the current simulator model, beside the old
+//!   ones until their set is complete.
 //! - [`restate`]: one-off corrections of committed runs' metadata (the quadratic runs' stated
 //!   regulariser, the first simulator model of the Ant runs), rewriting no number.
 
 mod figure_runs;
 pub mod jobs;
 mod lang_study;
+pub mod model_rerun;
 pub mod restate;
 mod scale;
 pub mod sweep;

@@ -10,9 +10,16 @@ pub fn fixed(x: f64, digits: usize) -> String {
     if x.is_nan() { "–".into() } else { format!("{x:.digits$}") }
 }
 
-/// `x [lo, hi]` with a sign and `digits` decimals, or a dash.
+/// `x [lo, hi]` with a sign and `digits` decimals, or a dash. An unbounded interval (an exact
+/// test with too few seeds to reject anywhere) is said as such rather than printed as `[-inf, +inf]`.
 pub fn signed_ci(x: f64, lo: f64, hi: f64, digits: usize) -> String {
-    if x.is_nan() { "–".into() } else { format!("{x:+.digits$} [{lo:+.digits$}, {hi:+.digits$}]") }
+    if x.is_nan() {
+        "–".into()
+    } else if !(lo.is_finite() && hi.is_finite()) {
+        format!("{x:+.digits$} (no finite interval at this n)")
+    } else {
+        format!("{x:+.digits$} [{lo:+.digits$}, {hi:+.digits$}]")
+    }
 }
 
 /// Row `i` of a frame, read by column name.

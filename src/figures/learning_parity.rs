@@ -292,7 +292,8 @@ fn finals_comparisons_said(comparisons: &DataFrame, names: &[&str]) -> PolarsRes
             if d[i].is_nan() {
                 format!("{name}: {}", verdicts[i])
             } else {
-                format!("{name}: {:+.0} [{:+.0}, {:+.0}], p {:.3}, {}", d[i], lo[i], hi[i], p[i], verdicts[i])
+                let diff = crate::figures::cells::signed_ci(d[i], lo[i], hi[i], 0);
+                format!("{name}: {diff}, p {:.3}, {}", p[i], verdicts[i])
             }
         })
         .collect();

@@ -176,9 +176,10 @@ impl Plot for ParityPlot<'_> {
 pub fn write_parity(out: &super::Outputs, parity: &[Parity]) -> Result<super::FigureReport, StoreError> {
     let mut df = parity_frame(parity);
     let envs: Vec<&str> = parity.iter().map(|p| p.env.as_str()).collect();
+    let sims: Vec<&str> = parity.iter().map(|p| p.sim.as_str()).collect();
     let prov = crate::figures::provenance(
         "parity_pybullet",
-        &serde_json::json!({ "envs": envs, "pybullet": "3.2.7" }),
+        &serde_json::json!({ "envs": envs, "sims": sims, "pybullet": "3.2.7" }),
     );
     let frame = out.data_dir.join("parity_pybullet.parquet");
     write_derived(&mut df, &frame, &prov)?;
@@ -189,9 +190,14 @@ pub fn write_parity(out: &super::Outputs, parity: &[Parity]) -> Result<super::Fi
         (1500, height),
         &ParityPlot(parity),
     )?);
-    let caption = "PyBullet 3.2.7 beside adapref: zero torque (seeds 0-9, one episode each), uniform random actions \
-         (as many steps as PyBullet's >= 200 episodes), and the committed action file replayed from \
-         PyBullet's own reset angles. Regenerate with `adapref parity`.";
+    let mut sims = sims;
+    sims.dedup();
+    let caption = format!(
+        "PyBullet 3.2.7 beside adapref (rapier model `{}`): zero torque (seeds 0-9, one episode each), uniform \
+         random actions (as many steps as PyBullet's >= 200 episodes), and the committed action file replayed \
+         from PyBullet's own reset angles. Regenerate with `adapref parity` (`--sim` for another model).",
+        sims.join("`, `")
+    );
     let doc = TableDoc::captioned(caption, parity_rows(parity));
     files.extend(write_doc(&doc, &out.figure_dir.join("table_parity_pybullet.md"))?);
     Ok(super::FigureReport { name: "PyBullet parity", files })

@@ -109,10 +109,34 @@ impl Checkpoint {
 impl Checkpoint {
     /// Reads the checkpoint of the run directory `dir` ([`file::CHECKPOINT`]).
     ///
+    /// An Ant checkpoint whose config has no `sim` predates the field: its run was made on the
+    /// first model (`motor-only-ankles`), while a missing key now reads as the current one, so
+    /// resuming it would switch simulators mid-run. It is refused (the cheetah and the Hopper
+    /// are the same on both models).
+    ///
     /// # Errors
-    /// The file is missing or does not hold a checkpoint.
+    /// The file is missing, does not hold a checkpoint, or is such an Ant checkpoint.
     pub fn read(dir: &Path) -> Result<Self, ResumeError> {
-        Ok(read_json(&dir.join(file::CHECKPOINT), "a checkpoint")?)
+        let path = dir.join(file::CHECKPOINT);
+        let raw: serde_json::Value = read_json(&path, "a checkpoint")?;
+        let config = &raw["config"];
+        if config.get("sim").is_none() && config["env"] == crate::envs::EnvName::Ant.as_str() {
+            return Err(StoreError::Invalid {
+                path,
+                message: format!(
+                    "this Ant checkpoint predates `sim`, so its run was made on the first model (`{}`); \
+                     resuming it on the model its config now means (`{}`) would switch simulators mid-run. \
+                     Start the run afresh, or finish it on the first model: add `\"sim\": \"{0}\"` to the \
+                     checkpoint's `config` and `sim = \"{0}\"` to `[ppo]` in its config.toml",
+                    crate::envs::Sim::MotorOnlyAnkles.as_str(),
+                    crate::envs::Sim::default().as_str()
+                ),
+            }
+            .into());
+        }
+        serde_json::from_value(raw).map_err(|e| {
+            StoreError::Invalid { path: path.clone(), message: format!("not a checkpoint: {e}") }.into()
+        })
     }
 
     /// Checks that this checkpoint was made with `config`, but for `total_timesteps` (a

@@ -49,9 +49,6 @@ pub fn peer_doc(f: &DataFrame, set: &str, authors_dir: &Path, ours_dir: &Path) -
             let (x, lo, hi) = (g(m, i)?, g(&format!("{m}_lo"), i)?, g(&format!("{m}_hi"), i)?);
             Ok(if x.is_nan() {
                 "–".into()
-            } else if !(lo.is_finite() && hi.is_finite()) {
-                // Too few seeds for the exact test to reject anywhere: no finite 95% interval.
-                format!("{x:+.0} (no finite 95% interval), p {}", p_value(g(p, i)?))
             } else {
                 format!("{}, p {}", signed_ci(x, lo, hi, 0), p_value(g(p, i)?))
             })
