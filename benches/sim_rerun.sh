@@ -30,13 +30,14 @@ case "$cmd" in
     ;;
   run)
     source benches/adapref_exe.sh
-    export exe
+    specs=()
     for set in ${*:-$SETS}; do
       [ -d "$STAGING/$set" ] || continue
-      for dir in "$STAGING/$set"/*/; do
-        [ -f "$dir/done.json" ] || echo "${dir%/}"
-      done
-    done | xargs -r -P "${JOBS:-1}" -I{} sh -c 'echo "start {}"; nice -n "${NICE:-10}" "$exe" job {}/job.toml 2>> {}/log.txt && echo "done {}"'
+      specs+=("$STAGING/$set"/*/job.toml)
+    done
+    # The local job pool: finished runs skipped, each run logging to its log.txt, a progress line
+    # per finished run.
+    [ ${#specs[@]} -eq 0 ] || nice -n "${NICE:-10}" "$exe" job --parallel "${JOBS:-1}" "${specs[@]}"
     ;;
   status)
     for set in $SETS; do

@@ -74,3 +74,32 @@ fn a_slurm_array_script_runs_task_k_as_job_k() {
     }
     assert!(!Command::new("bash").arg(&path).env("SLURM_ARRAY_TASK_ID", "2").status().unwrap().success());
 }
+
+/// Several planned jobs given to `adapref job` run on the local pool (what
+/// `benches/sim_rerun.sh run` does with a staged set), each logging to its run's `log.txt`, and a
+/// second call skips the finished ones instead of training them again.
+#[test]
+fn several_job_specs_run_on_the_local_pool_and_a_second_call_skips_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep");
+    assert_eq!(lines(&sweep(&out, "0,1", Some("lines"))).len(), 2);
+    let mut specs: Vec<_> = std::fs::read_dir(out.join("jobs"))
+        .unwrap()
+        .map(|e| e.unwrap().path().join("job.toml"))
+        .filter(|p| p.exists())
+        .collect();
+    specs.sort();
+    assert_eq!(specs.len(), 2, "{specs:?}");
+    let run = || Command::new(EXE).args(["job", "--parallel", "2"]).args(&specs).output().unwrap();
+    let first = run();
+    assert!(first.status.success(), "{}", String::from_utf8_lossy(&first.stderr));
+    assert!(String::from_utf8_lossy(&first.stderr).contains("2 of 2 jobs to run"));
+    for spec in &specs {
+        let run_dir = spec.parent().unwrap();
+        assert!(run_dir.join("done.json").is_file() && run_dir.join("log.txt").is_file(), "{run_dir:?}");
+    }
+    let second = run();
+    assert!(second.status.success(), "{}", String::from_utf8_lossy(&second.stderr));
+    assert!(String::from_utf8_lossy(&second.stderr).contains("0 of 2 jobs to run"));
+    assert!(lines(&sweep(&out, "0,1", Some("lines"))).is_empty(), "every job is done");
+}

@@ -137,22 +137,44 @@ pub fn run_sweep(args: &SweepArgs) -> Result<(), CliError> {
 /// Options of `adapref job`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct JobArgs {
-    /// A planned run's `job.toml` (written beside its `config.toml` by `sweep`, `figures
-    /// --rerun` and `dpo-study`).
-    pub spec: PathBuf,
-    /// RLHF: write `checkpoint.json` every this many updates (0: never).
+    /// Planned runs' `job.toml` (written beside their `config.toml` by `sweep`, `figures
+    /// --rerun`, `dpo-study` and `examples/plan_sim_rerun.rs`). One runs here; several run on the
+    /// local pool (as does one with `--parallel`), each as `adapref job <spec>` logging to its
+    /// `log.txt`, finished ones (`done.json`) skipped.
+    #[arg(required = true)]
+    pub specs: Vec<PathBuf>,
+    /// Run the specs on the local pool, this many at a time [default with several specs: 1].
+    #[arg(long)]
+    pub parallel: Option<usize>,
+    /// RLHF: write `checkpoint.json` every this many updates (0: never). One spec only.
     #[arg(long, default_value_t = super::training::CHECKPOINT_EVERY)]
     pub checkpoint_every: usize,
-    /// RLHF: run the evaluations on a second thread (the numbers are the same either way).
+    /// RLHF: run the evaluations on a second thread (the numbers are the same either way). One
+    /// spec only.
     #[arg(long)]
     pub eval_thread: bool,
 }
 
 /// Runs `adapref job`: the typed spec says which trainer runs the directory's config; an RLHF
 /// job resumes from its checkpoint when one exists, a language job from its checkpoint folder.
+/// Several specs run on the local pool ([`run_pool`]), the unfinished ones only.
 pub fn run_job(args: &JobArgs) -> Result<(), CliError> {
     use crate::experiments::JobKind;
-    let job = Job::read(&args.spec)?;
+    let ([spec], None) = (args.specs.as_slice(), args.parallel) else {
+        if args.eval_thread || args.checkpoint_every != super::training::CHECKPOINT_EVERY {
+            return Err(CliError::Usage(
+                "--eval-thread and --checkpoint-every apply to one spec run here; the pool runs each with the \
+                 defaults"
+                    .into(),
+            ));
+        }
+        let parallel = args.parallel.unwrap_or(1).max(1);
+        let jobs = args.specs.iter().map(|s| Job::read(s)).collect::<Result<Vec<_>, _>>()?;
+        let todo: Vec<Job> = jobs.into_iter().filter(|j| !crate::store::is_done(&j.dir)).collect();
+        eprintln!("{} of {} jobs to run, {parallel} at a time", todo.len(), args.specs.len());
+        return pool(&super::exe()?, &todo, parallel);
+    };
+    let job = Job::read(spec)?;
     let text = std::fs::read_to_string(job.config())
         .map_err(|e| CliError::Input { path: job.config(), message: e.to_string() })?;
     let bad = |e: toml::de::Error| CliError::Input { path: job.config(), message: e.to_string() };
