@@ -4,7 +4,7 @@
 //! the joint angles every 10 steps (PyBullet's side: `benches/pybullet/trace.py`).
 
 use adapref::envs::parity::{load_reference, measure};
-use adapref::envs::{Env, EnvName, make};
+use adapref::envs::{Env, EnvName, Sim, make_on};
 
 fn main() {
     let mut args = std::env::args().skip(1);
@@ -16,7 +16,7 @@ fn main() {
     let steps: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(10);
     let (reference, actions) = load_reference(std::path::Path::new("tests/fixtures"), env).expect("fixtures");
     if args.next().as_deref() == Some("long") {
-        let mut e = make(env);
+        let mut e = make_on(env, Sim::default());
         e.reset_to(&reference.replay.reset_angles[0]);
         for (t, a) in actions.iter().enumerate().take(steps) {
             let s = e.step(a).unwrap();
@@ -36,7 +36,7 @@ fn main() {
         }
         return;
     }
-    let p = measure(env, &reference, &actions);
+    let p = measure(env, Sim::default(), &reference, &actions);
     let (a, b) = (&p.pybullet.replay.first_observations, &p.adapref.replay.first_observations);
     for t in 0..=steps.min(a.len() - 1) {
         let f = |v: &[f64]| v.iter().map(|x| format!("{x:7.3}")).collect::<Vec<_>>().join("");
