@@ -5,29 +5,15 @@
 
 use adapref::analysis::peer_authors::{EQUIVALENCE_MARGIN, authors_curves_frame, peer_frame};
 use adapref::figures::tables::peer_authors::peer_doc;
-use adapref::store::{str_column, write_parquet};
+use adapref::store::str_column;
 use polars::prelude::*;
 
 mod common;
 use common::stack;
 
-/// An authors' run directory under `root/rlhf/<set>/` with evaluations `returns` at 10k, 20k, …
+/// An authors' PyBullet run under `root/rlhf/<set>/` with evaluations `returns` at 10k, 20k, …
 fn authors_run(root: &std::path::Path, set: &str, env: &str, method: &str, seed: u64, returns: &[f64]) {
-    let dir = root.join("rlhf").join(set).join(format!("{env}-{method}-s{seed}"));
-    std::fs::create_dir_all(&dir).unwrap();
-    let t: Vec<u64> = (1..=returns.len() as u64).map(|k| 10_000 * k).collect();
-    let mut df = df!(
-        "timesteps" => t,
-        "eval/mean_return" => returns,
-        "eval/std_return" => vec![1.0; returns.len()],
-        "eval/mean_length" => vec![1000.0; returns.len()],
-    )
-    .unwrap();
-    let prov = serde_json::json!({
-        "task": env, "method": method, "seed": seed,
-        "settings": {"rl_steps": 10_000 * returns.len() as u64},
-    });
-    write_parquet(&mut df, &dir.join("evals.parquet"), &prov).unwrap();
+    common::authors_run(root, "rlhf", set, (env, method, seed), returns, f64::NAN);
 }
 
 /// Our curves for `method` on HalfCheetah, seed `s` at `base + 10 s` every 10,240 steps up to

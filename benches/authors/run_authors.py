@@ -23,6 +23,11 @@ parquet key `adapref`, the command, the settings, the package versions and the a
 The authors' code does not checkpoint: a run killed midway leaves nothing under data/, and a
 finished one is skipped when the script runs again.
 
+With `--env adapref` the same unchanged script trains on adapref's robot instead of PyBullet's
+(`on_adapref_env.py` rebinds the Bullet env id to `adapref env-server`; the binary is --adapref,
+the model --sim), and the frames go to data/authors/rlhf-on-adapref/<set>/: the swap that tells
+the simulator from the learner and loop when the two stacks differ.
+
     ~/.venvs/authors/bin/python benches/authors/run_authors.py --code /work/peers/authors/robotic_control \\
         --work /work/peers/authors/runs --jobs 2 half-cheetah:pref:0:1000000 half-cheetah:ada-pref:0:1000000
 """
@@ -71,9 +76,13 @@ def parse_run(spec):
     return task, method, seed, steps
 
 
-def command(code, task, method, seed, steps, out):
+SHIM = os.path.join(os.path.dirname(os.path.abspath(__file__)), "on_adapref_env.py")
+
+
+def command(code, task, method, seed, steps, out, env="pybullet"):
     epochs, lr, tau_max, rho = TABLE5[(task, method)]
-    cmd = [sys.executable, os.path.join(code, "train_rlhf.py"), "--output_path", out, "--env_id", ENV_IDS[task],
+    script = [SHIM] if env == "adapref" else []
+    cmd = [sys.executable, *script, os.path.join(code, "train_rlhf.py"), "--output_path", out, "--env_id", ENV_IDS[task],
            "--rl_steps", str(steps), "--n_rm_epochs", str(epochs), "--rm_lr", str(lr),
            "--rm_batch_size", "4" if task == "hopper" else "64", "--seed", str(seed)]
     if method == "ada-pref":
@@ -100,6 +109,22 @@ def code_commit(code, given):
                               check=True).stdout.strip()
     except (subprocess.CalledProcessError, FileNotFoundError):
         return None
+
+
+def result_set(env):
+    """The folder under --out for runs on `env`: PyBullet's runs are `rlhf/`, the swap's its own."""
+    return "rlhf" if env == "pybullet" else "rlhf-on-adapref"
+
+
+def adapref_version(exe):
+    """The binary's `--version` line and the project's commit it was built from (when known)."""
+    try:
+        line = subprocess.run([exe, "--version"], capture_output=True, text=True, check=True).stdout.strip()
+    except (subprocess.CalledProcessError, FileNotFoundError) as e:
+        sys.exit(f"--adapref {exe}: cannot run it ({e}); build it with `cargo build --release`")
+    here = os.path.dirname(os.path.abspath(__file__))
+    commit = subprocess.run(["git", "-C", here, "rev-parse", "HEAD"], capture_output=True, text=True).stdout.strip()
+    return {"version": line, "project_commit": commit or None}
 
 
 def write_frame(table, path, provenance):
@@ -168,17 +193,17 @@ def latest_start_at(hhmm, now):
 def run_one(args, spec):
     task, method, seed, steps = spec
     name = f"{task}-{method}-s{seed}"
-    dest = os.path.join(args.out, "rlhf", budget_name(steps), name)
+    dest = os.path.join(args.out, result_set(args.env), budget_name(steps), name)
     if os.path.exists(os.path.join(dest, "evals.parquet")):
         print(f"{name} ({budget_name(steps)}): already converted, skipped", flush=True)
         return dest
     if args.latest_start_at is not None and time.time() > args.latest_start_at:
         print(f"{name} ({budget_name(steps)}): not started, past --latest-start {args.latest_start} UTC", flush=True)
         return dest
-    scratch = os.path.join(args.work, budget_name(steps), name)
+    scratch = os.path.join(args.work, *([] if args.env == "pybullet" else [result_set(args.env)]), budget_name(steps), name)
     subprocess.run(["rm", "-rf", scratch], check=True)
     os.makedirs(scratch)
-    cmd = command(args.code, task, method, seed, steps, scratch)
+    cmd = command(args.code, task, method, seed, steps, scratch, args.env)
     epochs, lr, tau_max, rho = TABLE5[(task, method)]
     settings = {"env_id": ENV_IDS[task], "rl_steps": steps, "n_rm_epochs": epochs, "rm_lr": lr,
                 "rm_batch_size": 4 if task == "hopper" else 64, "seed": seed,
@@ -186,6 +211,8 @@ def run_one(args, spec):
     if method == "ada-pref":
         settings.update({"n_tau_iters": 3, "tau_init": 1.0, "tau_min": 0.1, "tau_max": tau_max, "rho": rho})
     env = dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
+    if args.env == "adapref":
+        env.update(ADAPREF=args.adapref, ADAPREF_SIM=args.sim)
     print(f"{name} ({budget_name(steps)}): started {time.strftime('%H:%M:%S')}", flush=True)
     start = time.time()
     with open(os.path.join(scratch, "train.log"), "w") as log:
@@ -195,9 +222,13 @@ def run_one(args, spec):
         print(f"{name}: the authors' code exited {rc}; see {scratch}/train.log", flush=True)
         return None
     provenance = {
-        "result": "authors' robotic-control code, unchanged (peer run)",
+        "result": "authors' robotic-control code, unchanged (peer run)" if args.env == "pybullet" else
+                  "authors' robotic-control code, unchanged, on adapref's robot through env-server (swap run)",
+        "simulator": {"pybullet": md.version("pybullet")} if args.env == "pybullet" else
+                     {"adapref": adapref_version(args.adapref), "sim": args.sim},
         "task": task, "method": method, "seed": seed, "settings": settings,
-        "command": [os.path.basename(c) if i == 0 else c for i, c in enumerate(cmd)],
+        "command": [os.path.basename(c) if i == 0 else "benches/authors/on_adapref_env.py" if c == SHIM else c
+                    for i, c in enumerate(cmd)],
         "code": {"repo": "IlgeeHong/Adaptive-Preference-Scaling", "path": "robotic_control", "commit": code_commit(args.code, args.commit)},
         "versions": versions(), "seconds": round(seconds, 1), "threads": 1,
         "finished": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
@@ -217,6 +248,13 @@ def main():
     p.add_argument("--commit", help="the authors' commit the --code folder was taken from (when it is not a git checkout)")
     p.add_argument("--latest-start", metavar="HH:MM", help="start no run after this UTC time (a run cannot checkpoint: "
                    "set it to the session's end minus a run's duration)")
+    p.add_argument("--env", choices=["pybullet", "adapref"], default="pybullet",
+                   help="the robot the authors' code trains on: PyBullet's (default) or adapref's through "
+                        "`adapref env-server` (the swap; frames under OUT/rlhf-on-adapref/)")
+    p.add_argument("--adapref", default=os.environ.get("ADAPREF", "adapref"),
+                   help="the adapref binary for --env adapref (default $ADAPREF, else adapref on PATH)")
+    p.add_argument("--sim", default="bullet-ankles",
+                   help="adapref's simulator model for --env adapref (default bullet-ankles, the current one)")
     args = p.parse_args()
     if not os.path.exists(os.path.join(args.code, "train_rlhf.py")):
         sys.exit(f"--code {args.code}: no train_rlhf.py there; expected the authors' robotic_control/ folder")
@@ -228,6 +266,9 @@ def main():
         sys.exit(f"--jobs {args.jobs}: expected 1 or 2 (two cores)")
     runs = [parse_run(r) for r in args.runs]
     args.code, args.work, args.out = (os.path.abspath(x) for x in (args.code, args.work, args.out))
+    if args.env == "adapref":
+        args.adapref = os.path.abspath(args.adapref) if os.sep in args.adapref else args.adapref
+        adapref_version(args.adapref)
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
         done = list(pool.map(lambda r: run_one(args, r), runs))
     failed = sum(d is None for d in done)  # runs not started for --latest-start are not failures

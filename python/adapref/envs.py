@@ -57,15 +57,17 @@ def _no_options(options):
 
 
 class LocomotionEnv(gym.Env):
-    """One robot: ``task`` is ``"half-cheetah"``, ``"ant"`` or ``"hopper"``."""
+    """One robot: ``task`` is ``"half-cheetah"``, ``"ant"`` or ``"hopper"``. ``sim`` names the
+    simulator model, as a run's ``ppo.sim`` does (``"bullet-ankles"``, the default and current one,
+    or ``"motor-only-ankles"``, the first; only the Ant differs between them)."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": round(1 / _native.DT)}
 
-    def __init__(self, task, render_mode=None):
+    def __init__(self, task, render_mode=None, sim=None):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode = {render_mode!r}; expected None or 'rgb_array'")
-        self._env = _native.Env(task)
-        self.task = self._env.task
+        self._env = _native.Env(task, sim)
+        self.task, self.sim = self._env.task, self._env.sim
         self.observation_space, self.action_space = _spaces(self._env.obs_dim, self._env.act_dim)
         self.render_mode = render_mode
 
@@ -109,6 +111,8 @@ class LocomotionVectorEnv(gym.vector.VectorEnv):
     first observation with reward 0, ``terminated`` and ``truncated`` false. ``info`` holds each
     reward term as an array (with gymnasium's ``_name`` masks, all true).
 
+    ``sim`` names the simulator model, as for :class:`LocomotionEnv`.
+
     ``reset(seed=s)`` seeds sub-env i with ``s + i``; a list seeds each one; ``None`` continues
     every stream. Results do not depend on ``threads``. Each step waits for every thread, so on a
     machine whose cores are busy with other work ``threads=1`` is faster (BENCHMARKS.md, "Python").
@@ -116,12 +120,12 @@ class LocomotionVectorEnv(gym.vector.VectorEnv):
 
     metadata = {"render_modes": [], "autoreset_mode": getattr(getattr(gym.vector, "AutoresetMode", None), "NEXT_STEP", "next_step")}
 
-    def __init__(self, task, num_envs, threads=None):
+    def __init__(self, task, num_envs, threads=None, sim=None):
         if not _GYMNASIUM_1:
             raise RuntimeError(
                 f"LocomotionVectorEnv needs gymnasium >= 1.0's vector API; installed: {gym.__version__}"
             )
-        self._vec = _native.VecEnv(task, int(num_envs), threads)
+        self._vec = _native.VecEnv(task, int(num_envs), threads, sim)
         self.task = self._vec.task
         self.num_envs = self._vec.num_envs
         self.single_observation_space, self.single_action_space = _spaces(self._vec.obs_dim, self._vec.act_dim)

@@ -2,7 +2,7 @@
 //! Python package: one env ([`Env`]) and N envs stepped inside Rust with the GIL released
 //! ([`VecEnv`]). `adapref.envs` wraps them as `gymnasium.Env` and `gymnasium.vector.VectorEnv`.
 
-use adapref::envs::{Env as _, EnvError, EnvName, Locomotion, RewardTerms, make};
+use adapref::envs::{Env as _, EnvError, EnvName, Locomotion, RewardTerms, Sim, make_on};
 use numpy::{
     PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
 };
@@ -12,6 +12,13 @@ use rayon::prelude::*;
 
 fn task(name: &str) -> PyResult<EnvName> {
     adapref::ident::parse::<EnvName>(name).map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+/// The simulator model by name (`None`: the current one, [`Sim::default`]).
+fn sim(name: Option<&str>) -> PyResult<Sim> {
+    name.map_or(Ok(Sim::default()), |n| {
+        adapref::ident::parse::<Sim>(n).map_err(|e| PyValueError::new_err(e.to_string()))
+    })
 }
 
 /// A wrong or non-finite action is a `ValueError`; a step after the episode ended a `RuntimeError`
@@ -36,21 +43,30 @@ fn f32s(v: &[f64]) -> Vec<f32> {
 pub struct Env {
     env: Locomotion,
     name: EnvName,
+    sim: Sim,
     /// Steps since the last reset (the render's label).
     t: usize,
 }
 
 #[pymethods]
 impl Env {
+    /// `sim` names the simulator model (a run's `ppo.sim`; default the current one).
     #[new]
-    fn new(task_name: &str) -> PyResult<Self> {
+    #[pyo3(signature = (task_name, sim=None))]
+    fn new(task_name: &str, sim: Option<&str>) -> PyResult<Self> {
         let name = task(task_name)?;
-        Ok(Env { env: make(name), name, t: 0 })
+        let sim = self::sim(sim)?;
+        Ok(Env { env: make_on(name, sim), name, sim, t: 0 })
     }
 
     #[getter]
     fn task(&self) -> &'static str {
         self.name.as_str()
+    }
+    /// The simulator model's name.
+    #[getter]
+    fn sim(&self) -> &'static str {
+        self.sim.as_str()
     }
     #[getter]
     fn obs_dim(&self) -> usize {
@@ -124,11 +140,13 @@ struct Out {
 
 #[pymethods]
 impl VecEnv {
-    /// `threads` defaults to the smaller of `num_envs` and the machine's cores.
+    /// `threads` defaults to the smaller of `num_envs` and the machine's cores; `sim` names the
+    /// simulator model (default the current one).
     #[new]
-    #[pyo3(signature = (task_name, num_envs, threads=None))]
-    fn new(task_name: &str, num_envs: usize, threads: Option<usize>) -> PyResult<Self> {
+    #[pyo3(signature = (task_name, num_envs, threads=None, sim=None))]
+    fn new(task_name: &str, num_envs: usize, threads: Option<usize>, sim: Option<&str>) -> PyResult<Self> {
         let name = task(task_name)?;
+        let model = self::sim(sim)?;
         if num_envs == 0 {
             return Err(PyValueError::new_err("num_envs = 0; expected at least 1"));
         }
@@ -142,7 +160,7 @@ impl VecEnv {
             .build()
             .map_err(|e| PyRuntimeError::new_err(format!("starting {threads} threads: {e}")))?;
         Ok(VecEnv {
-            envs: (0..num_envs).map(|_| make(name)).collect(),
+            envs: (0..num_envs).map(|_| make_on(name, model)).collect(),
             ended: vec![false; num_envs],
             pool,
             name,

@@ -33,9 +33,9 @@ def test_spaces_are_pybullets(task):
     assert obs.dtype == np.float32 and obs.shape == (obs_dim,) and np.all(np.abs(obs) <= 5)
 
 
-def replay(task, actions, seed):
+def replay(task, actions, seed, sim=None):
     """The CLI's report of `adapref env --actions`: reset(seed), then reset() after every episode."""
-    env = LocomotionEnv(task)
+    env = LocomotionEnv(task, sim=sim)
     env.reset(seed=seed)
     returns, lengths, ret, n, ends = [], [], 0.0, 0, {"terminated": 0, "truncated": 0}
     sums = dict.fromkeys(TERMS, 0.0)
@@ -71,6 +71,36 @@ def test_an_action_file_gives_the_clis_episodes_exactly(task, cli, tmp_path):
     assert report["episode_lengths"] == lengths
     assert (report["terminated"], report["truncated"]) == (ends["terminated"], ends["truncated"])
     assert report["reward_terms"] == means
+
+
+def test_the_first_simulator_model_gives_the_clis_first_model_episodes_and_differs_on_the_ant(cli, tmp_path):
+    # Large actions make the Ant fall within a few hundred steps, so several episodes are compared.
+    actions = np.random.default_rng(3).uniform(-1.5, 1.5, size=(1500, 8))
+    path = tmp_path / "actions.csv"
+    path.write_text("\n".join(",".join(repr(float(x)) for x in row) for row in actions) + "\n")
+    first = "motor-only-ankles"
+    report = json.loads(cli("env", "--name", "ant", "--sim", first, "--actions", str(path), "--format", "json",
+                            "--seed", "0"))
+    returns, lengths, _, _ = replay("ant", actions, seed=0, sim=first)
+    assert LocomotionEnv("ant").sim == "bullet-ankles"
+    assert gym.make("adapref/Ant-v0", sim=first).unwrapped.sim == first
+    if _GYMNASIUM_1:
+        # The vector env on the first model steps as single envs on it do.
+        vec, one = LocomotionVectorEnv("ant", 1, sim=first), LocomotionEnv("ant", sim=first)
+        vec.reset(seed=0), one.reset(seed=0)
+        for a in actions[:100]:
+            v_obs, v_r, v_term, _, _ = vec.step(a[None, :])
+            o_obs, o_r, o_term, _, _ = one.step(a)
+            assert np.array_equal(v_obs[0], o_obs) and v_r[0] == o_r
+            if o_term:
+                break
+    assert (report["episode_returns"], report["episode_lengths"]) == (returns, lengths)
+    assert replay("ant", actions, seed=0)[0] != returns, "the two models must differ on the Ant"
+
+
+def test_an_unknown_simulator_model_is_a_value_error_naming_it():
+    with pytest.raises(ValueError, match="bullet-ankle.*motor-only-ankles"):
+        LocomotionEnv("ant", sim="bullet-ankle")
 
 
 def test_float32_actions_give_the_float64_episode():

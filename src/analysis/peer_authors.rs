@@ -47,6 +47,9 @@ pub const EQUIVALENCE_MARGIN: f64 = 0.10;
 /// Our set the authors' runs are compared with (Table 5's settings, the authors' loop).
 pub const OURS_SET: &str = "seg1";
 
+/// The folder of the authors' runs on PyBullet, under the authors' data folder.
+pub const ON_PYBULLET: &str = "rlhf";
+
 /// One converted run of the authors' code.
 struct AuthorsRun {
     dir: PathBuf,
@@ -72,10 +75,9 @@ impl Tagged for AuthorsRun {
     }
 }
 
-/// The runs under `<dir>/rlhf/<budget>/<task>-<method>-s<seed>/` that hold `evals.parquet`,
+/// The runs under `<root>/<budget>/<task>-<method>-s<seed>/` that hold `evals.parquet`,
 /// their tags read from the frame's provenance (`task`, `method`, `seed`, `settings.rl_steps`).
-fn authors_runs(dir: &Path) -> Result<Vec<AuthorsRun>, StoreError> {
-    let root = dir.join("rlhf");
+fn authors_runs(root: &Path) -> Result<Vec<AuthorsRun>, StoreError> {
     let mut out = vec![];
     if !root.is_dir() {
         return Ok(out);
@@ -84,8 +86,8 @@ fn authors_runs(dir: &Path) -> Result<Vec<AuthorsRun>, StoreError> {
         let p = p.to_path_buf();
         move |source| StoreError::Io { path: p.clone(), source }
     };
-    let mut sets: Vec<PathBuf> = std::fs::read_dir(&root)
-        .map_err(io(&root))?
+    let mut sets: Vec<PathBuf> = std::fs::read_dir(root)
+        .map_err(io(root))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.is_dir())
         .collect();
@@ -124,7 +126,12 @@ fn authors_runs(dir: &Path) -> Result<Vec<AuthorsRun>, StoreError> {
 /// # Errors
 /// A run that cannot be read.
 pub fn authors_curves_frame(dir: &Path) -> Result<DataFrame, StoreError> {
-    stack(&authors_runs(dir)?, file::EVALS, |_, df| {
+    curves_under(&dir.join(ON_PYBULLET))
+}
+
+/// [`authors_curves_frame`] of the runs under `root` (`<root>/<budget>/<run>/`).
+pub(super) fn curves_under(root: &Path) -> Result<DataFrame, StoreError> {
+    stack(&authors_runs(root)?, file::EVALS, |_, df| {
         use crate::store::col;
         DataFrame::new_infer_height(vec![
             df.column(col::TIMESTEPS)?.cast(&DataType::Float64)?.with_name("timesteps".into()),
@@ -134,15 +141,32 @@ pub fn authors_curves_frame(dir: &Path) -> Result<DataFrame, StoreError> {
     })
 }
 
+/// `set, env, method, seed, budget, timesteps, tau_at_min` of every run under `root`: per
+/// reward-model stage, the share of the stage's training pairs whose τ sits at τ0 (NaN for Pref).
+pub(super) fn tau_at_min_under(root: &Path) -> Result<DataFrame, StoreError> {
+    stack(&authors_runs(root)?, file::STAGES, |_, df| {
+        DataFrame::new_infer_height(vec![
+            df.column(crate::store::col::TIMESTEPS)?.cast(&DataType::Float64)?.with_name("timesteps".into()),
+            df.column("tau_at_min")?.clone().with_name("tau_at_min".into()),
+        ])
+    })
+}
+
 /// One stack's seeds on a task and method up to `budget` timesteps: per seed, the curve and
 /// the final mean episode length.
-struct Seeds {
-    curves: Vec<Vec<(f64, f64)>>,
+pub(super) struct Seeds {
+    pub(super) curves: Vec<Vec<(f64, f64)>>,
     lengths: Vec<f64>,
 }
 
 impl Seeds {
-    fn read(df: &DataFrame, set: &str, env: &str, method: &str, budget: f64) -> PolarsResult<Self> {
+    pub(super) fn read(
+        df: &DataFrame,
+        set: &str,
+        env: &str,
+        method: &str,
+        budget: f64,
+    ) -> PolarsResult<Self> {
         let d = select(df, set, env, method)?;
         let mut by: std::collections::BTreeMap<u64, Vec<(f64, f64, f64)>> = Default::default();
         if d.height() > 0 {
@@ -168,7 +192,7 @@ impl Seeds {
         Ok(out)
     }
 
-    fn finals(&self) -> Vec<f64> {
+    pub(super) fn finals(&self) -> Vec<f64> {
         self.curves.iter().map(|c| final_return(c, crate::stats::FINAL_EVALS)).collect()
     }
 

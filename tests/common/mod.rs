@@ -100,3 +100,43 @@ impl Drawn {
         self.pixels.iter().filter(|p| **p != [255, 255, 255]).count() as f64 / self.pixels.len() as f64
     }
 }
+
+/// A converted run of the authors' code under `root/<folder>/<set>/<env>-<method>-s<seed>/`, as
+/// `benches/authors/run_authors.py` writes it: evaluations `returns` at 10k, 20k, … and a
+/// reward-model stage at each of those timesteps with `tau_at_min` pairs at τ0 (NaN for Pref).
+pub fn authors_run(
+    root: &Path,
+    folder: &str,
+    set: &str,
+    run: (&str, &str, u64),
+    returns: &[f64],
+    tau_at_min: f64,
+) {
+    let (env, method, seed) = run;
+    let dir = root.join(folder).join(set).join(format!("{env}-{method}-s{seed}"));
+    std::fs::create_dir_all(&dir).unwrap();
+    let t: Vec<u64> = (1..=returns.len() as u64).map(|k| 10_000 * k).collect();
+    let n = returns.len();
+    let prov = serde_json::json!({
+        "task": env, "method": method, "seed": seed,
+        "settings": {"rl_steps": 10_000 * n as u64},
+    });
+    let mut stages = df!(
+        "timesteps" => t.clone(),
+        "rm_accuracy" => vec![0.9; n],
+        "rm_ece" => vec![0.01; n],
+        "tau_mean" => vec![1.0; n],
+        "tau_at_min" => vec![tau_at_min; n],
+        "tau_at_max" => vec![0.0; n],
+    )
+    .unwrap();
+    adapref::store::write_parquet(&mut stages, &dir.join("stages.parquet"), &prov).unwrap();
+    let mut evals = df!(
+        "timesteps" => t,
+        "eval/mean_return" => returns,
+        "eval/std_return" => vec![1.0; n],
+        "eval/mean_length" => vec![1000.0; n],
+    )
+    .unwrap();
+    adapref::store::write_parquet(&mut evals, &dir.join("evals.parquet"), &prov).unwrap();
+}

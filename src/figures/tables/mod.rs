@@ -7,6 +7,7 @@
 pub mod lang;
 pub mod paper;
 pub mod peer_authors;
+pub mod peer_swap;
 pub mod reward_signal;
 pub mod runs;
 pub mod signal_across_sets;
@@ -395,16 +396,35 @@ pub fn lang_arms_tables(out: &Outputs, l: &LangFrames) -> Result<Vec<Outcome>, F
 ///
 /// # Errors
 /// A run that cannot be read, or a failed write.
+///
+/// Then, where the authors' code was also run on our robot (`<authors_dir>/rlhf-on-adapref/`),
+/// the swap ([`crate::analysis::peer_swap`]): `figures/paper/table_peer_swap_<budget>.md`.
 pub fn peer_tables(out: &Outputs, f: &RlhfFrames, authors_dir: &Path) -> Result<Vec<Outcome>, FigureError> {
-    use crate::analysis::peer_authors::{authors_curves_frame, peer_frame};
-    let authors = authors_curves_frame(authors_dir)?;
+    use crate::analysis::peer_authors::peer_frame;
+    use crate::analysis::peer_swap::{Stack, ours, pybullet_frames, swap_frame, swap_frames};
+    let (authors, authors_stages) = pybullet_frames(authors_dir)?;
     if authors.height() == 0 {
         return Ok(vec![]);
     }
     let name = "The authors' code beside ours, under one protocol";
-    per_set_tables(out, &authors, name, "table_peer_authors", |set| {
+    let mut v = per_set_tables(out, &authors, name, "table_peer_authors", |set| {
         let frame = peer_frame(&authors, &f.curves, set)?;
         let doc = peer_doc(&frame, set, authors_dir, &out.data_dir)?;
         Ok((frame, doc))
-    })
+    })?;
+    let (swap, swap_stages) = swap_frames(authors_dir)?;
+    if swap.height() > 0 {
+        let name = "The authors' code on our robot: simulator or learner";
+        v.extend(per_set_tables(out, &swap, name, "table_peer_swap", |set| {
+            let on = |curves, stages| Stack { curves, stages, set };
+            let frame = swap_frame(
+                on(&swap, &swap_stages),
+                on(&authors, &authors_stages),
+                ours(&f.curves, &f.stages),
+            )?;
+            let doc = peer_swap::swap_doc(&frame, set, authors_dir, &out.data_dir)?;
+            Ok((frame, doc))
+        })?);
+    }
+    Ok(v)
 }

@@ -62,7 +62,8 @@ pub fn reproduction_report(data_dir: &Path, figures: &str) -> Result<TableDoc, F
     let lang_tau = Frame::read(&data_dir.join("table_lang_tau_max.parquet"))?;
     let rho0 = rho0_comparisons(&paper)?;
     let beyond = beyond_rows(&paper)?;
-    let peers = peer_frames(&paper)?;
+    let peers = peer_frames(&paper, "table_peer_authors")?;
+    let swaps = peer_frames(&paper, "table_peer_swap")?;
 
     let mut b = vec![
         Block::Heading(1, "Reproduction report: Adaptive Preference Scaling for RLHF (Hong et al., 2024)".into()),
@@ -99,6 +100,7 @@ pub fn reproduction_report(data_dir: &Path, figures: &str) -> Result<TableDoc, F
     b.extend(language_arms_section(&lang_arms, &lang_tau, figures));
     b.extend(beyond_section(&beyond, figures));
     b.extend(peer_section(&peers, figures));
+    b.extend(swap_section(&swaps, figures));
     Ok(TableDoc(b))
 }
 

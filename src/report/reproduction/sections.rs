@@ -514,3 +514,74 @@ pub(super) fn peer_section(peers: &[(String, Frame)], figures: &str) -> Vec<Bloc
     }
     b
 }
+
+/// The authors' code on our robot: the swap that tells the simulator from the learner and loop.
+pub(super) fn swap_section(swaps: &[(String, Frame)], figures: &str) -> Vec<Block> {
+    if swaps.is_empty() {
+        return vec![];
+    }
+    let mut b = vec![
+        Block::Heading(3, "The authors' code on our robot".into()),
+        Block::Text(
+            "The same unchanged code trained on our robot (`benches/authors/run_authors.py --env adapref`: their \
+             Bullet env id bound to `adapref env-server`, frames under `data/authors/rlhf-on-adapref/`). Against \
+             their PyBullet runs only the simulator differs; against ours only the learner and loop. Each \
+             difference with its permutation interval and p; \"differs\" where p < 0.05, else \"undecided at this \
+             n\". Pairs at τ0: the share of the reward model's training pairs whose τ sits at τ0 over the last \
+             quarter of the budget (mean over seeds)."
+                .into(),
+        ),
+    ];
+    for (budget, f) in swaps {
+        let mut t = Table::new(&[
+            ("task", Align::Left),
+            ("method", Align::Left),
+            ("seeds: PyBullet, on ours; ours", Align::Right),
+            ("authors' final: PyBullet / our robot", Align::Right),
+            ("ours", Align::Right),
+            ("simulator [95% CI], p", Align::Right),
+            ("learner and loop [95% CI], p", Align::Right),
+            ("pairs at τ0: PyBullet / on ours / ours", Align::Right),
+        ]);
+        for i in 0..f.len() {
+            let d = |m: &str| {
+                let x = f.num(i, &format!("{m}_diff"));
+                if x.is_nan() {
+                    "–".to_string()
+                } else {
+                    format!(
+                        "{}, {} ({})",
+                        ci(x, f.num(i, &format!("{m}_lo")), f.num(i, &format!("{m}_hi")), 0),
+                        p_value(f.num(i, &format!("{m}_p"))),
+                        f.text(i, &format!("{m}_verdict"))
+                    )
+                }
+            };
+            let share = |c: &str| {
+                let x = f.num(i, c);
+                if x.is_nan() { "–".to_string() } else { format!("{:.0}%", 100.0 * x) }
+            };
+            t.row(vec![
+                task(&f.text(i, "env")).into(),
+                method(&f.text(i, "method")).into(),
+                format!(
+                    "{:.0}, {:.0}; {:.0}",
+                    f.num(i, "pybullet_seeds"),
+                    f.num(i, "swap_seeds"),
+                    f.num(i, "ours_seeds")
+                ),
+                format!("{} / {}", num(f.num(i, "pybullet_final"), 0), num(f.num(i, "swap_final"), 0)),
+                num(f.num(i, "ours_final"), 0),
+                d("sim"),
+                d("loop"),
+                format!("{} / {} / {}", share("pybullet_tau0"), share("swap_tau0"), share("ours_tau0")),
+            ]);
+        }
+        b.push(Block::Text(format!("**Budget {budget}:**")));
+        b.push(Block::Table(t));
+        b.push(Block::Text(format!(
+            "The full table: [`{figures}/paper/table_peer_swap_{budget}.md`]({figures}/paper/table_peer_swap_{budget}.md)."
+        )));
+    }
+    b
+}

@@ -1,0 +1,88 @@
+//! The swap (the authors' code on our robot) splits a difference between the stacks into the
+//! simulator's part and the learner and loop's part: each is tested on its own pair of stacks
+//! cut at the same budget, and a part the seeds cannot decide is `undecided`, never agreement.
+
+use adapref::analysis::peer_swap::{Stack, ours, pybullet_frames, swap_frame, swap_frames};
+use adapref::figures::tables::peer_swap::swap_doc;
+use adapref::store::str_column;
+use polars::prelude::*;
+
+mod common;
+use common::{authors_run, stack};
+
+/// Our runs of `method` on HalfCheetah, seed `s` at `base + 10 s` every 10,240 steps up to
+/// 200k (1e4 past the authors' 100k budget, which must not count), with `tau_at_min` pairs at
+/// τ0 at every stage: the curves and the stages frame.
+fn ours_run(method: &str, base: f64, tau_at_min: f64) -> (DataFrame, DataFrame) {
+    let (mut curves, mut stages) = (vec![], vec![]);
+    for seed in 0..5u64 {
+        let t: Vec<f64> = (1..=20).map(|k| 10_240.0 * k as f64).collect();
+        let r: Vec<f64> =
+            t.iter().map(|&t| if t <= 102_400.0 { base + 10.0 * seed as f64 } else { 1e4 }).collect();
+        let n = t.len();
+        let tags = |df: Vec<Column>| {
+            let mut c = vec![
+                Column::new("set".into(), vec!["seg1"; n]),
+                Column::new("env".into(), vec!["half-cheetah"; n]),
+                Column::new("method".into(), vec![method; n]),
+                Column::new("seed".into(), vec![seed; n]),
+                Column::new("timesteps".into(), t.clone()),
+            ];
+            c.extend(df);
+            DataFrame::new_infer_height(c).unwrap()
+        };
+        curves.push(tags(vec![
+            Column::new("mean_return".into(), r),
+            Column::new("mean_length".into(), vec![1000.0; n]),
+        ]));
+        stages.push(tags(vec![Column::new("tau_at_min".into(), vec![tau_at_min; n])]));
+    }
+    (stack(curves), stack(stages))
+}
+
+#[test]
+fn the_swap_puts_a_difference_in_the_simulator_when_the_authors_code_on_our_robot_matches_ours() {
+    let root = tempfile::tempdir().unwrap();
+    for seed in 0..5u64 {
+        let s = 10.0 * seed as f64;
+        // The authors on PyBullet: Ada-Pref 2500 + 10 s, 10% of pairs at τ0.
+        authors_run(root.path(), "rlhf", "100k", ("half-cheetah", "ada-pref", seed), &[2500.0 + s; 10], 0.1);
+        // Their code on our robot: 2000 + 10 s, 60% at τ0, as ours.
+        authors_run(
+            root.path(),
+            "rlhf-on-adapref",
+            "100k",
+            ("half-cheetah", "ada-pref", seed),
+            &[2000.0 + s; 10],
+            0.6,
+        );
+    }
+    // One Pref seed on our robot only: a row, but nothing can be decided from one seed.
+    authors_run(root.path(), "rlhf-on-adapref", "100k", ("half-cheetah", "pref", 0), &[2000.0; 10], f64::NAN);
+    let (pc, ps) = pybullet_frames(root.path()).unwrap();
+    let (wc, ws) = swap_frames(root.path()).unwrap();
+    let (oc, os) = ours_run("ada-pref", 2000.0, 0.6);
+    let on = |curves, stages| Stack { curves, stages, set: "100k" };
+    let f = swap_frame(on(&wc, &ws), on(&pc, &ps), ours(&oc, &os)).unwrap();
+    assert_eq!(str_column(&f, "method").unwrap(), ["pref", "ada-pref"], "{f}");
+    let col = |c: &str| -> Vec<f64> { f.column(c).unwrap().f64().unwrap().into_no_null_iter().collect() };
+    // Our evaluations past the budget (1e4) do not count: our final is 2020, as theirs on our robot.
+    assert_eq!(col("ours_final")[1], 2020.0);
+    assert_eq!((col("pybullet_final")[1], col("swap_final")[1]), (2520.0, 2020.0));
+    // The simulator: −500 with 5 + 5 seeds, p = 2/252; the learner and loop: 0, not decided.
+    assert_eq!(col("sim_diff")[1], -500.0);
+    assert!((col("sim_p")[1] - 2.0 / 252.0).abs() < 1e-12);
+    assert_eq!(col("loop_diff")[1], 0.0);
+    let (sim, lp) = (str_column(&f, "sim_verdict").unwrap(), str_column(&f, "loop_verdict").unwrap());
+    assert_eq!((sim[1].as_str(), lp[1].as_str()), ("differs (lower)", "undecided at this n"));
+    // The τ0 shares over the last quarter, per stack.
+    for (c, want) in [("pybullet_tau0", 0.1), ("swap_tau0", 0.6), ("ours_tau0", 0.6)] {
+        assert!((col(c)[1] - want).abs() < 1e-12, "{c}: {} against {want}", col(c)[1]);
+    }
+    // The lone Pref seed: no PyBullet or our Pref runs to compare with, so no verdict.
+    assert_eq!((col("swap_seeds")[0], col("pybullet_seeds")[0]), (1.0, 0.0));
+    assert_eq!((sim[0].as_str(), lp[0].as_str()), ("–", "–"));
+    let md = swap_doc(&f, "100k", root.path(), std::path::Path::new("data/paper")).unwrap().markdown();
+    assert!(md.contains("| half-cheetah | Ada-Pref | 5, 5; 5 |") && md.contains("differs (lower)"), "{md}");
+    assert!(md.contains("10% / 60% / 60%"), "{md}");
+}
