@@ -2,18 +2,20 @@
 //! simulator's part and the learner and loop's part: each is tested on its own pair of stacks
 //! cut at the same budget, and a part the seeds cannot decide is `undecided`, never agreement.
 
-use adapref::analysis::peer_swap::{Stack, ours, pybullet_frames, swap_frame, swap_frames};
+use adapref::analysis::peer_authors::{ON_PYBULLET, frames_under};
+use adapref::analysis::peer_swap::{ON_ADAPREF, Stack, ours, swap_frame};
 use adapref::figures::tables::peer_swap::swap_doc;
 use adapref::store::str_column;
 use polars::prelude::*;
 
 mod common;
-use common::{authors_run, stack};
+use common::{authors_run, authors_run_with_tau, stack};
 
 /// Our runs of `method` on HalfCheetah, seed `s` at `base + 10 s` every 10,240 steps up to
 /// 200k (1e4 past the authors' 100k budget, which must not count), with `tau_at_min` pairs at
-/// τ0 at every stage: the curves and the stages frame.
-fn ours_run(method: &str, base: f64, tau_at_min: f64) -> (DataFrame, DataFrame) {
+/// τ0 at every stage and a mean τ of 0.2 until the stage `leaves[s]` (1-based; 0 for never), 2.0
+/// from there: the curves and the stages frame.
+fn ours_run(method: &str, base: f64, tau_at_min: f64, leaves: [usize; 5]) -> (DataFrame, DataFrame) {
     let (mut curves, mut stages) = (vec![], vec![]);
     for seed in 0..5u64 {
         let t: Vec<f64> = (1..=20).map(|k| 10_240.0 * k as f64).collect();
@@ -35,7 +37,12 @@ fn ours_run(method: &str, base: f64, tau_at_min: f64) -> (DataFrame, DataFrame) 
             Column::new("mean_return".into(), r),
             Column::new("mean_length".into(), vec![1000.0; n]),
         ]));
-        stages.push(tags(vec![Column::new("tau_at_min".into(), vec![tau_at_min; n])]));
+        let k = leaves[seed as usize];
+        let tau_mean: Vec<f64> = (1..=n).map(|i| if k > 0 && i >= k { 2.0 } else { 0.2 }).collect();
+        stages.push(tags(vec![
+            Column::new("tau_mean".into(), tau_mean),
+            Column::new("tau_at_min".into(), vec![tau_at_min; n]),
+        ]));
     }
     (stack(curves), stack(stages))
 }
@@ -59,9 +66,9 @@ fn the_swap_puts_a_difference_in_the_simulator_when_the_authors_code_on_our_robo
     }
     // One Pref seed on our robot only: a row, but nothing can be decided from one seed.
     authors_run(root.path(), "rlhf-on-adapref", "100k", ("half-cheetah", "pref", 0), &[2000.0; 10], f64::NAN);
-    let (pc, ps) = pybullet_frames(root.path()).unwrap();
-    let (wc, ws) = swap_frames(root.path()).unwrap();
-    let (oc, os) = ours_run("ada-pref", 2000.0, 0.6);
+    let (pc, ps) = frames_under(root.path(), ON_PYBULLET).unwrap();
+    let (wc, ws) = frames_under(root.path(), ON_ADAPREF).unwrap();
+    let (oc, os) = ours_run("ada-pref", 2000.0, 0.6, [0; 5]);
     let on = |curves, stages| Stack { curves, stages, set: "100k" };
     let f = swap_frame(on(&wc, &ws), on(&pc, &ps), ours(&oc, &os)).unwrap();
     assert_eq!(str_column(&f, "method").unwrap(), ["pref", "ada-pref"], "{f}");
@@ -85,4 +92,39 @@ fn the_swap_puts_a_difference_in_the_simulator_when_the_authors_code_on_our_robo
     let md = swap_doc(&f, "100k", root.path(), std::path::Path::new("data/paper")).unwrap().markdown();
     assert!(md.contains("| half-cheetah | Ada-Pref | 5, 5; 5 |") && md.contains("differs (lower)"), "{md}");
     assert!(md.contains("10% / 60% / 60%"), "{md}");
+}
+
+#[test]
+fn tau_leaving_tau0_later_on_our_robot_is_put_in_the_simulator_and_a_seed_that_never_leaves_counts_as_the_budget()
+ {
+    let root = tempfile::tempdir().unwrap();
+    // Mean τ 0.2 (every pair at τ0) until stage k of 10 (k·10k steps), 2.0 from there.
+    let leaving = |k: usize| -> Vec<f64> { (1..=10).map(|i| if i >= k { 2.0 } else { 0.2 }).collect() };
+    for seed in 0..5u64 {
+        let run = ("half-cheetah", "ada-pref", seed);
+        // The same code leaves τ0 at 20k on PyBullet and at 60k on our robot.
+        authors_run_with_tau(root.path(), "rlhf", "100k", run, &[2500.0; 10], 0.1, &leaving(2));
+        authors_run_with_tau(root.path(), "rlhf-on-adapref", "100k", run, &[2000.0; 10], 0.6, &leaving(6));
+    }
+    let (pc, ps) = frames_under(root.path(), ON_PYBULLET).unwrap();
+    let (wc, ws) = frames_under(root.path(), ON_ADAPREF).unwrap();
+    // Ours: seeds 0–3 leave at stage 8 (81,920 steps); seed 4 at stage 12 (122,880), past our
+    // budget of 100,352 steps (the rollout boundary after 100k), so it counts as never.
+    let (oc, os) = ours_run("ada-pref", 2000.0, 0.6, [8, 8, 8, 8, 12]);
+    let on = |curves, stages| Stack { curves, stages, set: "100k" };
+    let f = swap_frame(on(&wc, &ws), on(&pc, &ps), ours(&oc, &os)).unwrap();
+    let col = |c: &str| -> f64 { f.column(c).unwrap().f64().unwrap().get(0).unwrap() };
+    assert_eq!((col("pybullet_escape"), col("swap_escape")), (20_000.0, 60_000.0), "{f}");
+    assert!((col("ours_escape") - (4.0 * 81_920.0 + 100_352.0) / 5.0).abs() < 1e-9, "{}", col("ours_escape"));
+    assert_eq!((col("pybullet_escaped"), col("swap_escaped"), col("ours_escaped")), (5.0, 5.0, 4.0));
+    // Both parts separate their 5 + 5 seeds completely: p = 2/252 each.
+    assert_eq!(col("sim_escape_diff"), 40_000.0);
+    assert!(
+        (col("sim_escape_p") - 2.0 / 252.0).abs() < 1e-12
+            && (col("loop_escape_p") - 2.0 / 252.0).abs() < 1e-12
+    );
+    assert!(col("loop_escape_diff") > 25_000.0 && col("loop_escape_diff") < 26_000.0);
+    let md = swap_doc(&f, "100k", root.path(), std::path::Path::new("data/paper")).unwrap().markdown();
+    assert!(md.contains("20k (5) / 60k (5) / 86k (4)"), "{md}");
+    assert!(md.contains("+40k, p 0.008; +26k, p 0.008"), "{md}");
 }

@@ -6,7 +6,7 @@ and point --code at its `robotic_control/` folder (recipe and venv:
 `../shared/peers/authors-robotic-code.md`). A run is `TASK:METHOD:SEED:STEPS` with TASK one of
 half-cheetah, ant, hopper and METHOD pref or ada-pref; its settings are the paper's Table 5 (the
 same as `adapref::rlhf::presets::paper`, criterion 1). Each run trains in its own scratch folder
-under --work, one thread (OMP_NUM_THREADS=1), niced; when it finishes, its EvalCallback
+under --work, one thread (OMP_NUM_THREADS=1), niced (--nice); when it finishes, its EvalCallback
 `evaluations.npz` and `log_metrics/*/metrics.json` become
 
     data/authors/rlhf/<set>/<task>-<method>-s<seed>/evals.parquet   timesteps, eval/mean_return,
@@ -216,7 +216,7 @@ def run_one(args, spec):
     print(f"{name} ({budget_name(steps)}): started {time.strftime('%H:%M:%S')}", flush=True)
     start = time.time()
     with open(os.path.join(scratch, "train.log"), "w") as log:
-        rc = subprocess.run(["nice", "-n", "10"] + cmd, cwd=args.code, env=env, stdout=log, stderr=subprocess.STDOUT).returncode
+        rc = subprocess.run(["nice", "-n", str(args.nice)] + cmd, cwd=args.code, env=env, stdout=log, stderr=subprocess.STDOUT).returncode
     seconds = time.time() - start
     if rc != 0:
         print(f"{name}: the authors' code exited {rc}; see {scratch}/train.log", flush=True)
@@ -245,6 +245,8 @@ def main():
     p.add_argument("--work", required=True, help="scratch folder for the runs' own outputs (outside this repository)")
     p.add_argument("--out", default="data/authors", help="where the converted frames go (default data/authors)")
     p.add_argument("--jobs", type=int, default=1, help="runs at a time (at most 2 on this machine)")
+    p.add_argument("--nice", type=int, default=int(os.environ.get("NICE", "10")), choices=range(0, 20), metavar="0-19",
+                   help="niceness of each run (default $NICE or 10; 0 when nothing else shares the machine)")
     p.add_argument("--commit", help="the authors' commit the --code folder was taken from (when it is not a git checkout)")
     p.add_argument("--latest-start", metavar="HH:MM", help="start no run after this UTC time (a run cannot checkpoint: "
                    "set it to the session's end minus a run's duration)")

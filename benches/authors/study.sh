@@ -10,7 +10,7 @@
 # `swap` runs the same code on adapref's robot instead (`run_authors.py --env adapref`, frames
 # under data/authors/rlhf-on-adapref/): HalfCheetah 1M, Ada-Pref and Pref, seeds 0–4, about
 # 45 min a run on a free core. ADAPREF=path/to/adapref runs that binary (a copy), else the
-# release build, built first.
+# release build, built first. NICE=0 runs them un-niced (default 10).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 code="${1:?expected CODE_DIR, the robotic_control/ folder of the authors code}" latest="${2:?latest UTC start, HH:MM}"

@@ -129,8 +129,28 @@ pub fn authors_curves_frame(dir: &Path) -> Result<DataFrame, StoreError> {
     curves_under(&dir.join(ON_PYBULLET))
 }
 
+/// The authors' runs under `<authors_dir>/<folder>/` ([`ON_PYBULLET`], or the swap's
+/// [`super::peer_swap::ON_ADAPREF`]): their curves ([`authors_curves_frame`]'s columns) and
+/// reward-model stages (`set, env, method, seed, budget, timesteps, tau_mean, tau_at_min`: per
+/// stage, the mean τ of its training pairs and the share of them whose τ sits at τ0, NaN for
+/// Pref), both empty when there is none.
+///
+/// # Errors
+/// A run that cannot be read.
+pub fn frames_under(authors_dir: &Path, folder: &str) -> Result<(DataFrame, DataFrame), StoreError> {
+    let root = authors_dir.join(folder);
+    Ok((curves_under(&root)?, stages_under(&root)?))
+}
+
+/// The budget of `env`'s runs in `mine` (the largest any was given), and ours: our evaluation
+/// at the budget falls on the first rollout boundary past it.
+pub(super) fn budgets(mine: &DataFrame, env: &str) -> PolarsResult<(f64, f64)> {
+    let budget = num_column(&select(mine, "", env, "")?, "budget")?.into_iter().fold(0.0, f64::max);
+    Ok((budget, (budget / 2048.0).ceil() * 2048.0))
+}
+
 /// [`authors_curves_frame`] of the runs under `root` (`<root>/<budget>/<run>/`).
-pub(super) fn curves_under(root: &Path) -> Result<DataFrame, StoreError> {
+fn curves_under(root: &Path) -> Result<DataFrame, StoreError> {
     stack(&authors_runs(root)?, file::EVALS, |_, df| {
         use crate::store::col;
         DataFrame::new_infer_height(vec![
@@ -141,12 +161,14 @@ pub(super) fn curves_under(root: &Path) -> Result<DataFrame, StoreError> {
     })
 }
 
-/// `set, env, method, seed, budget, timesteps, tau_at_min` of every run under `root`: per
-/// reward-model stage, the share of the stage's training pairs whose τ sits at τ0 (NaN for Pref).
-pub(super) fn tau_at_min_under(root: &Path) -> Result<DataFrame, StoreError> {
+/// `set, env, method, seed, budget, timesteps, tau_mean, tau_at_min` of every run under `root`:
+/// per reward-model stage, the mean τ of the stage's training pairs and the share of them whose
+/// τ sits at τ0 (NaN for Pref).
+fn stages_under(root: &Path) -> Result<DataFrame, StoreError> {
     stack(&authors_runs(root)?, file::STAGES, |_, df| {
         DataFrame::new_infer_height(vec![
             df.column(crate::store::col::TIMESTEPS)?.cast(&DataType::Float64)?.with_name("timesteps".into()),
+            df.column("tau_mean")?.clone().with_name("tau_mean".into()),
             df.column("tau_at_min")?.clone().with_name("tau_at_min".into()),
         ])
     })
@@ -254,9 +276,7 @@ pub fn peer_frame(authors: &DataFrame, ours: &DataFrame, set: &str) -> PolarsRes
     let mine = select(authors, set, "", "")?;
     let envs = super::env_order(super::distinct(&mine, "env"));
     for env in envs {
-        let budget = num_column(&select(&mine, "", &env, "")?, "budget")?.into_iter().fold(0.0, f64::max);
-        // Our evaluation at the budget falls on the first rollout boundary past it.
-        let ours_budget = (budget / 2048.0).ceil() * 2048.0;
+        let (budget, ours_budget) = budgets(&mine, &env)?;
         let pref_a = Seeds::read(&mine, "", &env, Method::Pref.as_str(), budget)?;
         let pref_o = Seeds::read(ours, OURS_SET, &env, Method::Pref.as_str(), ours_budget)?;
         let margin = EQUIVALENCE_MARGIN * mean(&pref_a.finals()).abs();

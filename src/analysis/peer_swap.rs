@@ -21,22 +21,29 @@
 //! last quarter of the budget (per seed, the mean over its reward-model stages there; then the
 //! mean over seeds): on HalfCheetah our Ada-Pref runs keep more pairs at τ0 than the authors'
 //! code does on PyBullet, and the swap says whether their code does too on our robot.
-
-use std::path::Path;
+//!
+//! And when τ leaves τ0. Early on, the reward model's margins are small and nearly every pair's
+//! τ sits at τ0 (the minimiser of eq. 4 over τ shrinks with the margin); once the margins grow, the
+//! stage's mean τ climbs past its starting value [`ESCAPE_TAU`] within a few stages. Per seed,
+//! the step of the first stage past it (the budget for a seed that never gets there), per stack
+//! the mean and how many seeds got there, and its simulator and learner-and-loop differences
+//! tested as the finals are. This measure was chosen after the swap's first seed, which left τ0
+//! at 535k against 178k–344k for the same code on PyBullet; the swap's later seeds test it.
 
 use polars::prelude::*;
 
-use super::peer_authors::{OURS_SET, Seeds, curves_under, tau_at_min_under};
+use super::peer_authors::{OURS_SET, Seeds, budgets};
 use super::select;
 use crate::rlhf::Method;
 use crate::stats::{ALPHA, Claim, Comparison, LEVEL, compare_means, mean, t_interval};
-use crate::store::{NumColumns, StoreError, num_column};
+use crate::store::{NumColumns, num_column};
 
 /// The folder of the authors' runs on our robot, under the authors' data folder.
 pub const ON_ADAPREF: &str = "rlhf-on-adapref";
 
 /// One stack's frames: curves (`set, env, method, seed, timesteps, mean_return, mean_length`)
-/// and reward-model stages (`set, env, method, seed, timesteps, tau_at_min`), and its set name.
+/// and reward-model stages (`set, env, method, seed, timesteps, tau_mean, tau_at_min`), and its
+/// set name.
 #[derive(Clone, Copy)]
 pub struct Stack<'a> {
     /// The evaluation curves.
@@ -47,28 +54,8 @@ pub struct Stack<'a> {
     pub set: &'a str,
 }
 
-/// The authors' runs on our robot under `<authors_dir>/`[`ON_ADAPREF`]: their curves and stages
-/// frames (both empty when there is none).
-///
-/// # Errors
-/// A run that cannot be read.
-pub fn swap_frames(authors_dir: &Path) -> Result<(DataFrame, DataFrame), StoreError> {
-    let root = authors_dir.join(ON_ADAPREF);
-    Ok((curves_under(&root)?, tau_at_min_under(&root)?))
-}
-
-/// The authors' runs on PyBullet under `<authors_dir>/rlhf/`: curves and stages, as
-/// [`swap_frames`].
-///
-/// # Errors
-/// A run that cannot be read.
-pub fn pybullet_frames(authors_dir: &Path) -> Result<(DataFrame, DataFrame), StoreError> {
-    let root = authors_dir.join(super::peer_authors::ON_PYBULLET);
-    Ok((curves_under(&root)?, tau_at_min_under(&root)?))
-}
-
 /// The numeric columns of [`swap_frame`], in order.
-pub const SWAP_NUMERIC: [&str; 23] = [
+pub const SWAP_NUMERIC: [&str; 34] = [
     "budget",
     "pybullet_seeds",
     "swap_seeds",
@@ -92,7 +79,22 @@ pub const SWAP_NUMERIC: [&str; 23] = [
     "loop_p",
     "pybullet_tau0",
     "swap_tau0",
+    "ours_tau0",
+    "pybullet_escape",
+    "swap_escape",
+    "ours_escape",
+    "pybullet_escaped",
+    "swap_escaped",
+    "ours_escaped",
+    "sim_escape_diff",
+    "sim_escape_p",
+    "loop_escape_diff",
+    "loop_escape_p",
 ];
+
+/// The mean τ of a stage's training pairs above which a seed's reward model has left τ0: τ's
+/// starting value, from which every minibatch's Newton solve begins (Table 5's τ init).
+pub const ESCAPE_TAU: f64 = 1.0;
 
 /// The verdict of one difference (module doc).
 fn verdict(d: &Comparison) -> String {
@@ -106,7 +108,7 @@ fn verdict(d: &Comparison) -> String {
 }
 
 /// Per seed, the mean share of pairs at τ0 over stages in `(from, to]`; then the mean over seeds
-/// (NaN when no seed has such a stage, as for Pref).
+/// (NaN when no seed has such a stage, and for Pref, whose τ is fixed).
 fn tau0_share(
     stages: &DataFrame,
     set: &str,
@@ -116,7 +118,7 @@ fn tau0_share(
     to: f64,
 ) -> PolarsResult<f64> {
     let d = select(stages, set, env, method)?;
-    if d.height() == 0 {
+    if d.height() == 0 || method == Method::Pref.as_str() {
         return Ok(f64::NAN);
     }
     let (s, t, z) = (num_column(&d, "seed")?, num_column(&d, "timesteps")?, num_column(&d, "tau_at_min")?);
@@ -130,20 +132,46 @@ fn tau0_share(
     Ok(if per_seed.is_empty() { f64::NAN } else { mean(&per_seed) })
 }
 
+/// Per seed with reward-model stages within `budget`, the first stage's step at which the mean τ
+/// of its training pairs exceeds [`ESCAPE_TAU`], or `budget` for a seed whose τ never does; and
+/// how many seeds did (none for Pref, whose τ is fixed).
+fn escapes(
+    stages: &DataFrame,
+    set: &str,
+    env: &str,
+    method: &str,
+    budget: f64,
+) -> PolarsResult<(Vec<f64>, usize)> {
+    let d = select(stages, set, env, method)?;
+    if d.height() == 0 || method == Method::Pref.as_str() {
+        return Ok((vec![], 0));
+    }
+    let (s, t, m) = (num_column(&d, "seed")?, num_column(&d, "timesteps")?, num_column(&d, "tau_mean")?);
+    let mut first: std::collections::BTreeMap<u64, f64> = Default::default();
+    for i in 0..d.height() {
+        if t[i] <= budget && m[i].is_finite() {
+            let at = first.entry(s[i] as u64).or_insert(f64::INFINITY);
+            if m[i] > ESCAPE_TAU {
+                *at = at.min(t[i]);
+            }
+        }
+    }
+    let escaped = first.values().filter(|t| t.is_finite()).count();
+    Ok((first.into_values().map(|t| t.min(budget)).collect(), escaped))
+}
+
 /// The swap of budget `set` (`1m`): one row per task and method the swap's runs hold, with `env`,
-/// `method`, `sim_verdict`, `loop_verdict`, [`SWAP_NUMERIC`] and then `ours_tau0` (module doc).
+/// `method`, `sim_verdict`, `loop_verdict` and [`SWAP_NUMERIC`] (module doc).
 /// `swap` and `pybullet` are tagged with `set`; `ours` with [`OURS_SET`].
 ///
 /// # Errors
 /// A frame without the expected columns.
 pub fn swap_frame(swap: Stack, pybullet: Stack, ours: Stack) -> PolarsResult<DataFrame> {
     let (mut env_c, mut method_c, mut sim_v, mut loop_v) = (vec![], vec![], vec![], vec![]);
-    let mut num = NumColumns::new(SWAP_NUMERIC.iter().chain(&["ours_tau0"]));
+    let mut num = NumColumns::new(SWAP_NUMERIC.iter());
     let mine = select(swap.curves, swap.set, "", "")?;
     for env in super::env_order(super::distinct(&mine, "env")) {
-        let budget = num_column(&select(&mine, "", &env, "")?, "budget")?.into_iter().fold(0.0, f64::max);
-        // Our evaluation at the budget falls on the first rollout boundary past it.
-        let ours_budget = (budget / 2048.0).ceil() * 2048.0;
+        let (budget, ours_budget) = budgets(&mine, &env)?;
         for method in [Method::Pref.as_str(), Method::AdaPref.as_str()] {
             let w = Seeds::read(&mine, "", &env, method, budget)?;
             if w.curves.is_empty() {
@@ -162,6 +190,12 @@ pub fn swap_frame(swap: Stack, pybullet: Stack, ours: Stack) -> PolarsResult<Dat
             let (sim, lp) = (test(&fw, &fp, 51), test(&fo, &fw, 52));
             let (cp, cw, co) = (t_interval(&fp, LEVEL), t_interval(&fw, LEVEL), t_interval(&fo, LEVEL));
             let quarter = |s: Stack, b: f64| tau0_share(s.stages, s.set, &env, method, 0.75 * b, b);
+            let (ep, np) = escapes(pybullet.stages, pybullet.set, &env, method, budget)?;
+            let (ew, nw) = escapes(swap.stages, swap.set, &env, method, budget)?;
+            let (eo, no) = escapes(ours.stages, ours.set, &env, method, ours_budget)?;
+            let (sim_e, loop_e) = (test(&ew, &ep, 53), test(&eo, &ew, 54));
+            let at = |e: &[f64]| if e.is_empty() { f64::NAN } else { mean(e) };
+            let count = |e: &[f64], n: usize| if e.is_empty() { f64::NAN } else { n as f64 };
             num.push([
                 budget,
                 fp.len() as f64,
@@ -187,6 +221,16 @@ pub fn swap_frame(swap: Stack, pybullet: Stack, ours: Stack) -> PolarsResult<Dat
                 quarter(pybullet, budget)?,
                 quarter(swap, budget)?,
                 quarter(ours, ours_budget)?,
+                at(&ep),
+                at(&ew),
+                at(&eo),
+                count(&ep, np),
+                count(&ew, nw),
+                count(&eo, no),
+                sim_e.diff,
+                sim_e.p,
+                loop_e.diff,
+                loop_e.p,
             ]);
             env_c.push(env.clone());
             method_c.push(method.to_string());

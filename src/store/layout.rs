@@ -250,6 +250,23 @@ pub fn finished_runs(root: &Path) -> Result<Vec<PathBuf>, StoreError> {
     run_dirs(root, file::DONE)
 }
 
+/// The budgets `b` of the frames `<stem>_<b>.parquet` saved directly under `dir`
+/// (`table_peer_authors_1m.parquet` gives `1m`), sorted; none when `dir` cannot be listed.
+pub fn saved_budgets(dir: &Path, stem: &str) -> Vec<String> {
+    let prefix = format!("{stem}_");
+    let mut budgets: Vec<String> = fs::read_dir(dir)
+        .map(|d| {
+            d.filter_map(|e| {
+                let name = e.ok()?.file_name().into_string().ok()?;
+                Some(name.strip_prefix(&prefix)?.strip_suffix(".parquet")?.to_string())
+            })
+            .collect()
+        })
+        .unwrap_or_default();
+    budgets.sort();
+    budgets
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -23,5 +23,7 @@ pub use frame::{
     PROVENANCE_KEY, f64_column, nan_as_null, num_column, num_columns, read_parquet, read_provenance,
     str_column, write_parquet,
 };
-pub use layout::{clear_done, col, entries, file, finished_runs, is_done, mark_done, run_dirs};
+pub use layout::{
+    clear_done, col, entries, file, finished_runs, is_done, mark_done, run_dirs, saved_budgets,
+};
 pub use provenance::{commit, provenance, write_derived};

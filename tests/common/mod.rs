@@ -112,6 +112,20 @@ pub fn authors_run(
     returns: &[f64],
     tau_at_min: f64,
 ) {
+    authors_run_with_tau(root, folder, set, run, returns, tau_at_min, &vec![1.0; returns.len()]);
+}
+
+/// [`authors_run`] with the stages' mean τ given per stage (one per evaluation).
+pub fn authors_run_with_tau(
+    root: &Path,
+    folder: &str,
+    set: &str,
+    run: (&str, &str, u64),
+    returns: &[f64],
+    tau_at_min: f64,
+    tau_mean: &[f64],
+) {
+    assert_eq!(tau_mean.len(), returns.len(), "one mean τ per stage");
     let (env, method, seed) = run;
     let dir = root.join(folder).join(set).join(format!("{env}-{method}-s{seed}"));
     std::fs::create_dir_all(&dir).unwrap();
@@ -125,7 +139,7 @@ pub fn authors_run(
         "timesteps" => t.clone(),
         "rm_accuracy" => vec![0.9; n],
         "rm_ece" => vec![0.01; n],
-        "tau_mean" => vec![1.0; n],
+        "tau_mean" => tau_mean,
         "tau_at_min" => vec![tau_at_min; n],
         "tau_at_max" => vec![0.0; n],
     )

@@ -400,9 +400,9 @@ pub fn lang_arms_tables(out: &Outputs, l: &LangFrames) -> Result<Vec<Outcome>, F
 /// Then, where the authors' code was also run on our robot (`<authors_dir>/rlhf-on-adapref/`),
 /// the swap ([`crate::analysis::peer_swap`]): `figures/paper/table_peer_swap_<budget>.md`.
 pub fn peer_tables(out: &Outputs, f: &RlhfFrames, authors_dir: &Path) -> Result<Vec<Outcome>, FigureError> {
-    use crate::analysis::peer_authors::peer_frame;
-    use crate::analysis::peer_swap::{Stack, ours, pybullet_frames, swap_frame, swap_frames};
-    let (authors, authors_stages) = pybullet_frames(authors_dir)?;
+    use crate::analysis::peer_authors::{ON_PYBULLET, frames_under, peer_frame};
+    use crate::analysis::peer_swap::{ON_ADAPREF, Stack, ours, swap_frame};
+    let (authors, authors_stages) = frames_under(authors_dir, ON_PYBULLET)?;
     if authors.height() == 0 {
         return Ok(vec![]);
     }
@@ -412,7 +412,7 @@ pub fn peer_tables(out: &Outputs, f: &RlhfFrames, authors_dir: &Path) -> Result<
         let doc = peer_doc(&frame, set, authors_dir, &out.data_dir)?;
         Ok((frame, doc))
     })?;
-    let (swap, swap_stages) = swap_frames(authors_dir)?;
+    let (swap, swap_stages) = frames_under(authors_dir, ON_ADAPREF)?;
     if swap.height() > 0 {
         let name = "The authors' code on our robot: simulator or learner";
         v.extend(per_set_tables(out, &swap, name, "table_peer_swap", |set| {

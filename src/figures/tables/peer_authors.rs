@@ -117,22 +117,6 @@ pub fn peer_doc(f: &DataFrame, set: &str, authors_dir: &Path, ours_dir: &Path) -
     Ok(TableDoc::captioned(caption, t))
 }
 
-/// The budgets `<b>` of the saved frames `<stem>_<b>.parquet` under `data_dir`, sorted.
-fn saved_budgets(data_dir: &Path, stem: &str) -> Vec<String> {
-    let prefix = format!("{stem}_");
-    let mut budgets: Vec<String> = std::fs::read_dir(data_dir)
-        .map(|d| {
-            d.filter_map(|e| {
-                let name = e.ok()?.file_name().into_string().ok()?;
-                Some(name.strip_prefix(&prefix)?.strip_suffix(".parquet")?.to_string())
-            })
-            .collect()
-        })
-        .unwrap_or_default();
-    budgets.sort();
-    budgets
-}
-
 /// Every comparison of the authors' runs with ours, as one document, from the frames the main
 /// job saved under `data_dir` (`table_peer_authors_<budget>.parquet`, then the swap's
 /// `table_peer_swap_<budget>.parquet`; [`super::saved_docs`]; for a notebook cell), or a line
@@ -141,7 +125,7 @@ fn saved_budgets(data_dir: &Path, stem: &str) -> Vec<String> {
 /// # Errors
 /// A saved frame that cannot be read.
 pub fn peer_tables_doc(data_dir: &Path, authors_dir: &Path) -> Result<TableDoc, FigureError> {
-    let budgets = saved_budgets(data_dir, "table_peer_authors");
+    let budgets = crate::store::saved_budgets(data_dir, "table_peer_authors");
     if budgets.is_empty() {
         let text = format!(
             "No comparison with the authors' runs under {} yet: `cargo run --release` writes one per budget of \
@@ -153,8 +137,9 @@ pub fn peer_tables_doc(data_dir: &Path, authors_dir: &Path) -> Result<TableDoc, 
     }
     let stems = budgets.into_iter().map(|b| (format!("table_peer_authors_{b}"), b));
     let mut doc = super::saved_docs(data_dir, stems, |set, f| peer_doc(f, set, authors_dir, data_dir))?;
-    let swaps =
-        saved_budgets(data_dir, "table_peer_swap").into_iter().map(|b| (format!("table_peer_swap_{b}"), b));
+    let swaps = crate::store::saved_budgets(data_dir, "table_peer_swap")
+        .into_iter()
+        .map(|b| (format!("table_peer_swap_{b}"), b));
     let swap = |set: &str, f: &DataFrame| super::peer_swap::swap_doc(f, set, authors_dir, data_dir);
     doc.0.extend(super::saved_docs(data_dir, swaps, swap)?.0);
     Ok(doc)

@@ -5,7 +5,7 @@ use std::path::Path;
 use polars::prelude::*;
 
 use crate::analysis::peer_authors::OURS_SET;
-use crate::analysis::peer_swap::ON_ADAPREF;
+use crate::analysis::peer_swap::{ESCAPE_TAU, ON_ADAPREF};
 use crate::figures::cells::{fixed, signed_ci};
 use crate::figures::style::method_label;
 use crate::figures::table::{Align, Table, TableDoc};
@@ -30,6 +30,8 @@ pub fn swap_doc(f: &DataFrame, set: &str, authors_dir: &Path, ours_dir: &Path) -
         ("learner and loop: ours − authors' on ours [95% CI], p", R),
         ("verdict", L),
         ("pairs at τ0, last quarter: PyBullet / on ours / ours", R),
+        ("τ leaves τ0, step (seeds): PyBullet / on ours / ours", R),
+        ("τ leaves τ0: simulator, p; learner and loop, p", R),
     ]);
     let (env, method) = (str_column(f, "env")?, str_column(f, "method")?);
     let (sim_v, loop_v) = (str_column(f, "sim_verdict")?, str_column(f, "loop_verdict")?);
@@ -62,6 +64,22 @@ pub fn swap_doc(f: &DataFrame, set: &str, authors_dir: &Path, ours_dir: &Path) -
             let x = g(c, i)?;
             Ok(if x.is_nan() { "–".into() } else { format!("{:.0}%", 100.0 * x) })
         };
+        let escape = |m: &str| -> PolarsResult<String> {
+            let x = g(&format!("{m}_escape"), i)?;
+            Ok(if x.is_nan() {
+                "–".into()
+            } else {
+                format!("{}k ({})", fixed(x / 1e3, 0), g(&format!("{m}_escaped"), i)?)
+            })
+        };
+        let escape_diff = |m: &str| -> PolarsResult<String> {
+            let x = g(&format!("{m}_escape_diff"), i)?;
+            Ok(if x.is_nan() {
+                "–".into()
+            } else {
+                format!("{:+.0}k, p {}", x / 1e3, p_value(g(&format!("{m}_escape_p"), i)?))
+            })
+        };
         t.row(vec![
             env[i].clone(),
             method_label(&method[i]).to_string(),
@@ -74,6 +92,8 @@ pub fn swap_doc(f: &DataFrame, set: &str, authors_dir: &Path, ours_dir: &Path) -
             diff("loop")?,
             loop_v[i].clone(),
             format!("{} / {} / {}", share("pybullet_tau0")?, share("swap_tau0")?, share("ours_tau0")?),
+            format!("{} / {} / {}", escape("pybullet")?, escape("swap")?, escape("ours")?),
+            format!("{}; {}", escape_diff("sim")?, escape_diff("loop")?),
         ]);
     }
     let caption = format!(
@@ -85,7 +105,10 @@ pub fn swap_doc(f: &DataFrame, set: &str, authors_dir: &Path, ours_dir: &Path) -
          held); learner and loop: ours minus the authors' code on our robot (the simulator held); each with the \
          95% interval of the inverted label-permutation test and its two-sided p; `differs` where p < 0.05, else \
          `undecided at this n` (not agreement). Pairs at τ0: per seed the mean share of reward-model training \
-         pairs whose τ sits at τ0 over the last quarter of the budget, then the mean over seeds (Ada-Pref only).",
+         pairs whose τ sits at τ0 over the last quarter of the budget, then the mean over seeds (Ada-Pref only). \
+         τ leaves τ0: per seed the first reward-model stage whose training pairs' mean τ exceeds {ESCAPE_TAU} (τ's \
+         starting value), the budget for a seed that never gets there; the mean over seeds, how many got there, \
+         and the two parts' differences with their permutation p (a measure chosen after the swap's first seed).",
         authors_dir.display(),
         authors_dir.display(),
         ours_dir.display(),

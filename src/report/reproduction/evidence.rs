@@ -87,24 +87,11 @@ pub(super) fn beyond_rows(paper: &Path) -> Result<Vec<Beyond>, FigureError> {
 
 /// The saved tables `<stem>_<budget>.parquet` (`table_peer_authors`, `table_peer_swap`), by budget.
 pub(super) fn peer_frames(paper: &Path, stem: &str) -> Result<Vec<(String, Frame)>, FigureError> {
-    let prefix = format!("{stem}_");
-    let mut v = vec![];
-    if let Ok(dir) = std::fs::read_dir(paper) {
-        let mut names: Vec<PathBuf> = dir
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| {
-                p.extension().is_some_and(|e| e == "parquet")
-                    && p.file_stem().is_some_and(|s| s.to_string_lossy().starts_with(&prefix))
-            })
-            .collect();
-        names.sort();
-        for p in names {
-            let budget = p
-                .file_stem()
-                .map(|s| s.to_string_lossy().trim_start_matches(&prefix).to_string())
-                .unwrap_or_default();
-            v.push((budget, Frame::read(&p)?));
-        }
-    }
-    Ok(v)
+    crate::store::saved_budgets(paper, stem)
+        .into_iter()
+        .map(|b| {
+            let frame = Frame::read(&paper.join(format!("{stem}_{b}.parquet")))?;
+            Ok((b, frame))
+        })
+        .collect()
 }

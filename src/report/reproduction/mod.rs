@@ -23,7 +23,7 @@ use crate::figures::{FigureError, Outcome};
 use crate::stats::{Claim, Interval, Verdict, p_value};
 use crate::store::{num_column, read_parquet, str_column, write_atomic};
 use polars::prelude::DataFrame;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use cells::*;
 use evidence::*;

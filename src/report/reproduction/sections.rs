@@ -528,7 +528,9 @@ pub(super) fn swap_section(swaps: &[(String, Frame)], figures: &str) -> Vec<Bloc
              their PyBullet runs only the simulator differs; against ours only the learner and loop. Each \
              difference with its permutation interval and p; \"differs\" where p < 0.05, else \"undecided at this \
              n\". Pairs at τ0: the share of the reward model's training pairs whose τ sits at τ0 over the last \
-             quarter of the budget (mean over seeds)."
+             quarter of the budget (mean over seeds). τ leaves τ0: the mean step of the first reward-model stage \
+             whose pairs' mean τ exceeds τ's starting value 1 (the budget for a seed that never gets there), with \
+             the simulator's and the learner and loop's permutation p; chosen after the swap's first seed."
                 .into(),
         ),
     ];
@@ -542,6 +544,7 @@ pub(super) fn swap_section(swaps: &[(String, Frame)], figures: &str) -> Vec<Bloc
             ("simulator [95% CI], p", Align::Right),
             ("learner and loop [95% CI], p", Align::Right),
             ("pairs at τ0: PyBullet / on ours / ours", Align::Right),
+            ("τ leaves τ0: PyBullet / on ours / ours; simulator p, loop p", Align::Right),
         ]);
         for i in 0..f.len() {
             let d = |m: &str| {
@@ -561,6 +564,25 @@ pub(super) fn swap_section(swaps: &[(String, Frame)], figures: &str) -> Vec<Bloc
                 let x = f.num(i, c);
                 if x.is_nan() { "–".to_string() } else { format!("{:.0}%", 100.0 * x) }
             };
+            let escape = || {
+                let at = |m: &str| {
+                    let x = f.num(i, &format!("{m}_escape"));
+                    if x.is_nan() { "–".to_string() } else { format!("{:.0}k", x / 1e3) }
+                };
+                let p = |m: &str| p_value(f.num(i, &format!("{m}_escape_p")));
+                if f.num(i, "swap_escape").is_nan() {
+                    "–".to_string()
+                } else {
+                    format!(
+                        "{} / {} / {}; p {}, {}",
+                        at("pybullet"),
+                        at("swap"),
+                        at("ours"),
+                        p("sim"),
+                        p("loop")
+                    )
+                }
+            };
             t.row(vec![
                 task(&f.text(i, "env")).into(),
                 method(&f.text(i, "method")).into(),
@@ -575,6 +597,7 @@ pub(super) fn swap_section(swaps: &[(String, Frame)], figures: &str) -> Vec<Bloc
                 d("sim"),
                 d("loop"),
                 format!("{} / {} / {}", share("pybullet_tau0"), share("swap_tau0"), share("ours_tau0")),
+                escape(),
             ]);
         }
         b.push(Block::Text(format!("**Budget {budget}:**")));
