@@ -86,6 +86,13 @@ fn the_swap_puts_a_difference_in_the_simulator_when_the_authors_code_on_our_robo
     for (c, want) in [("pybullet_tau0", 0.1), ("swap_tau0", 0.6), ("ours_tau0", 0.6)] {
         assert!((col(c)[1] - want).abs() < 1e-12, "{c}: {} against {want}", col(c)[1]);
     }
+    // The swap's own gain: its Ada-Pref seeds (2020 on average) against its lone Pref seed (2000).
+    // Of the six ways to pick the Pref seed, three (either 2000, or 2040) give a gap of 20 or more
+    // either way: p = 3/6.
+    assert_eq!(col("swap_gap_diff")[1], 20.0);
+    assert!((col("swap_gap_p")[1] - 0.5).abs() < 1e-12, "{}", col("swap_gap_p")[1]);
+    assert_eq!(str_column(&f, "swap_gap_verdict").unwrap()[1], "undecided at this n");
+    assert!(col("swap_gap_diff")[0].is_nan());
     // The lone Pref seed: no PyBullet or our Pref runs to compare with, so no verdict.
     assert_eq!((col("swap_seeds")[0], col("pybullet_seeds")[0]), (1.0, 0.0));
     assert_eq!((sim[0].as_str(), lp[0].as_str()), ("–", "–"));

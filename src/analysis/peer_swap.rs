@@ -22,6 +22,11 @@
 //! mean over seeds): on HalfCheetah our Ada-Pref runs keep more pairs at τ0 than the authors'
 //! code does on PyBullet, and the swap says whether their code does too on our robot.
 //!
+//! On adaptive rows, also the swap's own Ada-Pref − Pref (their code on our robot), tested as
+//! the parts are: where our port reverses the paper's gain and their code on PyBullet does not
+//! ([`super::peer_authors`]'s within-stack gaps), the reversal belongs to the simulator when
+//! their code on our robot reverses too.
+//!
 //! And when τ leaves τ0. Early on, the reward model's margins are small and nearly every pair's
 //! τ sits at τ0 (the minimiser of eq. 4 over τ shrinks with the margin); once the margins grow, the
 //! stage's mean τ climbs past its starting value [`ESCAPE_TAU`] within a few stages. Per seed,
@@ -55,7 +60,7 @@ pub struct Stack<'a> {
 }
 
 /// The numeric columns of [`swap_frame`], in order.
-pub const SWAP_NUMERIC: [&str; 34] = [
+pub const SWAP_NUMERIC: [&str; 38] = [
     "budget",
     "pybullet_seeds",
     "swap_seeds",
@@ -90,6 +95,10 @@ pub const SWAP_NUMERIC: [&str; 34] = [
     "sim_escape_p",
     "loop_escape_diff",
     "loop_escape_p",
+    "swap_gap_diff",
+    "swap_gap_lo",
+    "swap_gap_hi",
+    "swap_gap_p",
 ];
 
 /// The mean τ of a stage's training pairs above which a seed's reward model has left τ0: τ's
@@ -161,17 +170,19 @@ fn escapes(
 }
 
 /// The swap of budget `set` (`1m`): one row per task and method the swap's runs hold, with `env`,
-/// `method`, `sim_verdict`, `loop_verdict` and [`SWAP_NUMERIC`] (module doc).
+/// `method`, `sim_verdict`, `loop_verdict`, `swap_gap_verdict` and [`SWAP_NUMERIC`] (module doc).
 /// `swap` and `pybullet` are tagged with `set`; `ours` with [`OURS_SET`].
 ///
 /// # Errors
 /// A frame without the expected columns.
 pub fn swap_frame(swap: Stack, pybullet: Stack, ours: Stack) -> PolarsResult<DataFrame> {
-    let (mut env_c, mut method_c, mut sim_v, mut loop_v) = (vec![], vec![], vec![], vec![]);
+    let (mut env_c, mut method_c, mut sim_v, mut loop_v, mut gap_v) =
+        (vec![], vec![], vec![], vec![], vec![]);
     let mut num = NumColumns::new(SWAP_NUMERIC.iter());
     let mine = select(swap.curves, swap.set, "", "")?;
     for env in super::env_order(super::distinct(&mine, "env")) {
         let (budget, ours_budget) = budgets(&mine, &env)?;
+        let swap_pref = Seeds::read(&mine, "", &env, Method::Pref.as_str(), budget)?.finals();
         for method in [Method::Pref.as_str(), Method::AdaPref.as_str()] {
             let w = Seeds::read(&mine, "", &env, method, budget)?;
             if w.curves.is_empty() {
@@ -194,6 +205,9 @@ pub fn swap_frame(swap: Stack, pybullet: Stack, ours: Stack) -> PolarsResult<Dat
             let (ew, nw) = escapes(swap.stages, swap.set, &env, method, budget)?;
             let (eo, no) = escapes(ours.stages, ours.set, &env, method, ours_budget)?;
             let (sim_e, loop_e) = (test(&ew, &ep, 53), test(&eo, &ew, 54));
+            // The reversal's question on our robot: their Ada-Pref − their Pref.
+            let gap =
+                if method == Method::Pref.as_str() { Comparison::NONE } else { test(&fw, &swap_pref, 55) };
             let at = |e: &[f64]| if e.is_empty() { f64::NAN } else { mean(e) };
             let count = |e: &[f64], n: usize| if e.is_empty() { f64::NAN } else { n as f64 };
             num.push([
@@ -231,11 +245,16 @@ pub fn swap_frame(swap: Stack, pybullet: Stack, ours: Stack) -> PolarsResult<Dat
                 sim_e.p,
                 loop_e.diff,
                 loop_e.p,
+                gap.diff,
+                gap.ci.lo,
+                gap.ci.hi,
+                gap.p,
             ]);
             env_c.push(env.clone());
             method_c.push(method.to_string());
             sim_v.push(verdict(&sim));
             loop_v.push(verdict(&lp));
+            gap_v.push(verdict(&gap));
         }
     }
     let mut cols = vec![
@@ -243,6 +262,7 @@ pub fn swap_frame(swap: Stack, pybullet: Stack, ours: Stack) -> PolarsResult<Dat
         Column::new("method".into(), method_c),
         Column::new("sim_verdict".into(), sim_v),
         Column::new("loop_verdict".into(), loop_v),
+        Column::new("swap_gap_verdict".into(), gap_v),
     ];
     cols.extend(num.into_columns());
     DataFrame::new_infer_height(cols)

@@ -32,9 +32,12 @@ pub fn swap_doc(f: &DataFrame, set: &str, authors_dir: &Path, ours_dir: &Path) -
         ("pairs at τ0, last quarter: PyBullet / on ours / ours", R),
         ("τ leaves τ0, step (seeds): PyBullet / on ours / ours", R),
         ("τ leaves τ0: simulator, p; learner and loop, p", R),
+        ("Ada-Pref − Pref, authors' code on our robot [95% CI], p", R),
+        ("verdict", L),
     ]);
     let (env, method) = (str_column(f, "env")?, str_column(f, "method")?);
     let (sim_v, loop_v) = (str_column(f, "sim_verdict")?, str_column(f, "loop_verdict")?);
+    let gap_v = str_column(f, "swap_gap_verdict")?;
     let g = |c: &str, i: usize| -> PolarsResult<f64> { Ok(num_column(f, c)?[i]) };
     for i in 0..f.height() {
         let fin = |m: &str| -> PolarsResult<String> {
@@ -94,6 +97,8 @@ pub fn swap_doc(f: &DataFrame, set: &str, authors_dir: &Path, ours_dir: &Path) -
             format!("{} / {} / {}", share("pybullet_tau0")?, share("swap_tau0")?, share("ours_tau0")?),
             format!("{} / {} / {}", escape("pybullet")?, escape("swap")?, escape("ours")?),
             format!("{}; {}", escape_diff("sim")?, escape_diff("loop")?),
+            diff("swap_gap")?,
+            gap_v[i].clone(),
         ]);
     }
     let caption = format!(
@@ -108,7 +113,9 @@ pub fn swap_doc(f: &DataFrame, set: &str, authors_dir: &Path, ours_dir: &Path) -
          pairs whose τ sits at τ0 over the last quarter of the budget, then the mean over seeds (Ada-Pref only). \
          τ leaves τ0: per seed the first reward-model stage whose training pairs' mean τ exceeds {ESCAPE_TAU} (τ's \
          starting value), the budget for a seed that never gets there; the mean over seeds, how many got there, \
-         and the two parts' differences with their permutation p (a measure chosen after the swap's first seed).",
+         and the two parts' differences with their permutation p (a measure chosen after the swap's first seed). \
+         Ada-Pref − Pref: the swap's own gain, tested the same way (the other two stacks' gains are in \
+         `table_peer_authors_{set}`).",
         authors_dir.display(),
         authors_dir.display(),
         ours_dir.display(),

@@ -530,7 +530,9 @@ pub(super) fn swap_section(swaps: &[(String, Frame)], figures: &str) -> Vec<Bloc
              n\". Pairs at τ0: the share of the reward model's training pairs whose τ sits at τ0 over the last \
              quarter of the budget (mean over seeds). τ leaves τ0: the mean step of the first reward-model stage \
              whose pairs' mean τ exceeds τ's starting value 1 (the budget for a seed that never gets there), with \
-             the simulator's and the learner and loop's permutation p; chosen after the swap's first seed."
+             the simulator's and the learner and loop's permutation p; chosen after the swap's first seed. Last, \
+             the swap's own Ada-Pref − Pref: where their code reverses on our robot but not on PyBullet, HalfCheetah's \
+             reversal is the simulator's."
                 .into(),
         ),
     ];
@@ -545,6 +547,7 @@ pub(super) fn swap_section(swaps: &[(String, Frame)], figures: &str) -> Vec<Bloc
             ("learner and loop [95% CI], p", Align::Right),
             ("pairs at τ0: PyBullet / on ours / ours", Align::Right),
             ("τ leaves τ0: PyBullet / on ours / ours; simulator p, loop p", Align::Right),
+            ("authors' code on our robot: Ada-Pref − Pref [95% CI], p", Align::Right),
         ]);
         for i in 0..f.len() {
             let d = |m: &str| {
@@ -598,6 +601,7 @@ pub(super) fn swap_section(swaps: &[(String, Frame)], figures: &str) -> Vec<Bloc
                 d("loop"),
                 format!("{} / {} / {}", share("pybullet_tau0"), share("swap_tau0"), share("ours_tau0")),
                 escape(),
+                d("swap_gap"),
             ]);
         }
         b.push(Block::Text(format!("**Budget {budget}:**")));
