@@ -13,7 +13,7 @@ use common::stack;
 
 /// An authors' PyBullet run under `root/rlhf/<set>/` with evaluations `returns` at 10k, 20k, …
 fn authors_run(root: &std::path::Path, set: &str, env: &str, method: &str, seed: u64, returns: &[f64]) {
-    common::authors_run(root, "rlhf", set, (env, method, seed), returns, f64::NAN);
+    common::authors_run(root, "rlhf", set, (env, method, seed), returns, f64::NAN, &[]);
 }
 
 /// Our curves for `method` on HalfCheetah, seed `s` at `base + 10 s` every 10,240 steps up to

@@ -9,7 +9,7 @@ use adapref::store::str_column;
 use polars::prelude::*;
 
 mod common;
-use common::{authors_run, authors_run_with_tau, stack};
+use common::{authors_run, stack};
 
 /// Our runs of `method` on HalfCheetah, seed `s` at `base + 10 s` every 10,240 steps up to
 /// 200k (1e4 past the authors' 100k budget, which must not count), with `tau_at_min` pairs at
@@ -53,7 +53,15 @@ fn the_swap_puts_a_difference_in_the_simulator_when_the_authors_code_on_our_robo
     for seed in 0..5u64 {
         let s = 10.0 * seed as f64;
         // The authors on PyBullet: Ada-Pref 2500 + 10 s, 10% of pairs at τ0.
-        authors_run(root.path(), "rlhf", "100k", ("half-cheetah", "ada-pref", seed), &[2500.0 + s; 10], 0.1);
+        authors_run(
+            root.path(),
+            "rlhf",
+            "100k",
+            ("half-cheetah", "ada-pref", seed),
+            &[2500.0 + s; 10],
+            0.1,
+            &[],
+        );
         // Their code on our robot: 2000 + 10 s, 60% at τ0, as ours.
         authors_run(
             root.path(),
@@ -62,10 +70,19 @@ fn the_swap_puts_a_difference_in_the_simulator_when_the_authors_code_on_our_robo
             ("half-cheetah", "ada-pref", seed),
             &[2000.0 + s; 10],
             0.6,
+            &[],
         );
     }
     // One Pref seed on our robot only: a row, but nothing can be decided from one seed.
-    authors_run(root.path(), "rlhf-on-adapref", "100k", ("half-cheetah", "pref", 0), &[2000.0; 10], f64::NAN);
+    authors_run(
+        root.path(),
+        "rlhf-on-adapref",
+        "100k",
+        ("half-cheetah", "pref", 0),
+        &[2000.0; 10],
+        f64::NAN,
+        &[],
+    );
     let (pc, ps) = frames_under(root.path(), ON_PYBULLET).unwrap();
     let (wc, ws) = frames_under(root.path(), ON_ADAPREF).unwrap();
     let (oc, os) = ours_run("ada-pref", 2000.0, 0.6, [0; 5]);
@@ -110,8 +127,8 @@ fn tau_leaving_tau0_later_on_our_robot_is_put_in_the_simulator_and_a_seed_that_n
     for seed in 0..5u64 {
         let run = ("half-cheetah", "ada-pref", seed);
         // The same code leaves τ0 at 20k on PyBullet and at 60k on our robot.
-        authors_run_with_tau(root.path(), "rlhf", "100k", run, &[2500.0; 10], 0.1, &leaving(2));
-        authors_run_with_tau(root.path(), "rlhf-on-adapref", "100k", run, &[2000.0; 10], 0.6, &leaving(6));
+        authors_run(root.path(), "rlhf", "100k", run, &[2500.0; 10], 0.1, &leaving(2));
+        authors_run(root.path(), "rlhf-on-adapref", "100k", run, &[2000.0; 10], 0.6, &leaving(6));
     }
     let (pc, ps) = frames_under(root.path(), ON_PYBULLET).unwrap();
     let (wc, ws) = frames_under(root.path(), ON_ADAPREF).unwrap();

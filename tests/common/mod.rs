@@ -103,20 +103,9 @@ impl Drawn {
 
 /// A converted run of the authors' code under `root/<folder>/<set>/<env>-<method>-s<seed>/`, as
 /// `benches/authors/run_authors.py` writes it: evaluations `returns` at 10k, 20k, … and a
-/// reward-model stage at each of those timesteps with `tau_at_min` pairs at τ0 (NaN for Pref).
+/// reward-model stage at each of those timesteps with `tau_at_min` pairs at τ0 (NaN for Pref)
+/// and a mean τ of `tau_mean` (one per stage; `&[]` for 1 at every stage).
 pub fn authors_run(
-    root: &Path,
-    folder: &str,
-    set: &str,
-    run: (&str, &str, u64),
-    returns: &[f64],
-    tau_at_min: f64,
-) {
-    authors_run_with_tau(root, folder, set, run, returns, tau_at_min, &vec![1.0; returns.len()]);
-}
-
-/// [`authors_run`] with the stages' mean τ given per stage (one per evaluation).
-pub fn authors_run_with_tau(
     root: &Path,
     folder: &str,
     set: &str,
@@ -125,6 +114,7 @@ pub fn authors_run_with_tau(
     tau_at_min: f64,
     tau_mean: &[f64],
 ) {
+    let tau_mean = if tau_mean.is_empty() { vec![1.0; returns.len()] } else { tau_mean.to_vec() };
     assert_eq!(tau_mean.len(), returns.len(), "one mean τ per stage");
     let (env, method, seed) = run;
     let dir = root.join(folder).join(set).join(format!("{env}-{method}-s{seed}"));
