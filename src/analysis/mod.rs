@@ -15,7 +15,8 @@
 //!   [`crate::stats::Verdict`]: the paper's Tables 1–4 and the quadratic table
 //!   ([`paper_tables`]), the τ claims of Figure 4 ([`tau_claims`]), what PPO receives from
 //!   each reward model ([`reward_signal`], [`signal_across_sets`]), the authors' code beside
-//!   ours ([`peer_authors`]) and their code on our robot ([`peer_swap`]), the runs table ([`runs_table`]), the language study
+//!   ours ([`peer_authors`]), their code on our robot ([`peer_swap`]) and the three stacks' reward-model
+//!   accuracy ([`peer_accuracy`]), the runs table ([`runs_table`]), the language study
 //!   ([`lang_methods`], [`lang_criteria`], [`lang_paired`], [`lang_frontier`], [`tau_levels`],
 //!   and the study's arms, [`lang_arms`]),
 //!   the loop study ([`loop_study`]), PyBullet parity ([`parity`]), PPO's hop rate against
@@ -40,6 +41,7 @@ mod lang_runs;
 pub mod loop_study;
 pub mod paper_tables;
 pub mod parity;
+pub mod peer_accuracy;
 pub mod peer_authors;
 pub mod peer_swap;
 pub mod policy_transfer;
@@ -50,6 +52,7 @@ pub mod runs_table;
 mod select;
 pub mod signal_across_sets;
 mod stack;
+mod stage_windows;
 mod strength;
 pub mod summary;
 pub mod tau_claims;

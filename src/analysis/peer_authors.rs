@@ -131,9 +131,10 @@ pub fn authors_curves_frame(dir: &Path) -> Result<DataFrame, StoreError> {
 
 /// The authors' runs under `<authors_dir>/<folder>/` ([`ON_PYBULLET`], or the swap's
 /// [`super::peer_swap::ON_ADAPREF`]): their curves ([`authors_curves_frame`]'s columns) and
-/// reward-model stages (`set, env, method, seed, budget, timesteps, tau_mean, tau_at_min`: per
-/// stage, the mean τ of its training pairs and the share of them whose τ sits at τ0, NaN for
-/// Pref), both empty when there is none.
+/// reward-model stages (`set, env, method, seed, budget, timesteps, test_accuracy, tau_mean,
+/// tau_at_min`: per stage, the reward model's accuracy on the run's test pairs, the mean τ of its
+/// training pairs and the share of them whose τ sits at τ0, NaN for Pref), both empty when there
+/// is none.
 ///
 /// # Errors
 /// A run that cannot be read.
@@ -161,13 +162,14 @@ fn curves_under(root: &Path) -> Result<DataFrame, StoreError> {
     })
 }
 
-/// `set, env, method, seed, budget, timesteps, tau_mean, tau_at_min` of every run under `root`:
-/// per reward-model stage, the mean τ of the stage's training pairs and the share of them whose
-/// τ sits at τ0 (NaN for Pref).
+/// `set, env, method, seed, budget, timesteps, test_accuracy, tau_mean, tau_at_min` of every run
+/// under `root`: per reward-model stage, its test accuracy, the mean τ of the stage's training
+/// pairs and the share of them whose τ sits at τ0 (NaN for Pref).
 fn stages_under(root: &Path) -> Result<DataFrame, StoreError> {
     stack(&authors_runs(root)?, file::STAGES, |_, df| {
         DataFrame::new_infer_height(vec![
             df.column(crate::store::col::TIMESTEPS)?.cast(&DataType::Float64)?.with_name("timesteps".into()),
+            df.column("rm_accuracy")?.clone().with_name("test_accuracy".into()),
             df.column("tau_mean")?.clone().with_name("tau_mean".into()),
             df.column("tau_at_min")?.clone().with_name("tau_at_min".into()),
         ])

@@ -39,6 +39,7 @@ use polars::prelude::*;
 
 use super::peer_authors::{OURS_SET, Seeds, budgets};
 use super::select;
+use super::stage_windows::seed_window_means;
 use crate::rlhf::Method;
 use crate::stats::{ALPHA, Claim, Comparison, LEVEL, compare_means, mean, t_interval};
 use crate::store::{NumColumns, num_column};
@@ -106,7 +107,7 @@ pub const SWAP_NUMERIC: [&str; 38] = [
 pub const ESCAPE_TAU: f64 = 1.0;
 
 /// The verdict of one difference (module doc).
-fn verdict(d: &Comparison) -> String {
+pub(super) fn verdict(d: &Comparison) -> String {
     if d.p.is_nan() {
         "–".into()
     } else if d.p < ALPHA {
@@ -123,21 +124,12 @@ fn tau0_share(
     set: &str,
     env: &str,
     method: &str,
-    from: f64,
-    to: f64,
+    window: (f64, f64),
 ) -> PolarsResult<f64> {
-    let d = select(stages, set, env, method)?;
-    if d.height() == 0 || method == Method::Pref.as_str() {
+    if method == Method::Pref.as_str() {
         return Ok(f64::NAN);
     }
-    let (s, t, z) = (num_column(&d, "seed")?, num_column(&d, "timesteps")?, num_column(&d, "tau_at_min")?);
-    let mut by: std::collections::BTreeMap<u64, Vec<f64>> = Default::default();
-    for i in 0..d.height() {
-        if t[i] > from && t[i] <= to && z[i].is_finite() {
-            by.entry(s[i] as u64).or_default().push(z[i]);
-        }
-    }
-    let per_seed: Vec<f64> = by.values().map(|v| mean(v)).collect();
+    let per_seed = seed_window_means(stages, set, env, method, "tau_at_min", window)?;
     Ok(if per_seed.is_empty() { f64::NAN } else { mean(&per_seed) })
 }
 
@@ -200,7 +192,7 @@ pub fn swap_frame(swap: Stack, pybullet: Stack, ours: Stack) -> PolarsResult<Dat
             };
             let (sim, lp) = (test(&fw, &fp, 51), test(&fo, &fw, 52));
             let (cp, cw, co) = (t_interval(&fp, LEVEL), t_interval(&fw, LEVEL), t_interval(&fo, LEVEL));
-            let quarter = |s: Stack, b: f64| tau0_share(s.stages, s.set, &env, method, 0.75 * b, b);
+            let quarter = |s: Stack, b: f64| tau0_share(s.stages, s.set, &env, method, (0.75 * b, b));
             let (ep, np) = escapes(pybullet.stages, pybullet.set, &env, method, budget)?;
             let (ew, nw) = escapes(swap.stages, swap.set, &env, method, budget)?;
             let (eo, no) = escapes(ours.stages, ours.set, &env, method, ours_budget)?;

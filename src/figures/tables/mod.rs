@@ -6,6 +6,7 @@
 
 pub mod lang;
 pub mod paper;
+pub mod peer_accuracy;
 pub mod peer_authors;
 pub mod peer_swap;
 pub mod reward_signal;
@@ -398,8 +399,11 @@ pub fn lang_arms_tables(out: &Outputs, l: &LangFrames) -> Result<Vec<Outcome>, F
 /// A run that cannot be read, or a failed write.
 ///
 /// Then, where the authors' code was also run on our robot (`<authors_dir>/rlhf-on-adapref/`),
-/// the swap ([`crate::analysis::peer_swap`]): `figures/paper/table_peer_swap_<budget>.md`.
+/// the swap ([`crate::analysis::peer_swap`]): `figures/paper/table_peer_swap_<budget>.md`, and the
+/// three stacks' reward-model accuracy ([`crate::analysis::peer_accuracy`]):
+/// `figures/paper/table_peer_accuracy_<budget>.md`.
 pub fn peer_tables(out: &Outputs, f: &RlhfFrames, authors_dir: &Path) -> Result<Vec<Outcome>, FigureError> {
+    use crate::analysis::peer_accuracy::accuracy_frame;
     use crate::analysis::peer_authors::{ON_PYBULLET, frames_under, peer_frame};
     use crate::analysis::peer_swap::{ON_ADAPREF, Stack, ours, swap_frame};
     let (authors, authors_stages) = frames_under(authors_dir, ON_PYBULLET)?;
@@ -423,6 +427,17 @@ pub fn peer_tables(out: &Outputs, f: &RlhfFrames, authors_dir: &Path) -> Result<
                 ours(&f.curves, &f.stages),
             )?;
             let doc = peer_swap::swap_doc(&frame, set, authors_dir, &out.data_dir)?;
+            Ok((frame, doc))
+        })?);
+        let name = "The reward model's accuracy in the three stacks";
+        v.extend(per_set_tables(out, &swap, name, "table_peer_accuracy", |set| {
+            let on = |curves, stages| Stack { curves, stages, set };
+            let frame = accuracy_frame(
+                on(&swap, &swap_stages),
+                on(&authors, &authors_stages),
+                ours(&f.curves, &f.stages),
+            )?;
+            let doc = peer_accuracy::accuracy_doc(&frame, set, authors_dir, &out.data_dir)?;
             Ok((frame, doc))
         })?);
     }

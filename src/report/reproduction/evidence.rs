@@ -85,7 +85,8 @@ pub(super) fn beyond_rows(paper: &Path) -> Result<Vec<Beyond>, FigureError> {
         .collect()
 }
 
-/// The saved tables `<stem>_<budget>.parquet` (`table_peer_authors`, `table_peer_swap`), by budget.
+/// The saved tables `<stem>_<budget>.parquet` (`table_peer_authors`, `table_peer_swap`,
+/// `table_peer_accuracy`), by budget.
 pub(super) fn peer_frames(paper: &Path, stem: &str) -> Result<Vec<(String, Frame)>, FigureError> {
     crate::store::saved_budgets(paper, stem)
         .into_iter()

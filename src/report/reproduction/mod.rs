@@ -64,6 +64,7 @@ pub fn reproduction_report(data_dir: &Path, figures: &str) -> Result<TableDoc, F
     let beyond = beyond_rows(&paper)?;
     let peers = peer_frames(&paper, "table_peer_authors")?;
     let swaps = peer_frames(&paper, "table_peer_swap")?;
+    let accuracy = peer_frames(&paper, "table_peer_accuracy")?;
 
     let mut b = vec![
         Block::Heading(1, "Reproduction report: Adaptive Preference Scaling for RLHF (Hong et al., 2024)".into()),
@@ -101,6 +102,7 @@ pub fn reproduction_report(data_dir: &Path, figures: &str) -> Result<TableDoc, F
     b.extend(beyond_section(&beyond, figures));
     b.extend(peer_section(&peers, figures));
     b.extend(swap_section(&swaps, figures));
+    b.extend(accuracy_section(&accuracy, figures));
     Ok(TableDoc(b))
 }
 

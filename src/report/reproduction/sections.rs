@@ -612,3 +612,80 @@ pub(super) fn swap_section(swaps: &[(String, Frame)], figures: &str) -> Vec<Bloc
     }
     b
 }
+
+/// The reward model's accuracy in the swap's three stacks: whether Ada-Pref's lead follows the
+/// simulator.
+pub(super) fn accuracy_section(accuracy: &[(String, Frame)], figures: &str) -> Vec<Block> {
+    if accuracy.is_empty() {
+        return vec![];
+    }
+    let mut b = vec![
+        Block::Heading(3, "The reward model's accuracy in the three stacks".into()),
+        Block::Text(
+            "Per seed the reward model's test accuracy averaged over its stages in a window of timesteps fixed \
+             in code after a look at the first seeds (early: 100k–200k; late: the budget's last half), then the \
+             mean over seeds, for the authors' code on PyBullet, the same code on our robot and ours. Ada-Pref − \
+             Pref within each stack, with its permutation p and verdict; then how the simulator and the learner \
+             and loop move that gap (differences in differences with their 95% t intervals)."
+                .into(),
+        ),
+    ];
+    for (budget, f) in accuracy {
+        let mut t = Table::new(&[
+            ("task", Align::Left),
+            ("timesteps", Align::Left),
+            ("accuracy, Pref / Ada-Pref: PyBullet; on ours; ours", Align::Right),
+            ("Ada-Pref − Pref, p: PyBullet; on ours; ours", Align::Right),
+            ("the gap's change: simulator [95% CI]", Align::Right),
+            ("learner and loop [95% CI]", Align::Right),
+        ]);
+        for i in 0..f.len() {
+            let acc = |s: &str| {
+                format!(
+                    "{} / {}",
+                    num(f.num(i, &format!("{s}_pref")), 3),
+                    num(f.num(i, &format!("{s}_ada")), 3)
+                )
+            };
+            let gap = |s: &str| {
+                let x = f.num(i, &format!("{s}_gap"));
+                if x.is_nan() {
+                    "–".to_string()
+                } else {
+                    format!(
+                        "{x:+.3}, p {}, {}",
+                        p_value(f.num(i, &format!("{s}_gap_p"))),
+                        f.text(i, &format!("{s}_gap_verdict"))
+                    )
+                }
+            };
+            let did = |s: &str| {
+                let x = f.num(i, &format!("{s}_did"));
+                format!(
+                    "{}, {}",
+                    ci(x, f.num(i, &format!("{s}_did_lo")), f.num(i, &format!("{s}_did_hi")), 3),
+                    f.text(i, &format!("{s}_did_verdict"))
+                )
+            };
+            t.row(vec![
+                task(&f.text(i, "env")).into(),
+                format!(
+                    "{} ({:.0}k–{:.0}k]",
+                    f.text(i, "window"),
+                    f.num(i, "from") / 1e3,
+                    f.num(i, "to") / 1e3
+                ),
+                format!("{}; {}; {}", acc("pybullet"), acc("swap"), acc("ours")),
+                format!("{}; {}; {}", gap("pybullet"), gap("swap"), gap("ours")),
+                did("sim"),
+                did("loop"),
+            ]);
+        }
+        b.push(Block::Text(format!("**Budget {budget}:**")));
+        b.push(Block::Table(t));
+        b.push(Block::Text(format!(
+            "The full table: [`{figures}/paper/table_peer_accuracy_{budget}.md`]({figures}/paper/table_peer_accuracy_{budget}.md)."
+        )));
+    }
+    b
+}
