@@ -119,7 +119,8 @@ pub fn peer_doc(f: &DataFrame, set: &str, authors_dir: &Path, ours_dir: &Path) -
 
 /// Every comparison of the authors' runs with ours, as one document, from the frames the main
 /// job saved under `data_dir` (`table_peer_authors_<budget>.parquet`, then the swap's
-/// `table_peer_swap_<budget>.parquet`; [`super::saved_docs`]; for a notebook cell), or a line
+/// `table_peer_swap_<budget>.parquet` and the three stacks' `table_peer_accuracy_<budget>.parquet`;
+/// [`super::saved_docs`]; for a notebook cell), or a line
 /// saying there are none yet.
 ///
 /// # Errors
@@ -142,6 +143,11 @@ pub fn peer_tables_doc(data_dir: &Path, authors_dir: &Path) -> Result<TableDoc, 
         .map(|b| (format!("table_peer_swap_{b}"), b));
     let swap = |set: &str, f: &DataFrame| super::peer_swap::swap_doc(f, set, authors_dir, data_dir);
     doc.0.extend(super::saved_docs(data_dir, swaps, swap)?.0);
+    let accuracy = crate::store::saved_budgets(data_dir, "table_peer_accuracy")
+        .into_iter()
+        .map(|b| (format!("table_peer_accuracy_{b}"), b));
+    let acc = |set: &str, f: &DataFrame| super::peer_accuracy::accuracy_doc(f, set, authors_dir, data_dir);
+    doc.0.extend(super::saved_docs(data_dir, accuracy, acc)?.0);
     Ok(doc)
 }
 
