@@ -31,11 +31,11 @@
 use polars::prelude::*;
 
 use super::peer_authors::budgets;
-use super::peer_swap::{Stack, verdict};
+use super::peer_swap::{Stack, test, verdict};
 use super::select;
 use super::stage_windows::seed_window_means;
 use crate::rlhf::Method;
-use crate::stats::{Claim, Comparison, Interval, LEVEL, compare_means, difference_in_differences_t, mean};
+use crate::stats::{Interval, LEVEL, difference_in_differences_t, mean};
 use crate::store::NumColumns;
 
 /// The early window of timesteps, `(100k, 200k]`: on HalfCheetah the reward model's test
@@ -100,15 +100,6 @@ fn did_verdict(ci: Interval) -> String {
         "differs (lower)".into()
     } else {
         "undecided at this n".into()
-    }
-}
-
-/// The label-permutation comparison of `x − y` (NONE when a side is empty).
-fn test(x: &[f64], y: &[f64], seed: u64) -> Comparison {
-    if x.is_empty() || y.is_empty() {
-        Comparison::NONE
-    } else {
-        compare_means(x, y, Claim::direction(true), false, seed)
     }
 }
 

@@ -106,6 +106,15 @@ pub const SWAP_NUMERIC: [&str; 38] = [
 /// starting value, from which every minibatch's Newton solve begins (Table 5's τ init).
 pub const ESCAPE_TAU: f64 = 1.0;
 
+/// The label-permutation comparison of `x − y` (none when a side is empty).
+pub(super) fn test(x: &[f64], y: &[f64], seed: u64) -> Comparison {
+    if x.is_empty() || y.is_empty() {
+        Comparison::NONE
+    } else {
+        compare_means(x, y, Claim::direction(true), false, seed)
+    }
+}
+
 /// The verdict of one difference (module doc).
 pub(super) fn verdict(d: &Comparison) -> String {
     if d.p.is_nan() {
@@ -183,13 +192,6 @@ pub fn swap_frame(swap: Stack, pybullet: Stack, ours: Stack) -> PolarsResult<Dat
             let p = Seeds::read(pybullet.curves, pybullet.set, &env, method, budget)?;
             let o = Seeds::read(ours.curves, ours.set, &env, method, ours_budget)?;
             let (fw, fp, fo) = (w.finals(), p.finals(), o.finals());
-            let test = |x: &[f64], y: &[f64], seed| {
-                if x.is_empty() || y.is_empty() {
-                    Comparison::NONE
-                } else {
-                    compare_means(x, y, Claim::direction(true), false, seed)
-                }
-            };
             let (sim, lp) = (test(&fw, &fp, 51), test(&fo, &fw, 52));
             let (cp, cw, co) = (t_interval(&fp, LEVEL), t_interval(&fw, LEVEL), t_interval(&fo, LEVEL));
             let quarter = |s: Stack, b: f64| tau0_share(s.stages, s.set, &env, method, (0.75 * b, b));
