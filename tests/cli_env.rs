@@ -93,7 +93,7 @@ fn env_server_answers_reset_and_step_lines_like_the_library() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    child.stdin.take().unwrap().write_all(b"reset 4\nstep 0.5 -0.25 1\nstep 0 0 0\n\n").unwrap();
+    child.stdin.take().unwrap().write_all(b"reset 4\nstep 0.5 -0.25 1\nterms\nstep 0 0 0\n\n").unwrap();
     let out = child.wait_with_output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let lines: Vec<Vec<f64>> = String::from_utf8(out.stdout)
@@ -108,7 +108,10 @@ fn env_server_answers_reset_and_step_lines_like_the_library() {
     assert_eq!(lines[1][0], s.reward);
     assert_eq!((lines[1][1], lines[1][2]), (0.0, 0.0));
     assert_eq!(&lines[1][3..], s.obs.as_slice());
-    assert_eq!(lines.len(), 3);
+    let t = s.terms;
+    assert_eq!(lines[2], [t.alive, t.progress, t.electricity, t.joints_at_limit], "terms: the last step's");
+    assert!(t.alive != 0.0 && t.electricity != 0.0, "the terms are the step's, not the defaults: {t:?}");
+    assert_eq!(lines.len(), 4);
     let o = Command::new(env!("CARGO_BIN_EXE_adapref"))
         .args(["env-server", "--name", "hopper"])
         .stdin(std::process::Stdio::piped())

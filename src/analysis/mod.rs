@@ -15,8 +15,9 @@
 //!   [`crate::stats::Verdict`]: the paper's Tables 1–4 and the quadratic table
 //!   ([`paper_tables`]), the τ claims of Figure 4 ([`tau_claims`]), what PPO receives from
 //!   each reward model ([`reward_signal`], [`signal_across_sets`]), the authors' code beside
-//!   ours ([`peer_authors`]), their code on our robot ([`peer_swap`]) and the three stacks' reward-model
-//!   accuracy ([`peer_accuracy`]), the runs table ([`runs_table`]), the language study
+//!   ours ([`peer_authors`]), their code on our robot ([`peer_swap`]), the three stacks' reward-model
+//!   accuracy ([`peer_accuracy`]) and the reward model on one policy's data from both robots
+//!   ([`same_policy`]), the runs table ([`runs_table`]), the language study
 //!   ([`lang_methods`], [`lang_criteria`], [`lang_paired`], [`lang_frontier`], [`tau_levels`],
 //!   and the study's arms, [`lang_arms`]),
 //!   the loop study ([`loop_study`]), PyBullet parity ([`parity`]), PPO's hop rate against
@@ -49,6 +50,7 @@ mod ppo_curves;
 pub mod reward_signal;
 mod rlhf_runs;
 pub mod runs_table;
+pub mod same_policy;
 mod select;
 pub mod signal_across_sets;
 mod stack;

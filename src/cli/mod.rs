@@ -3,7 +3,7 @@
 //!
 //! - [`figures`]: `adapref` / `adapref figures` (the main job), `report`, `ppo-curves`.
 //! - [`tau`]: the τ explorer. [`envs`]: `env`, `parity`, `env-server`, `learnability`.
-//! - [`training`]: `ppo`, `rlhf`. [`lang`]: `dpo`, `synthetic-prefs`, `check-prefs`.
+//! - [`training`]: `ppo`, `rlhf`, `rm-probe`. [`lang`]: `dpo`, `synthetic-prefs`, `check-prefs`.
 //! - [`experiments`]: `sweep`, `table`, `dpo-study`, `job` (the job pool lives in
 //!   [`crate::experiments::jobs`]).
 //!
@@ -42,7 +42,7 @@ pub use tau::{
 };
 pub use training::{
     CheckpointArgs, PRECEDENCE, PpoArgs, PpoOverrides, Preset, RenamedRlhfFlags, RlhfArgs, RmOverrides,
-    run_ppo, run_rlhf,
+    RmProbeArgs, run_ppo, run_rlhf, run_rm_probe,
 };
 
 /// Adaptive Preference Scaling for RLHF (Hong et al., 2024): Ada-Pref and Ada-DPO.
@@ -88,6 +88,10 @@ pub enum Command {
     /// order by default (`--print-config` shows every setting; `--relabel fresh` etc. change it).
     #[command(after_help = PRECEDENCE)]
     Rlhf(RlhfArgs),
+    /// Pref's and Ada-Pref's reward models (Table 5) trained from scratch on one fixed policy's
+    /// recorded rollouts (`benches/authors/same_policy_rollouts.py`): the same policy on
+    /// PyBullet's robot and on ours tells the simulator's data from the gait PPO found on it.
+    RmProbe(RmProbeArgs),
     /// A grid of reward-model hyperparameters × seeds as idempotent RLHF jobs: run them on a
     /// local pool, or print them one command per line (`--plan`).
     #[command(after_help = PRECEDENCE)]
@@ -164,6 +168,7 @@ pub fn main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         Command::Learnability(a) => run_learnability(&a),
         Command::Ppo(a) => run_ppo(&a),
         Command::Rlhf(a) => run_rlhf(&a),
+        Command::RmProbe(a) => run_rm_probe(&a),
         Command::Sweep(a) => run_sweep(&a),
         Command::Job(a) => run_job(&a),
         Command::SyntheticPrefs(a) => run_synthetic_prefs(&a),

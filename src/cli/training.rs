@@ -463,3 +463,72 @@ pub(super) fn train_rlhf(
     super::report_written(crate::rlhf::write_run(out, config, &result)?);
     Ok(())
 }
+
+/// Options of `adapref rm-probe`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct RmProbeArgs {
+    /// A recording of one policy on one robot (`benches/authors/same_policy_rollouts.py`).
+    #[arg(long)]
+    pub recording: PathBuf,
+    /// Task of the recording: the paper's reward-model settings (Table 5) for it.
+    #[arg(long, value_parser = super::ident::<crate::envs::EnvName>())]
+    pub env: crate::envs::EnvName,
+    /// Reward-model seeds 0..N for each loss.
+    #[arg(long, default_value_t = 3)]
+    pub seeds: u64,
+    /// Steps per rollout, as the recording is cut (PPO's `n_steps`).
+    #[arg(long, default_value_t = 2048)]
+    pub n_steps: usize,
+    /// The frame to write (parquet): one row per loss, seed and stage.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Runs `adapref rm-probe`: Pref's and Ada-Pref's reward models (Table 5) trained from scratch
+/// on one recording, a stage per rollout ([`crate::rlhf::recorded`]).
+pub fn run_rm_probe(args: &RmProbeArgs) -> Result<(), CliError> {
+    use crate::rlhf::{Method, presets};
+    use polars::prelude::*;
+    if args.seeds == 0 {
+        return Err("--seeds 0: expected at least one seed".into());
+    }
+    let rec = crate::rlhf::recorded::read_recording(&args.recording, args.n_steps)?;
+    let methods = [Method::Pref, Method::AdaPref];
+    let configs: Vec<_> = methods
+        .iter()
+        .map(|&m| presets::paper(args.env, m, presets::Criterion::BestReturn, 0).reward_model)
+        .collect();
+    let mut df = DataFrame::empty();
+    for (method, config) in methods.iter().zip(&configs) {
+        for seed in 0..args.seeds {
+            eprint!("\r{} seed {seed}: {} stages   ", method.as_str(), rec.rollouts.len());
+            let stages = crate::rlhf::recorded::train_on(&rec.rollouts, config, seed)
+                .map_err(|e| format!("invalid reward-model configuration: {e}"))?;
+            let mut f = crate::rlhf::recorded::probe_frame(&stages, &rec.alive_share);
+            let n = f.height();
+            f.with_column(Column::new("method".into(), vec![method.as_str(); n]))
+                .map_err(|e| e.to_string())?;
+            f.with_column(Column::new("seed".into(), vec![seed; n])).map_err(|e| e.to_string())?;
+            if df.height() == 0 {
+                df = f;
+            } else {
+                df.vstack_mut(&f).map_err(|e| e.to_string())?;
+            }
+        }
+    }
+    eprintln!();
+    let name = args.recording.file_name().map(|n| n.to_string_lossy().into_owned());
+    let prov = crate::store::provenance(
+        "rm-probe: Pref's and Ada-Pref's reward models trained on one recorded policy's rollouts",
+        &serde_json::json!({
+            "recording": name,
+            "recorded": rec.provenance,
+            "n_steps": args.n_steps,
+            "seeds": args.seeds,
+            "reward_models": configs,
+        }),
+    );
+    crate::store::write_parquet(&mut df, &args.out, &prov)?;
+    eprintln!("wrote {}", args.out.display());
+    Ok(())
+}

@@ -3,7 +3,8 @@
 //! Bradley–Terry or adaptive loss, and PPO learns from the model's predicted rewards.
 //!
 //! [`teacher`] labels pairs (perfect, or noisy as in B-Pref); [`RewardModel`] learns from them
-//! and reports [`StageMetrics`]; [`LearnedReward`] plugs it into [`crate::ppo::train`]; [`run`]
+//! and reports [`StageMetrics`]; [`LearnedReward`] plugs it into [`crate::ppo::train`];
+//! [`recorded`] trains it on a fixed policy's recorded rollouts instead; [`run`]
 //! and [`write_run`] make a run directory; [`presets`] hold the paper's settings; every setting and its default lives in `config.rs`
 //! ([`RlhfConfig`], [`RewardModelConfig`], [`TeacherConfig`]). Sweeps and
 //! the figures' runs are planned a floor above, in `experiments`.
@@ -11,6 +12,7 @@
 mod config;
 pub mod presets;
 pub mod protocol;
+pub mod recorded;
 mod reward_model;
 pub mod teacher;
 

@@ -11,6 +11,7 @@ pub mod peer_authors;
 pub mod peer_swap;
 pub mod reward_signal;
 pub mod runs;
+pub mod same_policy;
 pub mod signal_across_sets;
 pub mod sweep;
 pub mod tau_claims;
@@ -401,7 +402,9 @@ pub fn lang_arms_tables(out: &Outputs, l: &LangFrames) -> Result<Vec<Outcome>, F
 /// Then, where the authors' code was also run on our robot (`<authors_dir>/rlhf-on-adapref/`),
 /// the swap ([`crate::analysis::peer_swap`]): `figures/paper/table_peer_swap_<budget>.md`, and the
 /// three stacks' reward-model accuracy ([`crate::analysis::peer_accuracy`]):
-/// `figures/paper/table_peer_accuracy_<budget>.md`.
+/// `figures/paper/table_peer_accuracy_<budget>.md`. Last, where one policy's data was recorded on
+/// both robots (`<authors_dir>/same-policy/`), the reward model trained on each
+/// ([`same_policy_table`]): `figures/paper/table_same_policy.md`.
 pub fn peer_tables(out: &Outputs, f: &RlhfFrames, authors_dir: &Path) -> Result<Vec<Outcome>, FigureError> {
     use crate::analysis::peer_accuracy::accuracy_frame;
     use crate::analysis::peer_authors::{ON_PYBULLET, frames_under, peer_frame};
@@ -441,5 +444,34 @@ pub fn peer_tables(out: &Outputs, f: &RlhfFrames, authors_dir: &Path) -> Result<
             Ok((frame, doc))
         })?);
     }
+    if let Some((mut frame, doc)) = same_policy_table(authors_dir)? {
+        v.push(write_table(
+            "The reward model on one policy's data from both robots",
+            out.figure_dir.join("table_same_policy.md"),
+            &doc,
+            Some((
+                &mut frame,
+                out.data_dir.join("table_same_policy.parquet"),
+                provenance("same-policy probes", &crate::analysis::same_policy::DIR),
+            )),
+        )?);
+    }
     Ok(v)
+}
+
+/// The same-policy probes under `<authors_dir>/same-policy/` ([`crate::analysis::same_policy`]):
+/// the comparison frame and its document, or `None` when there are none.
+///
+/// # Errors
+/// A probe that cannot be read.
+pub fn same_policy_table(authors_dir: &Path) -> Result<Option<(DataFrame, TableDoc)>, FigureError> {
+    use crate::analysis::same_policy::{DIR, per_policy_frame, read_probes, same_policy_frame};
+    let dir = authors_dir.join(DIR);
+    let probes = read_probes(&dir)?;
+    let frame = same_policy_frame(&probes)?;
+    if frame.height() == 0 {
+        return Ok(None);
+    }
+    let doc = same_policy::same_policy_doc(&frame, &per_policy_frame(&probes)?, &dir)?;
+    Ok(Some((frame, doc)))
 }

@@ -120,7 +120,8 @@ pub fn peer_doc(f: &DataFrame, set: &str, authors_dir: &Path, ours_dir: &Path) -
 /// Every comparison of the authors' runs with ours, as one document, from the frames the main
 /// job saved under `data_dir` (`table_peer_authors_<budget>.parquet`, then the swap's
 /// `table_peer_swap_<budget>.parquet` and the three stacks' `table_peer_accuracy_<budget>.parquet`;
-/// [`super::saved_docs`]; for a notebook cell), or a line
+/// [`super::saved_docs`]; then the same-policy probes, read from `authors_dir`; for a notebook
+/// cell), or a line
 /// saying there are none yet.
 ///
 /// # Errors
@@ -148,6 +149,9 @@ pub fn peer_tables_doc(data_dir: &Path, authors_dir: &Path) -> Result<TableDoc, 
         .map(|b| (format!("table_peer_accuracy_{b}"), b));
     let acc = |set: &str, f: &DataFrame| super::peer_accuracy::accuracy_doc(f, set, authors_dir, data_dir);
     doc.0.extend(super::saved_docs(data_dir, accuracy, acc)?.0);
+    if let Some((_, same)) = super::same_policy_table(authors_dir)? {
+        doc.0.extend(same.0);
+    }
     Ok(doc)
 }
 

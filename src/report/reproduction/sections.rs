@@ -689,3 +689,46 @@ pub(super) fn accuracy_section(accuracy: &[(String, Frame)], figures: &str) -> V
     }
     b
 }
+
+/// The reward model on one saved policy's data from both robots
+/// ([`crate::analysis::same_policy`]), when its probes are committed.
+pub(super) fn same_policy_section(f: &Frame, figures: &str) -> Vec<Block> {
+    if f.len() == 0 {
+        return vec![];
+    }
+    let mut t = Table::new(&[
+        ("task", Align::Left),
+        ("quantity", Align::Left),
+        ("policies", Align::Right),
+        ("on PyBullet", Align::Right),
+        ("on ours", Align::Right),
+        ("ours − PyBullet [95% CI], p", Align::Right),
+        ("verdict", Align::Left),
+    ]);
+    for i in 0..f.len() {
+        let d = f.num(i, "diff");
+        t.row(vec![
+            task(&f.text(i, "task")).into(),
+            f.text(i, "quantity"),
+            format!("{}", f.num(i, "policies")),
+            num(f.num(i, "pybullet"), 3),
+            num(f.num(i, "adapref"), 3),
+            format!("{}, p {}", ci(d, f.num(i, "diff_lo"), f.num(i, "diff_hi"), 3), p_value(f.num(i, "p"))),
+            f.text(i, "verdict"),
+        ]);
+    }
+    vec![
+        Block::Heading(3, "The reward model on one policy's data from both robots".into()),
+        Block::Text(
+            "Saved policies of the authors' code (trained on PyBullet or on our robot) act on both robots, and \
+             Pref's and Ada-Pref's reward models (Table 5) train from scratch on each recording, a stage per \
+             rollout: with the gait held fixed, a difference is the simulator's data alone. Levels over the last \
+             half of the stages; ours − PyBullet paired by policy, exact sign-flip p."
+                .into(),
+        ),
+        Block::Table(t),
+        Block::Text(format!(
+            "The full table, with every recording's levels: [`{figures}/paper/table_same_policy.md`]({figures}/paper/table_same_policy.md)."
+        )),
+    ]
+}
