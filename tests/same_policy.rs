@@ -168,3 +168,42 @@ fn the_robots_are_compared_policy_by_policy_over_the_late_stages() {
     assert!(err.contains("stray.parquet") && err.contains("<policy>.on-<engine>.parquet"), "{err}");
     assert!(read_probes(&dir.path().join("none")).unwrap().is_empty());
 }
+
+#[test]
+fn rm_probe_writes_both_losses_for_every_seed_and_stage_and_names_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let (rec, out) = (dir.path().join("p.on-adapref.parquet"), dir.path().join("probe.parquet"));
+    recording(&rec, 3 * 512, 4, |o0, o1, _| o0 + o1);
+    let run = |extra: &[&str]| {
+        let mut args = vec!["rm-probe", "--recording", rec.to_str().unwrap(), "--env", "half-cheetah"];
+        args.extend_from_slice(extra);
+        std::process::Command::new(env!("CARGO_BIN_EXE_adapref")).args(&args).output().unwrap()
+    };
+    let o = run(&["--seeds", "2", "--n-steps", "512", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (df, prov) = adapref::store::read_parquet(&out).unwrap();
+    assert_eq!(df.height(), 2 * 2 * 3, "two losses × two seeds × three stages");
+    assert_eq!(str_column(&df, "method").unwrap()[..3], ["pref", "pref", "pref"]);
+    assert_eq!(str_column(&df, "method").unwrap()[11], "ada-pref");
+    assert_eq!(num_column(&df, "seed").unwrap()[3], 1.0);
+    assert_eq!(prov["config"]["recording"], "p.on-adapref.parquet");
+    assert_eq!(prov["config"]["recorded"]["engine"], "test");
+    // The same recording and seed give the same numbers as the library's own training.
+    let r = read_recording(&rec, 512).unwrap();
+    let config =
+        presets::paper(adapref::envs::EnvName::HalfCheetah, Method::Pref, presets::Criterion::BestReturn, 0)
+            .reward_model;
+    let stages = train_on(&r.rollouts, &config, 0).unwrap();
+    let acc = num_column(&df, "test_accuracy").unwrap();
+    assert_eq!(acc[..3], stages.iter().map(|m| m.test_accuracy).collect::<Vec<_>>()[..]);
+
+    let o = run(&["--seeds", "0", "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("--seeds 0"), "{err}");
+    let o = run(&["--n-steps", "4096", "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("p.on-adapref.parquet") && err.contains("1536 steps"),
+        "{err}"
+    );
+}

@@ -487,36 +487,18 @@ pub struct RmProbeArgs {
 /// Runs `adapref rm-probe`: Pref's and Ada-Pref's reward models (Table 5) trained from scratch
 /// on one recording, a stage per rollout ([`crate::rlhf::recorded`]).
 pub fn run_rm_probe(args: &RmProbeArgs) -> Result<(), CliError> {
-    use crate::rlhf::{Method, presets};
-    use polars::prelude::*;
     if args.seeds == 0 {
         return Err("--seeds 0: expected at least one seed".into());
     }
     let rec = crate::rlhf::recorded::read_recording(&args.recording, args.n_steps)?;
-    let methods = [Method::Pref, Method::AdaPref];
-    let configs: Vec<_> = methods
-        .iter()
-        .map(|&m| presets::paper(args.env, m, presets::Criterion::BestReturn, 0).reward_model)
-        .collect();
-    let mut df = DataFrame::empty();
-    for (method, config) in methods.iter().zip(&configs) {
-        for seed in 0..args.seeds {
-            eprint!("\r{} seed {seed}: {} stages   ", method.as_str(), rec.rollouts.len());
-            let stages = crate::rlhf::recorded::train_on(&rec.rollouts, config, seed)
-                .map_err(|e| format!("invalid reward-model configuration: {e}"))?;
-            let mut f = crate::rlhf::recorded::probe_frame(&stages, &rec.alive_share);
-            let n = f.height();
-            f.with_column(Column::new("method".into(), vec![method.as_str(); n]))
-                .map_err(|e| e.to_string())?;
-            f.with_column(Column::new("seed".into(), vec![seed; n])).map_err(|e| e.to_string())?;
-            if df.height() == 0 {
-                df = f;
-            } else {
-                df.vstack_mut(&f).map_err(|e| e.to_string())?;
-            }
-        }
-    }
-    eprintln!();
+    eprintln!(
+        "{}: {} rollouts; Pref and Ada-Pref, {} seeds each",
+        args.recording.display(),
+        rec.rollouts.len(),
+        args.seeds
+    );
+    let (mut df, configs) = crate::rlhf::recorded::probe(&rec, args.env, args.seeds)
+        .map_err(|e| format!("invalid reward-model configuration: {e}"))?;
     let name = args.recording.file_name().map(|n| n.to_string_lossy().into_owned());
     let prov = crate::store::provenance(
         "rm-probe: Pref's and Ada-Pref's reward models trained on one recorded policy's rollouts",

@@ -18,7 +18,8 @@ use std::path::Path;
 use ndarray::{Array1, Array2};
 use polars::prelude::*;
 
-use super::{RewardModel, RewardModelConfig, StageMetrics};
+use super::{Method, RewardModel, RewardModelConfig, StageMetrics, presets};
+use crate::envs::EnvName;
 use crate::loss::ConfigError;
 use crate::ppo::Rollout;
 use crate::rng::Rng;
@@ -68,7 +69,10 @@ pub fn read_recording(path: &Path, n_steps: usize) -> Result<Recording, StoreErr
     let (reward, alive) = (column("reward")?, column("alive")?);
     let (terminated, truncated) = (column("terminated")?, column("truncated")?);
     let steps = reward.len();
-    if n_steps == 0 || steps < n_steps {
+    if n_steps == 0 {
+        return Err(invalid("a rollout length of 0 steps: expected at least 1".into()));
+    }
+    if steps < n_steps {
         return Err(invalid(format!("{steps} steps: fewer than one rollout of {n_steps}")));
     }
     let matrix = |cols: &[Vec<f64>], lo: usize| {
@@ -125,4 +129,38 @@ pub fn probe_frame(stages: &[StageMetrics], alive_share: &[f64]) -> DataFrame {
         "alive_share" => alive_share.to_vec(),
     )
     .expect("one alive share per stage")
+}
+
+/// What `adapref rm-probe` computes: Pref's and Ada-Pref's reward models with the paper's
+/// settings for `env` (Table 5), each trained from scratch on `rec` with seeds `0..seeds`; one
+/// [`probe_frame`] per loss and seed, tagged `method` and `seed` and stacked, and the two
+/// configurations (for the result's provenance).
+///
+/// # Errors
+/// An invalid reward-model configuration.
+pub fn probe(
+    rec: &Recording,
+    env: EnvName,
+    seeds: u64,
+) -> Result<(DataFrame, Vec<RewardModelConfig>), ConfigError> {
+    let methods = [Method::Pref, Method::AdaPref];
+    let configs: Vec<RewardModelConfig> = methods
+        .iter()
+        .map(|&m| presets::paper(env, m, presets::Criterion::BestReturn, 0).reward_model)
+        .collect();
+    let mut df = DataFrame::empty();
+    for (method, config) in methods.iter().zip(&configs) {
+        for seed in 0..seeds {
+            let mut f = probe_frame(&train_on(&rec.rollouts, config, seed)?, &rec.alive_share);
+            let n = f.height();
+            f.with_column(Column::new("method".into(), vec![method.as_str(); n])).expect("one per stage");
+            f.with_column(Column::new("seed".into(), vec![seed; n])).expect("one per stage");
+            if df.height() == 0 {
+                df = f;
+            } else {
+                df.vstack_mut(&f).expect("the same columns");
+            }
+        }
+    }
+    Ok((df, configs))
 }
