@@ -14,6 +14,7 @@
 mod cells;
 mod evidence;
 mod instrument;
+mod peers;
 mod sections;
 mod summary;
 
@@ -28,6 +29,7 @@ use std::path::Path;
 use cells::*;
 use evidence::*;
 use instrument::*;
+use peers::*;
 use sections::*;
 use summary::*;
 
