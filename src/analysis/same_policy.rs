@@ -42,6 +42,9 @@ pub fn late_stages(n: usize) -> std::ops::Range<usize> {
     n / 2..n
 }
 
+/// Every probe's levels: task → policy → robot → [`Levels`].
+pub type Probes = BTreeMap<String, BTreeMap<String, BTreeMap<String, Levels>>>;
+
 /// A recording's levels (module doc), NaN where a quantity is missing.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Levels {
@@ -97,10 +100,8 @@ pub fn levels(f: &DataFrame) -> PolarsResult<Levels> {
 ///
 /// # Errors
 /// A file that cannot be read or lacks the columns.
-pub fn read_probes(
-    dir: &Path,
-) -> Result<BTreeMap<String, BTreeMap<String, BTreeMap<String, Levels>>>, StoreError> {
-    let mut out: BTreeMap<String, BTreeMap<String, BTreeMap<String, Levels>>> = BTreeMap::new();
+pub fn read_probes(dir: &Path) -> Result<Probes, StoreError> {
+    let mut out = Probes::new();
     if !dir.is_dir() {
         return Ok(out);
     }
@@ -144,9 +145,7 @@ pub const QUANTITIES: [(&str, fn(&Levels) -> f64); 5] = [
 ///
 /// # Errors
 /// Never for well-formed levels; the frame's construction.
-pub fn same_policy_frame(
-    probes: &BTreeMap<String, BTreeMap<String, BTreeMap<String, Levels>>>,
-) -> PolarsResult<DataFrame> {
+pub fn same_policy_frame(probes: &Probes) -> PolarsResult<DataFrame> {
     let (mut task, mut quantity, mut policies) = (vec![], vec![], vec![]);
     let (mut pyb, mut ours, mut diff, mut lo, mut hi, mut p, mut verdict) =
         (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
@@ -188,9 +187,7 @@ pub fn same_policy_frame(
 ///
 /// # Errors
 /// The frame's construction.
-pub fn per_policy_frame(
-    probes: &BTreeMap<String, BTreeMap<String, BTreeMap<String, Levels>>>,
-) -> PolarsResult<DataFrame> {
+pub fn per_policy_frame(probes: &Probes) -> PolarsResult<DataFrame> {
     let rows: Vec<(&String, &String, &String, &Levels)> = probes
         .iter()
         .flat_map(|(t, ps)| ps.iter().flat_map(move |(p, es)| es.iter().map(move |(e, l)| (t, p, e, l))))
