@@ -52,6 +52,13 @@ fn a_recording_is_cut_into_whole_rollouts_and_a_malformed_one_is_named() {
     assert_eq!(ro.true_rewards, ro.rewards);
     assert_eq!(ro.true_rewards[0], num_column(&read_parquet_df(&path), "reward").unwrap()[4]);
     assert_eq!(rec.alive_share, [0.5, 0.5]);
+    // The alive term alternates: rollout 0 (steps 0–3, no episode end) flips at steps 1, 2, 3;
+    // rollout 1 (steps 4–7) at 5 and 6 but not at 7, the first step after the episode ends at 6.
+    assert_eq!(rec.alive_flips, [0.75, 0.5]);
+    let r = &ro.true_rewards;
+    let mean = r.iter().sum::<f64>() / 4.0;
+    let sd = (r.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / 4.0).sqrt();
+    assert!((rec.reward_sd[1] - sd).abs() < 1e-12 && sd > 0.0, "{} vs {sd}", rec.reward_sd[1]);
     assert_eq!(rec.provenance["engine"], "test");
 
     let err = read_recording(&path, 10).unwrap_err().to_string();
@@ -85,7 +92,7 @@ fn the_reward_model_learns_a_reward_its_input_shows_and_not_one_it_cannot_see() 
     let late_accuracy = |path: &Path| {
         let rec = read_recording(path, 1024).unwrap();
         let stages = train_on(&rec.rollouts, &config, 0).unwrap();
-        let f = probe_frame(&stages, &rec.alive_share);
+        let f = probe_frame(&stages, &rec);
         assert_eq!(f.height(), 20);
         let acc = num_column(&f, "test_accuracy").unwrap();
         let late = &acc[late_stages(20)];
@@ -98,8 +105,13 @@ fn the_reward_model_learns_a_reward_its_input_shows_and_not_one_it_cannot_see() 
 }
 
 /// An `adapref rm-probe` frame of 10 stages × 2 seeds: accuracy `pref` and `ada` on the late
-/// stages (5–9) and 0.0 on the early ones, which must not count; τ 1.5; alive share `alive`.
+/// stages (5–9) and 0.0 on the early ones, which must not count; τ 1.5; alive share `alive`;
+/// alive flips `flips` where given (a probe written before that column existed has none).
 fn probe(path: &Path, pref: f64, ada: f64, alive: f64) {
+    probe_with(path, pref, ada, alive, None)
+}
+
+fn probe_with(path: &Path, pref: f64, ada: f64, alive: f64, flips: Option<f64>) {
     let (mut method, mut seed, mut stage, mut acc) = (vec![], vec![], vec![], vec![]);
     for (m, level) in [("pref", pref), ("ada-pref", ada)] {
         for s in 0..2u64 {
@@ -118,6 +130,10 @@ fn probe(path: &Path, pref: f64, ada: f64, alive: f64) {
         "tau_at_min" => vec![0.2; n], "alive_share" => vec![alive; n], "method" => method, "seed" => seed,
     )
     .unwrap();
+    if let Some(x) = flips {
+        df.with_column(Column::new("alive_flips".into(), vec![x; n])).unwrap();
+        df.with_column(Column::new("reward_sd".into(), vec![1.0; n])).unwrap();
+    }
     write_parquet(&mut df, path, &serde_json::Value::Null).unwrap();
 }
 
@@ -135,13 +151,38 @@ fn the_robots_are_compared_policy_by_policy_over_the_late_stages() {
         probe(&task.join(format!("p{k}.on-adapref.parquet")), 0.80 + wobble, 0.85 - shift, 0.96);
     }
     probe(&task.join("lone.on-pybullet.parquet"), 0.1, 0.1, 0.1);
+    // Early gaits, compared on their own: four 150k policies on which our robot's alive term
+    // flips 0.02 more often, two untrained ones with no difference.
+    for k in 0..4 {
+        probe_with(&task.join(format!("e{k}-150k.on-pybullet.parquet")), 0.7, 0.7, 0.5, Some(0.10));
+        probe_with(&task.join(format!("e{k}-150k.on-adapref.parquet")), 0.7, 0.7, 0.5, Some(0.12));
+    }
+    for k in 0..2 {
+        for engine in ["pybullet", "adapref"] {
+            probe_with(&task.join(format!("init-s{k}.on-{engine}.parquet")), 0.6, 0.6, 0.4, Some(0.2));
+        }
+    }
     let probes = read_probes(dir.path()).unwrap();
     let f = same_policy_frame(&probes).unwrap();
-    let q = str_column(&f, "quantity").unwrap();
-    let row = |name: &str| q.iter().position(|x| x == name).unwrap();
+    let (g, q) = (str_column(&f, "gait").unwrap(), str_column(&f, "quantity").unwrap());
+    let at = |gait: &str, name: &str| (0..f.height()).find(|&i| g[i] == gait && q[i] == name).unwrap();
+    let row = |name: &str| at("trained (best of 1M)", name);
     let (diff, p) = (num_column(&f, "diff").unwrap(), num_column(&f, "p").unwrap());
     let verdict = str_column(&f, "verdict").unwrap();
-    assert!(num_column(&f, "policies").unwrap().iter().all(|&n| n == 6.0), "the lone policy is left out");
+    let policies = num_column(&f, "policies").unwrap();
+    assert!(
+        (0..f.height()).filter(|&i| g[i] == "trained (best of 1M)").all(|i| policies[i] == 6.0),
+        "the lone policy is left out"
+    );
+    // The trained probes have no flips column: no row for it rather than a NaN comparison.
+    assert!(!(0..f.height()).any(|i| g[i] == "trained (best of 1M)" && q[i] == "alive flips per step"));
+    let flips = at("early (best of 150k)", "alive flips per step");
+    assert_eq!(policies[flips], 4.0);
+    assert!((diff[flips] - 0.02).abs() < 1e-9, "{}", diff[flips]);
+    // Four policies all one way: 2 of 16 flips reach it, which cannot decide.
+    assert!((p[flips] - 2.0 / 16.0).abs() < 1e-12 && verdict[flips] == "undecided at this n");
+    let untrained = at("untrained", "accuracy, Ada-Pref");
+    assert_eq!((policies[untrained], diff[untrained]), (2.0, 0.0));
     let ada = row("accuracy, Ada-Pref");
     assert!((diff[ada] + 0.055).abs() < 1e-9, "late stages only: {}", diff[ada]);
     // Six policies all one way: 2 of the 2^6 sign flips reach it.
@@ -158,10 +199,17 @@ fn the_robots_are_compared_policy_by_policy_over_the_late_stages() {
     assert_eq!(diff[tau], 0.0);
 
     let levels = per_policy_frame(&probes).unwrap();
-    assert_eq!(levels.height(), 13);
+    assert_eq!(levels.height(), 13 + 8 + 4);
     let md = same_policy_doc(&f, &levels, dir.path()).unwrap().markdown();
-    assert!(md.contains("| half-cheetah | accuracy, Ada-Pref | 6 | 0.850 | 0.795 |"), "{md}");
+    assert!(
+        md.contains("| half-cheetah | trained (best of 1M) | accuracy, Ada-Pref | 6 | 0.850 | 0.795 |"),
+        "{md}"
+    );
     assert!(md.contains("| half-cheetah | lone | pybullet |"), "{md}");
+    assert!(
+        md.contains("| half-cheetah | e0-150k | adapref | 0.700 | 0.700 | 1.500 | 0.500 | 0.120 | 1.000 |"),
+        "{md}"
+    );
 
     std::fs::write(task.join("stray.parquet"), b"x").unwrap();
     let err = read_probes(dir.path()).unwrap_err().to_string();

@@ -21,7 +21,11 @@ bound; NaN for Pref)
 (`<set>` names the budget, e.g. `1m`, `300k`), each written atomically and carrying, under the
 parquet key `adapref`, the command, the settings, the package versions and the authors' commit.
 The authors' code does not checkpoint: a run killed midway leaves nothing under data/, and a
-finished one is skipped when the script runs again.
+finished one is skipped when the script runs again. A run whose training finished but whose
+conversion failed keeps its scratch folder (marked by `finished.json`, which holds its run time):
+the next launch converts it without training it again. pyarrow is imported at launch, so a venv
+whose pyarrow cannot load (pyarrow 20 and later need NumPy 2; the authors' stack pins NumPy
+1.26.1, so install `pyarrow<20`) stops before any run starts.
 
 With `--env adapref` the same unchanged script trains on adapref's robot instead of PyBullet's
 (`on_adapref_env.py` rebinds the Bullet env id to `adapref env-server`; the binary is --adapref,
@@ -201,9 +205,8 @@ def run_one(args, spec):
         print(f"{name} ({budget_name(steps)}): not started, past --latest-start {args.latest_start} UTC", flush=True)
         return dest
     scratch = os.path.join(args.work, *([] if args.env == "pybullet" else [result_set(args.env)]), budget_name(steps), name)
-    subprocess.run(["rm", "-rf", scratch], check=True)
-    os.makedirs(scratch)
     cmd = command(args.code, task, method, seed, steps, scratch, args.env)
+    marker = os.path.join(scratch, "finished.json")
     epochs, lr, tau_max, rho = TABLE5[(task, method)]
     settings = {"env_id": ENV_IDS[task], "rl_steps": steps, "n_rm_epochs": epochs, "rm_lr": lr,
                 "rm_batch_size": 4 if task == "hopper" else 64, "seed": seed,
@@ -213,14 +216,23 @@ def run_one(args, spec):
     env = dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
     if args.env == "adapref":
         env.update(ADAPREF=args.adapref, ADAPREF_SIM=args.sim)
-    print(f"{name} ({budget_name(steps)}): started {time.strftime('%H:%M:%S')}", flush=True)
-    start = time.time()
-    with open(os.path.join(scratch, "train.log"), "w") as log:
-        rc = subprocess.run(["nice", "-n", str(args.nice)] + cmd, cwd=args.code, env=env, stdout=log, stderr=subprocess.STDOUT).returncode
-    seconds = time.time() - start
-    if rc != 0:
-        print(f"{name}: the authors' code exited {rc}; see {scratch}/train.log", flush=True)
-        return None
+    if os.path.exists(marker):  # trained before, its conversion failed: convert it now
+        finished = json.load(open(marker))
+        print(f"{name} ({budget_name(steps)}): trained at {finished['finished']}, converting", flush=True)
+    else:
+        subprocess.run(["rm", "-rf", scratch], check=True)
+        os.makedirs(scratch)
+        print(f"{name} ({budget_name(steps)}): started {time.strftime('%H:%M:%S')}", flush=True)
+        start = time.time()
+        with open(os.path.join(scratch, "train.log"), "w") as log:
+            rc = subprocess.run(["nice", "-n", str(args.nice)] + cmd, cwd=args.code, env=env, stdout=log, stderr=subprocess.STDOUT).returncode
+        if rc != 0:
+            print(f"{name}: the authors' code exited {rc}; see {scratch}/train.log", flush=True)
+            return None
+        finished = {"seconds": round(time.time() - start, 1), "finished": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
+        with open(marker + ".tmp", "w") as f:
+            json.dump(finished, f)
+        os.replace(marker + ".tmp", marker)
     provenance = {
         "result": "authors' robotic-control code, unchanged (peer run)" if args.env == "pybullet" else
                   "authors' robotic-control code, unchanged, on adapref's robot through env-server (swap run)",
@@ -230,11 +242,15 @@ def run_one(args, spec):
         "command": [os.path.basename(c) if i == 0 else "benches/authors/on_adapref_env.py" if c == SHIM else c
                     for i, c in enumerate(cmd)],
         "code": {"repo": "IlgeeHong/Adaptive-Preference-Scaling", "path": "robotic_control", "commit": code_commit(args.code, args.commit)},
-        "versions": versions(), "seconds": round(seconds, 1), "threads": 1,
-        "finished": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+        "versions": versions(), "seconds": finished["seconds"], "threads": 1, "finished": finished["finished"],
     }
-    convert(scratch, dest, provenance)
-    print(f"{name} ({budget_name(steps)}): finished in {seconds / 60:.1f} min → {dest}", flush=True)
+    try:
+        convert(scratch, dest, provenance)
+    except Exception as e:  # the run is kept: the next launch converts it
+        print(f"{name}: trained, but its conversion failed ({type(e).__name__}: {e}); {scratch} is kept and the next "
+              "launch converts it", flush=True)
+        return None
+    print(f"{name} ({budget_name(steps)}): finished in {finished['seconds'] / 60:.1f} min → {dest}", flush=True)
     return dest
 
 
@@ -267,6 +283,10 @@ def main():
     if not 1 <= args.jobs <= 2:
         sys.exit(f"--jobs {args.jobs}: expected 1 or 2 (two cores)")
     runs = [parse_run(r) for r in args.runs]
+    try:  # the conversion needs it: fail before hours of training, not after
+        import pyarrow  # noqa: F401
+    except ImportError as e:
+        sys.exit(f"pyarrow cannot be imported ({e}); in the authors' venv (NumPy 1.26.1) install pyarrow<20")
     args.code, args.work, args.out = (os.path.abspath(x) for x in (args.code, args.work, args.out))
     if args.env == "adapref":
         args.adapref = os.path.abspath(args.adapref) if os.sep in args.adapref else args.adapref

@@ -6,7 +6,8 @@
 #     bash benches/authors/same_policy.sh NAME=best_model.zip [NAME=best_model.zip ...]
 #
 # For each NAME (e.g. `pybullet-pref-s2`, `adapref-ada-pref-s0`: where the authors' code trained
-# it, the loss and the seed) and each robot (PyBullet's, ours through `adapref env-server`):
+# it, the loss and the seed; `init-sN=init:N` for SB3's untrained policy of seed N; an early gait
+# from a run of 150k steps is named with its budget, `pybullet-ada-pref-s0-150k`) and each robot (PyBullet's, ours through `adapref env-server`):
 # `same_policy_rollouts.py` records 50 rollouts of 2048 steps into WORK (17 MB each, kept out of
 # the repository), then `adapref rm-probe` trains Pref's and Ada-Pref's reward models (Table 5,
 # 3 seeds each) on the recording into data/authors/same-policy/half-cheetah/NAME.on-ROBOT.parquet,
@@ -22,7 +23,10 @@ mkdir -p "$out" "$WORK"
 [ $# -gt 0 ] || { echo "usage: same_policy.sh NAME=POLICY.zip ..." >&2; exit 2; }
 for spec in "$@"; do
   name="${spec%%=*}" policy="${spec#*=}"
-  [ -f "$policy" ] || { echo "$name: no policy file $policy" >&2; exit 2; }
+  case "$policy" in
+    init:*) ;;  # an untrained policy (same_policy_rollouts.py --policy init:N)
+    *) [ -f "$policy" ] || { echo "$name: no policy file $policy" >&2; exit 2; } ;;
+  esac
   for engine in pybullet adapref; do
     probe="$out/$name.on-$engine.parquet"
     [ -f "$probe" ] && continue

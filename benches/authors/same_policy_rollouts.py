@@ -93,7 +93,9 @@ def write(cols, path, meta):
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--policy", required=True, help="a saved SB3 PPO policy (the authors' best_model.zip)")
+    p.add_argument("--policy", required=True,
+                   help="a saved SB3 PPO policy (the authors' best_model.zip), or init:N for an untrained one: "
+                        "SB3's PPO MlpPolicy as initialised with seed N (the gait of a run's first rollout)")
     p.add_argument("--engine", required=True, choices=["pybullet", "adapref"], help="the robot it acts on")
     p.add_argument("--task", default="half-cheetah", choices=sorted(IDS))
     p.add_argument("--steps", type=int, default=102400, help="steps to record (default 50 rollouts of 2048)")
@@ -102,7 +104,13 @@ def main():
     args = p.parse_args()
     if args.steps <= 0:
         sys.exit(f"--steps {args.steps}: expected a positive number of steps")
-    if not os.path.isfile(args.policy):
+    init_seed = None
+    if args.policy.startswith("init:"):
+        try:
+            init_seed = int(args.policy[len("init:"):])
+        except ValueError:
+            sys.exit(f"--policy {args.policy}: expected init:N with N an integer seed")
+    elif not os.path.isfile(args.policy):
         sys.exit(f"--policy {args.policy}: no such file")
     env_id = IDS[args.task]
     if args.engine == "adapref":
@@ -112,12 +120,16 @@ def main():
     # The saved algorithm pickles the authors' own classes (rollout buffer, reward model); only the
     # policy is needed.
     skip = {k: None for k in ("rollout_buffer_class", "reward_model", "rm_optimizer", "tau")}
-    policy = PPO.load(args.policy, device="cpu", custom_objects=skip).policy
+    if init_seed is None:
+        policy = PPO.load(args.policy, device="cpu", custom_objects=skip).policy
+    else:
+        policy = PPO("MlpPolicy", env, seed=init_seed, device="cpu").policy
+        torch.manual_seed(args.seed)  # sampling as for a loaded policy, whatever the init consumed
     cols = record(policy, env, args.engine, args.steps, args.seed)
     env.close()
     meta = {
         "what": "one saved policy's rollouts (sampled actions) on one robot, for adapref rm-probe",
-        "policy": os.path.abspath(args.policy), "engine": args.engine, "task": args.task,
+        "policy": args.policy if init_seed is not None else os.path.abspath(args.policy), "engine": args.engine, "task": args.task,
         "env_id": env_id, "steps": args.steps, "seed": args.seed,
         "sim": os.environ.get("ADAPREF_SIM", "bullet-ankles") if args.engine == "adapref" else None,
         "command": ["same_policy_rollouts.py"] + sys.argv[1:],

@@ -19,6 +19,17 @@
 //! - the quantities: each loss's test accuracy, Ada-Pref − Pref (the gap the swap found
 //!   closed on our robot), Ada-Pref's mean τ, and the share of steps whose alive term is +1.
 //!
+//! The first six policies were the runs' best models over 1M steps, and the robots did not
+//! differ on them. But the swap's accuracy gap was found early (100k–200k steps), on gaits far
+//! from those. Fixed on 24 December 2026 before any early gait was recorded: policies are also
+//! probed at two earlier ages ([`gait`]), each age compared on its own with the same test —
+//! the best model of a 150k-step run of the authors' code (`…-150k`, trained on either robot)
+//! and SB3's untrained policy (`init-…`, the gait of a run's first rollout) — and two more
+//! quantities describe the data itself: how often the alive term flips between consecutive
+//! steps, and the spread of the step reward (both NaN in probes written before them, which are
+//! left out of those rows). The question asked of the early gaits: is Ada-Pref − Pref lower on
+//! our robot, as the swap found at 100k–200k (−0.038 in the difference of differences)?
+//!
 //! Files: `<dir>/<task>/<policy>.on-<engine>.parquet`, engine `pybullet` or `adapref`; a
 //! policy without both files is left out.
 
@@ -42,6 +53,21 @@ pub fn late_stages(n: usize) -> std::ops::Range<usize> {
     n / 2..n
 }
 
+/// How far a policy had trained, from its name: `init-…` untrained, `…-150k` the best model of a
+/// 150k-step run, any other the best model of a 1M-step run (module doc). In the table's order.
+pub const GAITS: [&str; 3] = ["trained (best of 1M)", "early (best of 150k)", "untrained"];
+
+/// The [`GAITS`] entry of policy `name`.
+pub fn gait(name: &str) -> &'static str {
+    if name.starts_with("init-") {
+        GAITS[2]
+    } else if name.ends_with("-150k") {
+        GAITS[1]
+    } else {
+        GAITS[0]
+    }
+}
+
 /// Every probe's levels: task → policy → robot → [`Levels`].
 pub type Probes = BTreeMap<String, BTreeMap<String, BTreeMap<String, Levels>>>;
 
@@ -56,10 +82,15 @@ pub struct Levels {
     pub tau: f64,
     /// The share of steps with the alive term at +1.
     pub alive: f64,
+    /// The share of steps whose alive term flipped from the step before.
+    pub alive_flips: f64,
+    /// The step reward's standard deviation within a rollout.
+    pub reward_sd: f64,
 }
 
 /// The levels of one `adapref rm-probe` frame (columns `method`, `seed`, `stage`,
-/// `test_accuracy`, `tau_mean`, `alive_share`).
+/// `test_accuracy`, `tau_mean`, `alive_share`; `alive_flips` and `reward_sd` where the probe
+/// wrote them, else NaN).
 ///
 /// # Errors
 /// A frame without those columns.
@@ -80,18 +111,21 @@ pub fn levels(f: &DataFrame) -> PolarsResult<Levels> {
         let means: Vec<f64> = per_seed.values().map(|(s, c)| s / c).collect();
         if means.is_empty() { f64::NAN } else { means.iter().sum::<f64>() / means.len() as f64 }
     };
-    // The alive share is the recording's, the same in every method's and seed's rows.
-    let alive_late: Vec<f64> = (0..f.height()).filter(|&i| in_late(i)).map(|i| alive[i]).collect();
-    let alive = if alive_late.is_empty() {
-        f64::NAN
-    } else {
-        alive_late.iter().sum::<f64>() / alive_late.len() as f64
+    // The rollout statistics are the recording's, the same in every method's and seed's rows.
+    let recorded = |v: &[f64]| {
+        let late: Vec<f64> = (0..f.height()).filter(|&i| in_late(i)).map(|i| v[i]).collect();
+        if late.is_empty() { f64::NAN } else { late.iter().sum::<f64>() / late.len() as f64 }
+    };
+    let optional = |name: &str| -> PolarsResult<f64> {
+        Ok(if f.column(name).is_ok() { recorded(&num_column(f, name)?) } else { f64::NAN })
     };
     Ok(Levels {
         pref: level("pref", &acc),
         ada: level("ada-pref", &acc),
         tau: level("ada-pref", &tau),
-        alive,
+        alive: recorded(&alive),
+        alive_flips: optional("alive_flips")?,
+        reward_sd: optional("reward_sd")?,
     })
 }
 
@@ -131,39 +165,50 @@ pub fn read_probes(dir: &Path) -> Result<Probes, StoreError> {
 }
 
 /// The quantities compared, in the table's order: name and how a recording's levels give it.
-pub const QUANTITIES: [(&str, fn(&Levels) -> f64); 5] = [
+pub const QUANTITIES: [(&str, fn(&Levels) -> f64); 7] = [
     ("accuracy, Pref", |l| l.pref),
     ("accuracy, Ada-Pref", |l| l.ada),
     ("accuracy, Ada-Pref − Pref", |l| l.ada - l.pref),
     ("mean τ, Ada-Pref", |l| l.tau),
     ("alive share", |l| l.alive),
+    ("alive flips per step", |l| l.alive_flips),
+    ("step reward's SD", |l| l.reward_sd),
 ];
 
-/// One row per task and quantity: the policies recorded on both robots, the mean level on
-/// PyBullet and on ours, and ours − PyBullet with its paired sign-flip interval, p and verdict
-/// (module doc).
+/// One row per task, gait ([`GAITS`]) and quantity: the policies of that gait recorded on both
+/// robots with the quantity finite on both, the mean level on PyBullet and on ours, and ours −
+/// PyBullet with its paired sign-flip interval, p and verdict (module doc). A quantity no
+/// policy has is left out.
 ///
 /// # Errors
 /// Never for well-formed levels; the frame's construction.
 pub fn same_policy_frame(probes: &Probes) -> PolarsResult<DataFrame> {
-    let (mut task, mut quantity, mut policies) = (vec![], vec![], vec![]);
+    let (mut task, mut gaits, mut quantity, mut policies) = (vec![], vec![], vec![], vec![]);
     let (mut pyb, mut ours, mut diff, mut lo, mut hi, mut p, mut verdict) =
         (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
-    for (t, by_policy) in probes {
-        let both: Vec<(&Levels, &Levels)> =
-            by_policy.values().filter_map(|e| Some((e.get(ENGINES[0])?, e.get(ENGINES[1])?))).collect();
-        if both.is_empty() {
-            continue;
-        }
+    for ((t, by_policy), g) in probes.iter().flat_map(|tp| GAITS.iter().map(move |g| (tp, *g))) {
+        let both: Vec<(&Levels, &Levels)> = by_policy
+            .iter()
+            .filter(|(name, _)| gait(name) == g)
+            .filter_map(|(_, e)| Some((e.get(ENGINES[0])?, e.get(ENGINES[1])?)))
+            .collect();
         for (name, of) in QUANTITIES {
-            let (x, y): (Vec<f64>, Vec<f64>) = both.iter().map(|(b, a)| (of(a), of(b))).unzip();
+            let (x, y): (Vec<f64>, Vec<f64>) = both
+                .iter()
+                .map(|(b, a)| (of(a), of(b)))
+                .filter(|(x, y)| x.is_finite() && y.is_finite())
+                .unzip();
+            if x.is_empty() {
+                continue;
+            }
             let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
             let test = paired_means(&x, &y, 0x5A3E);
             let ci = test.interval(LEVEL);
             let pv = test.p();
             task.push(t.clone());
+            gaits.push(g);
             quantity.push(name);
-            policies.push(both.len() as u32);
+            policies.push(x.len() as u32);
             pyb.push(mean(&y));
             ours.push(mean(&x));
             diff.push(test.observed);
@@ -178,7 +223,7 @@ pub fn same_policy_frame(probes: &Probes) -> PolarsResult<DataFrame> {
         }
     }
     df!(
-        "task" => task, "quantity" => quantity, "policies" => policies, "pybullet" => pyb, "adapref" => ours,
+        "task" => task, "gait" => gaits, "quantity" => quantity, "policies" => policies, "pybullet" => pyb, "adapref" => ours,
         "diff" => diff, "diff_lo" => lo, "diff_hi" => hi, "p" => p, "verdict" => verdict,
     )
 }
@@ -195,7 +240,8 @@ pub fn per_policy_frame(probes: &Probes) -> PolarsResult<DataFrame> {
     let s = |f: fn(&(&String, &String, &String, &Levels)) -> String| rows.iter().map(f).collect::<Vec<_>>();
     let v = |f: fn(&Levels) -> f64| rows.iter().map(|r| f(r.3)).collect::<Vec<_>>();
     df!(
-        "task" => s(|r| r.0.clone()), "policy" => s(|r| r.1.clone()), "engine" => s(|r| r.2.clone()),
-        "pref" => v(|l| l.pref), "ada" => v(|l| l.ada), "tau" => v(|l| l.tau), "alive" => v(|l| l.alive),
+        "task" => s(|r| r.0.clone()), "gait" => s(|r| gait(r.1).to_string()), "policy" => s(|r| r.1.clone()),
+        "engine" => s(|r| r.2.clone()), "pref" => v(|l| l.pref), "ada" => v(|l| l.ada), "tau" => v(|l| l.tau),
+        "alive" => v(|l| l.alive), "alive_flips" => v(|l| l.alive_flips), "reward_sd" => v(|l| l.reward_sd),
     )
 }

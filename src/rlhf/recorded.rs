@@ -25,14 +25,21 @@ use crate::ppo::Rollout;
 use crate::rng::Rng;
 use crate::store::{StoreError, num_column, read_parquet};
 
-/// A recording: its rollouts, the share of steps whose alive term is +1 in each, and the
-/// recording's provenance (the policy, the simulator, the versions).
+/// A recording: its rollouts, three statistics of each rollout's reward, and the recording's
+/// provenance (the policy, the simulator, the versions).
 #[derive(Clone, Debug)]
 pub struct Recording {
     /// Consecutive rollouts of `n_steps` (a last partial one is dropped).
     pub rollouts: Vec<Rollout>,
     /// Per rollout: the share of steps with the alive term at +1.
     pub alive_share: Vec<f64>,
+    /// Per rollout: the share of steps whose alive term differs from the step before it in the
+    /// same episode (the first step of a rollout or an episode never counts): how often the
+    /// contact that sets the term flickers.
+    pub alive_flips: Vec<f64>,
+    /// Per rollout: the standard deviation of the step reward (population), the spread the
+    /// pairs' labels are drawn from.
+    pub reward_sd: Vec<f64>,
     /// The file's provenance (`Null` if it has none).
     pub provenance: serde_json::Value,
 }
@@ -78,10 +85,15 @@ pub fn read_recording(path: &Path, n_steps: usize) -> Result<Recording, StoreErr
     let matrix = |cols: &[Vec<f64>], lo: usize| {
         Array2::from_shape_fn((n_steps, cols.len()), |(t, j)| cols[j][lo + t] as f32)
     };
-    let (mut rollouts, mut alive_share) = (vec![], vec![]);
+    let (mut rollouts, mut alive_share, mut alive_flips, mut reward_sd) = (vec![], vec![], vec![], vec![]);
     for lo in (0..=steps - n_steps).step_by(n_steps) {
         let r = reward[lo..lo + n_steps].to_vec();
-        let dones = (lo..lo + n_steps).map(|t| terminated[t] != 0.0 || truncated[t] != 0.0).collect();
+        let dones: Vec<bool> =
+            (lo..lo + n_steps).map(|t| terminated[t] != 0.0 || truncated[t] != 0.0).collect();
+        let flips = (1..n_steps).filter(|&k| !dones[k - 1] && alive[lo + k] != alive[lo + k - 1]).count();
+        alive_flips.push(flips as f64 / n_steps as f64);
+        let mean = r.iter().sum::<f64>() / n_steps as f64;
+        reward_sd.push((r.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n_steps as f64).sqrt());
         rollouts.push(Rollout {
             obs: matrix(&obs, lo),
             actions: matrix(&act, lo),
@@ -97,7 +109,7 @@ pub fn read_recording(path: &Path, n_steps: usize) -> Result<Recording, StoreErr
         alive_share
             .push(alive[lo..lo + n_steps].iter().filter(|&&a| a > 0.0).count() as f64 / n_steps as f64);
     }
-    Ok(Recording { rollouts, alive_share, provenance })
+    Ok(Recording { rollouts, alive_share, alive_flips, reward_sd, provenance })
 }
 
 /// A fresh reward model of `config`, trained on `rollouts` in order, one stage each (none for
@@ -117,8 +129,12 @@ pub fn train_on(
 }
 
 /// One row per stage: `stage`, the reward model's test accuracy and τ statistics, and the
-/// rollout's alive share.
-pub fn probe_frame(stages: &[StageMetrics], alive_share: &[f64]) -> DataFrame {
+/// statistics of that stage's rollout in `rec` ([`Recording`]).
+///
+/// # Panics
+/// `stages` longer than `rec`'s rollouts.
+pub fn probe_frame(stages: &[StageMetrics], rec: &Recording) -> DataFrame {
+    let n = stages.len();
     let col = |f: fn(&StageMetrics) -> f64| stages.iter().map(f).collect::<Vec<f64>>();
     df!(
         "stage" => (0..stages.len() as u32).collect::<Vec<_>>(),
@@ -126,9 +142,11 @@ pub fn probe_frame(stages: &[StageMetrics], alive_share: &[f64]) -> DataFrame {
         "train_loss" => col(|m| m.train_loss),
         "tau_mean" => col(|m| m.tau_mean),
         "tau_at_min" => col(|m| m.tau_at_min),
-        "alive_share" => alive_share.to_vec(),
+        "alive_share" => rec.alive_share[..n].to_vec(),
+        "alive_flips" => rec.alive_flips[..n].to_vec(),
+        "reward_sd" => rec.reward_sd[..n].to_vec(),
     )
-    .expect("one alive share per stage")
+    .expect("one row per stage")
 }
 
 /// What `adapref rm-probe` computes: Pref's and Ada-Pref's reward models with the paper's
@@ -151,7 +169,7 @@ pub fn probe(
     let mut df = DataFrame::empty();
     for (method, config) in methods.iter().zip(&configs) {
         for seed in 0..seeds {
-            let mut f = probe_frame(&train_on(&rec.rollouts, config, seed)?, &rec.alive_share);
+            let mut f = probe_frame(&train_on(&rec.rollouts, config, seed)?, rec);
             let n = f.height();
             f.with_column(Column::new("method".into(), vec![method.as_str(); n])).expect("one per stage");
             f.with_column(Column::new("seed".into(), vec![seed; n])).expect("one per stage");

@@ -19,6 +19,7 @@ pub fn same_policy_doc(f: &DataFrame, per_policy: &DataFrame, dir: &Path) -> Pol
     use Align::{Left as L, Right as R};
     let mut t = Table::new(&[
         ("task", L),
+        ("gait", L),
         ("quantity", L),
         ("policies", R),
         ("on PyBullet", R),
@@ -26,12 +27,17 @@ pub fn same_policy_doc(f: &DataFrame, per_policy: &DataFrame, dir: &Path) -> Pol
         ("ours − PyBullet [95% CI], p", R),
         ("verdict", L),
     ]);
-    let (task, quantity, verdict) =
-        (str_column(f, "task")?, str_column(f, "quantity")?, str_column(f, "verdict")?);
+    let (task, gait, quantity, verdict) = (
+        str_column(f, "task")?,
+        str_column(f, "gait")?,
+        str_column(f, "quantity")?,
+        str_column(f, "verdict")?,
+    );
     for i in 0..f.height() {
         let r = FrameRow { frame: f, i };
         t.row(vec![
             task[i].clone(),
+            gait[i].clone(),
             quantity[i].clone(),
             format!("{}", r.get("policies")?),
             fixed(r.get("pybullet")?, 3),
@@ -48,6 +54,8 @@ pub fn same_policy_doc(f: &DataFrame, per_policy: &DataFrame, dir: &Path) -> Pol
         ("accuracy, Ada-Pref", R),
         ("mean τ, Ada-Pref", R),
         ("alive share", R),
+        ("alive flips per step", R),
+        ("step reward's SD", R),
     ]);
     let (task, policy, engine) = (
         str_column(per_policy, "task")?,
@@ -64,6 +72,8 @@ pub fn same_policy_doc(f: &DataFrame, per_policy: &DataFrame, dir: &Path) -> Pol
             fixed(r.get("ada")?, 3),
             fixed(r.get("tau")?, 3),
             fixed(r.get("alive")?, 3),
+            fixed(r.get("alive_flips")?, 3),
+            fixed(r.get("reward_sd")?, 3),
         ]);
     }
     let example = late_stages(50);
@@ -79,7 +89,11 @@ pub fn same_policy_doc(f: &DataFrame, per_policy: &DataFrame, dir: &Path) -> Pol
          this n`, which is not agreement. Fixed after a look at one recording's learning curve (`pybullet-pref-s2` \
          on ours: the accuracy settles by stage 20) and before any comparison between the robots. The alive share is the share of steps \
          whose alive term is +1 (the cheetah's thighs and shins off the floor): a step that flips it moves the \
-         true reward by 2, far more than the other terms do.",
+         true reward by 2, far more than the other terms do. Each gait is compared on its own (fixed before the \
+         early ones were recorded): `trained` the best model of a 1M-step run, `early` of a 150k-step run \
+         (`…-150k`), `untrained` SB3's policy at initialisation (`init-…`). An alive flip is a step whose alive \
+         term differs from the step before it in the same episode; the step reward's SD is taken within each \
+         rollout. Probes recorded before those two were added show – there and are left out of their rows.",
         dir.display(),
         example.start,
         example.end - 1,

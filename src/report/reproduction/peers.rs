@@ -253,6 +253,7 @@ pub(super) fn same_policy_section(f: &Frame, figures: &str) -> Vec<Block> {
     }
     let mut t = Table::new(&[
         ("task", Align::Left),
+        ("gait", Align::Left),
         ("quantity", Align::Left),
         ("policies", Align::Right),
         ("on PyBullet", Align::Right),
@@ -264,6 +265,7 @@ pub(super) fn same_policy_section(f: &Frame, figures: &str) -> Vec<Block> {
         let d = f.num(i, "diff");
         t.row(vec![
             task(&f.text(i, "task")).into(),
+            f.text(i, "gait"),
             f.text(i, "quantity"),
             format!("{}", f.num(i, "policies")),
             num(f.num(i, "pybullet"), 3),
@@ -277,8 +279,9 @@ pub(super) fn same_policy_section(f: &Frame, figures: &str) -> Vec<Block> {
         Block::Text(
             "Saved policies of the authors' code (trained on PyBullet or on our robot) act on both robots, and \
              Pref's and Ada-Pref's reward models (Table 5) train from scratch on each recording, a stage per \
-             rollout: with the gait held fixed, a difference is the simulator's data alone. Levels over the last \
-             half of the stages; ours − PyBullet paired by policy, exact sign-flip p."
+             rollout: with the gait held fixed, a difference is the simulator's data alone. Each gait compared on \
+             its own: the best model of a 1M-step run, of a 150k-step run, and SB3's untrained policy. Levels over \
+             the last half of the stages; ours − PyBullet paired by policy, exact sign-flip p."
                 .into(),
         ),
         Block::Table(t),
