@@ -1,6 +1,8 @@
 //! Environment steps per second, random actions, one core, auto-reset included (as a
 //! gymnasium loop does); the Ant also on the first simulator model (`ant-motor-only-ankles`),
-//! for the cost of Bullet's lagging ankles side by side. Run: `cargo bench --bench env_step`.
+//! for the cost of Bullet's lagging ankles side by side, and the cheetah on the candidate model
+//! (`half-cheetah-cheetah-iterations-8`), for the cost of its 8 solver iterations. Run:
+//! `cargo bench --bench env_step`.
 
 use std::hint::black_box;
 
@@ -15,7 +17,9 @@ fn bench(c: &mut Criterion) {
     group.throughput(Throughput::Elements(STEPS as u64));
     let runs = EnvName::ALL.map(|n| (n, Sim::default(), n.as_str().to_string()));
     let first = (EnvName::Ant, Sim::MotorOnlyAnkles, format!("ant-{}", Sim::MotorOnlyAnkles));
-    for (name, sim, label) in runs.into_iter().chain([first]) {
+    let candidate =
+        (EnvName::HalfCheetah, Sim::CheetahIterations8, format!("half-cheetah-{}", Sim::CheetahIterations8));
+    for (name, sim, label) in runs.into_iter().chain([first, candidate]) {
         let mut env = make_on(name, sim);
         let mut rng = Rng::new(0);
         let n = env.spec().act_dim;

@@ -16,29 +16,9 @@ fn authors_run(root: &std::path::Path, set: &str, env: &str, method: &str, seed:
     common::authors_run(root, "rlhf", set, (env, method, seed), returns, f64::NAN, &[]);
 }
 
-/// Our curves for `method` on HalfCheetah, seed `s` at `base + 10 s` every 10,240 steps up to
-/// 200k, then 10,000 more: the part past the authors' 100k budget must not count.
+/// Our curves for `method` on HalfCheetah in set `seg1` ([`common::ours_curves`]).
 fn ours(method: &str, base: f64) -> DataFrame {
-    let mut frames = vec![];
-    for seed in 0..5u64 {
-        let t: Vec<f64> = (1..=20).map(|k| 10_240.0 * k as f64).collect();
-        let r: Vec<f64> =
-            t.iter().map(|&t| if t <= 102_400.0 { base + 10.0 * seed as f64 } else { 1e4 }).collect();
-        let n = t.len();
-        frames.push(
-            DataFrame::new_infer_height(vec![
-                Column::new("set".into(), vec!["seg1"; n]),
-                Column::new("env".into(), vec!["half-cheetah"; n]),
-                Column::new("method".into(), vec![method; n]),
-                Column::new("seed".into(), vec![seed; n]),
-                Column::new("timesteps".into(), t),
-                Column::new("mean_return".into(), r),
-                Column::new("mean_length".into(), vec![1000.0; n]),
-            ])
-            .unwrap(),
-        );
-    }
-    stack(frames)
+    common::ours_curves("seg1", method, base)
 }
 
 #[test]

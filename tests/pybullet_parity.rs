@@ -337,3 +337,53 @@ fn a_gait_learned_on_pybullet_keeps_half_its_return_on_our_ant() {
     assert!(now >= 0.45 * theirs, "the PyBullet gait keeps {now:.0} of {theirs:.0} on our Ant");
     assert!(first < 0.40 * theirs, "on the first model it keeps {first:.0} of {theirs:.0}");
 }
+
+/// The candidate cheetah model (`Sim::CheetahIterations8`: its joints solved with 8 iterations a
+/// substep) was calibrated on one quantity, the random-action alive term per step, and holds it
+/// within 0.03 of PyBullet's (−0.669; measured −0.682) where the current model misses it by more
+/// than 0.1 (−0.552): its thighs and shins touch the floor about as often as PyBullet's. Its
+/// other random-action and zero-torque returns stay within the suite's tolerances, and the Ant
+/// and the Hopper are the current model's bit for bit.
+#[test]
+fn the_candidate_cheetah_model_touches_the_floor_as_often_as_pybullets() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures");
+    let (reference, actions) = adapref::envs::parity::load_reference(&dir, EnvName::HalfCheetah).unwrap();
+    let candidate =
+        adapref::envs::parity::measure(EnvName::HalfCheetah, Sim::CheetahIterations8, &reference, &actions);
+    let current = parity(EnvName::HalfCheetah);
+    let pyb = reference.random.mean_terms.alive;
+    let (new, old) = (candidate.adapref.random.mean_terms.alive, current.adapref.random.mean_terms.alive);
+    println!("random-action alive per step: PyBullet {pyb:.3}, candidate {new:.3}, current {old:.3}");
+    assert!((new - pyb).abs() < 0.03, "candidate alive {new:.3} against PyBullet's {pyb:.3}");
+    assert!((old - pyb).abs() > 0.1, "current alive {old:.3} against PyBullet's {pyb:.3}");
+    let r = &candidate.adapref.random;
+    within(
+        "candidate random return",
+        EnvName::HalfCheetah,
+        r.mean_return(),
+        reference.random.mean_return(),
+        0.10,
+    );
+    let zero = |z: &[adapref::envs::parity::ZeroEpisode]| mean(&z.iter().map(|z| z.ret).collect::<Vec<_>>());
+    within(
+        "candidate zero-torque return",
+        EnvName::HalfCheetah,
+        zero(&candidate.adapref.zero),
+        zero(&reference.zero),
+        0.15,
+    );
+    for env in [EnvName::Ant, EnvName::Hopper] {
+        let (mut a, mut b) = (make_on(env, Sim::CheetahIterations8), make_on(env, Sim::BulletAnkles));
+        let (oa, ob) = (a.reset(Some(7)), b.reset(Some(7)));
+        assert_eq!(oa, ob);
+        for t in 0..60 {
+            let act: Vec<f64> =
+                (0..a.spec().act_dim).map(|j| ((t * 7 + j * 3) % 11) as f64 / 5.0 - 1.0).collect();
+            let (sa, sb) = (a.step(&act).unwrap(), b.step(&act).unwrap());
+            assert_eq!(sa.obs, sb.obs, "{env:?} step {t}");
+            if sa.terminated {
+                break;
+            }
+        }
+    }
+}

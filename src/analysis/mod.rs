@@ -40,6 +40,7 @@ pub mod lang_methods;
 pub mod lang_paired;
 mod lang_runs;
 pub mod loop_study;
+pub mod model_probe;
 pub mod paper_tables;
 pub mod parity;
 pub mod peer_accuracy;

@@ -91,7 +91,7 @@ pub const ACCURACY_NUMERIC: [&str; 38] = [
 ];
 
 /// The verdict of a difference in differences: `differs` where its interval excludes 0.
-fn did_verdict(ci: Interval) -> String {
+pub(super) fn did_verdict(ci: Interval) -> String {
     if !(ci.lo.is_finite() && ci.hi.is_finite()) {
         "–".into()
     } else if ci.lo > 0.0 {

@@ -24,7 +24,7 @@ use crate::ident::identity;
 use serde::{Deserialize, Serialize};
 
 pub use locomotion::{BULLET_DAMPING, Locomotion, Snapshot};
-pub use physics::{AxisModel, Physics, Sim};
+pub use physics::{AxisModel, CHEETAH_SOLVER_ITERATIONS, Physics, Sim};
 pub use random_search::{ArsConfig, LearnabilityReport, learnability};
 pub use runner::{ActionsError, CheckPolicy, RunReport, parse_actions, run_actions, run_policy};
 pub use server::{ServeError, serve};
@@ -66,7 +66,7 @@ pub fn make(name: EnvName) -> Locomotion {
 
 /// A new environment of the named task on the model `sim` (a run's `ppo.sim`).
 pub fn make_on(name: EnvName, sim: Sim) -> Locomotion {
-    Locomotion::with_physics(name.robot(), sim.physics())
+    Locomotion::with_physics(name.robot(), sim.physics_for(name))
 }
 
 /// Observation and action spaces.

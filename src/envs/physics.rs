@@ -2,6 +2,7 @@
 //! hinge with an unnormalised axis moves) and [`Sim`], the named versions of the model a run
 //! states in its config, so that every committed run can be replayed on the model that made it.
 
+use super::EnvName;
 use crate::ident::identity;
 
 /// How finely rapier integrates one env step, and how an unnormalised hinge axis moves. A run
@@ -28,11 +29,21 @@ pub struct Physics {
 }
 
 impl Default for Physics {
-    /// The current model's: `Sim::default().physics()`.
+    /// The current model's, for the Hopper and the Ant: `Sim::default().physics()`.
     fn default() -> Self {
         Sim::default().physics()
     }
 }
+
+/// Solver iterations of [`Sim::CheetahIterations8`]'s cheetah.
+///
+/// Calibrated on one quantity, fixed before anything else was compared: the mean alive term per
+/// step of the cheetah under uniform random actions (PyBullet 3.2.7: −0.669, which sets how often
+/// its thighs and shins touch the floor). Measured with `adapref parity` on the committed
+/// fixtures (24 December 2026), 4 / 6 / 8 / 12 / 16 / 32 iterations give −0.552 / −0.638 /
+/// −0.682 / −0.736 / −0.762 / −0.801; 8 is the nearest. BENCHMARKS.md, "The cheetah's joints
+/// under load", has what the other quantities did.
+pub const CHEETAH_SOLVER_ITERATIONS: usize = 8;
 
 identity! {
     /// How a hinge whose MJCF axis `s` is not of unit length moves
@@ -59,7 +70,7 @@ identity! {
 
 identity! {
     /// A version of the rapier model, stated by every run's config (`ppo.sim`) so that a
-    /// committed run replays on the model that made it. Only the Ant differs between them.
+    /// committed run replays on the model that made it.
     #[derive(Default)]
     pub enum Sim: "simulator model" {
         /// The first model, every run committed before 23 December 2026: the Ant's ankles match
@@ -72,17 +83,38 @@ identity! {
         /// adapref PPO's Ant policies trained on it keep 49–101% of their return on PyBullet.
         #[default]
         BulletAnkles = "bullet-ankles",
+        /// `bullet-ankles` with the cheetah's joints solved with
+        /// [`CHEETAH_SOLVER_ITERATIONS`] iterations a substep instead of 4; the Ant and the Hopper
+        /// unchanged bit for bit. At 4, rapier's impulse joints give under a load on the cheetah's
+        /// chains (2 kg links carrying 10 kg feet): a shin falling onto its stop passes it by
+        /// 0.13 rad and springs back, lifting the torso, and the random-action cheetah keeps its
+        /// thighs and shins off the floor more than PyBullet's does (alive −0.552 a step against
+        /// −0.669). Not yet the default: the paper-scale HalfCheetah sets were made on
+        /// `bullet-ankles`.
+        CheetahIterations8 = "cheetah-iterations-8",
     }
 }
 
 impl Sim {
-    /// How this model integrates every task: 4 substeps of 4 solver iterations, one world
-    /// step, and its ankles.
+    /// How this model integrates the Hopper and the Ant: 4 substeps of 4 solver iterations, one
+    /// world step, and its ankles.
     pub fn physics(self) -> Physics {
         let axes = match self {
             Sim::MotorOnlyAnkles => AxisModel::MotorOnly,
-            Sim::BulletAnkles => AxisModel::Bullet,
+            Sim::BulletAnkles | Sim::CheetahIterations8 => AxisModel::Bullet,
         };
         Physics { substeps: 4, solver_iterations: 4, world_steps: 1, axes }
+    }
+
+    /// How this model integrates task `env`: [`Sim::physics`], but for
+    /// [`Sim::CheetahIterations8`]'s cheetah.
+    pub fn physics_for(self, env: EnvName) -> Physics {
+        let physics = self.physics();
+        match (self, env) {
+            (Sim::CheetahIterations8, EnvName::HalfCheetah) => {
+                Physics { solver_iterations: CHEETAH_SOLVER_ITERATIONS, ..physics }
+            }
+            _ => physics,
+        }
     }
 }

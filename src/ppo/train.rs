@@ -146,7 +146,7 @@ pub fn training_env(config: &PpoConfig) -> Locomotion {
     if config.fixed_horizon {
         robot.terminates = false;
     }
-    Locomotion::with_physics(robot, config.sim.physics())
+    Locomotion::with_physics(robot, config.sim.physics_for(config.env))
 }
 
 /// Trains PPO on `config.env` with rewards from `reward`; `on_update` sees every update's

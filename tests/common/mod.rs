@@ -144,3 +144,28 @@ pub fn authors_run(
     .unwrap();
     adapref::store::write_parquet(&mut evals, &dir.join("evals.parquet"), &prov).unwrap();
 }
+
+/// Our HalfCheetah curves for `method` in set `set`: seed `s` (0–4) at `base + 10 s` every
+/// 10,240 steps up to 200k, and 1e4 past 102,400, which a comparison at the authors' 100k budget
+/// must not count.
+pub fn ours_curves(set: &str, method: &str, base: f64) -> DataFrame {
+    let frames = (0..5u64)
+        .map(|seed| {
+            let t: Vec<f64> = (1..=20).map(|k| 10_240.0 * k as f64).collect();
+            let r: Vec<f64> =
+                t.iter().map(|&t| if t <= 102_400.0 { base + 10.0 * seed as f64 } else { 1e4 }).collect();
+            let n = t.len();
+            DataFrame::new_infer_height(vec![
+                Column::new("set".into(), vec![set; n]),
+                Column::new("env".into(), vec!["half-cheetah"; n]),
+                Column::new("method".into(), vec![method; n]),
+                Column::new("seed".into(), vec![seed; n]),
+                Column::new("timesteps".into(), t),
+                Column::new("mean_return".into(), r),
+                Column::new("mean_length".into(), vec![1000.0; n]),
+            ])
+            .unwrap()
+        })
+        .collect();
+    stack(frames)
+}

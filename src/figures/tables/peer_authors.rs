@@ -120,9 +120,10 @@ pub fn peer_doc(f: &DataFrame, set: &str, authors_dir: &Path, ours_dir: &Path) -
 /// Every comparison of the authors' runs with ours, as one document, from the frames the main
 /// job saved under `data_dir` (`table_peer_authors_<budget>.parquet`, then the swap's
 /// `table_peer_swap_<budget>.parquet` and the three stacks' `table_peer_accuracy_<budget>.parquet`;
-/// [`super::saved_docs`]; then the same-policy probes, read from `authors_dir`; for a notebook
-/// cell), or a line
-/// saying there are none yet.
+/// [`super::saved_docs`]; then the same-policy probes, read from `authors_dir`; then each
+/// candidate robot model's `table_model_probe_<sim>_<budget>.parquet`, for the models with runs
+/// beside `authors_dir` in `model_probe/`; for a notebook cell), or a line saying there are none
+/// yet.
 ///
 /// # Errors
 /// A saved frame that cannot be read.
@@ -151,6 +152,21 @@ pub fn peer_tables_doc(data_dir: &Path, authors_dir: &Path) -> Result<TableDoc, 
     doc.0.extend(super::saved_docs(data_dir, accuracy, acc)?.0);
     if let Some((_, same)) = super::same_policy_table(authors_dir)? {
         doc.0.extend(same.0);
+    }
+    let probes = authors_dir.with_file_name("model_probe");
+    let mut sims: Vec<String> = std::fs::read_dir(&probes)
+        .map(|rd| rd.filter_map(Result::ok).map(|e| e.file_name().to_string_lossy().into_owned()).collect())
+        .unwrap_or_default();
+    sims.sort();
+    for sim in sims {
+        let stem = format!("table_model_probe_{sim}");
+        let stems =
+            crate::store::saved_budgets(data_dir, &stem).into_iter().map(|b| (format!("{stem}_{b}"), b));
+        let dir = probes.join(&sim);
+        let probe = |set: &str, f: &DataFrame| {
+            super::model_probe::model_probe_doc(f, &sim, set, &dir, authors_dir, data_dir)
+        };
+        doc.0.extend(super::saved_docs(data_dir, stems, probe)?.0);
     }
     Ok(doc)
 }

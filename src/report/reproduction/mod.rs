@@ -68,6 +68,7 @@ pub fn reproduction_report(data_dir: &Path, figures: &str) -> Result<TableDoc, F
     let swaps = peer_frames(&paper, "table_peer_swap")?;
     let accuracy = peer_frames(&paper, "table_peer_accuracy")?;
     let same_policy = Frame::read(&paper.join("table_same_policy.parquet"))?;
+    let probes = peer_frames(&paper, "table_model_probe")?;
 
     let mut b = vec![
         Block::Heading(1, "Reproduction report: Adaptive Preference Scaling for RLHF (Hong et al., 2024)".into()),
@@ -107,6 +108,7 @@ pub fn reproduction_report(data_dir: &Path, figures: &str) -> Result<TableDoc, F
     b.extend(swap_section(&swaps, figures));
     b.extend(accuracy_section(&accuracy, figures));
     b.extend(same_policy_section(&same_policy, figures));
+    b.extend(model_probe_section(&probes, figures));
     Ok(TableDoc(b))
 }
 

@@ -1,5 +1,6 @@
 //! The report's last sections: the authors' code beside ours, their code on our robot, the three
-//! stacks' reward-model accuracy and the reward model on one policy's data from both robots.
+//! stacks' reward-model accuracy, the reward model on one policy's data from both robots, and
+//! candidate robot models tried with our loop.
 
 use super::*;
 
@@ -289,4 +290,67 @@ pub(super) fn same_policy_section(f: &Frame, figures: &str) -> Vec<Block> {
             "The full table, with every recording's levels: [`{figures}/paper/table_same_policy.md`]({figures}/paper/table_same_policy.md)."
         )),
     ]
+}
+
+/// Each candidate robot model tried with our loop ([`crate::analysis::model_probe`]); `probes`
+/// are keyed `<sim>_<budget>`.
+pub(super) fn model_probe_section(probes: &[(String, Frame)], figures: &str) -> Vec<Block> {
+    let mut b = vec![];
+    for (key, f) in probes {
+        let (sim, budget) = key.rsplit_once('_').unwrap_or((key.as_str(), ""));
+        let mut t = Table::new(&[
+            ("task", Align::Left),
+            ("quantity", Align::Left),
+            ("seeds", Align::Right),
+            ("authors on PyBullet", Align::Right),
+            ("ours, `bullet-ankles`", Align::Right),
+            ("ours, candidate", Align::Right),
+            ("candidate − authors", Align::Right),
+            ("verdict", Align::Left),
+            ("candidate − old model", Align::Right),
+            ("verdict", Align::Left),
+        ]);
+        for i in 0..f.len() {
+            let gap = f.text(i, "quantity").contains('−');
+            let level = |m: &str| {
+                let x = f.num(i, m);
+                if gap {
+                    ci(x, f.num(i, &format!("{m}_lo")), f.num(i, &format!("{m}_hi")), 0)
+                } else {
+                    num(x, 0)
+                }
+            };
+            let diff = |m: &str| {
+                let c = ci(f.num(i, m), f.num(i, &format!("{m}_lo")), f.num(i, &format!("{m}_hi")), 0);
+                let p = f.num(i, &format!("{m}_p"));
+                if p.is_nan() { c } else { format!("{c}, p {}", p_value(p)) }
+            };
+            t.row(vec![
+                task(&f.text(i, "env")).into(),
+                f.text(i, "quantity"),
+                format!("{}; {}; {}", f.num(i, "authors_n"), f.num(i, "old_n"), f.num(i, "new_n")),
+                level("authors"),
+                level("old"),
+                level("new"),
+                diff("vs_authors"),
+                f.text(i, "vs_authors_verdict"),
+                diff("vs_old"),
+                f.text(i, "vs_old_verdict"),
+            ]);
+        }
+        b.push(Block::Heading(3, format!("A candidate robot model, `{sim}`, with our loop at {budget}")));
+        b.push(Block::Text(
+            "Our loop (Table 5's settings) on a candidate model of the robot, beside the authors' code on PyBullet \
+             and our paper-scale runs on the model they were made on, read up to the same budget: each method's \
+             final return, then Ada-Pref − Pref within each stack and its change (a difference in differences, \
+             Welch t interval). Fixed before the candidate's runs were read: the budget, the seeds and the \
+             question, whether the candidate's gap differs from the old model's."
+                .into(),
+        ));
+        b.push(Block::Table(t));
+        b.push(Block::Text(format!(
+            "The full table: [`{figures}/paper/table_model_probe_{key}.md`]({figures}/paper/table_model_probe_{key}.md)."
+        )));
+    }
+    b
 }

@@ -1,0 +1,89 @@
+//! A candidate simulator model tried with our loop ([`crate::analysis::model_probe`]) as a
+//! document.
+
+use std::path::Path;
+
+use polars::prelude::*;
+
+use crate::analysis::peer_authors::OURS_SET;
+use crate::figures::cells::{fixed, signed_ci};
+use crate::figures::table::{Align, Table, TableDoc};
+use crate::stats::p_value;
+use crate::store::{num_column, str_column};
+
+/// A [`crate::analysis::model_probe::model_probe_frame`] of model `sim` at budget `set` as a
+/// captioned table.
+///
+/// # Errors
+/// A frame without the expected columns.
+pub fn model_probe_doc(
+    f: &DataFrame,
+    sim: &str,
+    set: &str,
+    probe_dir: &Path,
+    authors_dir: &Path,
+    ours_dir: &Path,
+) -> PolarsResult<TableDoc> {
+    use Align::{Left as L, Right as R};
+    let mut t = Table::new(&[
+        ("task", L),
+        ("quantity", L),
+        ("seeds: authors; ours, old model; ours, candidate", R),
+        ("authors' code on PyBullet [95% CI]", R),
+        ("ours, `bullet-ankles` [95% CI]", R),
+        (&*format!("ours, `{sim}` [95% CI]"), R),
+        ("candidate − authors [95% CI], p", R),
+        ("verdict", L),
+        ("candidate − old model [95% CI], p", R),
+        ("verdict", L),
+    ]);
+    let (env, quantity) = (str_column(f, "env")?, str_column(f, "quantity")?);
+    let (va, vo) = (str_column(f, "vs_authors_verdict")?, str_column(f, "vs_old_verdict")?);
+    let g = |c: &str, i: usize| -> PolarsResult<f64> { Ok(num_column(f, c)?[i]) };
+    for i in 0..f.height() {
+        let gap = quantity[i].contains('−');
+        let level = |m: &str| -> PolarsResult<String> {
+            let (x, lo, hi) = (g(m, i)?, g(&format!("{m}_lo"), i)?, g(&format!("{m}_hi"), i)?);
+            Ok(if gap {
+                format!("{}, p {}", signed_ci(x, lo, hi, 0), p_value(g(&format!("gap_p_{m}"), i)?))
+            } else if lo.is_finite() {
+                format!("{} [{}, {}]", fixed(x, 0), fixed(lo, 0), fixed(hi, 0))
+            } else {
+                fixed(x, 0)
+            })
+        };
+        let diff = |m: &str| -> PolarsResult<String> {
+            let (x, lo, hi, p) =
+                (g(m, i)?, g(&format!("{m}_lo"), i)?, g(&format!("{m}_hi"), i)?, g(&format!("{m}_p"), i)?);
+            let ci = signed_ci(x, lo, hi, 0);
+            Ok(if p.is_nan() { ci } else { format!("{ci}, p {}", p_value(p)) })
+        };
+        t.row(vec![
+            env[i].clone(),
+            quantity[i].clone(),
+            format!("{}; {}; {}", g("authors_n", i)?, g("old_n", i)?, g("new_n", i)?),
+            level("authors")?,
+            level("old")?,
+            level("new")?,
+            diff("vs_authors")?,
+            va[i].clone(),
+            diff("vs_old")?,
+            vo[i].clone(),
+        ]);
+    }
+    let caption = format!(
+        "A candidate robot model, `{sim}`, tried with our loop at {set} (`bash benches/cheetah_model_probe.sh`; runs in \
+         `{}/{set}/`): Pref and Ada-Pref with Table 5's settings, beside the authors' unchanged code on PyBullet 3.2.7 \
+         (`{}/rlhf/{set}/`) and our paper-scale runs on the model they were made on, `bullet-ankles` \
+         (`{}/rlhf/{OURS_SET}/`, read up to the same budget). Final return: each seed's mean of its last 5 evaluations \
+         within the budget; levels with their 95% Student-t interval, differences with the 95% interval of the \
+         inverted label-permutation test and its two-sided p. On the gap row each stack's Ada-Pref − Pref is tested \
+         the same way, and the two changes of the gap are differences in differences with their 95% Welch t \
+         interval. `differs` where p < 0.05 (or the interval excludes 0), else `undecided at this n`, which is not \
+         agreement. The budget, seeds, statistic and question were fixed before the candidate's runs were read.",
+        probe_dir.display(),
+        authors_dir.display(),
+        ours_dir.display(),
+    );
+    Ok(TableDoc::captioned(caption, t))
+}
