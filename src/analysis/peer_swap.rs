@@ -145,7 +145,7 @@ fn tau0_share(
 /// Per seed with reward-model stages within `budget`, the first stage's step at which the mean τ
 /// of its training pairs exceeds [`ESCAPE_TAU`], or `budget` for a seed whose τ never does; and
 /// how many seeds did (none for Pref, whose τ is fixed).
-fn escapes(
+pub(super) fn escapes(
     stages: &DataFrame,
     set: &str,
     env: &str,

@@ -445,7 +445,7 @@ pub fn peer_tables(out: &Outputs, f: &RlhfFrames, authors_dir: &Path) -> Result<
             Ok((frame, doc))
         })?);
     }
-    v.extend(model_probe_tables(out, f, &authors, authors_dir)?);
+    v.extend(model_probe_tables(out, f, (&authors, &authors_stages), authors_dir)?);
     if let Some((mut frame, doc)) = same_policy_table(authors_dir)? {
         v.push(write_table(
             "The reward model on one policy's data from both robots",
@@ -462,19 +462,20 @@ pub fn peer_tables(out: &Outputs, f: &RlhfFrames, authors_dir: &Path) -> Result<
 }
 
 /// Each candidate robot model's runs under `<data>/model_probe/<sim>/<budget>/`
-/// ([`crate::analysis::model_probe`]) beside the authors' runs on PyBullet (`authors`) and ours
-/// (`f`): `figures/paper/table_model_probe_<sim>_<budget>.md`.
+/// ([`crate::analysis::model_probe`]) beside the authors' runs on PyBullet (`authors`: their
+/// curves and stages) and ours (`f`): `figures/paper/table_model_probe_<sim>_<budget>.md`.
 ///
 /// # Errors
 /// A run that cannot be read, or a failed write.
 fn model_probe_tables(
     out: &Outputs,
     f: &RlhfFrames,
-    authors: &polars::prelude::DataFrame,
+    (authors, authors_stages): (&DataFrame, &DataFrame),
     authors_dir: &Path,
 ) -> Result<Vec<Outcome>, FigureError> {
     use crate::analysis::model_probe::model_probe_frame;
-    use crate::analysis::{rlhf_curves_frame, rlhf_runs};
+    use crate::analysis::peer_swap::{Stack, ours};
+    use crate::analysis::{rlhf_curves_frame, rlhf_runs, rlhf_stages_frame};
     let root = authors_dir.with_file_name("model_probe");
     let mut sims: Vec<_> = match std::fs::read_dir(&root) {
         Ok(rd) => rd.filter_map(Result::ok).map(|e| e.path()).filter(|p| p.is_dir()).collect(),
@@ -484,10 +485,16 @@ fn model_probe_tables(
     let mut v = vec![];
     for dir in sims {
         let sim = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        let curves = rlhf_curves_frame(&rlhf_runs(&dir)?)?;
+        let runs = rlhf_runs(&dir)?;
+        let (curves, stages) = (rlhf_curves_frame(&runs)?, rlhf_stages_frame(&runs)?);
         let name = "A candidate robot model, tried with our loop";
         v.extend(per_set_tables(out, &curves, name, &format!("table_model_probe_{sim}"), |set| {
-            let frame = model_probe_frame(authors, &f.curves, &curves, set)?;
+            let on = |curves, stages| Stack { curves, stages, set };
+            let frame = model_probe_frame(
+                on(authors, authors_stages),
+                ours(&f.curves, &f.stages),
+                on(&curves, &stages),
+            )?;
             let doc = model_probe::model_probe_doc(&frame, &sim, set, &dir, authors_dir, &out.data_dir)?;
             Ok((frame, doc))
         })?);

@@ -5,6 +5,7 @@ use std::path::Path;
 
 use polars::prelude::*;
 
+use crate::analysis::model_probe::{DIGITS, QUANTITIES};
 use crate::analysis::peer_authors::OURS_SET;
 use crate::figures::cells::{fixed, signed_ci};
 use crate::figures::table::{Align, Table, TableDoc};
@@ -42,20 +43,21 @@ pub fn model_probe_doc(
     let g = |c: &str, i: usize| -> PolarsResult<f64> { Ok(num_column(f, c)?[i]) };
     for i in 0..f.height() {
         let gap = quantity[i].contains('−');
+        let d = QUANTITIES.iter().position(|q| *q == quantity[i]).map_or(0, |k| DIGITS[k]);
         let level = |m: &str| -> PolarsResult<String> {
             let (x, lo, hi) = (g(m, i)?, g(&format!("{m}_lo"), i)?, g(&format!("{m}_hi"), i)?);
             Ok(if gap {
-                format!("{}, p {}", signed_ci(x, lo, hi, 0), p_value(g(&format!("gap_p_{m}"), i)?))
+                format!("{}, p {}", signed_ci(x, lo, hi, d), p_value(g(&format!("gap_p_{m}"), i)?))
             } else if lo.is_finite() {
-                format!("{} [{}, {}]", fixed(x, 0), fixed(lo, 0), fixed(hi, 0))
+                format!("{} [{}, {}]", fixed(x, d), fixed(lo, d), fixed(hi, d))
             } else {
-                fixed(x, 0)
+                fixed(x, d)
             })
         };
         let diff = |m: &str| -> PolarsResult<String> {
             let (x, lo, hi, p) =
                 (g(m, i)?, g(&format!("{m}_lo"), i)?, g(&format!("{m}_hi"), i)?, g(&format!("{m}_p"), i)?);
-            let ci = signed_ci(x, lo, hi, 0);
+            let ci = signed_ci(x, lo, hi, d);
             Ok(if p.is_nan() { ci } else { format!("{ci}, p {}", p_value(p)) })
         };
         t.row(vec![
@@ -80,7 +82,11 @@ pub fn model_probe_doc(
          inverted label-permutation test and its two-sided p. On the gap row each stack's Ada-Pref − Pref is tested \
          the same way, and the two changes of the gap are differences in differences with their 95% Welch t \
          interval. `differs` where p < 0.05 (or the interval excludes 0), else `undecided at this n`, which is not \
-         agreement. The budget, seeds, statistic and question were fixed before the candidate's runs were read.",
+         agreement. The budget, seeds, statistic and question were fixed before the candidate's runs were read. The \
+         last two rows were added after the finals were read (exploratory): the step at which Ada-Pref's reward \
+         model leaves τ0 (the first stage whose mean τ passes 1; the budget for a seed that never does), and the \
+         early accuracy gap, each seed's mean test accuracy over 100k–200k steps, Ada-Pref − Pref, tested as the \
+         return's gap.",
         probe_dir.display(),
         authors_dir.display(),
         ours_dir.display(),
