@@ -263,7 +263,14 @@ fn dpo_print_config_round_trips_through_config() {
 /// preparation, its checkpoint, its evaluation) must leave every step, evaluation, margin, τ and
 /// sample bit for bit where it was. The loop as one function (commit c9b1026) gave 0x9f0e6ae352810faa;
 /// issue 34's judge (it labels the synthetic pairs, so the data changed) and its 4 samples per
-/// prompt moved it to this value.
+/// prompt moved it to 0x3487c1e3a5fa262c.
+///
+/// The numbers are the same on the same machine, not across machines. On 25 December 2026 the
+/// machine became an AMD EPYC with AVX-512 and, with no change to the language code since the
+/// value above was pinned, the run gave 0xe305b14116bcef4f. The likely cause is that the vector
+/// kernels under burn's `flex` backend (its `simd` feature: gemm, pulp, macerator) are chosen at
+/// run time by the CPU's extensions, and wider vectors sum in another order. So the pin is kept
+/// per kind of CPU, told apart by AVX-512F; a CPU of a third kind fails here with its value.
 #[test]
 fn a_fixed_run_lands_on_its_pinned_numbers() {
     let r = run(&tiny(DpoMethod::AdaDpo, 0), None, &dev(), |_| {}).unwrap();
@@ -281,5 +288,19 @@ fn a_fixed_run_lands_on_its_pinned_numbers() {
     ))
     .unwrap();
     let fingerprint = adapref::lang::fnv1a(numbers.as_bytes());
-    assert_eq!(fingerprint, 0x3487_c1e3_a5fa_262c, "fingerprint {fingerprint:#018x}");
+    let pinned = if has_avx512f() { 0xe305_b141_16bc_ef4f } else { 0x3487_c1e3_a5fa_262c };
+    assert_eq!(fingerprint, pinned, "fingerprint {fingerprint:#018x} (AVX-512F: {})", has_avx512f());
+}
+
+/// Whether this CPU has AVX-512F, which selects the vector kernels the language run's sums go
+/// through (see [`a_fixed_run_lands_on_its_pinned_numbers`]).
+fn has_avx512f() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx512f")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
 }

@@ -7,12 +7,13 @@
 //! ([`crate::envs::CHEETAH_SOLVER_ITERATIONS`]) — is tried by running our loop on it, Pref and
 //! Ada-Pref with Table 5's settings, at the authors' budget (`benches/cheetah_model_probe.sh`,
 //! runs under `data/model_probe/<sim>/<budget>/<run>/`). Three stacks are compared: the
-//! authors' code on PyBullet, ours on the paper-scale model (set [`super::peer_authors::OURS_SET`], read up to the
-//! same budget) and ours on the candidate. Per method, each stack's final return (mean of the
-//! last 5 evaluations within the budget) with its t interval, candidate − authors and
-//! candidate − old model with the inverted label-permutation interval and p; then each stack's
-//! gap Ada-Pref − Pref with its interval and p, and the gap's change (candidate − authors,
-//! candidate − old model) as a difference in differences with its Welch t interval. Verdicts:
+//! authors' code on PyBullet, ours on the paper-scale model (set
+//! [`super::peer_authors::OURS_SET`], read up to the same budget) and ours on the candidate.
+//! Per method, each stack's final return (mean of the last 5 evaluations within the budget)
+//! with its t interval, candidate − authors and candidate − old model with the inverted
+//! label-permutation interval and p; then each stack's gap Ada-Pref − Pref with its interval
+//! and p, and the gap's change (candidate − authors, candidate − old model) as a difference in
+//! differences with its Welch t interval. Verdicts:
 //! `differs` (with the direction) where p < 0.05 or the interval excludes 0, otherwise
 //! `undecided at this n`; a non-significant difference is not called agreement.
 //!
@@ -23,8 +24,9 @@
 //! Added after the finals were read (exploratory, 25 December 2026): the two measures by which
 //! the swap saw the simulator act ([`super::peer_swap`], [`super::peer_accuracy`]), to ask
 //! whether the candidate moves them. When τ leaves τ0 (Ada-Pref: the first stage whose mean τ
-//! passes [`super::peer_swap::ESCAPE_TAU`], the budget for a seed that never does), as a level row; and the early
-//! accuracy gap (Ada-Pref − Pref of each seed's mean test accuracy over [`EARLY`]), as a gap row.
+//! passes [`super::peer_swap::ESCAPE_TAU`], the budget for a seed that never does), as a level
+//! row; and the early accuracy gap (Ada-Pref − Pref of each seed's mean test accuracy over
+//! [`EARLY`]), as a gap row.
 
 use polars::prelude::*;
 
