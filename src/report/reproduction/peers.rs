@@ -3,6 +3,7 @@
 //! candidate robot models tried with our loop.
 
 use super::*;
+use crate::analysis::model_probe::{DIGITS, QUANTITIES};
 
 /// The authors' code beside ours.
 pub(super) fn peer_section(peers: &[(String, Frame)], figures: &str) -> Vec<Block> {
@@ -311,17 +312,19 @@ pub(super) fn model_probe_section(probes: &[(String, Frame)], figures: &str) -> 
             ("verdict", Align::Left),
         ]);
         for i in 0..f.len() {
-            let gap = f.text(i, "quantity").contains('−');
+            let quantity = f.text(i, "quantity");
+            let gap = quantity.contains('−');
+            let d = QUANTITIES.iter().position(|q| *q == quantity).map_or(0, |k| DIGITS[k]);
             let level = |m: &str| {
                 let x = f.num(i, m);
                 if gap {
-                    ci(x, f.num(i, &format!("{m}_lo")), f.num(i, &format!("{m}_hi")), 0)
+                    ci(x, f.num(i, &format!("{m}_lo")), f.num(i, &format!("{m}_hi")), d)
                 } else {
-                    num(x, 0)
+                    num(x, d)
                 }
             };
             let diff = |m: &str| {
-                let c = ci(f.num(i, m), f.num(i, &format!("{m}_lo")), f.num(i, &format!("{m}_hi")), 0);
+                let c = ci(f.num(i, m), f.num(i, &format!("{m}_lo")), f.num(i, &format!("{m}_hi")), d);
                 let p = f.num(i, &format!("{m}_p"));
                 if p.is_nan() { c } else { format!("{c}, p {}", p_value(p)) }
             };
@@ -344,7 +347,9 @@ pub(super) fn model_probe_section(probes: &[(String, Frame)], figures: &str) -> 
              and our paper-scale runs on the model they were made on, read up to the same budget: each method's \
              final return, then Ada-Pref − Pref within each stack and its change (a difference in differences, \
              Welch t interval). Fixed before the candidate's runs were read: the budget, the seeds and the \
-             question, whether the candidate's gap differs from the old model's."
+             question, whether the candidate's gap differs from the old model's. The last two rows were added \
+             after the finals were read (exploratory): when Ada-Pref's reward model leaves τ0, and the early \
+             accuracy gap."
                 .into(),
         ));
         b.push(Block::Table(t));
