@@ -97,8 +97,8 @@ identity! {
 
 impl Sim {
     /// How this model integrates the Hopper and the Ant: 4 substeps of 4 solver iterations, one
-    /// world step, and its ankles.
-    pub fn physics(self) -> Physics {
+    /// world step, and its ankles. Private: a caller names the task ([`Sim::physics_for`]).
+    fn physics(self) -> Physics {
         let axes = match self {
             Sim::MotorOnlyAnkles => AxisModel::MotorOnly,
             Sim::BulletAnkles | Sim::CheetahIterations8 => AxisModel::Bullet,

@@ -476,15 +476,8 @@ fn model_probe_tables(
     use crate::analysis::model_probe::model_probe_frame;
     use crate::analysis::peer_swap::{Stack, ours};
     use crate::analysis::{rlhf_curves_frame, rlhf_runs, rlhf_stages_frame};
-    let root = authors_dir.with_file_name("model_probe");
-    let mut sims: Vec<_> = match std::fs::read_dir(&root) {
-        Ok(rd) => rd.filter_map(Result::ok).map(|e| e.path()).filter(|p| p.is_dir()).collect(),
-        Err(_) => return Ok(vec![]),
-    };
-    sims.sort();
     let mut v = vec![];
-    for dir in sims {
-        let sim = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    for (sim, dir) in model_probe::probe_sims(authors_dir) {
         let runs = rlhf_runs(&dir)?;
         let (curves, stages) = (rlhf_curves_frame(&runs)?, rlhf_stages_frame(&runs)?);
         let name = "A candidate robot model, tried with our loop";

@@ -12,6 +12,19 @@ use crate::figures::table::{Align, Table, TableDoc};
 use crate::stats::p_value;
 use crate::store::{num_column, str_column};
 
+/// The candidate models with runs beside `authors_dir`, in name order: each folder of
+/// `<data>/model_probe/` as `(sim, folder)`; none when there is no such directory.
+pub fn probe_sims(authors_dir: &Path) -> Vec<(String, std::path::PathBuf)> {
+    let root = authors_dir.with_file_name("model_probe");
+    let mut sims: Vec<_> = std::fs::read_dir(&root)
+        .map(|rd| rd.filter_map(Result::ok).map(|e| e.path()).filter(|p| p.is_dir()).collect())
+        .unwrap_or_default();
+    sims.sort();
+    sims.into_iter()
+        .map(|dir| (dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(), dir))
+        .collect()
+}
+
 /// A [`crate::analysis::model_probe::model_probe_frame`] of model `sim` at budget `set` as a
 /// captioned table.
 ///

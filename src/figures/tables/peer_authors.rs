@@ -153,16 +153,10 @@ pub fn peer_tables_doc(data_dir: &Path, authors_dir: &Path) -> Result<TableDoc, 
     if let Some((_, same)) = super::same_policy_table(authors_dir)? {
         doc.0.extend(same.0);
     }
-    let probes = authors_dir.with_file_name("model_probe");
-    let mut sims: Vec<String> = std::fs::read_dir(&probes)
-        .map(|rd| rd.filter_map(Result::ok).map(|e| e.file_name().to_string_lossy().into_owned()).collect())
-        .unwrap_or_default();
-    sims.sort();
-    for sim in sims {
+    for (sim, dir) in super::model_probe::probe_sims(authors_dir) {
         let stem = format!("table_model_probe_{sim}");
         let stems =
             crate::store::saved_budgets(data_dir, &stem).into_iter().map(|b| (format!("{stem}_{b}"), b));
-        let dir = probes.join(&sim);
         let probe = |set: &str, f: &DataFrame| {
             super::model_probe::model_probe_doc(f, &sim, set, &dir, authors_dir, data_dir)
         };
