@@ -73,7 +73,7 @@ pub use lang_runs::{
 };
 pub use ppo_curves::ppo_curves_frame;
 pub use rlhf_runs::{
-    RunMeta, loop_label, rlhf_curves_frame, rlhf_pairs_frame, rlhf_runs, rlhf_stages_frame,
+    RunMeta, loop_label, models_by_set, rlhf_curves_frame, rlhf_pairs_frame, rlhf_runs, rlhf_stages_frame,
     rlhf_updates_frame,
 };
 pub use runs_table::runs_table_frame;

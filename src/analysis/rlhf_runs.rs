@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use polars::prelude::*;
 
 use super::stack::{Tagged, stack};
+use crate::envs::Sim;
 use crate::rlhf::RlhfConfig;
 use crate::store::{StoreError, col, file, finished_runs};
 
@@ -62,6 +63,22 @@ pub fn rlhf_runs(root: &Path) -> Result<Vec<RunMeta>, StoreError> {
         }
     }
     Ok(out)
+}
+
+/// The simulator models (`ppo.sim`) of the runs of `runs` on the task `env`, per set: `(set,
+/// model, runs)` in the order the sets first appear, a set made on two models listed once per
+/// model. A set's figures are drawn from one model only once every run of it is on that model;
+/// the report states this census so a reader sees which rows are on which model.
+pub fn models_by_set(runs: &[RunMeta], env: &str) -> Vec<(String, Sim, usize)> {
+    let mut out: Vec<(String, Sim, usize)> = vec![];
+    for run in runs.iter().filter(|r| r.env() == env) {
+        let sim = run.config.ppo.sim;
+        match out.iter_mut().find(|(set, s, _)| *set == run.set && *s == sim) {
+            Some(row) => row.2 += 1,
+            None => out.push((run.set.clone(), sim, 1)),
+        }
+    }
+    out
 }
 
 impl Tagged for RunMeta {
@@ -215,4 +232,39 @@ pub fn rlhf_pairs_frame(runs: &[RunMeta]) -> Result<DataFrame, StoreError> {
         cols.push(Column::new("tau_exact".into(), exact));
         DataFrame::new_infer_height(cols)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::envs::EnvName;
+
+    fn run(set: &str, env: EnvName, sim: Sim) -> RunMeta {
+        let mut config = RlhfConfig::default();
+        config.ppo.env = env;
+        config.ppo.sim = sim;
+        RunMeta { set: set.into(), dir: PathBuf::from(set), config }
+    }
+
+    #[test]
+    fn the_model_census_counts_each_sets_runs_per_model_and_task() {
+        let runs = [
+            run("seg1", EnvName::Ant, Sim::BulletAnkles),
+            run("seg1", EnvName::Hopper, Sim::MotorOnlyAnkles),
+            run("seg1", EnvName::Ant, Sim::BulletAnkles),
+            run("seg1-acc", EnvName::Ant, Sim::MotorOnlyAnkles),
+            run("seg1-acc", EnvName::Ant, Sim::BulletAnkles),
+            run("seg1-acc", EnvName::Ant, Sim::MotorOnlyAnkles),
+        ];
+        assert_eq!(
+            models_by_set(&runs, "ant"),
+            vec![
+                ("seg1".to_string(), Sim::BulletAnkles, 2),
+                ("seg1-acc".to_string(), Sim::MotorOnlyAnkles, 2),
+                ("seg1-acc".to_string(), Sim::BulletAnkles, 1),
+            ]
+        );
+        assert_eq!(models_by_set(&runs, "hopper"), vec![("seg1".to_string(), Sim::MotorOnlyAnkles, 1)]);
+        assert!(models_by_set(&runs, "half-cheetah").is_empty());
+    }
 }

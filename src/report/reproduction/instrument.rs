@@ -166,8 +166,61 @@ pub(super) fn instrument(
     Ok(b)
 }
 
-/// What differs from the paper, said plainly.
-pub(super) fn limits(tables: &[Frame]) -> Vec<Block> {
+/// What reads a set of the paper-scale study, in a few words.
+fn set_readers(set: &str) -> &'static str {
+    use crate::experiments::ExperimentSet as S;
+    match crate::ident::parse::<S>(set) {
+        Ok(S::Seg1) => "Table 1, the quadratic table, Figures 2 (top), 4, 7 and 8",
+        Ok(S::Seg1Accuracy) => "Table 2",
+        Ok(S::Rho0) => "Figure 8",
+        Ok(S::Seg25) => "Table 3, Figure 2 (bottom)",
+        Ok(S::Seg25Accuracy) => "Table 4",
+        _ => "beyond the paper",
+    }
+}
+
+/// Which simulator model each set's Ant runs were made on ([`crate::analysis::models_by_set`]), as
+/// a sentence: one model named, or each model's sets (current model first) with their runs and
+/// what reads them.
+fn ant_model_census(models: &[(String, crate::envs::Sim, usize)]) -> String {
+    let current = crate::envs::Sim::default();
+    let mut sims: Vec<crate::envs::Sim> = vec![];
+    for (_, sim, _) in models {
+        if !sims.contains(sim) {
+            sims.push(*sim);
+        }
+    }
+    sims.sort_by_key(|s| *s != current);
+    let groups: Vec<String> = sims
+        .iter()
+        .map(|sim| {
+            let sets: Vec<String> = models
+                .iter()
+                .filter(|(_, s, _)| s == sim)
+                .map(|(set, _, n)| format!("{set} ({n} runs: {})", set_readers(set)))
+                .collect();
+            let which = if *sim == current { "the current model" } else { "an earlier model" };
+            format!("on `{}`, {which}: {}", sim.as_str(), sets.join(", "))
+        })
+        .collect();
+    match sims.as_slice() {
+        [] => String::new(),
+        [only] => format!(
+            "Every Ant run is on `{}`{}.",
+            only.as_str(),
+            if *only == current { ", the current model" } else { "" }
+        ),
+        _ => format!(
+            "The Ant runs are being rerun on the current model a set at a time, each set moved in whole, so \
+             a table of one set reads one model; by model (each run's `ppo.sim`): {}.",
+            groups.join("; ")
+        ),
+    }
+}
+
+/// What differs from the paper, said plainly. `ant_models`: the census of
+/// [`crate::analysis::models_by_set`] for Ant.
+pub(super) fn limits(tables: &[Frame], ant_models: &[(String, crate::envs::Sim, usize)]) -> Vec<Block> {
     let label = |k: usize| {
         let f = &tables[k];
         if f.len() == 0 { "–".to_string() } else { runs_label(f.num(0, "seeds"), f.num(0, "budget")) }
@@ -184,14 +237,16 @@ pub(super) fn limits(tables: &[Frame]) -> Vec<Block> {
             "**Power.** At these seed counts most intervals are wider than the published gains: a verdict of \
              \"inconclusive\" means the runs cannot tell, not that the methods are equal."
                 .into(),
-            "**Simulator.** The robots are PyBullet's envs rebuilt on rapier3d and checked against PyBullet's \
+            format!(
+                "**Simulator.** The robots are PyBullet's envs rebuilt on rapier3d and checked against PyBullet's \
              recorded runs (zero, random and replayed actions), not PyBullet itself. Learned gaits are not in \
              those runs, and trained policies do not all keep their return on the other simulator (above). The \
              Ant's ankles were found to lag in Bullet (its unnormalised axes) and now do here too (model \
              `bullet-ankles`), but PyBullet's own Ant gait does not keep all its return on ours (BENCHMARKS.md, \
-             \"Placing Ant's plateau\"). Ant runs whose config says `sim = \"motor-only-ankles\"` were made on \
-             the first model. The authors' code on PyBullet is the peer that separates simulator from method."
-                .into(),
+             \"Placing Ant's plateau\"). {} The authors' code on PyBullet is the peer that separates simulator \
+             from method.",
+            ant_model_census(ant_models)
+        ),
             "**Segments of 25 steps** (Tables 3–4) are cut across episode boundaries; the paper does not say how \
              (Appendix D), and the authors' code has one-step segments only."
                 .into(),
@@ -230,4 +285,28 @@ fn transfer_said(t: &Frame) -> Option<String> {
         })
         .collect();
     (!parts.is_empty()).then(|| parts.join("; "))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::envs::Sim;
+
+    #[test]
+    fn the_ant_model_census_names_every_sets_model_current_first() {
+        let mixed = [
+            ("seg1-acc".to_string(), Sim::MotorOnlyAnkles, 20),
+            ("seg1".to_string(), Sim::BulletAnkles, 30),
+            ("rho0".to_string(), Sim::BulletAnkles, 10),
+        ];
+        let text = ant_model_census(&mixed);
+        let current =
+            text.find("on `bullet-ankles`, the current model: seg1 (30 runs: Table 1").expect(&text);
+        let earlier =
+            text.find("on `motor-only-ankles`, an earlier model: seg1-acc (20 runs: Table 2)").expect(&text);
+        assert!(current < earlier, "{text}");
+        assert!(text.contains("rho0 (10 runs: Figure 8)"), "{text}");
+        let one = ant_model_census(&mixed[1..]);
+        assert_eq!(one, "Every Ant run is on `bullet-ankles`, the current model.");
+    }
 }

@@ -69,6 +69,7 @@ pub fn reproduction_report(data_dir: &Path, figures: &str) -> Result<TableDoc, F
     let accuracy = peer_frames(&paper, "table_peer_accuracy")?;
     let same_policy = Frame::read(&paper.join("table_same_policy.parquet"))?;
     let probes = peer_frames(&paper, "table_model_probe")?;
+    let ant_models = crate::analysis::models_by_set(&crate::analysis::rlhf_runs(&paper.join("rlhf"))?, "ant");
 
     let mut b = vec![
         Block::Heading(1, "Reproduction report: Adaptive Preference Scaling for RLHF (Hong et al., 2024)".into()),
@@ -95,7 +96,7 @@ pub fn reproduction_report(data_dir: &Path, figures: &str) -> Result<TableDoc, F
         Block::Table(summary_other(&tau1, &tau2, &rho0, &lang, &beyond)),
     ];
     b.extend(instrument(data_dir, &peers, figures)?);
-    b.extend(limits(&tables));
+    b.extend(limits(&tables, &ant_models));
     for (t, f) in PAPER_TABLES.iter().zip(&tables) {
         b.extend(paper_table_section(t, f, figures));
     }
